@@ -1,0 +1,138 @@
+"""Arc-length parameterization of smooth parametric curves (splines, user callables).
+
+A curve C(u), u ∈ [u0, u1], is given by its derivatives. The arc-length map
+S(u) = ∫ |C'(v)| dv is integrated with 16-point Gauss–Legendre on pieces that are
+bisected adaptively until each piece agrees with its two halves to
+``ARC_LENGTH_TOLERANCE_MM``; S⁻¹(s) is found by safeguarded Newton iteration
+(bisection whenever a Newton step leaves the bracket), so lengths and sample
+positions are accurate to ~1e-12 mm for parts of a few mm.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import GeometryError
+
+__all__ = ["ArcLengthCurve"]
+
+#: Target error of a piece's length against its refinement (mm).
+ARC_LENGTH_TOLERANCE_MM = 1e-13
+#: Target error of the inverse map S(u(s)) − s (mm).
+INVERSION_TOLERANCE_MM = 1e-13
+_MAX_BISECTIONS = 30
+_MAX_INVERSION_STEPS = 60
+
+_GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(16)
+
+
+class ArcLengthCurve:
+    """Base for curves known through ``_derivatives(u, order)``.
+
+    Subclasses implement ``_derivatives(u, order) -> list of arrays u.shape + (2,)``
+    (position, first, second derivative up to ``order``) and call
+    ``_build_arc_length(breakpoints)`` once with the parameter breakpoints
+    (knots) between which the curve is smooth.
+    """
+
+    kind = "curve"
+
+    # -- construction --------------------------------------------------------------
+    def _build_arc_length(self, breakpoints) -> None:
+        breaks = np.unique(np.asarray(breakpoints, dtype=np.float64))
+        if breaks.size < 2:
+            raise GeometryError("a curve needs a parameter range of positive width")
+        lo, hi = breaks[:-1], breaks[1:]
+        for _ in range(_MAX_BISECTIONS):
+            mid = 0.5 * (lo + hi)
+            whole = self._integrate(lo, hi)
+            halves = self._integrate(lo, mid) + self._integrate(mid, hi)
+            bad = np.abs(whole - halves) > ARC_LENGTH_TOLERANCE_MM
+            if not bad.any():
+                break
+            lo = np.concatenate([lo[~bad], lo[bad], mid[bad]])
+            hi = np.concatenate([hi[~bad], mid[bad], hi[bad]])
+            order = np.argsort(lo)
+            lo, hi = lo[order], hi[order]
+        lengths = self._integrate(lo, hi)
+        if not np.all(np.isfinite(lengths)):
+            raise GeometryError("curve derivative is not finite on its parameter range")
+        self._u_breaks = np.append(lo, hi[-1])
+        self._s_breaks = np.concatenate([[0.0], np.cumsum(lengths)])
+        self._length = float(self._s_breaks[-1])
+
+    def _speed(self, u) -> np.ndarray:
+        return np.hypot(*np.moveaxis(self._derivatives(u, 1)[1], -1, 0))
+
+    def _integrate(self, a, b) -> np.ndarray:
+        """∫_a^b |C'(u)| du, 16-point Gauss–Legendre, a and b of equal shape."""
+        a = np.asarray(a, dtype=np.float64)
+        b = np.asarray(b, dtype=np.float64)
+        half = 0.5 * (b - a)
+        nodes = (0.5 * (a + b))[..., None] + half[..., None] * _GL_NODES
+        return half * (self._speed(nodes) @ _GL_WEIGHTS)
+
+    # -- arc-length map ------------------------------------------------------------
+    @property
+    def length(self) -> float:
+        return self._length
+
+    @property
+    def u_range(self) -> tuple[float, float]:
+        return float(self._u_breaks[0]), float(self._u_breaks[-1])
+
+    def arc_length_at(self, u) -> np.ndarray:
+        """S(u) for parameters ``u`` (any shape), mm."""
+        u = np.clip(np.asarray(u, dtype=np.float64), self._u_breaks[0], self._u_breaks[-1])
+        piece = np.clip(np.searchsorted(self._u_breaks, u, side="right") - 1, 0, len(self._u_breaks) - 2)
+        return self._s_breaks[piece] + self._integrate(self._u_breaks[piece], u)
+
+    def parameter_at(self, s) -> np.ndarray:
+        """u(s): the parameter at arc lengths ``s`` (any shape, clipped to [0, length])."""
+        s = np.clip(np.asarray(s, dtype=np.float64), 0.0, self._length)
+        piece = np.clip(np.searchsorted(self._s_breaks, s, side="right") - 1, 0, len(self._u_breaks) - 2)
+        lo_u, hi_u = self._u_breaks[piece], self._u_breaks[piece + 1]
+        lo_s, hi_s = self._s_breaks[piece], self._s_breaks[piece + 1]
+        width = np.where(hi_s > lo_s, hi_s - lo_s, 1.0)
+        u = lo_u + (hi_u - lo_u) * (s - lo_s) / width
+        for _ in range(_MAX_INVERSION_STEPS):
+            residual = lo_s + self._integrate(lo_u, u) - s
+            if np.all(np.abs(residual) <= INVERSION_TOLERANCE_MM):
+                break
+            lo_u = np.where(residual < 0.0, u, lo_u)
+            lo_s = np.where(residual < 0.0, s + residual, lo_s)
+            hi_u = np.where(residual > 0.0, u, hi_u)
+            speed = self._speed(u)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                newton = u - residual / speed
+            inside = np.isfinite(newton) & (newton > lo_u) & (newton < hi_u)
+            u = np.where(inside, newton, 0.5 * (lo_u + hi_u))
+        return u
+
+    # -- evaluation by arc length --------------------------------------------------
+    def point(self, s) -> np.ndarray:
+        """Points at arc lengths ``s`` (any shape), returns ``s.shape + (2,)``, mm."""
+        return self._derivatives(self.parameter_at(s), 0)[0]
+
+    def tangent(self, s) -> np.ndarray:
+        """Unit tangents at arc lengths ``s``, ``s.shape + (2,)``."""
+        d1 = self._derivatives(self.parameter_at(s), 1)[1]
+        norm = np.hypot(d1[..., 0], d1[..., 1])[..., None]
+        return d1 / np.where(norm > 0.0, norm, 1.0)
+
+    def curvature(self, s) -> np.ndarray:
+        """Signed curvature (x'y'' − y'x'') / |C'|³ at arc lengths ``s``, 1/mm."""
+        _, d1, d2 = self._derivatives(self.parameter_at(s), 2)
+        cross = d1[..., 0] * d2[..., 1] - d1[..., 1] * d2[..., 0]
+        speed = np.hypot(d1[..., 0], d1[..., 1])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            kappa = cross / speed**3
+        return np.where(speed > 0.0, kappa, 0.0)
+
+    @property
+    def start(self) -> np.ndarray:
+        return self._derivatives(np.asarray(self._u_breaks[0]), 0)[0]
+
+    @property
+    def end(self) -> np.ndarray:
+        return self._derivatives(np.asarray(self._u_breaks[-1]), 0)[0]

@@ -1,0 +1,67 @@
+"""Straight line segment, parameterized by arc length (exact)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import GeometryError
+
+__all__ = ["Line"]
+
+
+def as_point(value, name: str) -> np.ndarray:
+    """Normalise a 2D point to a finite float64 array of shape (2,)."""
+    point = np.asarray(value, dtype=np.float64).reshape(-1)
+    if point.shape != (2,):
+        raise GeometryError(f"{name} must be a 2D point (shape (2,)), got shape {point.shape}")
+    if not np.all(np.isfinite(point)):
+        raise GeometryError(f"{name} must be finite, got {point.tolist()}")
+    return point
+
+
+@dataclass(frozen=True, eq=False)
+class Line:
+    """Segment from ``start`` to ``end``; ``point(s) = start + s * direction``.
+
+    start, end : (2,) float, mm
+    """
+
+    start: np.ndarray
+    end: np.ndarray
+    kind: str = field(default="line", init=False)
+
+    def __post_init__(self):
+        object.__setattr__(self, "start", as_point(self.start, "Line start"))
+        object.__setattr__(self, "end", as_point(self.end, "Line end"))
+
+    @property
+    def length(self) -> float:
+        return float(np.hypot(*(self.end - self.start)))
+
+    @property
+    def direction(self) -> np.ndarray:
+        """Unit direction, (2,) float; (1, 0) for a zero-length line."""
+        length = self.length
+        if length == 0.0:
+            return np.array([1.0, 0.0])
+        return (self.end - self.start) / length
+
+    def point(self, s) -> np.ndarray:
+        """Points at arc lengths ``s`` (any shape), returns ``s.shape + (2,)``, mm."""
+        s = np.asarray(s, dtype=np.float64)
+        return self.start + s[..., None] * self.direction
+
+    def tangent(self, s) -> np.ndarray:
+        s = np.asarray(s, dtype=np.float64)
+        return np.broadcast_to(self.direction, s.shape + (2,)).copy()
+
+    def curvature(self, s) -> np.ndarray:
+        return np.zeros(np.shape(s))
+
+    def reversed(self) -> "Line":
+        return Line(self.end, self.start)
+
+    def __repr__(self) -> str:
+        return f"Line(start={self.start.tolist()}, end={self.end.tolist()})"
