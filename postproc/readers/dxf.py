@@ -1,0 +1,301 @@
+"""DXF reader: exact planar contours from LINE, ARC, CIRCLE, (LW)POLYLINE, SPLINE, ELLIPSE, INSERT.
+
+>>> part = read_dxf("samples/watch_plate.dxf")          # doctest: +SKIP
+>>> [round(c.length, 6) for c in part]                    # doctest: +SKIP
+
+Policies (the reader's contract):
+
+* Units: ``$INSUNITS`` converts to mm with exact factors (inch 25.4, foot 304.8, US survey
+  foot 1200/3937 m, …). Unitless (0) or missing — every R12 file — is taken as mm with one
+  warning, since micromilling drawings are millimetre drawings far more often than not.
+* Entities: LINE, ARC, CIRCLE, ELLIPSE (exact rational quadratic NURBS), SPLINE (control
+  points with knots and weights as stored; fit points only: ezdxf's ``construction_tool``),
+  LWPOLYLINE and 2D/3D POLYLINE (bulge arcs exact; the bulge of the vertex where a segment
+  starts), INSERT/MINSERT (exploded by ezdxf's ``virtual_entities``, nested, non-uniform
+  scale turning arcs into ellipses). Extrusion −Z (mirrored OCS) is converted to WCS; planes
+  tilted from XY are skipped with a warning. Anything else is skipped with one warning per
+  entity: ``part.dxf: skipped TEXT entity (handle 2F)``.
+* Z: a contour's ``z_mm`` is the z of its first point; a contour whose points leave that
+  height by more than ``join_tolerance_mm`` is projected onto it with one warning.
+* Chaining: entity end points closer than ``join_tolerance_mm`` are joined (ezdxf.edgeminer,
+  topology only); entities are reversed as needed; a vertex where three or more entities
+  meet ends the chains through it. An entity that is closed by itself (CIRCLE, closed
+  polyline, full ellipse, closed spline) is a contour of its own. Contours come in the file
+  order of their first entity; each runs in the direction of its first entity.
+* Layers: ``layers`` keeps entities on those layers (case-insensitive, as in CAD); an entity
+  on layer "0" inside a block takes the layer of its INSERT, and an INSERT must itself be on
+  a kept layer.
+* Damage: files that the strict reader refuses go through ``ezdxf.recover`` (with a warning);
+  a file cut off inside or before its ENTITIES section, not a DXF, or missing raises one
+  :class:`~postproc.errors.ReaderError` (``part.dxf:2037: invalid group code …`` when ezdxf
+  knows the line). Bad geometry (non-finite numbers, radius ≤ 0, bad spline knots) raises
+  ReaderError naming the entity; zero-length lines/arcs are dropped with a warning.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+import sys
+import warnings
+from collections.abc import Iterable, Iterator
+from pathlib import Path
+
+import numpy as np
+import ezdxf
+from ezdxf import recover
+from ezdxf.lldxf.const import DXFError, DXFStructureError
+
+from ..errors import GeometryError, ReaderError
+from ..geometry import Contour, Part
+from ._dxf_chain import chain_pieces
+from ._dxf_entities import CONVERTERS, BadGeometry, Piece, Unsupported
+
+__all__ = ["read_dxf", "INSUNITS_TO_MM"]
+
+#: Exact mm per drawing unit for each ``$INSUNITS`` code (0, unitless, is taken as mm).
+INSUNITS_TO_MM: dict[int, float] = {
+    1: 25.4,  # inch
+    2: 304.8,  # foot
+    3: 1_609_344.0,  # mile
+    4: 1.0,  # millimetre
+    5: 10.0,  # centimetre
+    6: 1000.0,  # metre
+    7: 1e6,  # kilometre
+    8: 25.4e-6,  # microinch
+    9: 0.0254,  # mil
+    10: 914.4,  # yard
+    11: 1e-7,  # ångström
+    12: 1e-6,  # nanometre
+    13: 1e-3,  # micrometre
+    14: 100.0,  # decimetre
+    15: 1e4,  # decametre
+    16: 1e5,  # hectometre
+    17: 1e12,  # gigametre
+    18: 1.495978707e14,  # astronomical unit (IAU 2012)
+    19: 9.4607304725808e18,  # light year (Julian)
+    20: 3.0856775814913673e19,  # parsec
+    21: 1.2e6 / 3937.0,  # US survey foot = 1200/3937 m
+    22: 1e5 / 3937.0,  # US survey inch
+    23: 3.6e6 / 3937.0,  # US survey yard
+    24: 6.336e9 / 3937.0,  # US survey mile
+}
+_UNIT_NAMES = {1: "in", 2: "ft", 3: "mi", 4: "mm", 5: "cm", 6: "m", 7: "km", 8: "µin", 9: "mil",
+               10: "yd", 11: "Å", 12: "nm", 13: "µm", 14: "dm", 15: "dam", 16: "hm", 17: "Gm",
+               18: "au", 19: "ly", 20: "pc", 21: "US survey ft", 22: "US survey in",
+               23: "US survey yd", 24: "US survey mi"}
+_LINE_RE = re.compile(r"\s*(?:at|near)? line:?\s*(\d+)\.?", re.IGNORECASE)
+
+
+def read_dxf(path, *, layers: Iterable[str] | None = None, join_tolerance_mm: float = 1e-4) -> Part:
+    """Read the model space of a DXF file as a Part of exact contours (mm, radians).
+
+    path : str or PathLike, the DXF file (ASCII or binary, any version ezdxf reads)
+    layers : layer names to keep (case-insensitive), or None for all layers
+    join_tolerance_mm : entity end points closer than this are joined, > 0; segments
+        shorter than this are dropped
+
+    Returns a :class:`~postproc.geometry.Part` whose ``source`` is ``str(path)``.
+    Raises :class:`~postproc.errors.ReaderError` for a missing, unreadable or truncated
+    file and for entities with impossible geometry; warns (``UserWarning``) for skipped
+    entities, dropped zero-length segments, recovered damage and unitless drawings.
+    """
+    name = os.fspath(path)
+    tolerance = float(join_tolerance_mm)
+    if not (math.isfinite(tolerance) and tolerance > 0.0):
+        raise ValueError(f"join_tolerance_mm must be finite and > 0, got {join_tolerance_mm!r}")
+    keep = None if layers is None else {str(layer).casefold() for layer in ([layers] if isinstance(layers, str) else layers)}
+    doc = _load(name)
+    scale = _unit_scale(doc, name)
+    pieces: list[Piece] = []
+    for entity, where, layer_ok in _walk(doc.modelspace(), keep, name):
+        if not layer_ok:
+            continue
+        piece = _convert(entity, where, scale, tolerance, name)
+        if piece is not None:
+            pieces.append(piece)
+    contours = _contours(pieces, tolerance, name)
+    if not contours:
+        _warn(name, "no contours found" + ("" if keep is None else f" on layers {sorted(keep)}"))
+    return Part(tuple(contours), name)
+
+
+# -- loading ---------------------------------------------------------------------------
+def _load(name: str):
+    """The ezdxf document; strict reader first, ``ezdxf.recover`` for damaged files."""
+    if not os.path.isfile(name):
+        raise ReaderError("no such file" if not os.path.exists(name) else "not a regular file", name)
+    try:
+        if os.path.getsize(name) == 0:
+            raise ReaderError("empty file (not a DXF file)", name)
+        try:
+            return ezdxf.readfile(name)
+        except (DXFStructureError, OSError) as strict_error:
+            if isinstance(strict_error, (FileNotFoundError, PermissionError, IsADirectoryError)):
+                raise
+            strict_message = str(strict_error)
+        truncated = _truncated(name)
+        if truncated is not None:
+            raise ReaderError(f"truncated DXF: {truncated}", name)
+        doc, auditor = recover.readfile(name)
+        if not len(doc.modelspace()) and not doc.header.get("$ACADVER"):
+            raise ReaderError(f"not a DXF file ({strict_message})", name)
+        problems = [str(e.message) for e in auditor.errors] + [str(f.message) for f in auditor.fixes]
+        detail = "; ".join(problems[:3]) or strict_message
+        _warn(name, f"damaged DXF read with ezdxf.recover ({detail})")
+        return doc
+    except ReaderError:
+        raise
+    except DXFError as exc:
+        message, line = _split_line(str(exc))
+        raise ReaderError(f"invalid DXF: {message}", name, line) from None
+    except (OSError, UnicodeError, ValueError) as exc:
+        raise ReaderError(f"cannot read DXF: {exc}", name) from None
+
+
+def _split_line(message: str) -> tuple[str, int | None]:
+    message = message.replace("DXFStructureError: ", "").replace("\n", " ").strip()
+    match = _LINE_RE.search(message)
+    if match is None:
+        return message, None
+    return (message[: match.start()] + message[match.end():]).strip().rstrip(".") or message, int(match.group(1))
+
+
+def _truncated(name: str) -> str | None:
+    """Why an ASCII DXF is cut off before its ENTITIES section ends, or None.
+
+    Entities lost to a truncation cannot be recovered; a file that ends after a complete
+    ENTITIES section (only OBJECTS or the EOF tag missing) is left to ``ezdxf.recover``.
+    """
+    with open(name, "rb") as stream:
+        head = stream.read(22)
+        if head.startswith(b"AutoCAD Binary DXF"):
+            return None
+        data = head + stream.read()
+    lines = data.decode("latin-1").splitlines()
+    tags = [(lines[i].strip(), lines[i + 1].strip()) for i in range(0, len(lines) - 1, 2)]
+    if not tags or tags[0][0] not in {"0", "999"}:
+        return None  # not DXF-shaped at all: recover reports the line
+    if tags[-1] == ("0", "EOF"):
+        return None
+    in_entities = seen_entities = False
+    for previous, tag in zip([("", "")] + tags, tags):
+        if previous == ("0", "SECTION") and tag == ("2", "ENTITIES"):
+            in_entities = seen_entities = True
+        elif in_entities and tag == ("0", "ENDSEC"):
+            return None
+    if in_entities:
+        return f"the file ends at line {len(lines)} inside the ENTITIES section (no ENDSEC, no EOF)"
+    if not seen_entities:
+        return f"the file ends at line {len(lines)} before the ENTITIES section (no EOF)"
+    return None
+
+
+def _unit_scale(doc, name: str) -> float:
+    code = int(doc.header.get("$INSUNITS", 0) or 0)
+    if code == 0:
+        _warn(name, "$INSUNITS is 0 (unitless) or missing; assuming mm")
+        return 1.0
+    if code not in INSUNITS_TO_MM:
+        raise ReaderError(f"unknown $INSUNITS {code} (expected 0…24)", name)
+    return INSUNITS_TO_MM[code]
+
+
+# -- entities --------------------------------------------------------------------------
+def _walk(layout, keep: set[str] | None, name: str, parent_layer: str | None = None,
+          parent_ok: bool = True, where: str = "") -> Iterator[tuple[object, str, bool]]:
+    """Entities in file order with INSERTs exploded: (entity, location text, layer kept)."""
+    for entity in layout:
+        layer = str(entity.dxf.get("layer", "0"))
+        if parent_layer is not None and layer == "0":
+            layer = parent_layer
+        ok = parent_ok and (keep is None or layer.casefold() in keep)
+        label = _label(entity, where)
+        if entity.dxftype() != "INSERT":
+            yield entity, label, ok
+            continue
+        if not ok:
+            continue
+        try:
+            inserts = list(entity.multi_insert()) if entity.mcount > 1 else [entity]
+            for insert in inserts:
+                skipped = []
+                children = list(insert.virtual_entities(
+                    skipped_entity_callback=lambda e, reason: skipped.append((e, reason))))
+                inside = f"INSERT {_handle(entity).removeprefix('handle ')}" + (f" in {where}" if where else "")
+                for child, reason in skipped:
+                    _warn(name, f"skipped {_label(child, inside)}: {reason}")
+                yield from _walk(children, keep, name, layer, ok, inside)
+        except RecursionError:
+            raise ReaderError(f"{label}: block references itself", name) from None
+        except DXFError as exc:
+            raise ReaderError(f"{label}: {exc}", name) from None
+
+
+def _handle(entity) -> str:
+    handle = entity.dxf.get("handle")
+    source = entity
+    while handle is None and getattr(source, "source_of_copy", None) is not None:
+        source = source.source_of_copy
+        handle = source.dxf.get("handle")
+    return f"handle {handle}" if handle is not None else "no handle"
+
+
+def _label(entity, where: str) -> str:
+    """``TEXT entity (handle 2F)``, inside blocks ``TEXT entity (handle 33 in INSERT 2A)``."""
+    return f"{entity.dxftype()} entity ({_handle(entity)}{' in ' + where if where else ''})"
+
+
+def _convert(entity, label: str, scale: float, tolerance: float, name: str) -> Piece | None:
+    kind = entity.dxftype()
+    converter = CONVERTERS.get(kind)
+    if converter is None:
+        _warn(name, f"skipped {label}")
+        return None
+    try:
+        piece = converter(entity, scale, tolerance)
+    except Unsupported as exc:
+        _warn(name, f"skipped {label}: {exc}")
+        return None
+    except (BadGeometry, GeometryError, DXFError, ValueError, ArithmeticError) as exc:
+        raise ReaderError(f"{label}: {exc}", name) from None
+    if piece is None:
+        _warn(name, f"dropped zero-length {label}")
+    elif piece.dropped:
+        _warn(name, f"dropped {piece.dropped} zero-length segment(s) of {label}")
+    return piece
+
+
+# -- contours --------------------------------------------------------------------------
+def _contours(pieces: list[Piece], tolerance: float, name: str) -> list[Contour]:
+    """Closed pieces alone, open pieces chained; ordered by their first piece in the file."""
+    closed = [i for i, p in enumerate(pieces) if np.linalg.norm(p.end - p.start) <= tolerance]
+    is_closed = set(closed)
+    open_ = [i for i in range(len(pieces)) if i not in is_closed]
+    chains = [[(i, False)] for i in closed]
+    chains += [[(open_[j], rev) for j, rev in chain]
+               for chain in chain_pieces([(pieces[i].start, pieces[i].end) for i in open_], tolerance)]
+    chains.sort(key=lambda c: min(i for i, _ in c))
+    contours = []
+    for chain in chains:
+        segments: list = []
+        for index, rev in chain:
+            piece = pieces[index]
+            segments += [s.reversed() for s in reversed(piece.segments)] if rev else list(piece.segments)
+        first_index, first_rev = chain[0]
+        z = float((pieces[first_index].end if first_rev else pieces[first_index].start)[2])
+        z_all = np.concatenate([pieces[i].z_values for i, _ in chain])
+        if np.max(np.abs(z_all - z)) > tolerance:
+            _warn(name, f"contour {len(contours) + 1} is not planar (z {z_all.min():.6g} … "
+                        f"{z_all.max():.6g} mm); projected onto z = {z:.6g} mm")
+        contours.append(Contour(tuple(segments), z))
+    return contours
+
+
+def _warn(name: str, message: str) -> None:
+    """One ``UserWarning`` ``part.dxf: message``, attributed to the caller of read_dxf."""
+    frame, level = sys._getframe(1), 2
+    while frame is not None and frame.f_globals.get("__name__", "").startswith("postproc.readers"):
+        frame, level = frame.f_back, level + 1
+    warnings.warn(f"{name}: {message}", UserWarning, stacklevel=level)
