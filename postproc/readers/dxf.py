@@ -48,7 +48,7 @@ from ezdxf import recover
 from ezdxf.lldxf.const import DXFError, DXFStructureError
 
 from ..errors import GeometryError, ReaderError
-from ..geometry import Contour, Part
+from ..geometry import Contour, Line, Part
 from ._dxf_chain import chain_pieces
 from ._dxf_entities import CONVERTERS, BadGeometry, Piece, Unsupported
 
@@ -283,6 +283,8 @@ def _contours(pieces: list[Piece], tolerance: float, name: str) -> list[Contour]
         for index, rev in chain:
             piece = pieces[index]
             segments += [s.reversed() for s in reversed(piece.segments)] if rev else list(piece.segments)
+        is_loop = bool(np.linalg.norm(_end3(pieces, chain[-1]) - _start3(pieces, chain[0])) <= tolerance)
+        segments = _snap_lines(segments, is_loop)
         first_index, first_rev = chain[0]
         z = float((pieces[first_index].end if first_rev else pieces[first_index].start)[2])
         z_all = np.concatenate([pieces[i].z_values for i, _ in chain])
@@ -291,6 +293,36 @@ def _contours(pieces: list[Piece], tolerance: float, name: str) -> list[Contour]
                         f"{z_all.max():.6g} mm); projected onto z = {z:.6g} mm")
         contours.append(Contour(tuple(segments), z))
     return contours
+
+
+def _start3(pieces: list[Piece], link: tuple[int, bool]) -> np.ndarray:
+    index, rev = link
+    return pieces[index].end if rev else pieces[index].start
+
+
+def _end3(pieces: list[Piece], link: tuple[int, bool]) -> np.ndarray:
+    index, rev = link
+    return pieces[index].start if rev else pieces[index].end
+
+
+def _snap_lines(segments: list, loop: bool) -> list:
+    """Close the gaps (≤ join tolerance) at joints by moving the end point of a Line.
+
+    Lines stay lines when an end moves; arcs and splines keep their exact geometry, so
+    a gap between two curves is left as it is (it is within the join tolerance).
+    """
+    segments = list(segments)
+    joints = range(len(segments) if loop and len(segments) > 1 else len(segments) - 1)
+    for i in joints:
+        j = (i + 1) % len(segments)
+        a, b = segments[i], segments[j]
+        if np.array_equal(a.end, b.start):
+            continue
+        if b.kind == "line" and np.hypot(*(b.end - a.end)) > 0.0:
+            segments[j] = Line(a.end, b.end)
+        elif a.kind == "line" and np.hypot(*(b.start - a.start)) > 0.0:
+            segments[i] = Line(a.start, b.start)
+    return segments
 
 
 def _warn(name: str, message: str) -> None:
