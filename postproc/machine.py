@@ -10,7 +10,7 @@ Files are read with PyYAML's safe loader only: a tag that would build a Python o
 (``!!python/object/apply:os.system``) is a :class:`~postproc.errors.MachineError`,
 never executed.  Every validation error reads ``file:line: field: what; got ...``
 with the line taken from the YAML node marks; a missing field names the line of the
-mapping that should hold it.
+key that holds the mapping it is missing from (the first line for a top-level field).
 
 Schema (``?`` = optional, with its default)::
 
@@ -307,6 +307,7 @@ class _Doc:
         self.source = source
         self.key_lines: dict[tuple[str, ...], int] = {}
         self.map_lines: dict[tuple[str, ...], int] = {}
+        self.root_line: int | None = None
 
     def error(self, message: str, line: int | None) -> MachineError:
         return MachineError(message, path=self.source, line=line)
@@ -319,7 +320,7 @@ class _Doc:
             if path in self.map_lines:
                 return self.map_lines[path]
             path = path[:-1]
-        return self.map_lines.get((), None)
+        return self.map_lines.get((), self.root_line)
 
 
 def _index_lines(doc: _Doc, node: yaml.Node, path: tuple[str, ...]) -> None:
@@ -348,8 +349,8 @@ def _index_lines(doc: _Doc, node: yaml.Node, path: tuple[str, ...]) -> None:
 def _parse_yaml(text: str, source: str) -> tuple[Any, _Doc]:
     """Safe-load ``text``; return (data, line index).  YAML problems -> MachineError."""
     doc = _Doc(source)
-    loader = yaml.SafeLoader(text)
     try:
+        loader = yaml.SafeLoader(text)
         try:
             node = loader.get_single_node()
             if node is None:
@@ -358,6 +359,7 @@ def _parse_yaml(text: str, source: str) -> tuple[Any, _Doc]:
                     + ", ".join(_TOP_REQUIRED),
                     None,
                 )
+            doc.root_line = node.start_mark.line + 1
             _index_lines(doc, node, ())
             data = loader.construct_document(node)
         finally:
@@ -365,20 +367,35 @@ def _parse_yaml(text: str, source: str) -> tuple[Any, _Doc]:
     except yaml.constructor.ConstructorError as exc:
         mark = exc.problem_mark or exc.context_mark
         line = None if mark is None else mark.line + 1
-        raise doc.error(
-            f"YAML tag not allowed (only plain data is read, with the safe loader): "
-            f"{exc.problem}",
-            line,
-        ) from None
+        if exc.problem and "constructor for the tag" in exc.problem:
+            message = (
+                "YAML tag not allowed (only plain data is read, with the safe loader): "
+                f"{exc.problem}"
+            )
+        else:
+            message = f"not valid YAML: {exc.problem or exc}"
+        raise doc.error(message, line) from None
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         line = None if mark is None else mark.line + 1
-        what = " ".join(p for p in (exc.context, exc.problem) if p)
-        raise doc.error(f"not valid YAML: ", line) from None
+        what = exc.problem or "syntax error"
+        if exc.context:
+            what += f" ({exc.context})"
+        raise doc.error(f"not valid YAML: {what}", line) from None
+    except yaml.reader.ReaderError as exc:
+        line = text.count("\n", 0, exc.position) + 1
+        char = f"#x{exc.character:04x}" if isinstance(exc.character, int) else repr(exc.character)
+        raise doc.error(
+            f"not valid YAML: unacceptable character {char} "
+            f"(special characters are not allowed)",
+            line,
+        ) from None
     except yaml.YAMLError as exc:
-        raise doc.error(f"not valid YAML: {exc}", None) from None
+        raise doc.error("not valid YAML: " + " ".join(str(exc).split()), None) from None
     except RecursionError:
-        raise doc.error("not valid YAML: nesting too deep", None) from None
+        raise doc.error("not valid YAML: nesting too deep (or a recursive alias)", None) from None
+    except ValueError as exc:  # e.g. an integer longer than Python's int_max_str_digits
+        raise doc.error(f"not valid YAML: {exc}", None) from None
     return data, doc
 
 
@@ -451,7 +468,7 @@ class _Checker:
             if key not in value:
                 raise self.doc.error(
                     f"{_dotted(path + (key,))}: missing required field",
-                    self.doc.map_lines.get(path, self.doc.line_of(path)),
+                    self.doc.line_of(path),
                 )
         return value
 
@@ -575,7 +592,7 @@ class _Checker:
                 raise self.doc.error(
                     f"axes: missing axis {axis!r} required by kinematics {kinematics} "
                     f"({', '.join(joints)})",
-                    self.doc.map_lines.get(path, self.doc.line_of(path)),
+                    self.doc.line_of(path),
                 )
         return {axis: self.axis(value[axis], axis, kinematics) for axis in joints}
 
