@@ -364,6 +364,8 @@ def _parse_yaml(text: str, source: str) -> tuple[Any, _Doc]:
             data = loader.construct_document(node)
         finally:
             loader.dispose()
+    except MachineError:
+        raise  # our own (empty file, duplicate key); it is a ValueError too
     except yaml.constructor.ConstructorError as exc:
         mark = exc.problem_mark or exc.context_mark
         line = None if mark is None else mark.line + 1
