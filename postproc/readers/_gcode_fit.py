@@ -2,7 +2,8 @@
 
 A CAM post writes a smooth curve as many short G1 chords. ``fit_line_runs`` finds runs of
 consecutive lines whose direction turns by at most ``corner_angle_deg`` at each joint, fits each
-run of at least ``MIN_FIT_MOVES`` lines with a cubic smoothing spline (FITPACK ``splprep``) and
+run of at least ``MIN_FIT_MOVES`` lines with a least-squares cubic spline on uniform knots
+(``scipy.interpolate.make_lsq_spline``, the fewest knot spans that pass) and
 keeps the spline only if the Hausdorff distance between it and the original polyline (every
 vertex, every edge, and every point of the spline) is within ``tolerance_mm``. A run that does
 not fit is split at its sharpest joint and retried; pieces shorter than ``MIN_FIT_MOVES`` stay
@@ -12,9 +13,10 @@ lines. The spline starts and ends exactly on the run's first and last vertex.
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
-from scipy.interpolate import BSpline, splprep
+from scipy.interpolate import BSpline, make_lsq_spline
 
 from ..geometry import Line, Spline
 
@@ -25,9 +27,9 @@ MIN_FIT_MOVES = 4
 _DEGREE = 3
 #: Weight of the run's end points in the least-squares fit (they are snapped exactly afterwards).
 _END_WEIGHT = 100.0
-#: Smoothing targets tried in turn, as RMS residual / tolerance: the first (smoothest, fewest
-#: knots) that passes verification wins.
-_RMS_FACTORS = (0.5, 0.35, 0.25, 0.15, 0.08)
+#: Growth of the number of knot spans between attempts: the first (fewest spans) that passes
+#: verification wins.
+_SPAN_GROWTH = 1.5
 #: Points per edge at which the polyline is checked against the spline (besides its vertices).
 _EDGE_CHECKS = 8
 #: Spline samples per knot span when checking the spline against the polyline.
@@ -110,24 +112,23 @@ def _fit_run(vertices: np.ndarray, tolerance_mm: float) -> Spline | None:
     u[0::2], u[1::2] = u_vertices, 0.5 * (u_vertices[:-1] + u_vertices[1:])
     weights = np.ones(len(data))
     weights[0] = weights[-1] = _END_WEIGHT
-    for factor in _RMS_FACTORS:
-        smoothing = len(data) * (factor * tolerance_mm) ** 2
+    pieces = 1
+    while pieces < n_edges:
+        inner = np.linspace(u[0], u[-1], pieces + 1)[1:-1]
+        knots = np.concatenate([[u[0]] * (_DEGREE + 1), inner, [u[-1]] * (_DEGREE + 1)])
         try:
-            (knots, coefficients, _), _ = splprep(
-                data.T, w=weights, u=u, ub=u[0], ue=u[-1], k=_DEGREE, s=smoothing, quiet=1
-            )
-        except (ValueError, TypeError):  # FITPACK refuses degenerate data
-            return None
-        knots = np.asarray(knots)
-        n_control = len(knots) - _DEGREE - 1
-        control = np.column_stack([coefficients[0][:n_control], coefficients[1][:n_control]])
-        pieces = len(np.unique(knots)) - 1
-        if pieces >= n_edges:
-            return None  # no simpler than the facets themselves
-        control[0], control[-1] = vertices[0], vertices[-1]
-        curve = BSpline(knots, control, _DEGREE, extrapolate=False)
-        if polyline_spline_distance_mm(vertices, curve, u_vertices) <= tolerance_mm:
-            return Spline(control, knots, _DEGREE)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                curve = make_lsq_spline(u, data, knots, k=_DEGREE, w=weights)
+        except (ValueError, np.linalg.LinAlgError):  # a knot span without data (Schoenberg-Whitney)
+            curve = None
+        if curve is not None and np.all(np.isfinite(curve.c)):
+            control = np.array(curve.c, dtype=np.float64)
+            control[0], control[-1] = vertices[0], vertices[-1]
+            curve = BSpline(knots, control, _DEGREE, extrapolate=False)
+            if polyline_spline_distance_mm(vertices, curve, u_vertices) <= tolerance_mm:
+                return Spline(control, knots, _DEGREE)
+        pieces = max(pieces + 1, int(math.ceil(pieces * _SPAN_GROWTH)))
     return None
 
 

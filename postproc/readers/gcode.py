@@ -51,6 +51,8 @@ ARC_RADIUS_REL_TOLERANCE = 0.001
 # R arcs: the radius may fall short of half the chord by this much (RADIUS_TOLERANCE_INCH/_MM);
 # within it the arc is a half circle. Centres closer than this to the start are a zero radius.
 ARC_RADIUS_SHORT_TOLERANCE = {"in": 0.00005, "mm": 0.00005 * MM_PER_INCH}  # in program units
+#: R arcs whose half chord is within this fraction of |R| are half circles (rs274ngc TINY).
+_HALF_CIRCLE_RELATIVE = 1e-12
 #: P on G2/G3 must be an integer to within this.
 _P_INTEGER_TOLERANCE = 1e-9
 
@@ -311,7 +313,8 @@ class _Program:
         if half - radius > short_tol_mm:
             raise self.error(f"{name} arc radius R{radius_mm / scale:g} is too small to reach the end point "
                              f"(half the chord is {half / scale:.6g} {self.units})")
-        half = min(half, radius)
+        if half / radius > 1.0 - _HALF_CIRCLE_RELATIVE:
+            half = radius
         # Centre on the chord's perpendicular bisector, to the right of the chord for G2 with
         # R > 0 (and G3 with R < 0), to the left otherwise.
         right = clockwise == (radius_mm > 0)
