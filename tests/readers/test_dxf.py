@@ -9,6 +9,8 @@ from __future__ import annotations
 import math
 import random
 import re
+import shutil
+import subprocess
 import warnings
 from pathlib import Path
 
@@ -621,12 +623,16 @@ def test_insert_of_a_missing_block(drawing):
 
 
 # -- 8. the bundled sample -----------------------------------------------------------------------
-def test_bundled_sample_matches_its_closed_form():
-    import importlib.util
+def _sample_script():
+    """samples/make_samples.py as a namespace (runpy: no bytecode written into samples/)."""
+    import runpy
+    from types import SimpleNamespace
 
-    spec = importlib.util.spec_from_file_location("make_samples", ROOT / "samples" / "make_samples.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    return SimpleNamespace(**runpy.run_path(str(ROOT / "samples" / "make_samples.py"), run_name="make_samples"))
+
+
+def test_bundled_sample_matches_its_closed_form():
+    module = _sample_script()
     part = read_quiet(ROOT / "samples" / "watch_plate.dxf")
     kinds = [[s.kind for s in c.segments] for c in part]
     assert len(part) == 4 and [c.closed for c in part] == [True, True, True, False]
@@ -643,3 +649,27 @@ def test_bundled_sample_matches_its_closed_form():
     assert part.contours[3].length == pytest.approx(dense, abs=1e-7)
     assert part.contours[3].length == pytest.approx(module.GROOVE_LENGTH_MM, abs=ATOL_MM)
     assert part.length == pytest.approx(module.TOTAL_LENGTH_MM, abs=ATOL_MM)
+
+
+def test_bundled_sample_files_are_up_to_date(tmp_path):
+    """The committed DXF and G-code are exactly what the script writes."""
+    module = _sample_script()
+    ezdxf.options.write_fixed_meta_data_for_testing = True
+    try:
+        module.make_dxf(tmp_path / "p.dxf")
+    finally:
+        ezdxf.options.write_fixed_meta_data_for_testing = False
+    module.make_ngc(tmp_path / "p.ngc")
+    assert (tmp_path / "p.dxf").read_bytes() == (ROOT / "samples" / "watch_plate.dxf").read_bytes()
+    assert (tmp_path / "p.ngc").read_text() == (ROOT / "samples" / "watch_plate.ngc").read_text()
+
+
+@pytest.mark.skipif(shutil.which("rs274") is None, reason="LinuxCNC rs274 not installed")
+def test_bundled_gcode_loads_in_rs274():
+    result = subprocess.run(["rs274", "-g", str(ROOT / "samples" / "watch_plate.ngc")],
+                            input="", capture_output=True, text=True, timeout=60)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert "error" not in (result.stdout + result.stderr).lower()
+    assert "PROGRAM_END()" in result.stdout
+    # rs274's canonical arcs: 4 fillets + 2 slot ends + 1 hole
+    assert result.stdout.count("ARC_FEED(") == 7
