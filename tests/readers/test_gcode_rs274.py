@@ -1,0 +1,237 @@
+"""Differential test: the G-code reader against LinuxCNC's own interpreter ``rs274 -g``.
+
+rs274 prints canonical machining calls with 4 decimals in program units. Every XY feed move it
+prints (STRAIGHT_FEED, ARC_FEED with their XY projection) must be one segment of the Part, in
+order, with the same end point and arc centre (to the printed rounding), the same direction and
+turns, and the same Z; the total feed path length is compared too, with a bound derived from
+the rounding of rs274's numbers.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import shutil
+import subprocess
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from postproc.errors import ReaderError
+from postproc.readers.gcode import read_gcode
+
+RS274 = shutil.which("rs274")
+pytestmark = pytest.mark.skipif(RS274 is None, reason="LinuxCNC rs274 not installed")
+
+REPO = Path(__file__).resolve().parents[2]
+NCFILES = Path("/usr/share/linuxcnc/ncfiles")
+#: rs274 rounds to 4 decimals: half a unit of the last digit, plus a hair for float noise.
+PRINT_ATOL = 0.5e-4 + 1e-9
+#: XY moves shorter than this in rs274's printed numbers are zero-length (dropped by the reader).
+ZERO_PRINTED = 1e-6
+
+_CALL = re.compile(r"^\s*\d+\s+N\S*\s+(STRAIGHT_FEED|STRAIGHT_TRAVERSE|ARC_FEED|USE_LENGTH_UNITS)\((.*)\)\s*$")
+
+OWN_PROGRAMS = {
+    "square_arcs_mm": """G21 G90 G17
+G0 X0 Y0 Z1
+G1 Z-0.1 F100
+G1 X2
+G3 X3 Y1 I0 J1
+G1 Y2
+G2 X2 Y3 R1
+G1 X0
+G3 X0 Y0 I0 J-1.5
+G0 Z1
+M2
+""",
+    "inch_r_arcs": """G20 G90
+G0 X0.1 Y0.2 Z0.1
+G1 Z-0.01 F10
+G2 X1.1 Y0.2 R0.5
+G2 X0.6 Y0.7 R-0.5
+G3 X0.1 Y0.2 R0.5
+G1 X0.3 Y0.25
+G0 Z0.1
+M2
+""",
+    "incremental_and_modal": """G21 G91
+G0 X1 Y1
+G1 X2 F50
+Y0.5
+G3 X-1 Y1 I0 J1
+X-1 Y-1 I-1 J0
+G90
+G1 X1 Y1
+M2
+""",
+    "absolute_centres_turns": """G21 G90.1
+G0 X3 Y2
+G1 F30
+G3 X2 Y3 I2 J2 P2
+G2 X1 Y2 I2 J2
+G3 X3 Y2 I2 J2 P3
+G91.1
+G2 X3 Y2 I-0.5 J0
+M30
+""",
+    "ramps_helix_and_levels": """G21
+G0 X0 Y0 Z0.5
+G1 Z0 F60
+G1 X1
+G1 X2 Z-0.2
+G1 X3
+G2 X3 Y0 I0.5 J0 Z-0.4
+G1 Y1
+G1 Z-0.6
+G1 X0
+G0 Z1
+M2
+""",
+    "comments_numbers_case": """%
+(program header)
+n10 g21 g90 g64 p0.01
+N20 g0 x0 y0 ; rapid
+n30 G01 X 1 . 25 Y+.5 F 120 (spaces inside words)
+n40 g2 x2.5 y0.5 i0.625 j0
+n50 g3 x3.75 y0.5 r0.625
+n60 M5
+N70 m2
+%
+""",
+    "dense_facets": "G21 G0 X1 Y0\nG1 F100\n" + "\n".join(
+        f"X{math.cos(a):.6f} Y{math.sin(a):.6f}" for a in np.linspace(0.0, 2 * math.pi, 121)[1:]
+    ) + "\nM2\n",
+}
+
+
+@dataclass
+class Move:
+    kind: str  # "line" | "arc"
+    start: np.ndarray  # (2,) program units
+    end: np.ndarray
+    z: float
+    center: np.ndarray | None = None
+    rotation: int = 0
+
+    def length(self) -> float:
+        if self.kind == "line":
+            return float(np.hypot(*(self.end - self.start)))
+        radius = float(np.hypot(*(self.start - self.center)))
+        a0 = math.atan2(*(self.start - self.center)[::-1])
+        a1 = math.atan2(*(self.end - self.center)[::-1])
+        if float(np.hypot(*(self.end - self.start))) <= 2 * PRINT_ATOL:
+            span = 2 * math.pi
+        else:
+            span = ((a1 - a0) if self.rotation > 0 else (a0 - a1)) % (2 * math.pi)
+        return radius * (span + 2 * math.pi * (abs(self.rotation) - 1))
+
+    def length_bound(self) -> float:
+        """How far the length can be off because every printed coordinate is rounded."""
+        if self.kind == "line":
+            return 4 * PRINT_ATOL
+        radius = max(float(np.hypot(*(self.start - self.center))), 1e-3)
+        sweep = self.length() / radius
+        return 4 * PRINT_ATOL * (sweep + 2.0)
+
+
+def run_rs274(program: Path, workdir: Path) -> tuple[list[Move], float]:
+    """(XY feed moves, mm per program unit) from ``rs274 -g`` in ``workdir``."""
+    done = subprocess.run([RS274, "-g", str(program)], cwd=workdir, capture_output=True, text=True,
+                          timeout=60, stdin=subprocess.DEVNULL)
+    assert done.returncode == 0, f"rs274 rejected {program}:\n{done.stdout[-2000:]}\n{done.stderr[-2000:]}"
+    position = np.zeros(3)
+    scale = 1.0
+    moves: list[Move] = []
+    for line in done.stdout.splitlines():
+        match = _CALL.match(line)
+        if match is None:
+            continue
+        name, args = match.groups()
+        if name == "USE_LENGTH_UNITS":
+            scale = 25.4 if "INCHES" in args else 1.0
+            continue
+        values = [float(v) for v in args.split(",")]
+        if name == "ARC_FEED":
+            end1, end2, c1, c2, rotation, end3 = values[:6]
+            target = np.array([end1, end2, end3])
+            moves.append(Move("arc", position[:2].copy(), target[:2], end3, np.array([c1, c2]), int(rotation)))
+        else:
+            target = np.array(values[:3])
+            if name == "STRAIGHT_FEED" and np.hypot(*(target[:2] - position[:2])) > ZERO_PRINTED:
+                moves.append(Move("line", position[:2].copy(), target[:2], target[2]))
+        position = target
+    return moves, scale
+
+
+def programs() -> list:
+    cases = [pytest.param(("own", name), id=name) for name in OWN_PROGRAMS]
+    for path in sorted((REPO / "samples").glob("*.ngc")):
+        cases.append(pytest.param(("file", path), id=f"samples/{path.name}"))
+    for name in ("arcspiral.ngc", "cds.ngc"):
+        cases.append(pytest.param(("file", NCFILES / name), id=f"linuxcnc/{name}"))
+    return cases
+
+
+@pytest.mark.parametrize("case", programs())
+def test_reader_matches_rs274(tmp_path, case):
+    kind, what = case
+    if kind == "own":
+        path = tmp_path / f"{what}.ngc"
+        path.write_text(OWN_PROGRAMS[what])
+    else:
+        if not what.exists():
+            pytest.skip(f"{what} not present")
+        path = tmp_path / what.name
+        shutil.copyfile(what, path)
+    moves, scale = run_rs274(path, tmp_path)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # ramps are reported by a warning; checked elsewhere
+        part = read_gcode(path)
+    segs = [(seg, contour.z_mm) for contour in part.contours for seg in contour.segments]
+    assert len(segs) == len(moves), f"{len(segs)} segments, rs274 has {len(moves)} XY feed moves"
+    assert moves, "the program has no XY feed moves"
+    total_bound = 0.0
+    for index, ((seg, z_mm), move) in enumerate(zip(segs, moves)):
+        where = f"move {index} ({move.kind} to {move.end.tolist()})"
+        assert seg.kind == move.kind, where
+        np.testing.assert_allclose(seg.start / scale, move.start, atol=PRINT_ATOL, rtol=0, err_msg=where)
+        np.testing.assert_allclose(seg.end / scale, move.end, atol=PRINT_ATOL, rtol=0, err_msg=where)
+        assert abs(z_mm / scale - move.z) <= PRINT_ATOL, where
+        if move.kind == "arc":
+            np.testing.assert_allclose(seg.center / scale, move.center, atol=PRINT_ATOL, rtol=0, err_msg=where)
+            assert math.copysign(1, seg.sweep_rad) == math.copysign(1, move.rotation), where
+            turns = math.ceil(abs(seg.sweep_rad) / (2 * math.pi) - 1e-9)
+            assert turns == abs(move.rotation), where
+        bound = move.length_bound()
+        total_bound += bound
+        assert abs(seg.length / scale - move.length()) <= bound, where
+    expected = sum(m.length() for m in moves)
+    assert abs(part.length / scale - expected) <= total_bound
+
+
+def test_reader_rejects_what_rs274_rejects(tmp_path):
+    """Arc errors: both interpreters refuse the same programs (rs274 with exit status 1)."""
+    bad = {
+        "radius_mismatch": "G21 G0 X0 Y0\nG1 F10 X0\nG2 X2.05 Y0 I1 J0\nM2\n",
+        "r_too_small": "G21 G0 X0 Y0\nG1 F10 X1\nG2 X1.5 R0.2\nM2\n",
+        "r_same_point": "G21 G1 X1 F10\nG2 X1 R1\nM2\n",
+        "p_not_integer": "G21 G1 X1 F10\nG2 X1 I1 P2.5\nM2\n",
+        "k_in_xy": "G21 G1 X1 F10\nG2 X1 I1 K1\nM2\n",
+        "mixed_r_ijk": "G21 G1 X1 F10\nG2 X3 R1 I1\nM2\n",
+        "two_motion_codes": "G1 G0 X1 F10\nM2\n",
+        "nested_comment": "G1 X2 F10 (a (b) c)\nM2\n",
+        "n_not_first": "G1 X1 F10 N5\nM2\n",
+        "axes_without_motion": "X1\nM2\n",
+    }
+    for name, text in bad.items():
+        path = tmp_path / f"{name}.ngc"
+        path.write_text(text)
+        done = subprocess.run([RS274, "-g", str(path)], cwd=tmp_path, capture_output=True, text=True,
+                              timeout=60, stdin=subprocess.DEVNULL)
+        assert done.returncode != 0, f"rs274 accepted {name}"
+        with pytest.raises(ReaderError, match=re.escape(str(path)) + r":\d+: "):
+            read_gcode(path)
