@@ -22,8 +22,9 @@ Lines and arcs together: 20 + 2.3π = 27.225663103256522 mm; with the groove
 The G-code is what a CAM post would emit for the same part: G21 G90 G17, rapids and
 Z plunges between contours, G2/G3 arcs with I J (incremental centre), the spline as a
 run of G1 moves with chord deviation ≤ 0.5 µm, M2. Run ``python samples/make_samples.py``
-to regenerate both files (deterministic output); the generated files are committed as
-inputs.
+to regenerate both files; the generated files are committed as inputs. The geometry is
+deterministic; ezdxf orders the DXF OBJECTS section by hash, so use ``PYTHONHASHSEED=0`` for
+byte-identical files (the committed ones were written that way).
 """
 
 from __future__ import annotations

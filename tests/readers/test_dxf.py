@@ -651,6 +651,15 @@ def test_bundled_sample_matches_its_closed_form():
     assert part.length == pytest.approx(module.TOTAL_LENGTH_MM, abs=ATOL_MM)
 
 
+def _sections(path, names=("HEADER", "BLOCKS", "ENTITIES")):
+    lines = Path(path).read_text().splitlines()
+    out = {}
+    for name in names:
+        start = lines.index(name)
+        out[name] = lines[start: lines.index("ENDSEC", start)]
+    return out
+
+
 def test_bundled_sample_files_are_up_to_date(tmp_path):
     """The committed DXF and G-code are exactly what the script writes."""
     module = _sample_script()
@@ -660,7 +669,9 @@ def test_bundled_sample_files_are_up_to_date(tmp_path):
     finally:
         ezdxf.options.write_fixed_meta_data_for_testing = False
     module.make_ngc(tmp_path / "p.ngc")
-    assert (tmp_path / "p.dxf").read_bytes() == (ROOT / "samples" / "watch_plate.dxf").read_bytes()
+    # ezdxf orders the OBJECTS section by hash (it varies with PYTHONHASHSEED): compare the
+    # geometry, i.e. the ENTITIES and BLOCKS sections and the header
+    assert _sections(tmp_path / "p.dxf") == _sections(ROOT / "samples" / "watch_plate.dxf")
     assert (tmp_path / "p.ngc").read_text() == (ROOT / "samples" / "watch_plate.ngc").read_text()
 
 
