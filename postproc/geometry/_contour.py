@@ -76,6 +76,16 @@ class Contour:
     def closed(self) -> bool:
         return float(np.hypot(*(self.end - self.start))) <= CLOSED_TOLERANCE_MM
 
+    @property
+    def breakpoints(self) -> np.ndarray:
+        """Contour arc lengths where the path is not analytic: joints and spline knots."""
+        parts = [self._offsets[1:-1]]
+        for offset, seg in zip(self._offsets[:-1], self.segments):
+            inner = seg.breakpoints
+            if inner.size:
+                parts.append(offset + inner)
+        return np.unique(np.concatenate(parts))
+
     def locate(self, s) -> tuple[np.ndarray, np.ndarray]:
         """Segment index and local arc length for contour arc lengths ``s`` (any shape)."""
         s = np.clip(np.asarray(s, dtype=np.float64), 0.0, self.length)
@@ -85,56 +95,62 @@ class Contour:
         return index, local
 
     # -- evaluation ----------------------------------------------------------------
-    def _evaluate(self, s, what: str) -> np.ndarray:
+    def frame(self, s, index=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Point ``s.shape + (2,)``, unit tangent ``s.shape + (2,)`` and signed curvature
+        ``s.shape`` at contour arc lengths ``s``.
+
+        index : optional int array of s's shape: evaluate on that segment (its local arc
+            length is s − segment offset, clipped to the segment), e.g. to take the one-sided
+            tangent at the end of a segment instead of the next segment's.
+        """
         s = np.asarray(s, dtype=np.float64)
-        index, local = self.locate(s)
+        if index is None:
+            index, local = self.locate(s)
+        else:
+            index = np.broadcast_to(np.asarray(index), s.shape)
+            lengths = np.diff(self._offsets)
+            local = np.clip(s - self._offsets[index], 0.0, lengths[index])
+        shape = s.shape
         index, local = index.reshape(-1), local.reshape(-1)
-        width = 1 if what == "curvature" else 2
-        out = np.empty((index.size, width))
+        point = np.empty((index.size, 2))
+        tangent = np.empty((index.size, 2))
+        kappa = np.zeros(index.size)
         kind = self._kinds[index]
         row = self._table[index]
         lines = kind == _LINE
         if lines.any():
-            r, t = row[lines], local[lines]
-            if what == "point":
-                out[lines] = r[:, 0:2] + t[:, None] * r[:, 2:4]
-            elif what == "tangent":
-                out[lines] = r[:, 2:4]
-            else:
-                out[lines, 0] = 0.0
+            r = row[lines]
+            point[lines] = r[:, 0:2] + local[lines, None] * r[:, 2:4]
+            tangent[lines] = r[:, 2:4]
         arcs = kind == _ARC
         if arcs.any():
-            r, t = row[arcs], local[arcs]
+            r = row[arcs]
             sign, radius = r[:, 6], r[:, 4]
-            angle = r[:, 5] + sign * t / radius
+            angle = r[:, 5] + sign * local[arcs] / radius
             cos, sin = np.cos(angle), np.sin(angle)
-            if what == "point":
-                out[arcs] = r[:, 0:2] + radius[:, None] * np.column_stack([cos, sin])
-            elif what == "tangent":
-                out[arcs] = sign[:, None] * np.column_stack([-sin, cos])
-            else:
-                out[arcs, 0] = sign / radius
+            point[arcs] = r[:, 0:2] + radius[:, None] * np.column_stack([cos, sin])
+            tangent[arcs] = sign[:, None] * np.column_stack([-sin, cos])
+            kappa[arcs] = sign / radius
         others = np.flatnonzero(kind == _OTHER)
         if others.size:
             for seg_index in np.unique(index[others]):
                 pick = others[index[others] == seg_index]
-                values = getattr(self.segments[seg_index], what)(local[pick])
-                out[pick] = values.reshape(len(pick), width)
-        if what == "curvature":
-            return out[:, 0].reshape(s.shape)
-        return out.reshape(s.shape + (2,))
+                segment = self.segments[seg_index]
+                p, t, k = segment.frame(local[pick])
+                point[pick], tangent[pick], kappa[pick] = p, t, k
+        return point.reshape(shape + (2,)), tangent.reshape(shape + (2,)), kappa.reshape(shape)
 
     def point(self, s) -> np.ndarray:
         """Points at contour arc lengths ``s`` (any shape), ``s.shape + (2,)``, mm."""
-        return self._evaluate(s, "point")
+        return self.frame(s)[0]
 
     def tangent(self, s) -> np.ndarray:
         """Unit tangents at contour arc lengths ``s``, ``s.shape + (2,)``."""
-        return self._evaluate(s, "tangent")
+        return self.frame(s)[1]
 
     def curvature(self, s) -> np.ndarray:
         """Signed curvature at contour arc lengths ``s``, ``s.shape``, 1/mm."""
-        return self._evaluate(s, "curvature")
+        return self.frame(s)[2]
 
     def reversed(self) -> "Contour":
         return Contour(tuple(seg.reversed() for seg in reversed(self.segments)), self.z_mm)

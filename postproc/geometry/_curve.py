@@ -129,6 +129,29 @@ class ArcLengthCurve:
             kappa = cross / speed**3
         return np.where(speed > 0.0, kappa, 0.0)
 
+    def point_at_parameter(self, u) -> np.ndarray:
+        """Points at curve parameters ``u`` (no arc-length inversion), ``u.shape + (2,)``."""
+        lo, hi = self.u_range
+        return self._derivatives(np.clip(np.asarray(u, dtype=np.float64), lo, hi), 0)[0]
+
+    @property
+    def breakpoints(self) -> np.ndarray:
+        """Arc lengths inside the curve where it may not be analytic (interior knots)."""
+        inner = self._analytic_breaks()
+        return self.arc_length_at(inner) if inner.size else np.empty(0)
+
+    def _analytic_breaks(self) -> np.ndarray:
+        return np.empty(0)
+
+    def frame(self, s) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Point, unit tangent and signed curvature at arc lengths ``s`` in one inversion."""
+        point, d1, d2 = self._derivatives(self.parameter_at(s), 2)
+        cross = d1[..., 0] * d2[..., 1] - d1[..., 1] * d2[..., 0]
+        speed = np.hypot(d1[..., 0], d1[..., 1])
+        safe = np.where(speed > 0.0, speed, 1.0)
+        kappa = np.where(speed > 0.0, cross / safe**3, 0.0)
+        return point, d1 / safe[..., None], kappa
+
     @property
     def start(self) -> np.ndarray:
         return self._derivatives(np.asarray(self._u_breaks[0]), 0)[0]

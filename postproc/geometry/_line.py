@@ -60,6 +60,23 @@ class Line:
     def curvature(self, s) -> np.ndarray:
         return np.zeros(np.shape(s))
 
+    def parameter_at(self, s) -> np.ndarray:
+        """The curve parameter at arc lengths ``s``: arc length itself."""
+        return np.asarray(s, dtype=np.float64)
+
+    def point_at_parameter(self, u) -> np.ndarray:
+        """Points at curve parameters ``u`` (arc length here), ``u.shape + (2,)``."""
+        return self.point(u)
+
+    @property
+    def breakpoints(self) -> np.ndarray:
+        """Arc lengths inside the segment where it is not analytic: none."""
+        return np.empty(0)
+
+    def frame(self, s) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Point, unit tangent and signed curvature at arc lengths ``s``."""
+        return self.point(s), self.tangent(s), self.curvature(s)
+
     def reversed(self) -> "Line":
         return Line(self.end, self.start)
 

@@ -92,6 +92,12 @@ class Spline(ArcLengthCurve):
             out.append((a[2] - 2.0 * d1 * w[1] - point * w[2]) / w[0])
         return out
 
+    def _analytic_breaks(self) -> np.ndarray:
+        n = len(self.control_points)
+        inner = np.unique(self.knots[self.degree + 1 : n])
+        lo, hi = self.knots[self.degree], self.knots[n]
+        return inner[(inner > lo) & (inner < hi)]
+
     def reversed(self) -> "Spline":
         knots = (self.knots[0] + self.knots[-1]) - self.knots[::-1]
         weights = None if self.weights is None else self.weights[::-1]

@@ -1,0 +1,424 @@
+"""Chord error: the Hausdorff distance between desired and actual path in each interval.
+
+DESIGN §4–§5. In interval k the controller holds every joint velocity constant, so the
+tool, seen from the workpiece (table coordinates, centre at the origin), runs along
+
+    A_k(τ) = R(−α_k τ) [(1 − τ) p_k + τ R(α_k) p_{k+1}],   τ ∈ [0, 1]
+
+where α_k is the table rotation over the interval: 0 for a cartesian machine (the straight
+chord), −Δθ_k for a polar one (r and θ linear in time: an Archimedean spiral piece), free for
+the redundant one. The desired piece is D_k = {P(s) − c : s ∈ [s_k, s_{k+1}]}.
+
+e_k = max( max_s dist(D_k(s), A_k), max_τ dist(A_k(τ), D_k) )
+
+Each directed distance is sampled at ``samples + 1`` points, every sample is projected on the
+other curve by Newton's method (exact to rounding, no nearest-of-discrete-points), and the two
+largest sampled local maxima are refined by golden-section search. Intervals that straddle a
+segment joint are split there into pieces that each lie on one segment, so corners are exact.
+
+This replaces the thesis's measure (nearest of discrete points, §4.1.3), which over-estimates
+the error by up to the point spacing.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["relative_path", "ChordEvaluator", "chord_errors"]
+
+#: Newton iterations of a point-to-curve projection (quadratic convergence from a guess
+#: within a fraction of the interval: 5 reach rounding).
+_PROJECTION_STEPS = 6
+#: A projection whose last Newton step exceeds this (piece fraction) has not converged.
+_PROJECTION_CONVERGED = 1e-10
+#: Speed below this fraction of the piece's mid speed marks a stationary (cusp) parameter.
+_STATIONARY_SPEED = 1e-3
+#: Largest Newton step of a projection, as a fraction of the piece (two sample spacings).
+_MAX_NEWTON_STEP = 0.125
+#: Golden-section iterations refining a sampled maximum (bracket shrinks by 0.618^n).
+_REFINE_STEPS = 24
+#: A joint this close to a sample (mm) does not split the interval.
+_JOINT_TOLERANCE_MM = 1e-12
+_GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
+
+
+def _rotate(v: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    """R(angle) v for v of shape (..., 2) and angle of shape (...)."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.stack([c * v[..., 0] - s * v[..., 1], s * v[..., 0] + c * v[..., 1]], axis=-1)
+
+
+def _perp(v: np.ndarray) -> np.ndarray:
+    """J v: v rotated by +90°."""
+    return np.stack([-v[..., 1], v[..., 0]], axis=-1)
+
+
+def relative_path(p, q, alpha, tau) -> np.ndarray:
+    """Tool position relative to the workpiece during an interval (table coordinates).
+
+    p, q : (n, 2) float, mm — start and end sample of each interval, table coordinates
+    alpha : (n,) float, rad — table rotation over each interval
+    tau : (n, m) or (m,) float — normalised time in [0, 1]
+
+    Returns (n, m, 2) float, mm. τ = 0 gives p, τ = 1 gives q, for every α.
+    """
+    p, q = np.asarray(p, dtype=np.float64), np.asarray(q, dtype=np.float64)
+    alpha = np.asarray(alpha, dtype=np.float64)
+    tau = np.broadcast_to(np.asarray(tau, dtype=np.float64), (len(p), np.shape(tau)[-1]))
+    return _path(p[:, None, :], _rotate(q, alpha)[:, None, :], alpha[:, None], tau, 0)[0]
+
+
+def _path(p, r1, alpha, tau, order: int):
+    """A(τ) and its τ-derivatives up to ``order``; p, r1 (…, 2), alpha, tau (…)."""
+    d = r1 - p
+    w = p + tau[..., None] * d
+    back = -alpha * tau
+    out = [_rotate(w, back)]
+    if order >= 1:
+        out.append(_rotate(d - alpha[..., None] * _perp(w), back))
+    if order >= 2:
+        a = alpha[..., None]
+        out.append(_rotate(-2.0 * a * _perp(d) - a * a * w, back))
+    return out
+
+
+def _nearest_sample(x: np.ndarray, samples: np.ndarray, grid: np.ndarray) -> np.ndarray:
+    """Grid value of the sample (R, G, 2) nearest to each query x (R, m, 2) → (R, m).
+
+    A global start for the Newton projections: without it a far-off start converges to a
+    local, not the nearest, foot point and over-estimates the distance.
+    """
+    d2 = np.sum((x[:, :, None, :] - samples[:, None, :, :]) ** 2, axis=-1)
+    return grid[np.argmin(d2, axis=-1)]
+
+
+def _project_on_path(x, p, r1, alpha, tau) -> np.ndarray:
+    """Distance from points x (…, 2) to the paths A(τ), τ ∈ [0, 1], starting Newton at ``tau``."""
+    p, r1, alpha = (np.broadcast_to(v, np.shape(tau) + v.shape[len(np.shape(tau)):]) for v in (p, r1, np.asarray(alpha)[..., None]))
+    alpha = alpha[..., 0]
+
+    def distance(t, sel=slice(None)):
+        diff = _path(p[sel], r1[sel], alpha[sel], t, 0)[0] - x[sel]
+        return np.hypot(diff[..., 0], diff[..., 1])
+
+    def derivatives(t):
+        a, a1, a2 = _path(p, r1, alpha, t, 2)
+        return a - x, a1, a2
+
+    return _project(tau, distance, derivatives)
+
+
+def _project(t, distance, derivatives) -> np.ndarray:
+    """Foot-point distance by safeguarded Newton; entries that do not converge (a vanishing
+    derivative, as at the cusp where a thesis curve starts) finish by golden section on the
+    distance around the last iterate. Every iterate is a real point of the curve and the
+    best one is kept, so the result is an upper bound that converges to the distance."""
+    best = np.full(np.shape(t), np.inf)
+    step = np.zeros(np.shape(t))
+    typical_speed = np.hypot(*np.moveaxis(derivatives(np.full(np.shape(t), 0.5))[1], -1, 0))
+    for _ in range(_PROJECTION_STEPS):
+        diff, d1, d2 = derivatives(t)
+        best = np.minimum(best, np.hypot(diff[..., 0], diff[..., 1]))
+        t_new = _newton_step(t, diff, d1, d2)
+        step, t = t_new - t, t_new
+    best = np.minimum(best, distance(t))
+    # not converged: still moving, or parked where the derivative (nearly) vanishes, where
+    # g = (C − x)·C' is zero without C being the foot point
+    speed = np.hypot(*np.moveaxis(d1, -1, 0))
+    slow = (np.abs(step) > _PROJECTION_CONVERGED) | (speed < _STATIONARY_SPEED * typical_speed)
+    if slow.any():
+        sel = np.nonzero(slow)
+        lo = np.clip(t[sel] - _MAX_NEWTON_STEP, 0.0, 1.0)
+        hi = np.clip(t[sel] + _MAX_NEWTON_STEP, 0.0, 1.0)
+        best[sel] = np.minimum(best[sel], _golden_min(lambda u: distance(u, sel), lo, hi))
+    return best
+
+
+def _golden_min(f, lo, hi, steps: int = 48) -> np.ndarray:
+    """Minimum value of f on [lo, hi] per entry by golden section (f unimodal there)."""
+    x1 = hi - _GOLDEN * (hi - lo)
+    x2 = lo + _GOLDEN * (hi - lo)
+    f1, f2 = f(x1), f(x2)
+    best = np.minimum(np.minimum(f1, f2), np.minimum(f(lo), f(hi)))
+    for _ in range(steps):
+        left = f1 < f2
+        hi_new = np.where(left, x2, hi)
+        lo_new = np.where(left, lo, x1)
+        x_new = np.where(left, hi_new - _GOLDEN * (hi_new - lo_new), lo_new + _GOLDEN * (hi_new - lo_new))
+        f_new = f(x_new)
+        best = np.minimum(best, f_new)
+        x1, f1, x2, f2 = (
+            np.where(left, x_new, x2),
+            np.where(left, f_new, f2),
+            np.where(left, x1, x_new),
+            np.where(left, f1, f_new),
+        )
+        lo, hi = lo_new, hi_new
+    return best
+
+
+def _newton_step(t, diff, d1, d2) -> np.ndarray:
+    """One safeguarded Newton step on g(t) = (C(t) − x)·C'(t) for the foot point, t ∈ [0, 1].
+
+    The step is bounded by _MAX_NEWTON_STEP and falls back to a gradient step where g' ≤ 0
+    (or C' vanishes, as at a cusp). Callers keep the best distance over all iterates, each
+    a real point of the curve, so a poor step can never under- or over-state the result.
+    """
+    g = np.sum(diff * d1, axis=-1)
+    speed2 = np.sum(d1 * d1, axis=-1)
+    dg = speed2 + np.sum(diff * d2, axis=-1)
+    dg = np.where(dg > 0.0, dg, speed2 + 1e-300)
+    with np.errstate(over="ignore", invalid="ignore"):
+        step = np.clip(g / dg, -_MAX_NEWTON_STEP, _MAX_NEWTON_STEP)
+    return np.clip(t - np.nan_to_num(step), 0.0, 1.0)
+
+
+#: Chebyshev degree of the local representation of a desired piece. Pieces are analytic
+#: (split at joints and spline knots, turning ≤ _MAX_PIECE_TURN_RAD), so degree 16 reproduces
+#: them to rounding: the truncation error is below (turn/2)^17 / 17! of the piece size.
+_CHEB_DEGREE = 16
+#: Pieces turning more than this are split (rad).
+_MAX_PIECE_TURN_RAD = 0.5
+_CHEB_NODES = np.cos(np.pi * np.arange(_CHEB_DEGREE + 1) / _CHEB_DEGREE)[::-1]  # Lobatto, −1 … 1
+_CHEB_FROM_VALUES = np.linalg.inv(np.polynomial.chebyshev.chebvander(_CHEB_NODES, _CHEB_DEGREE))
+_CHEB_DERIVATIVE = np.array(
+    [np.append(np.polynomial.chebyshev.chebder(np.eye(_CHEB_DEGREE + 1)[i]), 0.0) for i in range(_CHEB_DEGREE + 1)]
+).T  # coefficients of d/dx as a matrix acting on coefficients
+
+
+@dataclass(frozen=True)
+class _Pieces:
+    """Analytic sub-intervals of the desired path, sorted by interval.
+
+    Each piece lies on one segment between two breakpoints and is represented by a
+    Chebyshev interpolant in the segment's own parameter (no arc-length inversion):
+    coeffs (P, 17, 2) for σ ∈ [0, 1] ↦ point (table coordinates), d1 and d2 its σ-derivatives.
+    """
+
+    interval: np.ndarray  # (P,) int
+    a: np.ndarray  # (P,) float, contour arc length at the piece start
+    b: np.ndarray  # (P,) float
+    starts: np.ndarray  # (n,) int, first piece of every interval
+    coeffs: np.ndarray
+    d1: np.ndarray
+    d2: np.ndarray
+
+    def evaluate(self, sigma: np.ndarray, order: int = 0) -> list[np.ndarray]:
+        """Point (and σ-derivatives) at fractions sigma (P, m) → list of (P, m, 2)."""
+        x = 2.0 * np.asarray(sigma) - 1.0
+        basis = np.polynomial.chebyshev.chebvander(x, _CHEB_DEGREE)  # (P, m, 17)
+        out = [np.einsum("pmk,pkd->pmd", basis, self.coeffs)]
+        if order >= 1:
+            out.append(2.0 * np.einsum("pmk,pkd->pmd", basis, self.d1))
+        if order >= 2:
+            out.append(4.0 * np.einsum("pmk,pkd->pmd", basis, self.d2))
+        return out
+
+
+class _PieceSubset:
+    """Evaluate chosen pieces at one abscissa each (for the golden-section fallback)."""
+
+    def __init__(self, pieces: _Pieces, piece: np.ndarray):
+        self.coeffs = pieces.coeffs[piece]
+
+    def evaluate(self, sigma: np.ndarray) -> np.ndarray:
+        basis = np.polynomial.chebyshev.chebvander(2.0 * sigma - 1.0, _CHEB_DEGREE)  # (K, 17)
+        return np.einsum("kj,kjd->kd", basis, self.coeffs)
+
+
+def _split_at_breakpoints(contour, s: np.ndarray, center: np.ndarray) -> _Pieces:
+    n = len(s) - 1
+    breaks = contour.breakpoints
+    k = np.searchsorted(s, breaks, side="right") - 1
+    inside = (k >= 0) & (k < n)
+    k, breaks = k[inside], breaks[inside]
+    strict = (breaks > s[k] + _JOINT_TOLERANCE_MM) & (breaks < s[k + 1] - _JOINT_TOLERANCE_MM)
+    k, breaks = k[strict], breaks[strict]
+    cuts_interval = np.concatenate([np.arange(n), k])
+    cuts_value = np.concatenate([s[:-1], breaks])
+    order = np.lexsort((cuts_value, cuts_interval))
+    interval, a = cuts_interval[order], cuts_value[order]
+    last = np.append(interval[1:] != interval[:-1], True)
+    b = np.where(last, s[interval + 1], np.append(a[1:], s[-1]))
+
+    # split pieces that turn a lot (small arcs at a high feed) into equal parts
+    segment, local_a = contour.locate(0.5 * (a + b))
+    probe = a[:, None] + np.linspace(0.0, 1.0, 9)[None, :] * (b - a)[:, None]
+    tangent = contour.frame(probe, np.broadcast_to(segment[:, None], probe.shape))[1]
+    heading = np.arctan2(tangent[..., 1], tangent[..., 0])
+    turn = np.sum(np.abs(np.angle(np.exp(1j * np.diff(heading, axis=1)))), axis=1)
+    parts = np.clip(np.ceil(turn / _MAX_PIECE_TURN_RAD), 1, 64).astype(int)
+    if np.any(parts > 1):
+        rep = np.repeat(np.arange(len(a)), parts)
+        j = np.arange(len(rep)) - np.repeat(np.cumsum(parts) - parts, parts)
+        width = (b - a)[rep] / parts[rep]
+        a, b = a[rep] + j * width, a[rep] + (j + 1) * width
+        interval, segment = interval[rep], segment[rep]
+    starts = np.flatnonzero(np.append(True, interval[1:] != interval[:-1]))
+
+    # Chebyshev interpolants in each segment's own parameter
+    offsets = contour.segment_offsets
+    values = np.empty((len(a), _CHEB_DEGREE + 1, 2))
+    frac = 0.5 * (_CHEB_NODES + 1.0)
+    for seg_index in np.unique(segment):
+        pick = np.flatnonzero(segment == seg_index)
+        seg = contour.segments[seg_index]
+        ua = seg.parameter_at(a[pick] - offsets[seg_index])
+        ub = seg.parameter_at(b[pick] - offsets[seg_index])
+        u = ua[:, None] + frac[None, :] * (ub - ua)[:, None]
+        values[pick] = seg.point_at_parameter(u)
+    values -= center
+    coeffs = np.einsum("kj,pjd->pkd", _CHEB_FROM_VALUES, values)
+    d1 = np.einsum("kj,pjd->pkd", _CHEB_DERIVATIVE, coeffs)
+    d2 = np.einsum("kj,pjd->pkd", _CHEB_DERIVATIVE, d1)
+    return _Pieces(interval, a, b, starts, coeffs, d1, d2)
+
+
+def _refine_max(values: np.ndarray, grid: np.ndarray, f, steps: int = _REFINE_STEPS) -> np.ndarray:
+    """Max of f over [0, 1] per row, from samples ``values`` (R, m+1) at ``grid`` (m+1,).
+
+    The two largest sampled local maxima of each row are refined by golden section on
+    the bracket of their neighbours; f maps (R,) abscissae to (R,) values.
+    """
+    rows = np.arange(len(values))
+    best = values.max(axis=1)
+    if steps == 0:
+        return best
+    first = values.argmax(axis=1)
+    masked = values.copy()
+    for shift in (-1, 0, 1):
+        masked[rows, np.clip(first + shift, 0, len(grid) - 1)] = -np.inf
+    second = masked.argmax(axis=1)
+    for j in (first, second):
+        lo = grid[np.clip(j - 1, 0, len(grid) - 1)]
+        hi = grid[np.clip(j + 1, 0, len(grid) - 1)]
+        x1 = hi - _GOLDEN * (hi - lo)
+        x2 = lo + _GOLDEN * (hi - lo)
+        f1, f2 = f(x1), f(x2)
+        for _ in range(steps):
+            left = f1 > f2  # the maximum lies in [lo, x2]
+            hi_new = np.where(left, x2, hi)
+            lo_new = np.where(left, lo, x1)
+            x_new = np.where(left, hi_new - _GOLDEN * (hi_new - lo_new), lo_new + _GOLDEN * (hi_new - lo_new))
+            f_new = f(x_new)
+            x1, f1, x2, f2 = (
+                np.where(left, x_new, x2),
+                np.where(left, f_new, f2),
+                np.where(left, x1, x_new),
+                np.where(left, f1, f_new),
+            )
+            lo, hi = lo_new, hi_new
+        best = np.maximum(best, np.maximum(f1, f2))
+    return best
+
+
+class ChordEvaluator:
+    """Chord errors of one contour's sampling for any table increments α.
+
+    contour : Contour
+    s : (n + 1,) float, mm — sample arc lengths, increasing, s[0] = 0, s[-1] = length
+    center : (2,) float, mm — rotary table centre in part coordinates
+    samples : int — samples per directed distance before refinement
+    refine_steps : int — golden-section steps refining each sampled maximum (0: samples only,
+        a lower bound used by the redundancy scan)
+
+    The desired pieces are interpolated once, so evaluating many α (the redundancy search)
+    costs only the projections.
+    """
+
+    def __init__(self, contour, s, center=(0.0, 0.0), samples: int = 16, refine_steps: int = _REFINE_STEPS):
+        self.contour = contour
+        self.s = np.asarray(s, dtype=np.float64)
+        self.center = np.asarray(center, dtype=np.float64)
+        self.grid = np.linspace(0.0, 1.0, samples + 1)
+        self.refine_steps = refine_steps
+        self.points = contour.point(self.s) - self.center
+        self.pieces = _split_at_breakpoints(contour, self.s, self.center)
+        pc = self.pieces
+        self._desired = pc.evaluate(np.broadcast_to(self.grid, (len(pc.a), len(self.grid))))[0]
+        ds = np.diff(self.s)[pc.interval]
+        self._piece_a = (pc.a - self.s[pc.interval]) / ds  # piece start as interval fraction
+        self._piece_w = (pc.b - pc.a) / ds
+
+    def __len__(self) -> int:
+        return len(self.s) - 1
+
+    def _distance_to_desired(self, x: np.ndarray, sigma: np.ndarray) -> np.ndarray:
+        """Distance from x (P, m, 2) to each piece, Newton on the piece fraction from sigma."""
+        pc = self.pieces
+
+        def distance(t, sel=None):
+            if sel is None:
+                diff = pc.evaluate(t)[0] - x
+            else:
+                piece = sel[0]
+                diff = _PieceSubset(pc, piece).evaluate(t) - x[sel]
+            return np.hypot(diff[..., 0], diff[..., 1])
+
+        def derivatives(t):
+            point, d1, d2 = pc.evaluate(t, 2)
+            return point - x, d1, d2
+
+        return _project(sigma, distance, derivatives)
+
+    # -- errors ------------------------------------------------------------------
+    def errors(self, alpha) -> np.ndarray:
+        """Chord error of every interval for table increments ``alpha`` (n,) rad → (n,) mm."""
+        return np.maximum(*self.directed(alpha))
+
+    def directed(self, alpha) -> tuple[np.ndarray, np.ndarray]:
+        """(desired→actual, actual→desired) directed distances per interval, (n,) each."""
+        alpha = np.broadcast_to(np.asarray(alpha, dtype=np.float64), (len(self),))
+        pc = self.pieces
+        p = self.points[:-1]
+        r1 = _rotate(self.points[1:], alpha)
+        interval = pc.interval
+
+        n = len(self)
+        grid = self.grid
+        actual = _path(p[:, None, :], r1[:, None, :], alpha[:, None], np.broadcast_to(grid, (n, len(grid))), 0)[0]
+
+        # desired → actual, per piece, then max over the pieces of each interval
+        pp, rr, aa = p[interval][:, None, :], r1[interval][:, None, :], alpha[interval][:, None]
+        actual_pieces = actual[interval]
+
+        def to_actual(x):
+            return _project_on_path(x, pp, rr, aa, _nearest_sample(x, actual_pieces, grid))
+
+        sampled = to_actual(self._desired)
+
+        def f_forward(sigma):
+            return to_actual(pc.evaluate(sigma[:, None])[0])[:, 0]
+
+        forward = np.maximum.reduceat(_refine_max(sampled, grid, f_forward, self.refine_steps), pc.starts)
+
+        # actual → desired, per interval: min over its pieces
+        def to_desired(a):  # (n, m, 2) -> (n, m)
+            x = a[interval]
+            dist = self._distance_to_desired(x, _nearest_sample(x, self._desired, grid))
+            return np.minimum.reduceat(dist, pc.starts, axis=0)
+
+        sampled = to_desired(actual)
+
+        def f_backward(tau):
+            return to_desired(_path(p[:, None, :], r1[:, None, :], alpha[:, None], tau[:, None], 0)[0])[:, 0]
+
+        backward = _refine_max(sampled, grid, f_backward, self.refine_steps)
+        return forward, backward
+
+
+def chord_errors(contour, s, alpha, center=(0.0, 0.0), samples: int = 16) -> np.ndarray:
+    """Chord error (mm) of every sampling interval of ``contour``.
+
+    contour : Contour
+    s : (n + 1,) float, mm — sample arc lengths
+    alpha : (n,) float or scalar, rad — table rotation per interval (0: cartesian chord,
+        −Δθ: polar spiral piece)
+    center : (2,) float, mm — rotary table centre in part coordinates
+
+    Returns (n,) float, mm.
+    """
+    return ChordEvaluator(contour, s, center, samples).errors(alpha)

@@ -1,0 +1,64 @@
+"""The one small kinematics interface shared by the three machine kinds (DESIGN §4)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..chord import relative_path
+
+__all__ = ["Kinematics", "rotate", "polar_angles"]
+
+
+def rotate(v: np.ndarray, angle) -> np.ndarray:
+    """R(angle) v; v (n, 2), angle (n,) or scalar, rad."""
+    angle = np.asarray(angle, dtype=np.float64)
+    c, s = np.cos(angle), np.sin(angle)
+    return np.stack([c * v[..., 0] - s * v[..., 1], s * v[..., 0] + c * v[..., 1]], axis=-1)
+
+
+def polar_angles(points: np.ndarray) -> np.ndarray:
+    """Unwrapped polar angle θ of table-coordinate points (n, 2) → (n,), rad (atan2).
+
+    A point at the table centre (r = 0) has no angle: it takes its neighbour's, so the
+    singularity shows as a jump of θ over the intervals around it.
+    """
+    r = np.hypot(points[:, 0], points[:, 1])
+    theta = np.arctan2(points[:, 1], points[:, 0])
+    at_center = r == 0.0
+    if at_center.any() and not at_center.all():
+        good = np.flatnonzero(~at_center)
+        nearest = good[np.clip(np.searchsorted(good, np.flatnonzero(at_center)), 0, len(good) - 1)]
+        theta[at_center] = theta[nearest]
+    return np.unwrap(theta)
+
+
+class Kinematics:
+    """Maps table-coordinate samples to joint positions and back to the path cut.
+
+    Subclasses define ``name``, ``joint_names``, ``rotary`` (per joint), ``increments``
+    (table rotation α per interval implied by the kinematics, or the free choice of the
+    redundant machine) and ``inverse``.  The path cut in an interval is the same formula
+    for all three (``relative_path``): only α differs.
+    """
+
+    name: str = ""
+    joint_names: tuple[str, ...] = ()
+    rotary: tuple[bool, ...] = ()
+
+    def increments(self, points: np.ndarray) -> np.ndarray:
+        """Table rotation α_k over each interval (n,) rad for samples ``points`` (n+1, 2)."""
+        raise NotImplementedError
+
+    def inverse(self, points: np.ndarray, alpha: np.ndarray, center: np.ndarray) -> np.ndarray:
+        """Joint positions (n+1, J) in mm / rad at the samples.
+
+        points : (n+1, 2) float, mm, table coordinates (part point − table centre)
+        alpha : (n,) float, rad, table rotation per interval
+        center : (2,) float, mm, table centre in part (and machine, at C = 0) coordinates
+        """
+        raise NotImplementedError
+
+    @staticmethod
+    def relative_path(p, q, alpha, tau) -> np.ndarray:
+        """Tool path relative to the workpiece in each interval, (n, m, 2) mm."""
+        return relative_path(p, q, alpha, tau)

@@ -1,0 +1,22 @@
+"""Cartesian XY machine: the tool cuts the straight chord between samples."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._base import Kinematics
+
+__all__ = ["Cartesian"]
+
+
+class Cartesian(Kinematics):
+    name = "cartesian"
+    joint_names = ("X", "Y")
+    rotary = (False, False)
+
+    def increments(self, points: np.ndarray) -> np.ndarray:
+        return np.zeros(len(points) - 1)
+
+    def inverse(self, points: np.ndarray, alpha: np.ndarray, center: np.ndarray) -> np.ndarray:
+        """(X, Y)_k = part point p_k (the table centre is irrelevant without a table)."""
+        return points + center
