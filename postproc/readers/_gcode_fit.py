@@ -30,8 +30,10 @@ _END_WEIGHT = 100.0
 #: Growth of the number of knot spans between attempts: the first (fewest spans) that passes
 #: verification wins.
 _SPAN_GROWTH = 1.5
+#: The first attempt uses one knot span per this much turning of the run.
+_START_SPAN_TURN_RAD = math.pi / 4
 #: Points per edge at which the polyline is checked against the spline (besides its vertices).
-_EDGE_CHECKS = 8
+_EDGE_CHECKS = 4
 #: Spline samples per knot span when checking the spline against the polyline.
 _SPAN_SAMPLES = 32
 _NEWTON_STEPS = 6
@@ -75,15 +77,16 @@ def polyline_spline_distance_mm(vertices: np.ndarray, curve: BSpline, u_vertices
     u = (u_vertices[:-1, None] * (1.0 - tau) + u_vertices[1:, None] * tau).reshape(-1)
     u = np.append(u, hi)
     d1, d2 = curve.derivative(1), curve.derivative(2)
-    best = np.hypot(*(curve(u) - query).T)
+    best = np.full(len(query), np.inf)
     for _ in range(_NEWTON_STEPS):
         r = curve(u) - query
+        best = np.minimum(best, np.hypot(*r.T))
         g1, g2 = d1(u), d2(u)
         num = np.einsum("ij,ij->i", r, g1)
         den = np.einsum("ij,ij->i", g1, g1) + np.einsum("ij,ij->i", r, g2)
         step = np.where(den > 0.0, num / np.where(den > 0.0, den, 1.0), 0.0)
         u = np.clip(u - step, lo, hi)
-        best = np.minimum(best, np.hypot(*(curve(u) - query).T))
+    best = np.minimum(best, np.hypot(*(curve(u) - query).T))
     forward = float(best.max())
     # spline -> polyline (each sample against the edges around its chord-length position)
     knots = np.unique(curve.t[(curve.t >= lo) & (curve.t <= hi)])
@@ -112,7 +115,10 @@ def _fit_run(vertices: np.ndarray, tolerance_mm: float) -> Spline | None:
     u[0::2], u[1::2] = u_vertices, 0.5 * (u_vertices[:-1] + u_vertices[1:])
     weights = np.ones(len(data))
     weights[0] = weights[-1] = _END_WEIGHT
-    pieces = 1
+    # A cubic span rarely bends by more than an eighth of a turn within a tight tolerance:
+    # start there instead of at one span (saves attempts on long runs).
+    total_turn_rad = float(_turn_angles_rad(np.diff(vertices, axis=0) / chord[:, None]).sum())
+    pieces = max(1, math.ceil(total_turn_rad / _START_SPAN_TURN_RAD))
     while pieces < n_edges:
         inner = np.linspace(u[0], u[-1], pieces + 1)[1:-1]
         knots = np.concatenate([[u[0]] * (_DEGREE + 1), inner, [u[-1]] * (_DEGREE + 1)])
