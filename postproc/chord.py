@@ -337,14 +337,47 @@ class ChordEvaluator:
         self.refine_steps = refine_steps
         self.points = contour.point(self.s) - self.center
         self.pieces = _split_at_breakpoints(contour, self.s, self.center)
-        pc = self.pieces
-        self._desired = pc.evaluate(np.broadcast_to(self.grid, (len(pc.a), len(self.grid))))[0]
-        ds = np.diff(self.s)[pc.interval]
-        self._piece_a = (pc.a - self.s[pc.interval]) / ds  # piece start as interval fraction
-        self._piece_w = (pc.b - pc.a) / ds
+        self._p, self._q = self.points[:-1], self.points[1:]
+        self._desired = self.pieces.evaluate(np.broadcast_to(self.grid, (len(self.pieces.a), len(self.grid))))[0]
 
     def __len__(self) -> int:
-        return len(self.s) - 1
+        return len(self._p)
+
+    def take(self, intervals) -> "ChordEvaluator":
+        """An evaluator of the chosen intervals (repeats allowed), e.g. to score a grid of α
+        for every interval in one vectorized call. Its ``s`` and ``points`` are not kept."""
+        intervals = np.asarray(intervals, dtype=np.intp)
+        pc = self.pieces
+        counts = np.diff(np.append(pc.starts, len(pc.a)))[intervals]
+        first = pc.starts[intervals]
+        piece = np.repeat(first - (np.cumsum(counts) - counts), counts) + np.arange(counts.sum())
+        new = object.__new__(ChordEvaluator)
+        new.contour, new.center, new.grid, new.refine_steps = self.contour, self.center, self.grid, self.refine_steps
+        new.s = new.points = None
+        new._p, new._q = self._p[intervals], self._q[intervals]
+        new.pieces = _Pieces(
+            np.repeat(np.arange(len(intervals)), counts),
+            pc.a[piece],
+            pc.b[piece],
+            np.cumsum(counts) - counts,
+            pc.coeffs[piece],
+            pc.d1[piece],
+            pc.d2[piece],
+        )
+        new._desired = self._desired[piece]
+        return new
+
+    def errors_grid(self, alpha: np.ndarray, max_batch: int = 200_000) -> np.ndarray:
+        """Errors for a grid of increments ``alpha`` (G, n) → (G, n), in batches of intervals."""
+        alpha = np.asarray(alpha, dtype=np.float64)
+        g, n = alpha.shape
+        flat_interval = np.tile(np.arange(n), g)
+        flat_alpha = alpha.reshape(-1)
+        out = np.empty(g * n)
+        for lo in range(0, g * n, max_batch):
+            hi = min(lo + max_batch, g * n)
+            out[lo:hi] = self.take(flat_interval[lo:hi]).errors(flat_alpha[lo:hi])
+        return out.reshape(g, n)
 
     def _distance_to_desired(self, x: np.ndarray, sigma: np.ndarray) -> np.ndarray:
         """Distance from x (P, m, 2) to each piece, Newton on the piece fraction from sigma."""
@@ -373,8 +406,8 @@ class ChordEvaluator:
         """(desired→actual, actual→desired) directed distances per interval, (n,) each."""
         alpha = np.broadcast_to(np.asarray(alpha, dtype=np.float64), (len(self),))
         pc = self.pieces
-        p = self.points[:-1]
-        r1 = _rotate(self.points[1:], alpha)
+        p = self._p
+        r1 = _rotate(self._q, alpha)
         interval = pc.interval
 
         n = len(self)

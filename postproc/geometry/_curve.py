@@ -62,7 +62,11 @@ class ArcLengthCurve:
         self._length = float(self._s_breaks[-1])
 
     def _speed(self, u) -> np.ndarray:
-        return np.hypot(*np.moveaxis(self._derivatives(u, 1)[1], -1, 0))
+        return np.hypot(*np.moveaxis(self._velocity(u), -1, 0))
+
+    def _velocity(self, u) -> np.ndarray:
+        """C'(u), u.shape + (2,); subclasses may skip the position."""
+        return self._derivatives(u, 1)[1]
 
     def _integrate(self, a, b) -> np.ndarray:
         """∫_a^b |C'(u)| du, 16-point Gauss–Legendre, a and b of equal shape."""
@@ -90,24 +94,33 @@ class ArcLengthCurve:
     def parameter_at(self, s) -> np.ndarray:
         """u(s): the parameter at arc lengths ``s`` (any shape, clipped to [0, length])."""
         s = np.clip(np.asarray(s, dtype=np.float64), 0.0, self._length)
+        shape = s.shape
+        s = s.reshape(-1)
         piece = np.clip(np.searchsorted(self._s_breaks, s, side="right") - 1, 0, len(self._u_breaks) - 2)
         lo_u, hi_u = self._u_breaks[piece], self._u_breaks[piece + 1]
         lo_s, hi_s = self._s_breaks[piece], self._s_breaks[piece + 1]
+        start_u = lo_u.copy()
         width = np.where(hi_s > lo_s, hi_s - lo_s, 1.0)
         u = lo_u + (hi_u - lo_u) * (s - lo_s) / width
+        active = np.arange(s.size)
         for _ in range(_MAX_INVERSION_STEPS):
-            residual = lo_s + self._integrate(lo_u, u) - s
-            if np.all(np.abs(residual) <= INVERSION_TOLERANCE_MM):
+            uu = u[active]
+            residual = self._s_breaks[piece[active]] + self._integrate(start_u[active], uu) - s[active]
+            done = (np.abs(residual) <= INVERSION_TOLERANCE_MM) | (
+                hi_u[active] - lo_u[active] <= 4e-16 * np.maximum(1.0, np.abs(uu))
+            )
+            active, uu, residual = active[~done], uu[~done], residual[~done]
+            if active.size == 0:
                 break
-            lo_u = np.where(residual < 0.0, u, lo_u)
-            lo_s = np.where(residual < 0.0, s + residual, lo_s)
-            hi_u = np.where(residual > 0.0, u, hi_u)
-            speed = self._speed(u)
+            lo = np.where(residual < 0.0, uu, lo_u[active])
+            hi = np.where(residual > 0.0, uu, hi_u[active])
+            lo_u[active], hi_u[active] = lo, hi
+            speed = self._speed(uu)
             with np.errstate(divide="ignore", invalid="ignore"):
-                newton = u - residual / speed
-            inside = np.isfinite(newton) & (newton > lo_u) & (newton < hi_u)
-            u = np.where(inside, newton, 0.5 * (lo_u + hi_u))
-        return u
+                newton = uu - residual / speed
+            inside = np.isfinite(newton) & (newton > lo) & (newton < hi)
+            u[active] = np.where(inside, newton, 0.5 * (lo + hi))
+        return u.reshape(shape)
 
     # -- evaluation by arc length --------------------------------------------------
     def point(self, s) -> np.ndarray:

@@ -76,6 +76,9 @@ class Parametric(ArcLengthCurve):
         h = self._step
         return (self._position(u - 2 * h) - 8 * self._position(u - h) + 8 * self._position(u + h) - self._position(u + 2 * h)) / (12 * h)
 
+    def _velocity(self, u) -> np.ndarray:
+        return self._first(np.asarray(u, dtype=np.float64))
+
     def _derivatives(self, u, order: int):
         u = np.asarray(u, dtype=np.float64)
         out = [self._position(u)]

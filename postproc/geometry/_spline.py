@@ -76,6 +76,11 @@ class Spline(ArcLengthCurve):
             return np.zeros(np.shape(u) + (self._bspline.c.shape[1],))
         return self._bspline(u, nu=order)
 
+    def _velocity(self, u) -> np.ndarray:
+        if self.weights is None:
+            return self._evaluate(1, np.asarray(u, dtype=np.float64))
+        return self._derivatives(u, 1)[1]
+
     def _derivatives(self, u, order: int):
         u = np.asarray(u, dtype=np.float64)
         homogeneous = [self._evaluate(k, u) for k in range(order + 1)]

@@ -122,7 +122,7 @@ def resolve_redundancy(
     )
     grid = np.sort(grid, axis=0)
     scan = ChordEvaluator(evaluator.contour, evaluator.s, evaluator.center, samples=SCAN_SAMPLES, refine_steps=0)
-    errors = np.vstack([scan.errors(a) for a in grid])
+    errors = scan.errors_grid(grid)
 
     best_alpha = np.zeros(n)
     best_error = evaluator.errors(best_alpha)
