@@ -49,12 +49,14 @@ class Kinematics:
         """Table rotation α_k over each interval (n,) rad for samples ``points`` (n+1, 2)."""
         raise NotImplementedError
 
-    def inverse(self, points: np.ndarray, alpha: np.ndarray, center: np.ndarray) -> np.ndarray:
+    def inverse(self, points: np.ndarray, alpha: np.ndarray, center: np.ndarray, start_angle_rad: float = 0.0) -> np.ndarray:
         """Joint positions (n+1, J) in mm / rad at the samples.
 
         points : (n+1, 2) float, mm, table coordinates (part point − table centre)
         alpha : (n,) float, rad, table rotation per interval
         center : (2,) float, mm, table centre in part (and machine, at C = 0) coordinates
+        start_angle_rad : table angle at the first sample (redundant machines carry the
+            table angle from one contour to the next; ignored by the others)
         """
         raise NotImplementedError
 

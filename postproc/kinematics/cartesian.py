@@ -17,6 +17,6 @@ class Cartesian(Kinematics):
     def increments(self, points: np.ndarray) -> np.ndarray:
         return np.zeros(len(points) - 1)
 
-    def inverse(self, points: np.ndarray, alpha: np.ndarray, center: np.ndarray) -> np.ndarray:
+    def inverse(self, points: np.ndarray, alpha: np.ndarray, center: np.ndarray, start_angle_rad: float = 0.0) -> np.ndarray:
         """(X, Y)_k = part point p_k (the table centre is irrelevant without a table)."""
         return points + center

@@ -22,7 +22,7 @@ class Polar(Kinematics):
         """α_k = φ_{k+1} − φ_k = −(θ_{k+1} − θ_k), θ unwrapped (atan2, not the thesis's atan)."""
         return -np.diff(polar_angles(points))
 
-    def inverse(self, points: np.ndarray, alpha: np.ndarray, center: np.ndarray) -> np.ndarray:
+    def inverse(self, points: np.ndarray, alpha: np.ndarray, center: np.ndarray, start_angle_rad: float = 0.0) -> np.ndarray:
         """X_k = |p_k|, C_k = −θ_k: the table turns the point onto the +X ray of the tool."""
         r = np.hypot(points[:, 0], points[:, 1])
         return np.column_stack([r, -polar_angles(points)])

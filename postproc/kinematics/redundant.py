@@ -54,9 +54,12 @@ class Redundant(Kinematics):
         """The polar increments −Δθ_k: a starting point only; see ``resolve_redundancy``."""
         return -np.diff(polar_angles(points))
 
-    def inverse(self, points: np.ndarray, alpha: np.ndarray, center: np.ndarray) -> np.ndarray:
-        """φ_0 = 0, φ_{k+1} = φ_k + α_k; (X, Y)_k = R(φ_k) p_k + c (machine frame, C = 0 ≙ part)."""
-        phi = np.concatenate([[0.0], np.cumsum(alpha)])
+    def inverse(self, points: np.ndarray, alpha: np.ndarray, center: np.ndarray, start_angle_rad: float = 0.0) -> np.ndarray:
+        """φ_0 = start angle, φ_{k+1} = φ_k + α_k; (X, Y)_k = R(φ_k) p_k + c.
+
+        The machine frame coincides with the part frame at C = 0, the table centre at c.
+        """
+        phi = start_angle_rad + np.concatenate([[0.0], np.cumsum(alpha)])
         xy = rotate(points, phi) + center
         return np.column_stack([xy, phi])
 

@@ -1,0 +1,60 @@
+"""Writers: the only code that writes files; every output appears atomically."""
+
+from __future__ import annotations
+
+import csv
+import json
+import re
+from pathlib import Path
+
+from ._atomic import atomic_open
+from .blocks import block_header, block_rows
+from .gcode import program_lines, quantization_bound_mm
+from .report import SCHEMA, report_dict, segment_table
+
+__all__ = [
+    "FORMATS",
+    "SCHEMA",
+    "atomic_open",
+    "output_stem",
+    "program_lines",
+    "quantization_bound_mm",
+    "report_dict",
+    "segment_table",
+    "write_outputs",
+]
+
+#: Output kinds and their file-name suffixes.
+FORMATS = {"ngc": ".ngc", "csv": ".blocks.csv", "json": ".report.json"}
+
+
+def output_stem(source) -> str:
+    """A safe file stem from a part's source path (letters, digits, ``._-`` only)."""
+    stem = Path(str(source or "part")).stem or "part"
+    stem = re.sub(r"[^A-Za-z0-9._-]+", "_", stem).strip("._") or "part"
+    return stem
+
+
+def write_outputs(plan, outdir, stem: str | None = None, formats=("ngc", "csv", "json")) -> list[Path]:
+    """Write the chosen outputs of ``plan`` into ``outdir``; returns the paths written."""
+    unknown = [f for f in formats if f not in FORMATS]
+    if unknown:
+        raise ValueError(f"output format must be one of {', '.join(FORMATS)}; got {', '.join(unknown)}")
+    outdir = Path(outdir)
+    stem = stem or output_stem(plan.part.source)
+    written = []
+    for kind in formats:
+        path = outdir / f"{stem}{FORMATS[kind]}"
+        with atomic_open(path) as handle:
+            if kind == "ngc":
+                for line in program_lines(plan, title=stem):
+                    handle.write(line + "\n")
+            elif kind == "csv":
+                writer = csv.writer(handle, lineterminator="\n")
+                writer.writerow(block_header(plan))
+                writer.writerows(block_rows(plan))
+            else:
+                json.dump(report_dict(plan), handle, indent=2, allow_nan=False)
+                handle.write("\n")
+        written.append(path)
+    return written

@@ -1,0 +1,256 @@
+"""The pipeline: part + machine → Plan (samples, joints, chord errors, limit violations).
+
+DESIGN §1, §3: every contour is sampled at equal arc length, N = ceil(S / (f·T)) intervals,
+s_k = k·S/N; the machine's kinematics maps the samples to joints (the redundant machine
+chooses its table increments by optimisation); the chord error of every interval is the
+exact Hausdorff distance of ``postproc.chord``; every axis is checked against its velocity,
+acceleration and travel limits.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from .chord import ChordEvaluator
+from .errors import PostprocError
+from .geometry import Part
+from .kinematics import kinematics_for, resolve_redundancy
+
+__all__ = ["ContourPlan", "Plan", "Violation", "plan", "sample_contour", "interval_count"]
+
+#: Relative slack when dividing a length by the step, so 1 mm at 0.05 mm is 20, not 21.
+SAMPLING_ROUNDING = 1e-9
+#: Rapids run this far above the highest contour (mm).
+DEFAULT_CLEARANCE_MM = 0.5
+
+
+def interval_count(length_mm: float, step_mm: float) -> int:
+    """N = ceil(S / (f·T)), at least 1 (DESIGN §3)."""
+    return max(1, math.ceil(length_mm / step_mm * (1.0 - SAMPLING_ROUNDING)))
+
+
+def sample_contour(contour, feed_mm_s: float, period_s: float) -> np.ndarray:
+    """Sample arc lengths s_k = k·S/N, k = 0..N, (N+1,) float, mm; ends exactly on S."""
+    n = interval_count(contour.length, feed_mm_s * period_s)
+    s = np.linspace(0.0, contour.length, n + 1)
+    s[-1] = contour.length
+    return s
+
+
+@dataclass(frozen=True)
+class Violation:
+    """One axis limit exceeded at one sample (display units: mm, deg, s)."""
+
+    axis: str
+    kind: str  # "velocity" | "acceleration" | "travel"
+    contour: int
+    sample: int
+    value: float
+    limit: float
+    unit: str
+
+    def describe(self) -> str:
+        return (
+            f"contour {self.contour} sample {self.sample}: {self.axis} {self.kind} "
+            f"{self.value:.6g} {self.unit} exceeds {self.limit:.6g} {self.unit}"
+        )
+
+
+@dataclass(frozen=True, eq=False)
+class ContourPlan:
+    """The plan of one contour.
+
+    s_mm : (N+1,) sample arc lengths
+    points_mm : (N+1, 2) sample points, part coordinates
+    alpha_rad : (N,) table rotation per interval (0 on cartesian machines)
+    joints : (N+1, J) joint positions at the samples, mm / rad
+    chord_error_mm : (N,)
+    """
+
+    index: int
+    contour: object
+    s_mm: np.ndarray
+    points_mm: np.ndarray
+    alpha_rad: np.ndarray
+    joints: np.ndarray
+    chord_error_mm: np.ndarray
+
+    @property
+    def intervals(self) -> int:
+        return len(self.s_mm) - 1
+
+
+@dataclass(frozen=True, eq=False)
+class Plan:
+    """What ``plan`` returns: per-interval arrays over all contours and the violations.
+
+    Per-interval arrays (n = total intervals): ``contour``, ``k``, ``s_mm`` (start arc
+    length), ``t_s`` (start time of cutting, rapids excluded), ``chord_error_mm``,
+    ``alpha_rad``, ``joints`` (n, J) at the interval starts, ``joint_velocities`` (n, J)
+    in mm/s and rad/s.
+    """
+
+    part: Part
+    machine: object
+    feed_mm_s: float
+    tolerance_mm: float
+    contours: tuple
+    violations: tuple
+    clearance_mm: float = DEFAULT_CLEARANCE_MM
+    _cache: dict = field(default_factory=dict, repr=False)
+
+    # -- shape ---------------------------------------------------------------------
+    @property
+    def period_s(self) -> float:
+        return self.machine.sampling_period_s
+
+    @property
+    def kinematics(self) -> str:
+        return self.machine.kinematics
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        return self.machine.joint_names
+
+    @property
+    def intervals(self) -> int:
+        return sum(c.intervals for c in self.contours)
+
+    def _concat(self, name: str, build: Callable) -> np.ndarray:
+        if name not in self._cache:
+            parts = [build(c) for c in self.contours]
+            self._cache[name] = np.concatenate(parts) if parts else np.empty(0)
+        return self._cache[name]
+
+    @property
+    def contour(self) -> np.ndarray:
+        return self._concat("contour", lambda c: np.full(c.intervals, c.index))
+
+    @property
+    def k(self) -> np.ndarray:
+        return self._concat("k", lambda c: np.arange(c.intervals))
+
+    @property
+    def s_mm(self) -> np.ndarray:
+        return self._concat("s_mm", lambda c: c.s_mm[:-1])
+
+    @property
+    def t_s(self) -> np.ndarray:
+        return np.arange(self.intervals) * self.period_s
+
+    @property
+    def chord_error_mm(self) -> np.ndarray:
+        return self._concat("chord_error_mm", lambda c: c.chord_error_mm)
+
+    @property
+    def alpha_rad(self) -> np.ndarray:
+        return self._concat("alpha_rad", lambda c: c.alpha_rad)
+
+    @property
+    def joints(self) -> np.ndarray:
+        return self._concat("joints", lambda c: c.joints[:-1]).reshape(-1, len(self.joint_names))
+
+    @property
+    def joint_velocities(self) -> np.ndarray:
+        return self._concat("joint_velocities", lambda c: np.diff(c.joints, axis=0) / self.period_s).reshape(
+            -1, len(self.joint_names)
+        )
+
+    @property
+    def cycle_time_s(self) -> float:
+        """Cutting time: intervals × T (rapids and plunges excluded)."""
+        return self.intervals * self.period_s
+
+    def write(self, outdir, stem: str | None = None, formats=("ngc", "csv", "json")) -> list:
+        """Write PART.ngc, PART.blocks.csv, PART.report.json into ``outdir`` atomically."""
+        from .writers import write_outputs
+
+        return write_outputs(self, outdir, stem=stem, formats=formats)
+
+
+def _check_limits(machine, index: int, joints: np.ndarray, period_s: float) -> list[Violation]:
+    """Every velocity, acceleration (from rest at both ends) and travel violation."""
+    out: list[Violation] = []
+    velocity = np.diff(joints, axis=0) / period_s
+    zero = np.zeros((1, joints.shape[1]))
+    acceleration = np.diff(np.vstack([zero, velocity, zero]), axis=0) / period_s
+    for j, name in enumerate(machine.joint_names):
+        axis = machine.axes[name]
+        unit = axis.unit
+        checks = [
+            ("velocity", np.abs(velocity[:, j]), axis.max_velocity, f"{unit}/s"),
+            ("acceleration", np.abs(acceleration[:, j]), axis.max_acceleration, f"{unit}/s^2"),
+        ]
+        for kind, value, limit, shown in checks:
+            for k in np.flatnonzero(value > limit * (1.0 + 1e-12)):
+                out.append(
+                    Violation(name, kind, index, int(k), float(axis.to_display(value[k])), float(axis.to_display(limit)), shown)
+                )
+        if axis.travel is not None:
+            lo, hi = axis.travel
+            if machine.kinematics == "polar" and name == "X":
+                lo = max(lo, 0.0)
+            pos = joints[:, j]
+            for k in np.flatnonzero((pos < lo) | (pos > hi)):
+                bound = lo if pos[k] < lo else hi
+                out.append(
+                    Violation(name, "travel", index, int(k), float(axis.to_display(pos[k])), float(axis.to_display(bound)), unit)
+                )
+    return out
+
+
+def plan(
+    part: Part,
+    machine,
+    *,
+    feed_mm_s: float | None = None,
+    tolerance_mm: float | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> Plan:
+    """Plan ``part`` on ``machine``.
+
+    part : Part (from ``postproc.read`` or ``postproc.parametric``)
+    machine : Machine (from ``postproc.load_machine``)
+    feed_mm_s : programmed feed; default the machine's ``default_feed_mm_s``
+    tolerance_mm : chord tolerance; default the machine's ``chord_tolerance_mm``
+    progress : optional callback(contours_done, contours_total)
+    """
+    feed = machine.default_feed_mm_s if feed_mm_s is None else float(feed_mm_s)
+    tolerance = machine.chord_tolerance_mm if tolerance_mm is None else float(tolerance_mm)
+    if not (math.isfinite(feed) and feed > 0.0):
+        raise PostprocError(f"feed must be a finite number > 0 mm/s, got {feed}")
+    if not (math.isfinite(tolerance) and tolerance > 0.0):
+        raise PostprocError(f"chord tolerance must be a finite number > 0 mm, got {tolerance}")
+    kinematics = kinematics_for(machine.kinematics)
+    period = machine.sampling_period_s
+    center = np.asarray(machine.table_center_mm, dtype=np.float64)
+    contour_plans, violations = [], []
+    phi_start = 0.0
+    for index, contour in enumerate(part.contours):
+        s = sample_contour(contour, feed, period)
+        evaluator = ChordEvaluator(contour, s, center)
+        table_points = evaluator.points
+        if machine.kinematics == "redundant":
+            c_axis = machine.axes["C"]
+            result = resolve_redundancy(
+                evaluator,
+                max_alpha_rad=c_axis.max_velocity * period,
+                objective=machine.redundancy,
+                tolerance_mm=tolerance,
+            )
+            alpha, errors = result.alpha_rad, result.chord_error_mm
+        else:
+            alpha = kinematics.increments(table_points)
+            errors = evaluator.errors(alpha)
+        joints = kinematics.inverse(table_points, alpha, center, start_angle_rad=phi_start)
+        if machine.kinematics == "redundant":
+            phi_start = float(joints[-1, 2])  # the next contour starts where the table stopped
+        contour_plans.append(ContourPlan(index, contour, s, table_points + center, alpha, joints, errors))
+        violations.extend(_check_limits(machine, index, joints, period))
+        if progress is not None:
+            progress(index + 1, len(part.contours))
+    return Plan(part, machine, feed, tolerance, tuple(contour_plans), tuple(violations))
