@@ -16,7 +16,7 @@ from typing import Callable
 import numpy as np
 
 from .chord import ChordEvaluator
-from .errors import PostprocError
+from .errors import LimitError, PostprocError
 from .geometry import Part
 from .kinematics import kinematics_for, resolve_redundancy
 
@@ -24,6 +24,9 @@ __all__ = ["ContourPlan", "Plan", "Violation", "plan", "sample_contour", "interv
 
 #: Relative slack when dividing a length by the step, so 1 mm at 0.05 mm is 20, not 21.
 SAMPLING_ROUNDING = 1e-9
+#: Default refusal threshold: a plan with more intervals than this is not attempted
+#: (10⁷ intervals ≈ 14 h of cutting at 5 ms).
+DEFAULT_MAX_INTERVALS = 10_000_000
 #: Rapids run this far above the highest contour (mm).
 DEFAULT_CLEARANCE_MM = 0.5
 
@@ -210,6 +213,7 @@ def plan(
     feed_mm_s: float | None = None,
     tolerance_mm: float | None = None,
     progress: Callable[[int, int], None] | None = None,
+    max_intervals: int = DEFAULT_MAX_INTERVALS,
 ) -> Plan:
     """Plan ``part`` on ``machine``.
 
@@ -218,6 +222,7 @@ def plan(
     feed_mm_s : programmed feed; default the machine's ``default_feed_mm_s``
     tolerance_mm : chord tolerance; default the machine's ``chord_tolerance_mm``
     progress : optional callback(contours_done, contours_total)
+    max_intervals : refuse (LimitError) a part whose sampling needs more intervals
     """
     feed = machine.default_feed_mm_s if feed_mm_s is None else float(feed_mm_s)
     tolerance = machine.chord_tolerance_mm if tolerance_mm is None else float(tolerance_mm)
@@ -227,6 +232,13 @@ def plan(
         raise PostprocError(f"chord tolerance must be a finite number > 0 mm, got {tolerance}")
     kinematics = kinematics_for(machine.kinematics)
     period = machine.sampling_period_s
+    needed = sum(interval_count(c.length, feed * period) for c in part.contours)
+    if needed > max_intervals:
+        where = f"{part.source}: " if part.source else ""
+        raise LimitError(
+            f"{where}sampling at {feed:g} mm/s and {period * 1e3:g} ms needs {needed} intervals, "
+            f"more than the limit of {max_intervals}; raise the feed or the interval limit"
+        )
     center = np.asarray(machine.table_center_mm, dtype=np.float64)
     contour_plans, violations = [], []
     phi_start = 0.0
