@@ -38,8 +38,8 @@ _PROJECTION_CONVERGED = 1e-10
 _STATIONARY_SPEED = 1e-3
 #: Largest Newton step of a projection, as a fraction of the piece (two sample spacings).
 _MAX_NEWTON_STEP = 0.125
-#: Golden-section iterations refining a sampled maximum (bracket shrinks by 0.618^n).
-_REFINE_STEPS = 24
+#: Parabolic-interpolation steps refining a sampled maximum.
+_REFINE_STEPS = 6
 #: A joint this close to a sample (mm) does not split the interval.
 _JOINT_TOLERANCE_MM = 1e-12
 _GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
@@ -210,11 +210,11 @@ class _Pieces:
         """Point (and σ-derivatives) at fractions sigma (P, m) → list of (P, m, 2)."""
         x = 2.0 * np.asarray(sigma) - 1.0
         basis = np.polynomial.chebyshev.chebvander(x, _CHEB_DEGREE)  # (P, m, 17)
-        out = [np.einsum("pmk,pkd->pmd", basis, self.coeffs)]
+        out = [np.matmul(basis, self.coeffs)]
         if order >= 1:
-            out.append(2.0 * np.einsum("pmk,pkd->pmd", basis, self.d1))
+            out.append(2.0 * np.matmul(basis, self.d1))
         if order >= 2:
-            out.append(4.0 * np.einsum("pmk,pkd->pmd", basis, self.d2))
+            out.append(4.0 * np.matmul(basis, self.d2))
         return out
 
 
@@ -280,38 +280,47 @@ def _split_at_breakpoints(contour, s: np.ndarray, center: np.ndarray) -> _Pieces
 def _refine_max(values: np.ndarray, grid: np.ndarray, f, steps: int = _REFINE_STEPS) -> np.ndarray:
     """Max of f over [0, 1] per row, from samples ``values`` (R, m+1) at ``grid`` (m+1,).
 
-    The two largest sampled local maxima of each row are refined by golden section on
-    the bracket of their neighbours; f maps (R,) abscissae to (R,) values.
+    The two largest sampled local maxima of each row are refined by successive parabolic
+    interpolation (Brent's step without the golden fallback: the bracket x0 < x1 < x2 with
+    f(x1) ≥ f(x0), f(x2) always holds, so the iterate never leaves it); f maps (R,)
+    abscissae to (R,) values. The distance functions are smooth inside a piece, so a few
+    steps converge to rounding.
     """
     rows = np.arange(len(values))
     best = values.max(axis=1)
     if steps == 0:
         return best
+    m = len(grid) - 1
     first = values.argmax(axis=1)
     masked = values.copy()
     for shift in (-1, 0, 1):
-        masked[rows, np.clip(first + shift, 0, len(grid) - 1)] = -np.inf
+        masked[rows, np.clip(first + shift, 0, m)] = -np.inf
     second = masked.argmax(axis=1)
     for j in (first, second):
-        lo = grid[np.clip(j - 1, 0, len(grid) - 1)]
-        hi = grid[np.clip(j + 1, 0, len(grid) - 1)]
-        x1 = hi - _GOLDEN * (hi - lo)
-        x2 = lo + _GOLDEN * (hi - lo)
-        f1, f2 = f(x1), f(x2)
+        j = np.clip(j, 1, m - 1)
+        x0, x1, x2 = grid[j - 1], grid[j], grid[j + 1]
+        f0, f1, f2 = values[rows, j - 1], values[rows, j], values[rows, j + 1]
         for _ in range(steps):
-            left = f1 > f2  # the maximum lies in [lo, x2]
-            hi_new = np.where(left, x2, hi)
-            lo_new = np.where(left, lo, x1)
-            x_new = np.where(left, hi_new - _GOLDEN * (hi_new - lo_new), lo_new + _GOLDEN * (hi_new - lo_new))
-            f_new = f(x_new)
-            x1, f1, x2, f2 = (
-                np.where(left, x_new, x2),
-                np.where(left, f_new, f2),
-                np.where(left, x1, x_new),
-                np.where(left, f1, f_new),
+            a, b = (x1 - x0) * (f1 - f2), (x1 - x2) * (f1 - f0)
+            num = (x1 - x0) * a - (x1 - x2) * b
+            den = 2.0 * (a - b)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                xv = x1 - num / den
+            wide_right = (x2 - x1) > (x1 - x0)
+            fallback = np.where(wide_right, x1 + 0.381966 * (x2 - x1), x1 - 0.381966 * (x1 - x0))
+            ok = np.isfinite(xv) & (xv > x0) & (xv < x2) & (np.abs(xv - x1) > 1e-12 * (x2 - x0))
+            xv = np.where(ok, xv, fallback)
+            fv = f(xv)
+            right, up = xv > x1, fv >= f1
+            x0, x1, x2, f0, f1, f2 = (
+                np.where(right, np.where(up, x1, x0), np.where(up, x0, xv)),
+                np.where(up, xv, x1),
+                np.where(right, np.where(up, x2, xv), np.where(up, x1, x2)),
+                np.where(right, np.where(up, f1, f0), np.where(up, f0, fv)),
+                np.where(up, fv, f1),
+                np.where(right, np.where(up, f2, fv), np.where(up, f1, f2)),
             )
-            lo, hi = lo_new, hi_new
-        best = np.maximum(best, np.maximum(f1, f2))
+        best = np.maximum(best, f1)
     return best
 
 
@@ -396,6 +405,57 @@ class ChordEvaluator:
             return point - x, d1, d2
 
         return _project(sigma, distance, derivatives)
+
+    @property
+    def start_points(self) -> np.ndarray:
+        """p_k, (n, 2) table coordinates."""
+        return self._p
+
+    @property
+    def end_points(self) -> np.ndarray:
+        """p_{k+1}, (n, 2) table coordinates."""
+        return self._q
+
+    # -- a model of the deviation as a function of α --------------------------------
+    def deviations(self, alpha, stride: int = 2) -> tuple[np.ndarray, np.ndarray]:
+        """Signed normal deviation of the actual path from the desired one at the sample
+        times τ_i = grid[::stride], and its derivative in α (first order, exact: the
+        distance to a curve changes along its normal), (n, m) each.
+
+        e_i = (A(τ_i) − D(σ_i)) · N_i with σ_i the foot point and N_i the desired normal there;
+        ∂A/∂α = τ(1 − τ) R(−ατ) J (R(α) p_{k+1} − p_k).
+        The redundancy search minimises max_i |e_i + g_i δα| to polish an α.
+        """
+        alpha = np.broadcast_to(np.asarray(alpha, dtype=np.float64), (len(self),))
+        pc = self.pieces
+        tau = self.grid[::stride]
+        n = len(self)
+        taus = np.broadcast_to(tau, (n, len(tau)))
+        r1 = _rotate(self._q, alpha)
+        actual = _path(self._p[:, None, :], r1[:, None, :], alpha[:, None], taus, 0)[0]
+        x = actual[pc.interval]
+        sigma = _nearest_sample(x, self._desired, self.grid)
+        for _ in range(_PROJECTION_STEPS):
+            point, d1, d2 = pc.evaluate(sigma, 2)
+            sigma = _newton_step(sigma, point - x, d1, d2)
+        point, d1 = pc.evaluate(sigma, 1)
+        diff = x - point
+        dist = np.hypot(diff[..., 0], diff[..., 1])
+        speed = np.hypot(d1[..., 0], d1[..., 1])
+        normal = _perp(d1) / np.where(speed > 0.0, speed, 1.0)[..., None]
+        fallback = diff / np.where(dist > 0.0, dist, 1.0)[..., None]
+        normal = np.where((speed > 0.0)[..., None], normal, fallback)
+        signed = np.sum(diff * normal, axis=-1)
+        if len(pc.a) != n:  # intervals with several pieces: the nearest piece per sample
+            best = np.minimum.reduceat(dist, pc.starts, axis=0)
+            pick = (dist <= best[pc.interval]).astype(float)
+            count = np.add.reduceat(pick, pc.starts, axis=0)
+            signed = np.add.reduceat(signed * pick, pc.starts, axis=0) / count
+            normal = np.add.reduceat(normal * pick[..., None], pc.starts, axis=0) / count[..., None]
+        grad_a = (taus * (1.0 - taus))[..., None] * _rotate(
+            np.broadcast_to(_perp(r1 - self._p)[:, None, :], (n, len(tau), 2)), -alpha[:, None] * taus
+        )
+        return signed, np.sum(grad_a * normal, axis=-1)
 
     # -- errors ------------------------------------------------------------------
     def errors(self, alpha) -> np.ndarray:

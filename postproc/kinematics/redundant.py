@@ -36,13 +36,21 @@ SCAN_SPAN = 8.0
 #: Log-spaced scan points per sign, over this many decades below the C-velocity limit.
 LOG_POINTS = 36
 LOG_DECADES = 6.0
-#: Samples per directed distance in the scan (a lower bound: no refinement).
-SCAN_SAMPLES = 8
 #: Feasible |α| when the machine sets no C-velocity limit (rad per interval).
 UNLIMITED_ALPHA_RAD = math.pi
-#: Golden-section iterations of the refinement (bracket × 0.618^n).
-REFINE_STEPS = 40
+#: Regula-falsi steps refining each root of the bracketing model.
+ROOT_STEPS = 30
+#: Candidates per interval polished, and minimax polishing steps.
+POLISHED_CANDIDATES = 2
+POLISH_STEPS = 10
+#: Final golden-section polish on the exact error: bracket (fraction of e / |∂e/∂α|), steps.
+FINAL_BRACKET = 0.05
+FINAL_STEPS = 10
 _GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
+#: Golden-section steps of one minimax polishing step.
+MINIMAX_STEPS = 45
+#: Bisection steps of the ``tolerance`` objective.
+TOLERANCE_STEPS = 30
 
 
 class Redundant(Kinematics):
@@ -78,14 +86,116 @@ class RedundancyResult:
 
 def _natural_scale(evaluator: ChordEvaluator) -> np.ndarray:
     """Per interval, the α scale of interest: max(|Δθ|, Δs²|κ| / (2 r)) (rad)."""
-    points = evaluator.points
-    dtheta = np.abs(np.diff(polar_angles(points)))
+    p, q = evaluator.start_points, evaluator.end_points
+    dtheta = np.abs(np.angle(np.exp(1j * (np.arctan2(q[:, 1], q[:, 0]) - np.arctan2(p[:, 1], p[:, 0])))))
     s = evaluator.s
     ds = np.diff(s)
     kappa = np.abs(evaluator.contour.curvature(0.5 * (s[1:] + s[:-1])))
-    r = np.maximum(np.hypot(points[:-1, 0], points[:-1, 1]), ds)
-    bend = ds * ds * kappa / (2.0 * r)
-    return np.maximum.reduce([dtheta, bend, ds / np.maximum(r, 1e-300) * 1e-3])
+    r = np.maximum(np.hypot(p[:, 0], p[:, 1]), ds)
+    return np.maximum.reduce([dtheta, ds * ds * kappa / (2.0 * r), ds / r * 1e-3])
+
+
+def _scan_grid(evaluator: ChordEvaluator, limit: float, polar: np.ndarray) -> np.ndarray:
+    """Multi-scale α grid (G, n), sorted per interval: linear around the natural scale,
+    logarithmic out to the C-velocity limit, plus the cartesian and polar candidates."""
+    n = len(evaluator)
+    span = np.minimum(SCAN_SPAN * _natural_scale(evaluator), limit)
+    unit = np.linspace(-1.0, 1.0, SCAN_POINTS + 1)
+    wide = limit * np.logspace(-LOG_DECADES, 0.0, LOG_POINTS)
+    grid = np.vstack(
+        [
+            unit[:, None] * span[None, :],
+            np.broadcast_to(np.concatenate([-wide, wide])[:, None], (2 * LOG_POINTS, n)),
+            np.zeros((1, n)),
+            polar[None, :],
+        ]
+    )
+    return np.sort(grid, axis=0)
+
+
+def _midpoint_offset(evaluator: ChordEvaluator, alpha: np.ndarray) -> np.ndarray:
+    """Bracketing model: offset of A(½; α) from the desired curve's osculating parabola at
+    the middle of the interval, η − κξ²/2 in the desired (tangent, normal) frame there.
+    Its roots mark the basins of the chord error in α. alpha (G, n) → (G, n), mm."""
+    mid = 0.5 * (evaluator.s[1:] + evaluator.s[:-1])
+    point, tangent, kappa = evaluator.contour.frame(mid)
+    point = point - evaluator.center
+    p, q = evaluator.start_points, evaluator.end_points
+    a = _rotate_many(0.5 * (p[None] + _rotate_many(q[None], alpha)), -0.5 * alpha) - point[None]
+    xi = np.sum(a * tangent[None], axis=-1)
+    eta = a[..., 1] * tangent[None, :, 0] - a[..., 0] * tangent[None, :, 1]
+    return eta - 0.5 * kappa[None] * xi * xi
+
+
+def _rotate_many(v: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    c, s = np.cos(angle), np.sin(angle)
+    return np.stack([c * v[..., 0] - s * v[..., 1], s * v[..., 0] + c * v[..., 1]], axis=-1)
+
+
+def _roots(evaluator: ChordEvaluator, grid: np.ndarray, limit: float) -> tuple[np.ndarray, np.ndarray]:
+    """All sign changes of the bracketing model on the grid, refined by regula falsi
+    (Illinois); returns (interval index, α) of every root found."""
+    h = _midpoint_offset(evaluator, grid)
+    change = np.signbit(h[:-1]) != np.signbit(h[1:])
+    g, k = np.nonzero(change)
+    lo, hi = grid[g, k], grid[g + 1, k]
+    f_lo, f_hi = h[g, k], h[g + 1, k]
+    sub = _SubsetModel(evaluator, k)
+    for _ in range(ROOT_STEPS):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            x = (lo * f_hi - hi * f_lo) / (f_hi - f_lo)
+        x = np.where(np.isfinite(x) & (x > lo) & (x < hi), x, 0.5 * (lo + hi))
+        fx = sub(x)
+        left = np.signbit(fx) == np.signbit(f_lo)
+        lo, f_lo, f_hi = np.where(left, x, lo), np.where(left, fx, f_lo), np.where(left, 0.5 * f_hi, fx)
+        hi = np.where(left, hi, x)
+        f_lo = np.where(left, f_lo, 0.5 * f_lo)
+    # touching without crossing (the model is only second order): local minima of |h|
+    mag = np.abs(h)
+    dip = (mag[1:-1] < mag[:-2]) & (mag[1:-1] <= mag[2:]) & ~change[1:] & ~change[:-1]
+    g2, k2 = np.nonzero(dip)
+    return np.concatenate([k, k2]), np.clip(np.concatenate([0.5 * (lo + hi), grid[g2 + 1, k2]]), -limit, limit)
+
+
+class _SubsetModel:
+    """The bracketing model for chosen intervals (repeats allowed), one α each."""
+
+    def __init__(self, evaluator: ChordEvaluator, k: np.ndarray):
+        mid = 0.5 * (evaluator.s[1:] + evaluator.s[:-1])[k]
+        point, self.tangent, self.kappa = evaluator.contour.frame(mid)
+        self.point = point - evaluator.center
+        self.p, self.q = evaluator.start_points[k], evaluator.end_points[k]
+
+    def __call__(self, alpha: np.ndarray) -> np.ndarray:
+        a = _rotate_many(0.5 * (self.p + _rotate_many(self.q, alpha)), -0.5 * alpha) - self.point
+        xi = np.sum(a * self.tangent, axis=-1)
+        eta = a[:, 1] * self.tangent[:, 0] - a[:, 0] * self.tangent[:, 1]
+        return eta - 0.5 * self.kappa * xi * xi
+
+
+def _minimax_step(e: np.ndarray, g: np.ndarray, width: np.ndarray) -> np.ndarray:
+    """argmin over |δ| ≤ width of F(δ) = max_i |e_i + g_i δ| (per row). F is convex and
+    piecewise linear, so golden section converges to its minimum."""
+    lo, hi = -width, width.copy()
+
+    def f(delta):
+        return np.max(np.abs(e + g * delta[:, None]), axis=1)
+
+    x1, x2 = hi - _GOLDEN * (hi - lo), lo + _GOLDEN * (hi - lo)
+    f1, f2 = f(x1), f(x2)
+    for _ in range(MINIMAX_STEPS):
+        left = f1 < f2
+        hi_new, lo_new = np.where(left, x2, hi), np.where(left, lo, x1)
+        x_new = np.where(left, hi_new - _GOLDEN * (hi_new - lo_new), lo_new + _GOLDEN * (hi_new - lo_new))
+        f_new = f(x_new)
+        x1, f1, x2, f2 = (
+            np.where(left, x_new, x2),
+            np.where(left, f_new, f2),
+            np.where(left, x1, x_new),
+            np.where(left, f1, f_new),
+        )
+        lo, hi = lo_new, hi_new
+    return np.where(f1 < f2, x1, x2)
 
 
 def resolve_redundancy(
@@ -101,6 +211,13 @@ def resolve_redundancy(
     objective : ``min-error`` minimises the chord error; ``tolerance`` takes the smallest
         |α| whose error meets ``tolerance_mm`` (least table motion), falling back to
         min-error where the tolerance cannot be met.
+
+    1. bracket: the roots of a cheap model (the offset of the path's midpoint from the
+       desired curve) on a multi-scale grid mark the basins; 2. score the roots and the
+       cartesian and polar candidates by the sampled error; 3. polish the best two by
+       minimax steps on the linearised normal deviations (accepted only if the sampled
+       error drops); 4. evaluate the exact error of the winner, of α = 0 and of the polar
+       increment and keep the best, so no interval is worse than either fixed machine.
     """
     if objective not in OBJECTIVES:
         raise ValueError(f"objective must be one of {', '.join(OBJECTIVES)}; got {objective!r}")
@@ -109,95 +226,108 @@ def resolve_redundancy(
     n = len(evaluator)
     limit = float(max_alpha_rad) if math.isfinite(max_alpha_rad) else UNLIMITED_ALPHA_RAD
     polar = np.clip(-np.diff(polar_angles(evaluator.points)), -limit, limit)
-    span = np.minimum(SCAN_SPAN * _natural_scale(evaluator), limit)
+    grid = _scan_grid(evaluator, limit, polar)
 
-    # global scan on a multi-scale grid (G, n): fine and linear around the natural scale,
-    # logarithmic out to the C-velocity limit, plus the cartesian and polar candidates
-    unit = np.linspace(-1.0, 1.0, SCAN_POINTS + 1)
-    wide = limit * np.logspace(-LOG_DECADES, 0.0, LOG_POINTS)
-    grid = np.vstack(
-        [
-            unit[:, None] * span[None, :],
-            np.broadcast_to(np.concatenate([-wide, wide])[:, None], (2 * LOG_POINTS, n)),
-            np.zeros((1, n)),
-            polar[None, :],
-        ]
-    )
-    grid = np.sort(grid, axis=0)
-    scan = ChordEvaluator(evaluator.contour, evaluator.s, evaluator.center, samples=SCAN_SAMPLES, refine_steps=0)
-    errors = scan.errors_grid(grid)
+    # 1.–2. candidates: model roots, 0, polar; scored by the sampled error
+    root_k, root_alpha = _roots(evaluator, grid, limit)
+    cand_k = np.concatenate([np.arange(n), np.arange(n), root_k])
+    cand_alpha = np.concatenate([np.zeros(n), polar, root_alpha])
+    score = _sampled(evaluator, cand_k, cand_alpha)
+    order = np.lexsort((score, cand_k))
+    cand_k, cand_alpha, score = cand_k[order], cand_alpha[order], score[order]
+    first = np.searchsorted(cand_k, np.arange(n))
+    rank = np.arange(len(cand_k)) - first[cand_k]
+    keep = rank < POLISHED_CANDIDATES
+    cand_k, cand_alpha, score = cand_k[keep], cand_alpha[keep], score[keep]
 
-    best_alpha = np.zeros(n)
-    best_error = evaluator.errors(best_alpha)
-    polar_error = evaluator.errors(polar)
-    better = polar_error < best_error
-    best_alpha, best_error = np.where(better, polar, best_alpha), np.where(better, polar_error, best_error)
-    for bracket_alpha, bracket_error in _refine_brackets(evaluator, grid, errors, limit):
-        better = bracket_error < best_error
-        best_alpha = np.where(better, bracket_alpha, best_alpha)
-        best_error = np.where(better, bracket_error, best_error)
+    # 3. polish: minimax on the linearised deviations, trust region shrinking on failure
+    width = np.maximum(np.abs(cand_alpha), _natural_scale(evaluator)[cand_k]) * 0.5
+    sub = evaluator.take(cand_k)
+    for _ in range(POLISH_STEPS):
+        e, g = sub.deviations(cand_alpha, stride=1)
+        step = _minimax_step(e, g, width)
+        trial = np.clip(cand_alpha + step, -limit, limit)
+        trial_score = _sampled_direct(sub, trial)
+        better = trial_score < score
+        cand_alpha = np.where(better, trial, cand_alpha)
+        score = np.where(better, trial_score, score)
+        width = np.where(better, np.maximum(2.0 * np.abs(step), width * 0.25), width * 0.25)
+
+    # 4. exact errors: the best polished candidate, refined by golden section on the exact
+    # error in a bracket sized by the linear model (|δα| ≈ a few % of e / |∂e/∂α|),
+    # against the two fixed machines
+    order = np.lexsort((score, cand_k))
+    best = order[np.searchsorted(cand_k[order], np.arange(n))]
+    best_alpha = cand_alpha[best]
+    _, g = sub.deviations(cand_alpha, stride=1)
+    slope = np.max(np.abs(g), axis=1)[best]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        half = np.where(slope > 0.0, FINAL_BRACKET * score[best] / slope, 0.0)
+    best_alpha, best_error = _golden_exact(evaluator, best_alpha, np.minimum(half, limit), limit)
+    for fixed in (np.zeros(n), polar):
+        error = evaluator.errors(fixed)
+        better = error < best_error
+        best_alpha, best_error = np.where(better, fixed, best_alpha), np.where(better, error, best_error)
 
     if objective == "tolerance":
-        best_alpha, best_error = _least_motion(evaluator, grid, errors, best_alpha, best_error, tolerance_mm)
+        best_alpha, best_error = _least_motion(evaluator, best_alpha, best_error, tolerance_mm)
     return RedundancyResult(best_alpha, best_error)
 
 
-def _refine_brackets(evaluator, grid, errors, limit):
-    """Golden-section minimisation around the two best local minima of the scan."""
-    g, n = grid.shape
-    cols = np.arange(n)
-    first = errors.argmin(axis=0)
-    masked = errors.copy()
-    for shift in (-1, 0, 1):
-        masked[np.clip(first + shift, 0, g - 1), cols] = np.inf
-    second = masked.argmin(axis=0)
-    for j in (first, second):
-        lo = np.clip(grid[np.clip(j - 1, 0, g - 1), cols], -limit, limit)
-        hi = np.clip(grid[np.clip(j + 1, 0, g - 1), cols], -limit, limit)
-        x1 = hi - _GOLDEN * (hi - lo)
-        x2 = lo + _GOLDEN * (hi - lo)
-        f1, f2 = evaluator.errors(x1), evaluator.errors(x2)
-        for _ in range(REFINE_STEPS):
-            left = f1 < f2  # the minimum lies in [lo, x2]
-            hi_new = np.where(left, x2, hi)
-            lo_new = np.where(left, lo, x1)
-            x_new = np.where(left, hi_new - _GOLDEN * (hi_new - lo_new), lo_new + _GOLDEN * (hi_new - lo_new))
-            f_new = evaluator.errors(x_new)
-            x1, f1, x2, f2 = (
-                np.where(left, x_new, x2),
-                np.where(left, f_new, f2),
-                np.where(left, x1, x_new),
-                np.where(left, f1, f_new),
-            )
-            lo, hi = lo_new, hi_new
-        take_first = f1 <= f2
-        yield np.where(take_first, x1, x2), np.where(take_first, f1, f2)
+def _golden_exact(evaluator, center, half, limit):
+    """Golden-section minimisation of the exact error on [center ± half] (clipped to the
+    C-velocity limit); keeps the centre if nothing better is found."""
+    lo, hi = np.clip(center - half, -limit, limit), np.clip(center + half, -limit, limit)
+    best_alpha, best_error = center, evaluator.errors(center)
+    x1, x2 = hi - _GOLDEN * (hi - lo), lo + _GOLDEN * (hi - lo)
+    f1, f2 = evaluator.errors(x1), evaluator.errors(x2)
+    for _ in range(FINAL_STEPS):
+        left = f1 < f2
+        hi_new, lo_new = np.where(left, x2, hi), np.where(left, lo, x1)
+        x_new = np.where(left, hi_new - _GOLDEN * (hi_new - lo_new), lo_new + _GOLDEN * (hi_new - lo_new))
+        f_new = evaluator.errors(x_new)
+        x1, f1, x2, f2 = (
+            np.where(left, x_new, x2),
+            np.where(left, f_new, f2),
+            np.where(left, x1, x_new),
+            np.where(left, f1, f_new),
+        )
+        lo, hi = lo_new, hi_new
+    for x, f in ((x1, f1), (x2, f2)):
+        better = f < best_error
+        best_alpha, best_error = np.where(better, x, best_alpha), np.where(better, f, best_error)
+    return best_alpha, best_error
 
 
-def _least_motion(evaluator, grid, errors, best_alpha, best_error, tolerance_mm):
-    """Smallest |α| meeting the tolerance; bisection between the first feasible grid point
-    and its infeasible neighbour towards zero. Intervals that cannot meet it keep min-error."""
-    n = grid.shape[1]
-    cols = np.arange(n)
-    feasible = errors <= tolerance_mm
-    magnitude = np.where(feasible, np.abs(grid), np.inf)
-    j = magnitude.argmin(axis=0)
-    ok = np.isfinite(magnitude[j, cols])
-    alpha = np.where(ok, grid[j, cols], best_alpha)
-    # neighbour towards zero
-    toward = np.where(grid[j, cols] > 0, j - 1, j + 1)
-    toward = np.clip(toward, 0, grid.shape[0] - 1)
-    lo_ok = alpha.copy()
-    hi_bad = grid[toward, cols]
-    needs = ok & (alpha != 0.0) & ~feasible[toward, cols]
-    for _ in range(REFINE_STEPS):
-        mid = 0.5 * (lo_ok + hi_bad)
-        err = evaluator.errors(np.where(needs, mid, alpha))
-        good = err <= tolerance_mm
-        lo_ok = np.where(needs & good, mid, lo_ok)
-        hi_bad = np.where(needs & ~good, mid, hi_bad)
-    alpha = np.where(needs, lo_ok, alpha)
-    unmet = ~ok
-    alpha = np.where(unmet, best_alpha, alpha)
-    error = evaluator.errors(alpha)
-    return alpha, error
+def _sampled(evaluator: ChordEvaluator, k: np.ndarray, alpha: np.ndarray) -> np.ndarray:
+    """Sampled (unrefined) chord error of intervals k at increments alpha."""
+    return _sampled_direct(evaluator.take(k), alpha)
+
+
+def _sampled_direct(sub: ChordEvaluator, alpha: np.ndarray) -> np.ndarray:
+    steps, sub.refine_steps = sub.refine_steps, 0
+    try:
+        return sub.errors(alpha)
+    finally:
+        sub.refine_steps = steps
+
+
+def _least_motion(evaluator, best_alpha, best_error, tolerance_mm):
+    """Smallest |α| meeting the tolerance on the way from 0 to the min-error α (bisection on
+    the exact error, assuming the error falls monotonically along it); intervals where α = 0
+    already meets it take 0; those that cannot meet it keep min-error."""
+    n = len(evaluator)
+    zero_error = evaluator.errors(np.zeros(n))
+    alpha = np.where(zero_error <= tolerance_mm, 0.0, best_alpha)
+    error = np.where(zero_error <= tolerance_mm, zero_error, best_error)
+    needs = (zero_error > tolerance_mm) & (best_error <= tolerance_mm)
+    lo, hi = np.zeros(n), best_alpha.copy()  # lo infeasible, hi feasible
+    for _ in range(TOLERANCE_STEPS):
+        mid = 0.5 * (lo + hi)
+        ok = evaluator.errors(np.where(needs, mid, best_alpha)) <= tolerance_mm
+        hi = np.where(needs & ok, mid, hi)
+        lo = np.where(needs & ~ok, mid, lo)
+    alpha = np.where(needs, hi, alpha)
+    final = evaluator.errors(alpha)
+    keep = final <= np.maximum(error, tolerance_mm)
+    return np.where(keep, alpha, best_alpha), np.where(keep, final, best_error)
