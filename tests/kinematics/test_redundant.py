@@ -1,0 +1,141 @@
+"""Redundancy resolution against a brute-force global optimum, the fixed machines and limits."""
+
+import math
+
+import numpy as np
+import pytest
+
+from postproc.chord import ChordEvaluator
+from postproc.geometry import Arc, Contour, Line, parametric
+from postproc.kinematics import Cartesian, Polar, Redundant, polar_angles, resolve_redundancy
+
+#: The bundled redundant machine: 3600 deg/s at T = 5 ms.
+ALPHA_MAX = math.radians(3600) * 0.005
+
+INVOLUTE = (lambda u: 2 * (np.cos(u) + u * np.sin(u)), lambda u: 2 * (np.sin(u) - u * np.cos(u)))
+CURVES = {
+    "involute": parametric(*INVOLUTE, 0.0, 1.0),
+    "log spiral": parametric(lambda u: np.exp(u) * np.cos(u), lambda u: np.exp(u) * np.sin(u), 0.0, 0.5348),
+    "power": parametric(lambda u: u**3 / 3, lambda u: u**2 / 2, 0.5, 1.309),
+    "offset arc": type("P", (), {"contours": (Contour((Arc((0.7, 0.2), 0.4, 0.3, 2.0),)),)}),
+}
+
+
+def evaluator(contour, step=0.05, center=(0.0, 0.0)):
+    n = max(1, math.ceil(contour.length / step - 1e-9))
+    return ChordEvaluator(contour, np.linspace(0.0, contour.length, n + 1), center)
+
+
+def brute_force_optimum(ev, intervals, limit=ALPHA_MAX):
+    """Dense global scan of the exact error over the whole feasible range (4001 values,
+    spacing 1.6e-4 rad), then two zooms of 401 values around the best: slow and simple."""
+    sub = ev.take(intervals)
+    grid = np.linspace(-limit, limit, 4001)
+    errors = sub.errors_grid(np.broadcast_to(grid[:, None], (len(grid), len(intervals))))
+    best = grid[errors.argmin(axis=0)]
+    best_error = errors.min(axis=0)
+    half = np.full(len(intervals), grid[1] - grid[0])
+    for _ in range(2):
+        local = best[None, :] + np.linspace(-2, 2, 401)[:, None] * half[None, :]
+        local = np.clip(local, -limit, limit)
+        e = sub.errors_grid(local)
+        pick = e.argmin(axis=0)
+        best = local[pick, np.arange(len(intervals))]
+        best_error = np.minimum(best_error, e.min(axis=0))
+        half = half * 4 / 400
+    return best, best_error
+
+
+@pytest.mark.parametrize("name", list(CURVES))
+def test_within_one_percent_of_brute_force_and_never_worse_than_fixed_machines(name):
+    ev = evaluator(CURVES[name].contours[0])
+    result = resolve_redundancy(ev, max_alpha_rad=ALPHA_MAX)
+    cartesian = ev.errors(0.0)
+    polar = ev.errors(np.clip(-np.diff(polar_angles(ev.points)), -ALPHA_MAX, ALPHA_MAX))
+    assert np.all(result.chord_error_mm <= np.minimum(cartesian, polar) + 1e-15)
+    assert np.all(np.abs(result.alpha_rad) <= ALPHA_MAX)
+    np.testing.assert_allclose(ev.errors(result.alpha_rad), result.chord_error_mm, rtol=0, atol=1e-15)
+    pick = np.unique(np.linspace(0, len(ev) - 1, 7).astype(int))
+    _, optimum = brute_force_optimum(ev, pick)
+    got = result.chord_error_mm[pick]
+    assert np.all(got <= np.maximum(optimum * 1.01, optimum + 1e-9)), (got, optimum)
+
+
+def test_involute_about_the_table_centre_is_cut_exactly():
+    ev = evaluator(CURVES["involute"].contours[0])
+    result = resolve_redundancy(ev, max_alpha_rad=ALPHA_MAX)
+    assert result.chord_error_mm.max() <= 1e-9
+    # near the exact increments -(u_{k+1} - u_k) (s = u^2) the error grows only with the
+    # square of the offset (3e-10 mm at 1e-3 rad), so alpha itself is known to ~1e-3 rad
+    np.testing.assert_allclose(result.alpha_rad, -np.diff(np.sqrt(ev.s)), atol=1e-3)
+    assert ev.errors(-np.diff(np.sqrt(ev.s))).max() < 1e-12
+
+
+@pytest.mark.parametrize(
+    "contour",
+    [
+        Contour((Line((0.0, 1.0), (1.0, 1.0)),)),
+        Contour((Line((-0.3, 0.8), (0.9, 0.1)),)),
+        Contour((Arc((0.0, 0.0), 1.0, 0.0, 1.0),)),
+        Contour((Arc((0.0, 0.0), 0.3, 2.0, -3.0),)),
+    ],
+)
+def test_lines_and_centred_arcs_are_exact(contour):
+    ev = evaluator(contour, step=0.05)  # |Δθ| = 0.17 rad on the r = 0.3 arc: within the C limit
+    assert resolve_redundancy(ev, max_alpha_rad=ALPHA_MAX).chord_error_mm.max() <= 1e-9
+
+
+def test_c_velocity_limit_is_respected_and_error_degrades_gracefully():
+    ev = evaluator(CURVES["log spiral"].contours[0])
+    free = resolve_redundancy(ev, max_alpha_rad=ALPHA_MAX)
+    needed = np.abs(free.alpha_rad).max()
+    previous = free.chord_error_mm
+    cartesian = ev.errors(0.0)
+    for fraction in (0.5, 0.2, 0.05, 0.0):
+        limit = fraction * needed
+        limited = resolve_redundancy(ev, max_alpha_rad=limit)
+        assert np.all(np.abs(limited.alpha_rad) <= limit + 1e-15)
+        assert np.all(limited.chord_error_mm <= cartesian + 1e-15)
+        # a tighter limit never helps (1 % slack for the optimiser)
+        assert np.all(limited.chord_error_mm >= previous * 0.99 - 1e-12)
+        previous = limited.chord_error_mm
+    np.testing.assert_allclose(previous, cartesian, rtol=0, atol=1e-15)
+
+
+def test_tolerance_objective_meets_tolerance_with_less_table_motion():
+    ev = evaluator(CURVES["power"].contours[0])
+    best = resolve_redundancy(ev, max_alpha_rad=ALPHA_MAX)
+    tolerance = 2e-5
+    lazy = resolve_redundancy(ev, max_alpha_rad=ALPHA_MAX, objective="tolerance", tolerance_mm=tolerance)
+    reachable = best.chord_error_mm <= tolerance
+    assert np.all(lazy.chord_error_mm[reachable] <= tolerance)
+    np.testing.assert_allclose(lazy.chord_error_mm[~reachable], best.chord_error_mm[~reachable], rtol=0, atol=1e-15)
+    assert np.all(np.abs(lazy.alpha_rad) <= np.abs(best.alpha_rad) + 1e-12)
+    assert np.abs(lazy.alpha_rad).sum() < np.abs(best.alpha_rad).sum()
+
+
+def test_objective_must_be_known():
+    ev = evaluator(CURVES["power"].contours[0])
+    with pytest.raises(ValueError, match="objective must be one of min-error, tolerance; got 'fast'"):
+        resolve_redundancy(ev, objective="fast")
+
+
+def test_inverse_kinematics_reproduce_the_part():
+    """Forward kinematics of the joints give back the part points on all three machines."""
+    contour = CURVES["log spiral"].contours[0]
+    center = np.array([0.2, -0.1])
+    ev = evaluator(contour, center=center)
+    points = ev.points
+    alpha = np.random.default_rng(5).uniform(-0.1, 0.1, len(ev))
+    xy = Cartesian().inverse(points, np.zeros(len(ev)), center)
+    np.testing.assert_allclose(xy, points + center, atol=1e-15)
+    rc = Polar().inverse(points, Polar().increments(points), center)
+    back = np.column_stack([rc[:, 0] * np.cos(-rc[:, 1]), rc[:, 0] * np.sin(-rc[:, 1])])
+    np.testing.assert_allclose(back, points, atol=1e-14)
+    assert np.all(rc[:, 0] >= 0)
+    xyc = Redundant().inverse(points, alpha, center, start_angle_rad=0.3)
+    phi = xyc[:, 2]
+    np.testing.assert_allclose(np.diff(phi), alpha, atol=1e-15)
+    rel = xyc[:, :2] - center
+    back = np.column_stack([np.cos(-phi) * rel[:, 0] - np.sin(-phi) * rel[:, 1], np.sin(-phi) * rel[:, 0] + np.cos(-phi) * rel[:, 1]])
+    np.testing.assert_allclose(back, points, atol=1e-14)
