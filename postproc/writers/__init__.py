@@ -25,7 +25,7 @@ __all__ = [
 ]
 
 #: Output kinds and their file-name suffixes.
-FORMATS = {"ngc": ".ngc", "csv": ".blocks.csv", "json": ".report.json"}
+FORMATS = {"ngc": ".ngc", "csv": ".blocks.csv", "json": ".report.json", "html": ".report.html"}
 
 
 def output_stem(source) -> str:
@@ -53,8 +53,12 @@ def write_outputs(plan, outdir, stem: str | None = None, formats=("ngc", "csv", 
                 writer = csv.writer(handle, lineterminator="\n")
                 writer.writerow(block_header(plan))
                 writer.writerows(block_rows(plan))
-            else:
+            elif kind == "json":
                 json.dump(report_dict(plan), handle, indent=2, allow_nan=False)
                 handle.write("\n")
+            else:
+                from .html import render_html  # imports matplotlib: only when a page is made
+
+                handle.write(render_html(plan))
         written.append(path)
     return written

@@ -1,0 +1,504 @@
+"""Planner's report: one self-contained HTML page with inline SVG plots (DESIGN §7).
+
+The page needs no network and no JavaScript: the plots are SVG drawn by matplotlib
+(imported here, only when a page is made, through ``matplotlib.figure.Figure`` and the
+SVG canvas — pyplot and its GUI backends are never touched, so a CAM host's own
+matplotlib backend is left alone), the styles are inline.
+
+Two layers, so the numbers can be checked apart from the drawing:
+
+- :func:`figure_data` returns the arrays the plots show, at full resolution, in display
+  units (mm, deg, s): the path with the chord error of every interval, the chord error of
+  every interval for the three kinematics, joint positions and velocities against time
+  with the axis limits.
+- :func:`render_html` draws them (lines of more than ``MAX_PLOT_POINTS`` points are
+  thinned by a min/max envelope that keeps every extreme, so the peak chord error is
+  always drawn) and lays out the page, the segment and violation tables.
+
+Every figure element carries ``data-`` attributes with the series it shows and their
+maxima, and every SVG line group an ``id`` (``chord-cartesian``, ``velocity-X`` …).
+"""
+
+from __future__ import annotations
+
+import html
+import io
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .. import __version__
+from .report import report_dict
+
+__all__ = [
+    "FigureData",
+    "MAX_PLOT_POINTS",
+    "MAX_TABLE_ROWS",
+    "REDUNDANT_COMPARISON_MAX_INTERVALS",
+    "envelope_indices",
+    "figure_data",
+    "allowable_cycle_time_s",
+    "render_html",
+    "segment_feeds",
+]
+
+#: Largest number of points drawn per line (beyond it, a min/max envelope).
+MAX_PLOT_POINTS = 4000
+#: Largest number of rows in the segment and violation tables (the JSON report has all).
+MAX_TABLE_ROWS = 500
+#: The redundant curve on a cartesian or polar machine's report needs the redundancy search
+#: (``resolve_redundancy``, ~30 intervals/s today): only up to this many intervals.
+REDUNDANT_COMPARISON_MAX_INTERVALS = 2000
+KINEMATICS_ORDER = ("cartesian", "polar", "redundant")
+_COLOURS = {"cartesian": "#1f77b4", "polar": "#ff7f0e", "redundant": "#2ca02c"}
+
+
+@dataclass(frozen=True, eq=False)
+class FigureData:
+    """What the plots show, full resolution, display units.
+
+    segments_mm : (n, 2, 2) float, start and end sample of every interval, part coordinates
+    error_mm : (n,) float, the plan's chord error of every interval (colours the path)
+    s_part_mm : (n,) float, arc length at the interval start, counted along the whole part
+        (contour after contour), the abscissa of the chord-error plot
+    chord_error_mm : dict kinematics -> (n,) float, the machine's own from the plan, the
+        others evaluated on the plan's samples; a kinematics may be missing (see ``notes``)
+    time_s : dict joint -> (m,) float, sample times with NaN between contours
+    position : dict joint -> (m,) float, joint positions (mm or deg), NaN between contours
+    velocity : dict joint -> (m,) float, velocity of the interval starting at that sample
+        (mm/s or deg/s), NaN at each contour's last sample
+    travel : dict joint -> (lo, hi) or None, reachable travel in display units
+    max_velocity : dict joint -> float, display units
+    units : dict joint -> "mm" | "deg"
+    notes : list of str, e.g. why a comparison curve is missing
+    """
+
+    segments_mm: np.ndarray
+    error_mm: np.ndarray
+    s_part_mm: np.ndarray
+    chord_error_mm: dict
+    time_s: np.ndarray
+    position: dict
+    velocity: dict
+    travel: dict
+    max_velocity: dict
+    units: dict
+    notes: list = field(default_factory=list)
+
+
+def _other_errors(plan, kinematics: str, redundant_max_intervals: int) -> tuple[np.ndarray | None, str | None]:
+    """Chord errors of ``kinematics`` on the plan's own samples, or (None, why not)."""
+    from ..chord import ChordEvaluator
+    from ..kinematics import Polar, resolve_redundancy
+
+    if kinematics == "redundant" and plan.intervals > redundant_max_intervals:
+        return None, (
+            f"redundant (XYC) comparison omitted: {plan.intervals} intervals, more than "
+            f"{redundant_max_intervals} for the redundancy search"
+        )
+    center = np.asarray(plan.machine.table_center_mm, dtype=np.float64)
+    c_axis = plan.machine.axes.get("C")
+    max_alpha = c_axis.max_velocity * plan.period_s if c_axis is not None else math.inf
+    parts = []
+    for cp in plan.contours:
+        evaluator = ChordEvaluator(cp.contour, cp.s_mm, center)
+        if kinematics == "cartesian":
+            parts.append(evaluator.errors(np.zeros(cp.intervals)))
+        elif kinematics == "polar":
+            parts.append(evaluator.errors(Polar().increments(evaluator.points)))
+        else:
+            parts.append(resolve_redundancy(evaluator, max_alpha_rad=max_alpha).chord_error_mm)
+    return (np.concatenate(parts) if parts else np.empty(0)), None
+
+
+def figure_data(plan, *, compare: bool = True, redundant_max_intervals: int = REDUNDANT_COMPARISON_MAX_INTERVALS) -> FigureData:
+    """The arrays behind the report's plots (see :class:`FigureData`).
+
+    compare : also evaluate the chord error of the two other kinematics on the plan's
+        samples (cartesian: α = 0, polar: α = −Δθ, redundant: the min-error search with
+        the machine's C-velocity limit, unbounded without a C axis)
+    redundant_max_intervals : skip the redundant comparison (with a note) above this
+    """
+    period = plan.period_s
+    n = plan.intervals
+    segments = np.empty((n, 2, 2))
+    s_part = np.empty(n)
+    start = 0
+    offset = 0.0
+    for cp in plan.contours:
+        m = cp.intervals
+        segments[start : start + m, 0] = cp.points_mm[:-1]
+        segments[start : start + m, 1] = cp.points_mm[1:]
+        s_part[start : start + m] = offset + cp.s_mm[:-1]
+        offset += float(cp.s_mm[-1])
+        start += m
+    errors = np.asarray(plan.chord_error_mm, dtype=np.float64)
+
+    chord = {plan.kinematics: errors}
+    notes = []
+    if compare:
+        for kinematics in KINEMATICS_ORDER:
+            if kinematics == plan.kinematics:
+                continue
+            values, why = _other_errors(plan, kinematics, redundant_max_intervals)
+            if values is None:
+                notes.append(why)
+            else:
+                chord[kinematics] = values
+    chord = {k: chord[k] for k in KINEMATICS_ORDER if k in chord}
+
+    # joints per sample, contour after contour, a NaN row between contours breaks the lines
+    times, positions, velocities = [], [], []
+    t0 = 0.0
+    for cp in plan.contours:
+        m = cp.intervals
+        t = t0 + np.arange(m + 1) * period
+        v = np.vstack([np.diff(cp.joints, axis=0) / period, np.full((1, cp.joints.shape[1]), np.nan)])
+        times += [t, [np.nan]]
+        positions += [cp.joints, np.full((1, cp.joints.shape[1]), np.nan)]
+        velocities += [v, np.full((1, cp.joints.shape[1]), np.nan)]
+        t0 += m * period
+    joint_count = len(plan.joint_names)
+    time_s = np.concatenate(times[:-1]) if times else np.empty(0)
+    pos = np.vstack(positions[:-1]) if positions else np.empty((0, joint_count))
+    vel = np.vstack(velocities[:-1]) if velocities else np.empty((0, joint_count))
+
+    position, velocity, travel, vmax, units = {}, {}, {}, {}, {}
+    for j, name in enumerate(plan.joint_names):
+        axis = plan.machine.axes[name]
+        position[name] = axis.to_display(pos[:, j])
+        velocity[name] = axis.to_display(vel[:, j])
+        units[name] = axis.unit
+        vmax[name] = float(axis.to_display(axis.max_velocity))
+        bounds = axis.travel_display
+        if bounds is not None and plan.kinematics == "polar" and name == "X":
+            bounds = (max(bounds[0], 0.0), bounds[1])  # polar X commands r >= 0
+        travel[name] = None if bounds is None else (float(bounds[0]), float(bounds[1]))
+    return FigureData(segments, errors, s_part, chord, time_s, position, velocity, travel, vmax, units, notes)
+
+
+# ----------------------------------------------------------------------------- drawing
+
+
+def envelope_indices(y: np.ndarray, max_points: int = MAX_PLOT_POINTS) -> np.ndarray:
+    """Indices of ``y`` to draw: all when ``len(y) <= max_points``, else per bucket the
+    first, minimum, maximum and last index (sorted), so every extreme is kept.
+
+    y : (n,) float (NaN allowed: a bucket keeps its NaN so broken lines stay broken)
+    """
+    y = np.asarray(y, dtype=np.float64)
+    n = len(y)
+    if n <= max_points:
+        return np.arange(n)
+    buckets = max(1, max_points // 4)
+    edges = np.linspace(0, n, buckets + 1).astype(np.int64)
+    keep = [edges[:-1], edges[1:] - 1]
+    filled = np.where(np.isnan(y), -np.inf, y)
+    starts = edges[:-1]
+    keep.append(starts + np.array([np.argmax(filled[a:b]) for a, b in zip(edges[:-1], edges[1:])]))
+    filled = np.where(np.isnan(y), np.inf, y)
+    keep.append(starts + np.array([np.argmin(filled[a:b]) for a, b in zip(edges[:-1], edges[1:])]))
+    nan = np.flatnonzero(np.isnan(y))
+    return np.unique(np.concatenate(keep + [nan]))
+
+
+def _svg(fig) -> str:
+    import matplotlib
+
+    buffer = io.StringIO()
+    # text as text (smaller, selectable); a fixed salt gives deterministic element ids
+    with matplotlib.rc_context({"svg.fonttype": "none", "svg.hashsalt": "postproc"}):
+        fig.savefig(buffer, format="svg", metadata={"Date": None, "Creator": f"postproc {__version__}"})
+    text = buffer.getvalue()
+    return text[text.index("<svg") :]  # drop the XML declaration and DOCTYPE for inlining
+
+
+def _figure(width_in: float, height_in: float):
+    from matplotlib.figure import Figure
+
+    return Figure(figsize=(width_in, height_in), layout="constrained")
+
+
+def _path_svg(data: FigureData, tolerance_mm: float) -> str:
+    from matplotlib.collections import LineCollection
+    from matplotlib.colors import TwoSlopeNorm, Normalize
+
+    fig = _figure(7.5, 5.0)
+    ax = fig.add_subplot()
+    segments, ratio = data.segments_mm, data.error_mm / tolerance_mm
+    if len(segments) > MAX_PLOT_POINTS:  # draw groups of intervals coloured by their worst
+        edges = np.linspace(0, len(segments), MAX_PLOT_POINTS + 1).astype(np.int64)
+        ratio = np.maximum.reduceat(ratio, edges[:-1])
+        segments = np.stack([segments[edges[:-1], 0], segments[edges[1:] - 1, 1]], axis=1)
+    top = max(1.0, float(ratio.max()) if ratio.size else 1.0)
+    norm = TwoSlopeNorm(vmin=0.0, vcenter=1.0, vmax=top) if top > 1.0 else Normalize(0.0, 1.0)
+    lines = LineCollection(segments, array=ratio, cmap="RdYlGn_r", norm=norm, linewidths=1.6, gid="path")
+    ax.add_collection(lines)
+    ax.autoscale()
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("y (mm)")
+    ax.grid(True, linewidth=0.3)
+    bar = fig.colorbar(lines, ax=ax, shrink=0.85)
+    bar.set_label("chord error / tolerance (1 = at tolerance)")
+    bar.ax.axhline(1.0, color="black", linewidth=1.0)
+    return _svg(fig)
+
+
+def _chord_svg(data: FigureData, tolerance_mm: float, own: str) -> str:
+    fig = _figure(7.5, 3.6)
+    ax = fig.add_subplot()
+    for name, values in data.chord_error_mm.items():
+        keep = envelope_indices(values)
+        label = f"{name} (this machine)" if name == own else name
+        ax.plot(
+            data.s_part_mm[keep], values[keep] * 1e3, color=_COLOURS[name], linewidth=1.0 if name == own else 0.8,
+            label=label, gid=f"chord-{name}", zorder=3 if name == own else 2,
+        )
+    ax.axhline(tolerance_mm * 1e3, color="crimson", linestyle="--", linewidth=1.0, label="tolerance", gid="tolerance")
+    ax.set_xlabel("arc length along the part (mm, contour after contour)")
+    ax.set_ylabel("chord error (µm)")
+    ax.set_ylim(bottom=0.0)
+    ax.grid(True, linewidth=0.3)
+    ax.legend(fontsize="small", loc="upper right")
+    return _svg(fig)
+
+
+def _joints_svg(data: FigureData) -> str:
+    names = list(data.position)
+    fig = _figure(7.5, 1.9 * len(names) + 0.6)
+    axes = fig.subplots(len(names), 2, squeeze=False, sharex=True)
+    for row, name in enumerate(names):
+        unit = data.units[name]
+        for col, (values, label, limits) in enumerate(
+            (
+                (data.position[name], f"{name} ({unit})", data.travel[name]),
+                (data.velocity[name], f"v{name} ({unit}/s)", (-data.max_velocity[name], data.max_velocity[name])),
+            )
+        ):
+            ax = axes[row, col]
+            keep = envelope_indices(values)
+            kind = "position" if col == 0 else "velocity"
+            ax.plot(
+                data.time_s[keep], values[keep], color="#333333", linewidth=0.8,
+                drawstyle="default" if col == 0 else "steps-post", gid=f"{kind}-{name}",
+            )
+            if limits is not None:
+                for bound in limits:
+                    ax.axhline(bound, color="crimson", linestyle="--", linewidth=0.9)
+            ax.set_ylabel(label)
+            ax.grid(True, linewidth=0.3)
+            if row == len(names) - 1:
+                ax.set_xlabel("cutting time (s)")
+    return _svg(fig)
+
+
+# ----------------------------------------------------------------------------- page
+
+_CSS = """
+body{font-family:system-ui,-apple-system,"Segoe UI",Roboto,sans-serif;margin:1.5em auto;max-width:62em;
+color:#222;line-height:1.4;padding:0 1em}
+h1{font-size:1.5em;margin-bottom:.2em}h2{font-size:1.2em;margin-top:1.6em;border-bottom:1px solid #ccc}
+table{border-collapse:collapse;font-size:.9em;margin:.5em 0}
+td,th{border:1px solid #ccc;padding:.2em .5em;text-align:right}th{background:#f2f2f2}
+td.l,th.l{text-align:left}.ok{color:#176d2a;font-weight:600}.bad{color:#b00020;font-weight:600}
+figure{margin:1em 0}figcaption{font-size:.9em;color:#444;max-width:52em}
+svg{max-width:100%;height:auto}.note{color:#7a4b00}
+"""
+
+_DASH = "\u2014"
+
+
+def _num(value, fmt: str = ".4g", unit: str = "") -> str:
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return _DASH
+    return f"{value:{fmt}}{(' ' + unit) if unit else ''}"
+
+
+def _um(value_mm) -> str:
+    return _DASH if value_mm is None else f"{value_mm * 1e3:.4g} µm"
+
+
+def segment_feeds(row: dict) -> dict:
+    """A segment row's allowable feed per kinematics: ``max_feed_mm_s`` may be one number
+    (the machine's own kinematics) or a mapping kinematics -> feed; {} when absent."""
+    value = row.get("max_feed_mm_s")
+    if value is None:
+        return {}
+    if isinstance(value, dict):
+        return {k: v for k, v in value.items() if v is not None}
+    return {"": value}
+
+
+def _limit(row: dict) -> str:
+    value = row.get("limit")
+    if value is None:
+        return _DASH
+    if isinstance(value, dict):
+        return "; ".join(f"{k}: {v}" for k, v in value.items())
+    return str(value)
+
+
+def allowable_cycle_time_s(report: dict) -> dict:
+    """Cutting time at the allowable feed of every segment, per kinematics
+    (Σ length / f_max; "" for a single-valued feed); {} when the report has no feeds.
+    Uses the report's own ``cycle_time_at_max_feed_s`` when it has one."""
+    given = report.get("cycle_time_at_max_feed_s")
+    if isinstance(given, dict):
+        return dict(given)
+    if isinstance(given, (int, float)):
+        return {"": float(given)}
+    totals: dict = {}
+    rows = report.get("segments", [])
+    for row in rows:
+        for name, feed in segment_feeds(row).items():
+            if feed and feed > 0:
+                totals[name] = totals.get(name, 0.0) + row["length_mm"] / feed
+    complete = {name for name in totals if all(name in segment_feeds(r) for r in rows)}
+    return {name: totals[name] for name in totals if name in complete}
+
+
+def _table(headers, rows, left=()) -> str:
+    head = "".join(f'<th class="l">{html.escape(h)}</th>' if i in left else f"<th>{html.escape(h)}</th>" for i, h in enumerate(headers))
+    body = []
+    for row in rows:
+        cells = "".join(
+            f'<td class="l">{html.escape(str(c))}</td>' if i in left else f"<td>{html.escape(str(c))}</td>"
+            for i, c in enumerate(row)
+        )
+        body.append(f"<tr>{cells}</tr>")
+    return f"<table><thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table>"
+
+
+def _figure_html(svg: str, caption: str, **attributes) -> str:
+    attrs = "".join(f' data-{k.replace("_", "-")}="{html.escape(str(v))}"' for k, v in attributes.items())
+    return f"<figure{attrs}>{svg}<figcaption>{caption}</figcaption></figure>"
+
+
+def render_html(plan, *, report: dict | None = None, data: FigureData | None = None, **figure_options) -> str:
+    """The report page of ``plan`` as one HTML string (UTF-8, self-contained).
+
+    report : ``report_dict(plan)`` if already made (its segment rows may carry
+        ``max_feed_mm_s`` and ``limit``: shown when present, "—" otherwise)
+    data : ``figure_data(plan)`` if already made; ``figure_options`` go to it otherwise
+    """
+    report = report_dict(plan) if report is None else report
+    data = figure_data(plan, **figure_options) if data is None else data
+    machine = plan.machine
+    tol = plan.tolerance_mm
+    errors = data.error_mm
+    worst = float(errors.max()) if errors.size else 0.0
+    mean = float(errors.mean()) if errors.size else 0.0
+    over = int(np.count_nonzero(errors > tol))
+    name = html.escape(str(plan.part.source or "part"))
+    verdict = (
+        f'<span class="ok">within tolerance</span>'
+        if over == 0
+        else f'<span class="bad">{over} of {plan.intervals} intervals over tolerance</span>'
+    )
+
+    # summary
+    feeds = [f for row in report.get("segments", []) for f in segment_feeds(row).values() if f]
+    allowable = allowable_cycle_time_s(report)
+    summary_rows = [
+        ("Machine", f"{machine.name} ({plan.kinematics}, joints {' '.join(plan.joint_names)})"),
+        ("Programmed feed", f"{plan.feed_mm_s:g} mm/s; sampling period {plan.period_s * 1e3:g} ms"),
+        ("Chord tolerance", _um(tol)),
+        ("Contours / intervals", f"{len(plan.contours)} / {plan.intervals}"),
+        ("Chord error max / mean", f"{_um(worst)} / {_um(mean)}"),
+        ("Verdict", None),
+        ("Cycle time at programmed feed", f"{plan.cycle_time_s:.3f} s (cutting only, rapids excluded)"),
+        (
+            "Cycle time at allowable feed",
+            "; ".join(f"{k + ': ' if k else ''}{v:.3f} s" for k, v in allowable.items()) if allowable else _DASH,
+        ),
+        ("Allowable feed range", f"{min(feeds):.4g} – {max(feeds):.4g} mm/s" if feeds else _DASH),
+        ("Axis-limit violations", str(len(plan.violations))),
+        ("Program rounding bound", f"{report['quantization_bound_mm'] * 1e3:.3g} µm"),
+    ]
+    summary = "".join(
+        f'<tr><th class="l">{html.escape(k)}</th><td class="l">{verdict if v is None else html.escape(v)}</td></tr>'
+        for k, v in summary_rows
+    )
+
+    # figures
+    path_fig = _figure_html(
+        _path_svg(data, tol),
+        "The part as cut, each sampling interval coloured by its chord error relative to the tolerance: "
+        "green is well inside, yellow at the tolerance, red over it.",
+        figure="path", intervals=plan.intervals, max_chord_error_mm=repr(worst), tolerance_mm=repr(tol),
+    )
+    maxima = {k: float(v.max()) if v.size else 0.0 for k, v in data.chord_error_mm.items()}
+    notes = "".join(f'<p class="note">{html.escape(n)}</p>' for n in data.notes)
+    chord_fig = _figure_html(
+        _chord_svg(data, tol, plan.kinematics),
+        "Chord error of every interval along the part for this machine's kinematics and, on the same samples, "
+        "for the other kinematics (cartesian: straight chords; polar: spiral pieces about the table centre; "
+        "redundant: the best table increment per interval). The dashed line is the tolerance."
+        + "".join(f" Max {k}: {_um(v)}." for k, v in maxima.items()),
+        figure="chord-error", series=" ".join(data.chord_error_mm), intervals=plan.intervals,
+        **{f"max_{k}_mm": repr(v) for k, v in maxima.items()},
+    )
+    joints_fig = _figure_html(
+        _joints_svg(data),
+        "Joint positions (left) and velocities (right) against cutting time, contours one after another "
+        "(rapids between them are not drawn). Dashed red lines are the axis limits (travel, ± max velocity).",
+        figure="joints", joints=" ".join(plan.joint_names), samples=int(np.isfinite(data.time_s).sum()),
+    )
+
+    # segment table
+    segments = report.get("segments", [])
+    kin_names = sorted({k for row in segments for k in segment_feeds(row)}, key=lambda k: (KINEMATICS_ORDER + ("",)).index(k) if k in KINEMATICS_ORDER + ("",) else 9)
+    feed_headers = [f"allowable feed {k} (mm/s)" if k else "allowable feed (mm/s)" for k in kin_names] or ["allowable feed (mm/s)"]
+    seg_rows = []
+    for row in segments[:MAX_TABLE_ROWS]:
+        feeds_row = segment_feeds(row)
+        seg_rows.append(
+            [row["contour"], row["index"], row["type"], f"{row['length_mm']:.4f}",
+             _num(row.get("min_radius_mm"), ".4g") if row.get("min_radius_mm") is not None else "∞ (line)",
+             _um(row["max_chord_error_mm"])]
+            + ([_num(feeds_row.get(k), ".4g") for k in kin_names] or [_DASH])
+            + [_limit(row)]
+        )
+    seg_note = (
+        f"<p>Showing the first {MAX_TABLE_ROWS} of {len(segments)} segments; the JSON report lists all.</p>"
+        if len(segments) > MAX_TABLE_ROWS else f"<p>{len(segments)} segments.</p>"
+    )
+    seg_table = _table(
+        ["contour", "segment", "type", "length (mm)", "min radius (mm)", "max chord error"] + feed_headers + ["binding limit"],
+        seg_rows, left=(2, 7 + len(feed_headers) - 1),
+    )
+
+    # violations
+    violations = plan.violations
+    if violations:
+        vio_rows = [
+            [v.contour, v.sample, v.axis, v.kind, f"{v.value:.6g} {v.unit}", f"{v.limit:.6g} {v.unit}"]
+            for v in violations[:MAX_TABLE_ROWS]
+        ]
+        vio_note = (
+            f"<p class=\"bad\">{len(violations)} axis-limit violations"
+            + (f"; showing the first {MAX_TABLE_ROWS} (the JSON report lists all)" if len(violations) > MAX_TABLE_ROWS else "")
+            + ".</p>"
+        )
+        vio_html = vio_note + _table(["contour", "sample", "axis", "kind", "value", "limit"], vio_rows, left=(2, 3))
+    else:
+        vio_html = '<p class="ok">No axis-limit violations.</p>'
+
+    title = f"postproc report: {name}"
+    return (
+        "<!DOCTYPE html>\n"
+        f'<html lang="en"><head><meta charset="utf-8"><title>{title}</title>'
+        '<meta name="viewport" content="width=device-width, initial-scale=1">'
+        f"<style>{_CSS}</style></head>\n<body>\n"
+        f"<h1>{title}</h1>\n<p>postproc {html.escape(__version__)} · {html.escape(machine.name)} · "
+        f"{html.escape(plan.kinematics)} kinematics</p>\n"
+        f'<h2>Summary</h2>\n<table id="summary">{summary}</table>\n'
+        f"<h2>Where the chord error is</h2>\n{path_fig}\n"
+        f"<h2>Chord error along the part, three kinematics</h2>\n{notes}{chord_fig}\n"
+        f"<h2>Joints against time</h2>\n{joints_fig}\n"
+        f'<h2>Segments</h2>\n<div id="segments">{seg_note}{seg_table}</div>\n'
+        f'<h2>Axis-limit violations</h2>\n<div id="violations">{vio_html}</div>\n'
+        "</body></html>\n"
+    )
