@@ -1,14 +1,25 @@
-"""Command line: ``postproc PART... --machine M [-o OUTDIR] [--feed F] [--tolerance D]``.
+"""Command line: ``postproc PART... --machine M [-o OUT] [--report json,html] [--jobs N]``.
 
-Thin over the library: each part is read, planned and written by library calls; library
-errors become one line ``file:line: message`` on stderr and an exit status, in one place
-(``_fail``). Exit status: 0 done, 1 a failure while planning (or ``--strict`` violations),
-2 bad input (part file, machine file, options).
+Thin over the library: the inputs go to one ``postproc.batch.run_batch`` call (read, plan,
+write per file, in isolation, in a process pool or in-process), the terminal shows its
+progress and a summary table per part (rich), ``--json`` prints the batch record instead.
+
+Errors are one line on stderr, ``file:line: message``. Exit status, decided in one place
+(:func:`_guard` for the invocation, ``BatchResult.exit_status`` for the files):
+
+- 0 every file done;
+- 1 a file failed (planning, ``--strict`` violations, writing, or a bad file among good
+  ones);
+- 2 bad invocation (options, machine file) or every input is bad input and none was done.
 """
 
 from __future__ import annotations
 
+import json
+import math
 import sys
+import time
+from contextlib import contextmanager
 from pathlib import Path
 from typing import List, Optional
 
@@ -17,90 +28,223 @@ import typer
 EXIT_OK = 0
 EXIT_PLANNING = 1
 EXIT_INPUT = 2
+#: Report formats ``--report`` accepts; the program (.ngc) and velocity blocks (.blocks.csv)
+#: are always written.
+REPORT_FORMATS = ("json", "html")
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None)
 
 
-def _fail(message: str, code: int) -> None:
-    typer.echo(message, err=True)
-    raise typer.Exit(code)
+class _BadOption(Exception):
+    """An invalid command-line value (exit status 2)."""
 
 
-def _summary_line(path: str, plan, written) -> str:
-    errors = plan.chord_error_mm
-    worst = float(errors.max()) if errors.size else 0.0
-    mean = float(errors.mean()) if errors.size else 0.0
-    over = int((errors > plan.tolerance_mm).sum())
-    return (
-        f"{path}: {plan.machine.name} ({plan.kinematics}), {len(plan.contours)} contours, "
-        f"{plan.intervals} intervals, chord error max {worst:.3e} mm mean {mean:.3e} mm "
-        f"(tolerance {plan.tolerance_mm:g} mm, {over} intervals over), "
-        f"{len(plan.violations)} axis-limit violations, cutting time {plan.cycle_time_s:.3f} s"
-        + (f" -> {', '.join(str(p) for p in written)}" if written else "")
+@contextmanager
+def _guard(debug: bool):
+    """Map library and option errors to one stderr line and an exit status: the one place."""
+    from .errors import PostprocError
+
+    try:
+        yield
+    except typer.Exit:
+        raise
+    except (_BadOption, PostprocError) as error:
+        if debug:
+            raise
+        typer.echo(" ".join(str(error).split()), err=True)
+        raise typer.Exit(EXIT_INPUT)
+    except OSError as error:
+        if debug:
+            raise
+        typer.echo(f"postproc: cannot write {error.filename or ''}: {error.strerror or error}".replace(" : ", ": "), err=True)
+        raise typer.Exit(EXIT_PLANNING)
+
+
+def _check_positive(option: str, value: Optional[float]) -> None:
+    if value is not None and not (value > 0 and math.isfinite(value)):
+        raise _BadOption(f"postproc: {option} must be a finite number > 0, got {value}")
+
+
+def _report_formats(text: str) -> tuple[str, ...]:
+    chosen = [f.strip().lower() for f in text.split(",") if f.strip()]
+    bad = [f for f in chosen if f not in REPORT_FORMATS]
+    if bad or not chosen:
+        raise _BadOption(
+            f"postproc: --report must be a comma-separated list of {', '.join(REPORT_FORMATS)}; got {text!r}"
+        )
+    return ("ngc", "csv") + tuple(f for f in REPORT_FORMATS if f in chosen)
+
+
+# ----------------------------------------------------------------------------- terminal
+
+
+def _um(value_mm: float) -> str:
+    return f"{value_mm * 1e3:.4g} µm"
+
+
+def summary_table(result):
+    """A rich Table for one done file (``FileResult`` with a summary); fits 80 columns."""
+    from rich.table import Table
+    from rich.text import Text
+
+    s = result.summary
+    table = Table(title=Text(result.input, overflow="fold"), title_justify="left", show_header=False, min_width=40)
+    table.add_column("quantity", style="bold", no_wrap=True)
+    table.add_column("value", overflow="fold")
+    over = s["intervals_over_tolerance"]
+    table.add_row("machine", f"{s['machine']} ({s['kinematics']})")
+    table.add_row("contours", str(s["contours"]))
+    table.add_row("intervals", f"{s['intervals']} ({s['cycle_time_s']:.3f} s cutting at {s['feed_mm_s']:g} mm/s)")
+    table.add_row(
+        "chord error",
+        Text(
+            f"max {_um(s['chord_error_max_mm'])}, mean {_um(s['chord_error_mean_mm'])}, "
+            f"tolerance {_um(s['tolerance_mm'])}",
+            style="red" if over else "green",
+        ),
     )
+    table.add_row("over tolerance", Text(f"{over} of {s['intervals']} intervals", style="red" if over else "green"))
+    feeds = s.get("allowable_feed_mm_s")
+    table.add_row("allowable feed", f"{feeds[0]:.4g} – {feeds[1]:.4g} mm/s" if feeds else "— (not computed)")
+    table.add_row("violations", Text(f"{s['violations']} axis-limit", style="red" if s["violations"] else "green"))
+    table.add_row("outputs", ", ".join(result.outputs))
+    return table
+
+
+class _Progress:
+    """Files done, intervals per second and ETA on stderr; a no-op when disabled.
+
+    Work is counted in files: a running file counts by the fraction of its intervals
+    planned (contour by contour), so one long part moves the bar too.
+    """
+
+    def __init__(self, total_files: int, enabled: bool):
+        self.enabled = enabled
+        self.total_files = total_files
+        self.finished: set[int] = set()
+        self.running: dict[int, tuple[int, int]] = {}
+        self.intervals_done = 0
+        self.start = time.perf_counter()
+        if enabled:
+            from rich.console import Console
+            from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
+            self.progress = Progress(
+                TextColumn("{task.fields[files]}"),
+                BarColumn(bar_width=24),
+                TextColumn("{task.fields[rate]}"),
+                TimeElapsedColumn(),
+                TextColumn("ETA"),
+                TimeRemainingColumn(),
+                console=Console(stderr=True),
+                transient=True,
+            )
+            self.task = self.progress.add_task("", total=total_files, files=self._files(), rate="")
+
+    def _files(self) -> str:
+        return f"{len(self.finished)}/{self.total_files} files"
+
+    def __enter__(self):
+        if self.enabled:
+            self.progress.__enter__()
+        return self
+
+    def __exit__(self, *exc):
+        if self.enabled:
+            self.progress.__exit__(*exc)
+
+    def echo_error(self, line: str) -> None:
+        if self.enabled:
+            self.progress.console.print(line, markup=False, highlight=False, soft_wrap=True, style="red")
+        else:
+            typer.echo(line, err=True)
+
+    def __call__(self, event) -> None:
+        if event.kind == "finished":
+            self.running.pop(event.index, None)
+            self.finished.add(event.index)
+            if event.result.status == "ok":
+                self.intervals_done += event.result.intervals or 0
+            if event.result.error:
+                self.echo_error(event.result.error)
+        elif event.index not in self.finished:
+            self.running[event.index] = (event.done_intervals, event.total_intervals)
+        if not self.enabled:
+            return
+        partial = sum(d / t for d, t in self.running.values() if t)
+        planned = self.intervals_done + sum(d for d, _ in self.running.values())
+        elapsed = max(time.perf_counter() - self.start, 1e-9)
+        self.progress.update(
+            self.task, completed=len(self.finished) + partial, files=self._files(), rate=f"{planned / elapsed:,.0f} intervals/s"
+        )
+
+
+# ----------------------------------------------------------------------------- command
 
 
 @app.command()
 def run(
-    parts: List[Path] = typer.Argument(..., help="Part files: .dxf or G-code (.ngc, .nc, .gcode, .tap)."),
+    parts: List[Path] = typer.Argument(..., help="Part files: .dxf or G-code (.ngc, .nc, .gcode, .tap, .cnc, .txt)."),
     machine: str = typer.Option(..., "--machine", "-m", help="Machine YAML path, or a bundled machine: cartesian, polar, redundant."),
-    outdir: Path = typer.Option(Path("."), "--output", "-o", help="Folder for PART.ngc, PART.blocks.csv, PART.report.json."),
+    outdir: Path = typer.Option(
+        Path("."), "--output", "-o", help="Folder for PART.ngc, PART.blocks.csv, the reports and batch.json."
+    ),
     feed: Optional[float] = typer.Option(None, "--feed", "-f", help="Programmed feed in mm/s (default: the machine's)."),
     tolerance: Optional[float] = typer.Option(None, "--tolerance", "-t", help="Chord tolerance in mm (default: the machine's)."),
     fit_tolerance: Optional[float] = typer.Option(
         None, "--fit-tolerance", help="Fit runs of short G1 moves with splines within this distance (mm)."
     ),
-    strict: bool = typer.Option(False, "--strict", help="Axis-limit violations are an error: no program is written."),
+    report: str = typer.Option(
+        "json", "--report", "-r", help="Reports to write besides the program and blocks: json, html or json,html."
+    ),
+    strict: bool = typer.Option(False, "--strict", help="Axis-limit violations are an error: no outputs for that part."),
+    jobs: Optional[int] = typer.Option(None, "--jobs", "-j", min=1, help="Worker processes (default: CPU count; 1 = in-process)."),
+    fail_fast: bool = typer.Option(False, "--fail-fast", help="Start no further file after the first failure."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="Print nothing but errors."),
-    debug: bool = typer.Option(False, "--debug", help="Show tracebacks."),
+    json_summary: bool = typer.Option(False, "--json", help="Print the batch record (as in batch.json) on stdout instead of tables."),
+    debug: bool = typer.Option(False, "--debug", help="Show tracebacks (runs in-process)."),
 ) -> None:
-    """Turn part files into inverse-time motion programs with an exact chord-error report."""
-    from .errors import LimitError, MachineError, PostprocError, ReaderError
+    """Turn part files into inverse-time motion programs with an exact chord-error report.
+
+    Writes OUT/PART.ngc, OUT/PART.blocks.csv, OUT/PART.report.json and/or .report.html per
+    part and OUT/batch.json. Exit status: 0 done, 1 a file failed, 2 bad options or machine,
+    or no input could be read.
+    """
+    from .batch import run_batch
     from .machine import load_machine
-    from .pipeline import plan as make_plan
-    from .readers import read
 
-    try:
+    with _guard(debug):
+        for option, value in (("--feed", feed), ("--tolerance", tolerance), ("--fit-tolerance", fit_tolerance)):
+            _check_positive(option, value)
+        formats = _report_formats(report)
         machine_def = load_machine(machine)
-    except PostprocError as error:
-        if debug:
-            raise
-        _fail(str(error), EXIT_INPUT)
-    for option, value in (("--feed", feed), ("--tolerance", tolerance), ("--fit-tolerance", fit_tolerance)):
-        if value is not None and not (value > 0 and value < float("inf")):
-            _fail(f"postproc: {option} must be a finite number > 0, got {value}", EXIT_INPUT)
+        show_progress = not quiet and sys.stdout.isatty() and sys.stderr.isatty()
+        with _Progress(len(parts), show_progress) as progress:
+            result = run_batch(
+                parts, machine_def, outdir, feed_mm_s=feed, tolerance_mm=tolerance, fit_tolerance_mm=fit_tolerance,
+                strict=strict, formats=formats, jobs=jobs, fail_fast=fail_fast, on_event=progress, debug=debug,
+            )
+    if json_summary:
+        typer.echo(json.dumps(result.to_dict(), indent=2, allow_nan=False))
+    elif not quiet:
+        _print_summary(result)
+    raise typer.Exit(result.exit_status)
 
-    status = EXIT_OK
-    for path in parts:
-        try:
-            part = read(path, fit_tolerance_mm=fit_tolerance)
-        except (ReaderError, MachineError, PostprocError) as error:
-            if debug:
-                raise
-            typer.echo(str(error) if str(error).startswith(str(path)) else f"{path}: {error}", err=True)
-            status = max(status, EXIT_INPUT)
-            continue
-        try:
-            result = make_plan(part, machine_def, feed_mm_s=feed, tolerance_mm=tolerance)
-            if strict and result.violations:
-                first = result.violations[0]
-                raise LimitError(f"{len(result.violations)} axis-limit violations, first: {first.describe()}")
-            written = result.write(outdir)
-        except PostprocError as error:
-            if debug:
-                raise
-            typer.echo(f"{path}: {error}", err=True)
-            status = max(status, EXIT_PLANNING)
-            continue
-        except OSError as error:
-            if debug:
-                raise
-            typer.echo(f"{path}: cannot write outputs: {error}", err=True)
-            status = max(status, EXIT_PLANNING)
-            continue
-        if not quiet:
-            typer.echo(_summary_line(str(path), result, written))
-    raise typer.Exit(status)
+
+def _print_summary(result) -> None:
+    from rich.console import Console
+
+    console = Console()
+    for file in result.files:
+        if file.status == "ok":
+            console.print(summary_table(file))
+    if len(result.files) > 1 or result.counts["skipped"]:
+        counts = result.counts
+        console.print(
+            f"{len(result.files)} files: {counts['ok']} done, {counts['failed']} failed, {counts['skipped']} skipped "
+            f"in {result.wall_s:.1f} s ({result.jobs} jobs) -> {result.batch_file}",
+            markup=False, highlight=False,
+        )
 
 
 def main() -> None:
