@@ -229,20 +229,20 @@ class _PieceSubset:
         return np.einsum("kj,kjd->kd", basis, self.coeffs)
 
 
-def _split_at_breakpoints(contour, s: np.ndarray, center: np.ndarray) -> _Pieces:
-    n = len(s) - 1
+def _split_at_breakpoints(contour, starts: np.ndarray, ends: np.ndarray, center: np.ndarray) -> _Pieces:
+    n = len(starts)
     breaks = contour.breakpoints
-    k = np.searchsorted(s, breaks, side="right") - 1
-    inside = (k >= 0) & (k < n)
+    k = np.searchsorted(starts, breaks, side="right") - 1
+    inside = k >= 0
     k, breaks = k[inside], breaks[inside]
-    strict = (breaks > s[k] + _JOINT_TOLERANCE_MM) & (breaks < s[k + 1] - _JOINT_TOLERANCE_MM)
+    strict = (breaks > starts[k] + _JOINT_TOLERANCE_MM) & (breaks < ends[k] - _JOINT_TOLERANCE_MM)
     k, breaks = k[strict], breaks[strict]
     cuts_interval = np.concatenate([np.arange(n), k])
-    cuts_value = np.concatenate([s[:-1], breaks])
+    cuts_value = np.concatenate([starts, breaks])
     order = np.lexsort((cuts_value, cuts_interval))
     interval, a = cuts_interval[order], cuts_value[order]
     last = np.append(interval[1:] != interval[:-1], True)
-    b = np.where(last, s[interval + 1], np.append(a[1:], s[-1]))
+    b = np.where(last, ends[interval], np.append(a[1:], 0.0))
 
     # split pieces that turn a lot (small arcs at a high feed) into equal parts
     segment, local_a = contour.locate(0.5 * (a + b))
@@ -338,15 +338,25 @@ class ChordEvaluator:
     costs only the projections.
     """
 
-    def __init__(self, contour, s, center=(0.0, 0.0), samples: int = 16, refine_steps: int = _REFINE_STEPS):
+    def __init__(
+        self, contour, s, center=(0.0, 0.0), samples: int = 16, refine_steps: int = _REFINE_STEPS, ends=None
+    ):
         self.contour = contour
-        self.s = np.asarray(s, dtype=np.float64)
         self.center = np.asarray(center, dtype=np.float64)
         self.grid = np.linspace(0.0, 1.0, samples + 1)
         self.refine_steps = refine_steps
-        self.points = contour.point(self.s) - self.center
-        self.pieces = _split_at_breakpoints(contour, self.s, self.center)
-        self._p, self._q = self.points[:-1], self.points[1:]
+        s = np.asarray(s, dtype=np.float64)
+        if ends is None:  # consecutive samples
+            self.s = s
+            self.points = contour.point(s) - self.center
+            self.starts, self.ends = s[:-1], s[1:]
+            self._p, self._q = self.points[:-1], self.points[1:]
+        else:  # separate intervals [s_i, ends_i], sorted and disjoint
+            self.s = self.points = None
+            self.starts, self.ends = s, np.asarray(ends, dtype=np.float64)
+            self._p = contour.point(self.starts) - self.center
+            self._q = contour.point(self.ends) - self.center
+        self.pieces = _split_at_breakpoints(contour, self.starts, self.ends, self.center)
         self._desired = self.pieces.evaluate(np.broadcast_to(self.grid, (len(self.pieces.a), len(self.grid))))[0]
 
     def __len__(self) -> int:
@@ -363,6 +373,7 @@ class ChordEvaluator:
         new = object.__new__(ChordEvaluator)
         new.contour, new.center, new.grid, new.refine_steps = self.contour, self.center, self.grid, self.refine_steps
         new.s = new.points = None
+        new.starts, new.ends = self.starts[intervals], self.ends[intervals]
         new._p, new._q = self._p[intervals], self._q[intervals]
         new.pieces = _Pieces(
             np.repeat(np.arange(len(intervals)), counts),

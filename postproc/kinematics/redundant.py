@@ -84,13 +84,18 @@ class RedundancyResult:
     chord_error_mm: np.ndarray
 
 
+def polar_increments(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """θ(q) − θ(p) per interval, wrapped to (−π, π] (equal to the unwrapped difference of
+    consecutive samples), (n,) rad."""
+    return np.angle(np.exp(1j * (np.arctan2(q[:, 1], q[:, 0]) - np.arctan2(p[:, 1], p[:, 0]))))
+
+
 def _natural_scale(evaluator: ChordEvaluator) -> np.ndarray:
     """Per interval, the α scale of interest: max(|Δθ|, Δs²|κ| / (2 r)) (rad)."""
     p, q = evaluator.start_points, evaluator.end_points
     dtheta = np.abs(np.angle(np.exp(1j * (np.arctan2(q[:, 1], q[:, 0]) - np.arctan2(p[:, 1], p[:, 0])))))
-    s = evaluator.s
-    ds = np.diff(s)
-    kappa = np.abs(evaluator.contour.curvature(0.5 * (s[1:] + s[:-1])))
+    ds = evaluator.ends - evaluator.starts
+    kappa = np.abs(evaluator.contour.curvature(0.5 * (evaluator.starts + evaluator.ends)))
     r = np.maximum(np.hypot(p[:, 0], p[:, 1]), ds)
     return np.maximum.reduce([dtheta, ds * ds * kappa / (2.0 * r), ds / r * 1e-3])
 
@@ -117,7 +122,7 @@ def _midpoint_offset(evaluator: ChordEvaluator, alpha: np.ndarray) -> np.ndarray
     """Bracketing model: offset of A(½; α) from the desired curve's osculating parabola at
     the middle of the interval, η − κξ²/2 in the desired (tangent, normal) frame there.
     Its roots mark the basins of the chord error in α. alpha (G, n) → (G, n), mm."""
-    mid = 0.5 * (evaluator.s[1:] + evaluator.s[:-1])
+    mid = 0.5 * (evaluator.starts + evaluator.ends)
     point, tangent, kappa = evaluator.contour.frame(mid)
     point = point - evaluator.center
     p, q = evaluator.start_points, evaluator.end_points
@@ -161,7 +166,7 @@ class _SubsetModel:
     """The bracketing model for chosen intervals (repeats allowed), one α each."""
 
     def __init__(self, evaluator: ChordEvaluator, k: np.ndarray):
-        mid = 0.5 * (evaluator.s[1:] + evaluator.s[:-1])[k]
+        mid = 0.5 * (evaluator.starts + evaluator.ends)[k]
         point, self.tangent, self.kappa = evaluator.contour.frame(mid)
         self.point = point - evaluator.center
         self.p, self.q = evaluator.start_points[k], evaluator.end_points[k]
@@ -225,7 +230,7 @@ def resolve_redundancy(
         raise ValueError(f"objective 'tolerance' needs tolerance_mm > 0, got {tolerance_mm!r}")
     n = len(evaluator)
     limit = float(max_alpha_rad) if math.isfinite(max_alpha_rad) else UNLIMITED_ALPHA_RAD
-    polar = np.clip(-np.diff(polar_angles(evaluator.points)), -limit, limit)
+    polar = np.clip(-polar_increments(evaluator.start_points, evaluator.end_points), -limit, limit)
     grid = _scan_grid(evaluator, limit, polar)
 
     # 1.–2. candidates: model roots, 0, polar; scored by the sampled error

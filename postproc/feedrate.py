@@ -1,0 +1,267 @@
+"""Maximum allowable feedrate per segment (DESIGN §6).
+
+For a chord tolerance δ and every segment, the largest feed f such that the segment,
+sampled on its own at arc-length step f·T (from its start; the last interval shorter), has
+chord error ≤ δ on every interval and every joint stays within its velocity and acceleration
+limits. Sampling each segment from its start makes f a continuous quantity (the largest
+*actual* feed), matching Yeh & Hsu's closed form for arcs on a cartesian machine,
+f = (2/T)·sqrt(ρ² − (ρ − δ)²) (Yeh & Hsu 2002, thesis eq. 2.2), to the difference between
+chord and arc length (< 0.01 % at micromilling tolerances).
+
+All segments of a contour are solved at once: one evaluation samples every segment at its
+own trial feed. Each segment's feed is updated by f ← f·(δ/e)^(1/p) with the error's
+observed power law e ∝ f^p (p = 2 for a chord, estimated from the iterates) and by the exact
+linear / quadratic scaling of joint velocity / acceleration with f; the largest feasible
+iterate is kept. The binding constraint is named: ``chord``, ``X velocity``,
+``C acceleration``, …, or ``max feed`` (the machine's programmed-feed cap).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from .chord import ChordEvaluator
+from .kinematics import kinematics_for, resolve_redundancy
+from .kinematics.redundant import polar_increments
+
+__all__ = ["SegmentFeed", "allowable_feeds", "KINEMATICS_ORDER"]
+
+KINEMATICS_ORDER = ("cartesian", "polar", "redundant")
+#: Power-law iterations per kinematics.
+FEED_ITERATIONS = 10
+#: Interval pairs evaluated per segment and trial feed (spread evenly over the segment).
+PAIRS_PER_SEGMENT = 6
+#: Search floor (mm/s): a segment that needs less is reported at this feed as infeasible.
+MIN_FEED_MM_S = 1e-4
+#: Relative safety on the accepted feed so rounding never puts it just past a limit.
+FEED_SAFETY = 1.0 - 1e-9
+_JOINTS = {"cartesian": ("X", "Y"), "polar": ("X", "C"), "redundant": ("X", "Y", "C")}
+
+
+@dataclass(frozen=True)
+class SegmentFeed:
+    """Allowable feed of one segment on one kinematics.
+
+    feed_mm_s : largest feed meeting the tolerance and the axis limits (≤ the feed cap)
+    limit : the binding constraint (``chord``, ``X velocity``, ``C acceleration``, ``max feed``)
+    chord_error_mm : max chord error of the segment sampled at that feed
+    """
+
+    contour: int
+    index: int
+    kinematics: str
+    feed_mm_s: float
+    limit: str
+    chord_error_mm: float
+    time_s: float
+
+
+def _limits_for(machine, kinematics: str):
+    """Axis limits (velocity, acceleration) per joint of ``kinematics``: the machine's own
+    axes where it has them, else those of the bundled machine of that kind."""
+    from .machine import load_machine
+
+    axes = {}
+    fallback = None
+    for name in _JOINTS[kinematics]:
+        axis = machine.axes.get(name)
+        if axis is None and name == "Y":
+            axis = machine.axes.get("X")
+        if axis is None:
+            fallback = fallback or load_machine(kinematics)
+            axis = fallback.axes[name]
+        axes[name] = axis
+    return axes
+
+
+def _segment_pairs(contour, feeds: np.ndarray, period_s: float):
+    """Pairs of consecutive intervals of every segment sampled from its start at its own
+    step feeds[j]·T: up to PAIRS_PER_SEGMENT pairs spread evenly (first and last included).
+
+    Returns the interval starts and ends (2P,) (pair members adjacent, sorted along the
+    contour) and the segment of each pair (P,). Only full-length intervals are sampled (the
+    segment's last, shorter one has no more error and would fake an acceleration); a segment
+    shorter than two steps gives one pair of two half-length intervals.
+    """
+    offsets = np.append(contour.segment_offsets, contour.length)
+    lengths = np.diff(offsets)
+    steps = feeds * period_s
+    # full intervals of step f·T (the last, partial interval is shorter and not sampled)
+    full = np.floor(lengths / steps * (1.0 + 1e-12)).astype(np.int64)
+    short = full < 2
+    steps = np.where(short, lengths / 2.0, steps)
+    full = np.where(short, 2, full)
+    pairs = np.minimum(PAIRS_PER_SEGMENT, full // 2)  # disjoint pairs: k spaced by ≥ 2
+    seg = np.repeat(np.arange(len(lengths)), pairs)
+    j = np.arange(pairs.sum()) - np.repeat(np.cumsum(pairs) - pairs, pairs)
+    denominator = np.maximum(pairs[seg] - 1, 1)
+    k = np.round(j * (full[seg] - 2) / denominator).astype(np.int64)  # first interval of the pair
+    base = offsets[seg]
+    s0 = base + k * steps[seg]
+    s1 = np.minimum(s0 + steps[seg], offsets[seg + 1])
+    s2 = np.minimum(s1 + steps[seg], offsets[seg + 1])
+    starts = np.column_stack([s0, s1]).reshape(-1)
+    ends = np.column_stack([s1, s2]).reshape(-1)
+    return starts, ends, seg
+
+
+def _evaluate(contour, machine, kinematics: str, feeds: np.ndarray, tolerance_mm: float, axes, policy: str = "optimize"):
+    """Per segment: max chord error, and the feed scale factors allowed by each axis limit."""
+    period = machine.sampling_period_s
+    center = np.asarray(machine.table_center_mm, dtype=np.float64)
+    starts, ends, seg = _segment_pairs(contour, feeds, period)
+    keep = ends > starts
+    evaluator = ChordEvaluator(contour, starts, center, ends=ends)
+    kin = kinematics_for(kinematics)
+    p, q = evaluator.start_points, evaluator.end_points
+    if kinematics == "redundant" and policy == "polar":
+        # the redundant machine following the polar increments (its XY axes move the radius)
+        alpha = -polar_increments(p, q)
+        alpha = np.clip(alpha, -axes["C"].max_velocity * period, axes["C"].max_velocity * period)
+        errors = evaluator.errors(alpha)
+    elif kinematics == "redundant":
+        # least table motion that meets the tolerance: smaller C accelerations than min-error
+        result = resolve_redundancy(
+            evaluator, max_alpha_rad=axes["C"].max_velocity * period, objective="tolerance", tolerance_mm=tolerance_mm
+        )
+        alpha, errors = result.alpha_rad, result.chord_error_mm
+    elif kinematics == "polar":
+        alpha = -polar_increments(p, q)
+        errors = evaluator.errors(alpha)
+    else:
+        alpha = np.zeros(len(p))
+        errors = evaluator.errors(alpha)
+    errors = np.where(keep, errors, 0.0)
+    nseg = len(contour.segments)
+    worst = np.zeros(nseg)
+    np.maximum.at(worst, np.repeat(seg, 2), errors)
+    # joints of each pair's three samples (table angle 0 at the first: velocities and
+    # accelerations of X, Y are checked on the rotation-invariant XY vector when C turns)
+    triple = np.stack([p[0::2], q[0::2], q[1::2]], axis=1)  # (P, 3, 2)
+    pair_alpha = alpha.reshape(-1, 2)
+    joints = np.stack([kin.inverse(t, a, center) for t, a in zip(triple, pair_alpha)]) if len(triple) else np.zeros((0, 3, len(kin.joint_names)))
+    velocity = np.diff(joints, axis=1) / period  # (P, 2, J)
+    accel = (velocity[:, 1] - velocity[:, 0]) / period  # (P, J)
+    scales = {}
+
+    def bound(name, v_peak, a_peak, v_limit, a_limit):
+        v = np.zeros(nseg)
+        np.maximum.at(v, seg, v_peak)
+        a = np.zeros(nseg)
+        np.maximum.at(a, seg, a_peak)
+        with np.errstate(divide="ignore"):
+            scales[f"{name} velocity"] = np.where(v > 0, v_limit / np.where(v > 0, v, 1.0), np.inf)
+            scales[f"{name} acceleration"] = np.where(a > 0, np.sqrt(a_limit / np.where(a > 0, a, 1.0)), np.inf)
+
+    names = list(kin.joint_names)
+    if kinematics == "redundant":
+        xy_v = np.hypot(velocity[..., 0], velocity[..., 1]).max(axis=1)
+        xy_a = np.hypot(accel[:, 0], accel[:, 1])
+        bound(
+            "XY",
+            xy_v,
+            xy_a,
+            min(axes["X"].max_velocity, axes["Y"].max_velocity),
+            min(axes["X"].max_acceleration, axes["Y"].max_acceleration),
+        )
+        names = ["C"]
+    for name in names:
+        j = kin.joint_names.index(name)
+        axis = axes[name]
+        bound(name, np.abs(velocity[..., j]).max(axis=1), np.abs(accel[:, j]), axis.max_velocity, axis.max_acceleration)
+    return worst, scales
+
+
+def _search(contour, machine, kin_name, axes, start_feed, tolerance, cap, policy="optimize"):
+    """Largest feasible feed per segment of ``contour`` (power-law iteration, see module)."""
+    lengths = np.array([seg.length for seg in contour.segments])
+    feeds = np.full(len(lengths), start_feed)
+    best = np.full(len(lengths), MIN_FEED_MM_S)
+    best_limit = np.array(["chord"] * len(lengths), dtype=object)
+    best_error = np.full(len(lengths), np.nan)
+    previous = None
+    for _ in range(FEED_ITERATIONS):
+        errors, scales = _evaluate(contour, machine, kin_name, feeds, tolerance, axes, policy)
+        limit_scale = np.full(len(lengths), np.inf)
+        limit_name = np.array(["chord"] * len(lengths), dtype=object)
+        for name, scale in scales.items():
+            tighter = scale < limit_scale
+            limit_scale = np.where(tighter, scale, limit_scale)
+            limit_name = np.where(tighter, name, limit_name)
+        feasible = (errors <= tolerance) & (limit_scale >= 1.0)
+        improve = feasible & (feeds > best)
+        best = np.where(improve, feeds, best)
+        best_error = np.where(improve, errors, best_error)
+        # next trial: power law on the chord error, exact scaling on the limits
+        if previous is None:
+            power = np.full(len(lengths), 2.0)
+        else:
+            f0, e0 = previous
+            with np.errstate(divide="ignore", invalid="ignore"):
+                power = np.log(errors / e0) / np.log(feeds / f0)
+            power = np.where(np.isfinite(power), np.clip(power, 1.0, 6.0), 2.0)
+        previous = (feeds.copy(), np.maximum(errors, 1e-300))
+        with np.errstate(divide="ignore", over="ignore"):
+            chord_feed = np.where(errors > 0, feeds * (tolerance / np.maximum(errors, 1e-300)) ** (1.0 / power), np.inf)
+        limit_feed = feeds * limit_scale
+        target = np.minimum(np.minimum(chord_feed, limit_feed) * FEED_SAFETY, cap)
+        binding = np.where(chord_feed <= limit_feed, "chord", limit_name)
+        binding = np.where(target >= cap, "max feed", binding)
+        best_limit = np.where(improve | (best_limit == "chord"), binding, best_limit)
+        target = np.maximum(target, MIN_FEED_MM_S)
+        if np.allclose(target, feeds, rtol=1e-6, atol=0.0):
+            break
+        feeds = target
+    return best, best_limit, best_error
+
+
+def allowable_feeds(plan_or_part, machine=None, *, tolerance_mm: float | None = None, kinematics=KINEMATICS_ORDER):
+    """Allowable feed of every segment for each of ``kinematics``.
+
+    plan_or_part : a Plan (its part, machine and tolerance are used) or a Part (then give
+        ``machine``)
+    Returns a list of SegmentFeed, ordered by contour, segment, kinematics.
+    """
+    if machine is None:
+        part, machine = plan_or_part.part, plan_or_part.machine
+        tolerance_mm = plan_or_part.tolerance_mm if tolerance_mm is None else tolerance_mm
+    else:
+        part = plan_or_part
+    tolerance = machine.chord_tolerance_mm if tolerance_mm is None else float(tolerance_mm)
+    cap = machine.max_feed_mm_s
+    out = []
+    for ci, contour in enumerate(part.contours):
+        lengths = np.array([seg.length for seg in contour.segments])
+        for kin_name in kinematics:
+            axes = _limits_for(machine, kin_name)
+            best, best_limit, best_error = _search(contour, machine, kin_name, axes, min(machine.default_feed_mm_s, cap), tolerance, cap)
+            if kin_name == "redundant":
+                # the redundant machine can also lock its table (cartesian on X, Y) or follow
+                # the polar increments: its allowable feed is the best of the three policies
+                start = min(machine.default_feed_mm_s, cap)
+                alternatives = [
+                    (_search(contour, machine, "cartesian", {"X": axes["X"], "Y": axes["Y"]}, start, tolerance, cap), " (C locked)"),
+                    (_search(contour, machine, "redundant", axes, start, tolerance, cap, policy="polar"), " (polar increments)"),
+                ]
+                for (feed, limit, error), label in alternatives:
+                    take = feed > best * (1.0 + 1e-9)
+                    best = np.where(take, feed, best)
+                    best_limit = np.where(take, np.array([f"{x}{label}" for x in limit], dtype=object), best_limit)
+                    best_error = np.where(take, error, best_error)
+            for j in range(len(lengths)):
+                f = float(best[j])
+                out.append(
+                    SegmentFeed(
+                        ci,
+                        j,
+                        kin_name,
+                        f,
+                        str(best_limit[j]),
+                        float(best_error[j]) if np.isfinite(best_error[j]) else float("nan"),
+                        float(lengths[j] / f),
+                    )
+                )
+    return out
