@@ -179,14 +179,15 @@ def part_summary(plan, report: dict | None = None) -> dict:
 
     report = report_dict(plan) if report is None else report
     errors = plan.chord_error_mm
-    feeds = [f for row in report.get("segments", []) for f in segment_feeds(row).values() if f]
+    feeds = [segment_feeds(row).get(plan.kinematics) for row in report.get("segments", [])]
+    feeds = [f for f in feeds if f]
     return {
         "source": plan.part.source,
         "machine": plan.machine.name,
         "kinematics": plan.kinematics,
         "contours": len(plan.contours),
         "intervals": plan.intervals,
-        "feed_mm_s": plan.feed_mm_s,
+        "feed_mm_s": "auto" if plan.segment_feeds_mm_s is not None else plan.feed_mm_s,
         "tolerance_mm": plan.tolerance_mm,
         "chord_error_max_mm": float(errors.max()) if errors.size else 0.0,
         "chord_error_mean_mm": float(errors.mean()) if errors.size else 0.0,
@@ -229,7 +230,8 @@ def _process(index: int, path: str, stem: str, machine, outdir: str, options: di
         result.timings["read_s"] = round(time.perf_counter() - clock, 6)
         stage = "plan"
         clock = time.perf_counter()
-        feed = options.get("feed_mm_s") or machine.default_feed_mm_s
+        feed = options.get("feed_mm_s")
+        feed = machine.default_feed_mm_s if feed in (None, "auto") else feed
         counts = [interval_count(c.length, feed * machine.sampling_period_s) for c in part.contours]
         done = [0]
         for c in counts:
@@ -241,7 +243,12 @@ def _process(index: int, path: str, stem: str, machine, outdir: str, options: di
             _send(Event("contour", index, done[contours_done], total))
 
         planned = make_plan(
-            part, machine, feed_mm_s=options.get("feed_mm_s"), tolerance_mm=options.get("tolerance_mm"), progress=progress
+            part,
+            machine,
+            feed_mm_s=options.get("feed_mm_s"),
+            tolerance_mm=options.get("tolerance_mm"),
+            progress=progress,
+            feedrates=options.get("feedrates", True),
         )
         result.intervals = planned.intervals
         if options.get("strict") and planned.violations:
@@ -291,7 +298,8 @@ def run_batch(
     machine,
     outdir,
     *,
-    feed_mm_s: float | None = None,
+    feed_mm_s: float | str | None = None,
+    feedrates: bool = True,
     tolerance_mm: float | None = None,
     fit_tolerance_mm: float | None = None,
     strict: bool = False,
@@ -326,6 +334,7 @@ def run_batch(
     outdir = Path(outdir)
     options = {
         "feed_mm_s": feed_mm_s,
+        "feedrates": feedrates,
         "tolerance_mm": tolerance_mm,
         "fit_tolerance_mm": fit_tolerance_mm,
         "strict": strict,

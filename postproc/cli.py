@@ -65,6 +65,18 @@ def _check_positive(option: str, value: Optional[float]) -> None:
         raise _BadOption(f"postproc: {option} must be a finite number > 0, got {value}")
 
 
+def _parse_feed(text: Optional[str]):
+    """--feed: a number of mm/s, or 'auto'."""
+    if text is None:
+        return None
+    if text.strip().lower() == "auto":
+        return "auto"
+    try:
+        return float(text)
+    except ValueError:
+        raise _BadOption(f"postproc: --feed must be a number of mm/s or 'auto', got {text!r}") from None
+
+
 def _report_formats(text: str) -> tuple[str, ...]:
     chosen = [f.strip().lower() for f in text.split(",") if f.strip()]
     bad = [f for f in chosen if f not in REPORT_FORMATS]
@@ -94,7 +106,8 @@ def summary_table(result):
     over = s["intervals_over_tolerance"]
     table.add_row("machine", f"{s['machine']} ({s['kinematics']})")
     table.add_row("contours", str(s["contours"]))
-    table.add_row("intervals", f"{s['intervals']} ({s['cycle_time_s']:.3f} s cutting at {s['feed_mm_s']:g} mm/s)")
+    feed = "allowable feed per segment" if s["feed_mm_s"] == "auto" else f"{s['feed_mm_s']:g} mm/s"
+    table.add_row("intervals", f"{s['intervals']} ({s['cycle_time_s']:.3f} s cutting at {feed})")
     table.add_row(
         "chord error",
         Text(
@@ -189,7 +202,12 @@ def run(
     outdir: Path = typer.Option(
         Path("."), "--output", "-o", help="Folder for PART.ngc, PART.blocks.csv, the reports and batch.json."
     ),
-    feed: Optional[float] = typer.Option(None, "--feed", "-f", help="Programmed feed in mm/s (default: the machine's)."),
+    feed: Optional[str] = typer.Option(
+        None, "--feed", "-f", help="Programmed feed in mm/s (default: the machine's), or 'auto': each segment at its allowable feed."
+    ),
+    feedrates: bool = typer.Option(
+        True, "--feedrates/--no-feedrates", help="Compute the allowable feed per segment for the reports (slower)."
+    ),
     tolerance: Optional[float] = typer.Option(None, "--tolerance", "-t", help="Chord tolerance in mm (default: the machine's)."),
     fit_tolerance: Optional[float] = typer.Option(
         None, "--fit-tolerance", help="Fit runs of short G1 moves with splines within this distance (mm)."
@@ -214,14 +232,16 @@ def run(
     from .machine import load_machine
 
     with _guard(debug):
-        for option, value in (("--feed", feed), ("--tolerance", tolerance), ("--fit-tolerance", fit_tolerance)):
+        feed_value = _parse_feed(feed)
+        for option, value in (("--feed", None if feed_value == "auto" else feed_value), ("--tolerance", tolerance), ("--fit-tolerance", fit_tolerance)):
             _check_positive(option, value)
         formats = _report_formats(report)
         machine_def = load_machine(machine)
         show_progress = not quiet and sys.stdout.isatty() and sys.stderr.isatty()
         with _Progress(len(parts), show_progress) as progress:
             result = run_batch(
-                parts, machine_def, outdir, feed_mm_s=feed, tolerance_mm=tolerance, fit_tolerance_mm=fit_tolerance,
+                parts, machine_def, outdir, feed_mm_s=feed_value, tolerance_mm=tolerance, fit_tolerance_mm=fit_tolerance,
+                feedrates=feedrates,
                 strict=strict, formats=formats, jobs=jobs, fail_fast=fail_fast, on_event=progress, debug=debug,
             )
     if json_summary:

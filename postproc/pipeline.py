@@ -36,6 +36,20 @@ def interval_count(length_mm: float, step_mm: float) -> int:
     return max(1, math.ceil(length_mm / step_mm * (1.0 - SAMPLING_ROUNDING)))
 
 
+def sample_segments(contour, feeds_mm_s, period_s: float) -> np.ndarray:
+    """Samples with a feed per segment (``--feed auto``): segment j gets
+    N_j = ceil(L_j / (f_j·T)) equal intervals, so its step never exceeds f_j·T and every
+    joint is a sample. (Σ N_j + 1,) float, mm."""
+    offsets = np.append(contour.segment_offsets, contour.length)
+    parts = [np.array([0.0])]
+    for j, feed in enumerate(feeds_mm_s):
+        n = interval_count(offsets[j + 1] - offsets[j], feed * period_s)
+        parts.append(np.linspace(offsets[j], offsets[j + 1], n + 1)[1:])
+    s = np.concatenate(parts)
+    s[-1] = contour.length
+    return s
+
+
 def sample_contour(contour, feed_mm_s: float, period_s: float) -> np.ndarray:
     """Sample arc lengths s_k = k·S/N, k = 0..N, (N+1,) float, mm; ends exactly on S."""
     n = interval_count(contour.length, feed_mm_s * period_s)
@@ -104,6 +118,9 @@ class Plan:
     contours: tuple
     violations: tuple
     clearance_mm: float = DEFAULT_CLEARANCE_MM
+    feedrates: bool = True
+    #: per contour, the feed of every segment when planned with ``feed_mm_s="auto"``
+    segment_feeds_mm_s: tuple | None = None
     _cache: dict = field(default_factory=dict, repr=False)
 
     # -- shape ---------------------------------------------------------------------
@@ -214,17 +231,24 @@ def plan(
     tolerance_mm: float | None = None,
     progress: Callable[[int, int], None] | None = None,
     max_intervals: int = DEFAULT_MAX_INTERVALS,
+    feedrates: bool = True,
 ) -> Plan:
     """Plan ``part`` on ``machine``.
 
     part : Part (from ``postproc.read`` or ``postproc.parametric``)
     machine : Machine (from ``postproc.load_machine``)
-    feed_mm_s : programmed feed; default the machine's ``default_feed_mm_s``
+    feed_mm_s : programmed feed (mm/s); default the machine's ``default_feed_mm_s``;
+        ``"auto"``: every segment at min(machine max feed, its allowable feed for the
+        tolerance on this machine's kinematics), so the program runs as fast as allowed
     tolerance_mm : chord tolerance; default the machine's ``chord_tolerance_mm``
     progress : optional callback(contours_done, contours_total)
     max_intervals : refuse (LimitError) a part whose sampling needs more intervals
+    feedrates : compute the allowable feed per segment for the report (postproc.feedrate)
     """
-    feed = machine.default_feed_mm_s if feed_mm_s is None else float(feed_mm_s)
+    auto = isinstance(feed_mm_s, str) and feed_mm_s == "auto"
+    if isinstance(feed_mm_s, str) and not auto:
+        raise PostprocError(f"feed must be a number (mm/s) or 'auto', got {feed_mm_s!r}")
+    feed = machine.default_feed_mm_s if (feed_mm_s is None or auto) else float(feed_mm_s)
     tolerance = machine.chord_tolerance_mm if tolerance_mm is None else float(tolerance_mm)
     if not (math.isfinite(feed) and feed > 0.0):
         raise PostprocError(f"feed must be a finite number > 0 mm/s, got {feed}")
@@ -232,7 +256,14 @@ def plan(
         raise PostprocError(f"chord tolerance must be a finite number > 0 mm, got {tolerance}")
     kinematics = kinematics_for(machine.kinematics)
     period = machine.sampling_period_s
-    needed = sum(interval_count(c.length, feed * period) for c in part.contours)
+    segment_feed = None
+    if auto:
+        from .feedrate import allowable_feeds
+
+        segment_feed = {}
+        for f in allowable_feeds(part, machine, tolerance_mm=tolerance, kinematics=(machine.kinematics,)):
+            segment_feed.setdefault(f.contour, []).append(min(f.feed_mm_s, machine.max_feed_mm_s))
+    needed = sum(interval_count(c.length, feed * period) for c in part.contours) if not auto else 0
     if needed > max_intervals:
         where = f"{part.source}: " if part.source else ""
         raise LimitError(
@@ -243,7 +274,7 @@ def plan(
     contour_plans, violations = [], []
     phi_start = 0.0
     for index, contour in enumerate(part.contours):
-        s = sample_contour(contour, feed, period)
+        s = sample_segments(contour, segment_feed[index], period) if auto else sample_contour(contour, feed, period)
         evaluator = ChordEvaluator(contour, s, center)
         table_points = evaluator.points
         if machine.kinematics == "redundant":
@@ -265,4 +296,13 @@ def plan(
         violations.extend(_check_limits(machine, index, joints, period))
         if progress is not None:
             progress(index + 1, len(part.contours))
-    return Plan(part, machine, feed, tolerance, tuple(contour_plans), tuple(violations))
+    return Plan(
+        part,
+        machine,
+        feed,
+        tolerance,
+        tuple(contour_plans),
+        tuple(violations),
+        feedrates=feedrates,
+        segment_feeds_mm_s=None if segment_feed is None else tuple(tuple(segment_feed[i]) for i in range(len(part.contours))),
+    )

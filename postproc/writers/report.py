@@ -33,9 +33,26 @@ def _min_radius_mm(segment) -> float | None:
     return None if peak == 0.0 else 1.0 / peak
 
 
+def segment_feeds(plan):
+    """Allowable feeds per segment and kinematics (postproc.feedrate), computed once per
+    plan; None when the plan was made with ``feedrates=False``."""
+    if "segment_feeds" not in plan._cache:
+        from ..feedrate import allowable_feeds
+
+        plan._cache["segment_feeds"] = allowable_feeds(plan) if getattr(plan, "feedrates", True) else None
+    return plan._cache["segment_feeds"]
+
+
 def segment_table(plan) -> list[dict]:
     """Per segment: contour, index, type, length, min radius, max chord error of the
-    intervals that touch it."""
+    intervals that touch it, and (when computed) the allowable feed per kinematics with
+    the binding limit."""
+    feeds = segment_feeds(plan)
+    by_segment = {}
+    for f in feeds or ():
+        entry = by_segment.setdefault((f.contour, f.index), ({}, {}))
+        entry[0][f.kinematics] = f.feed_mm_s
+        entry[1][f.kinematics] = f.limit
     rows = []
     for cp in plan.contours:
         offsets = np.append(cp.contour.segment_offsets, cp.contour.length)
@@ -53,7 +70,30 @@ def segment_table(plan) -> list[dict]:
                     "max_chord_error_mm": float(cp.chord_error_mm[first:last].max()) if last > first else 0.0,
                 }
             )
+            if (cp.index, j) in by_segment:
+                rows[-1]["max_feed_mm_s"], rows[-1]["limit"] = by_segment[(cp.index, j)]
     return rows
+
+
+def _machining_times(plan) -> dict:
+    """Cutting time at the programmed feed (intervals × T) and, per kinematics, at the
+    allowable feed of every segment (Σ length / f_max)."""
+    out = {"programmed": plan.cycle_time_s}
+    if plan.segment_feeds_mm_s is not None:  # --feed auto: what the default feed would take
+        out["feed_auto"] = True
+        out["at_default_feed"] = sum(c.length for c in plan.part.contours) / plan.machine.default_feed_mm_s
+    feeds = segment_feeds(plan)
+    if feeds:
+        totals = {}
+        for f in feeds:
+            totals[f.kinematics] = totals.get(f.kinematics, 0.0) + f.time_s
+        out["at_max_feed"] = totals
+        own = [f for f in feeds if f.kinematics == plan.machine.kinematics]
+        if own:  # one constant feed that meets the tolerance on every segment
+            slowest = min(f.feed_mm_s for f in own)
+            out["at_constant_safe_feed"] = sum(c.length for c in plan.part.contours) / slowest
+            out["constant_safe_feed_mm_s"] = slowest
+    return out
 
 
 def _axis(axis) -> dict:
@@ -93,6 +133,8 @@ def report_dict(plan) -> dict:
         "quantization_bound_mm": quantization_bound_mm(plan),
         "chord_error_mm": _stats(errors),
         "intervals_over_tolerance": over,
+        "machining_time_s": _machining_times(plan),
+        "cycle_time_at_max_feed_s": _machining_times(plan).get("at_max_feed"),
         "contours": [
             {
                 "index": cp.index,

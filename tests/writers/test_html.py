@@ -146,6 +146,9 @@ def test_segment_table_shows_feeds_when_present_and_dashes_when_absent(plans):
     from postproc.writers import report_dict
 
     report = report_dict(plan)
+    for row in report["segments"]:  # as a report made with feedrates=False
+        row.pop("max_feed_mm_s", None), row.pop("limit", None)
+    report.pop("cycle_time_at_max_feed_s", None)
     page = render_html(plan, report=report, compare=False)
     segments = page[page.index('id="segments"') :]
     assert "allowable feed (mm/s)" in segments and "<td>\u2014</td>" in segments
