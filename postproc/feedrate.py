@@ -45,7 +45,9 @@ _JOINTS = {"cartesian": ("X", "Y"), "polar": ("X", "C"), "redundant": ("X", "Y",
 class SegmentFeed:
     """Allowable feed of one segment on one kinematics.
 
-    feed_mm_s : largest feed meeting the tolerance and the axis limits (≤ the feed cap)
+    feed_mm_s : largest feed meeting the tolerance and the axis limits (≤ the feed cap);
+        0 when none down to MIN_FEED_MM_S does (``limit`` then starts with ``infeasible``,
+        e.g. a polar machine on a path through the table centre)
     limit : the binding constraint (``chord``, ``X velocity``, ``C acceleration``, ``max feed``)
     chord_error_mm : max chord error of the segment sampled at that feed
     """
@@ -183,6 +185,7 @@ def _search(contour, machine, kin_name, axes, start_feed, tolerance, cap, policy
     best_limit = np.array(["chord"] * len(lengths), dtype=object)
     best_error = np.full(len(lengths), np.nan)
     previous = None
+    last_binding = best_limit
     for _ in range(FEED_ITERATIONS):
         errors, scales = _evaluate(contour, machine, kin_name, feeds, tolerance, axes, policy)
         limit_scale = np.full(len(lengths), np.inf)
@@ -210,11 +213,15 @@ def _search(contour, machine, kin_name, axes, start_feed, tolerance, cap, policy
         target = np.minimum(np.minimum(chord_feed, limit_feed) * FEED_SAFETY, cap)
         binding = np.where(chord_feed <= limit_feed, "chord", limit_name)
         binding = np.where(target >= cap, "max feed", binding)
-        best_limit = np.where(improve | (best_limit == "chord"), binding, best_limit)
+        best_limit = np.where(improve, binding, best_limit)
+        last_binding = binding
         target = np.maximum(target, MIN_FEED_MM_S)
         if np.allclose(target, feeds, rtol=1e-6, atol=0.0):
             break
         feeds = target
+    never = ~np.isfinite(best_error)  # no feasible feed down to the search floor
+    best = np.where(never, 0.0, best)
+    best_limit = np.where(never, np.array([f"infeasible ({b})" for b in last_binding], dtype=object), best_limit)
     return best, best_limit, best_error
 
 
@@ -261,7 +268,7 @@ def allowable_feeds(plan_or_part, machine=None, *, tolerance_mm: float | None = 
                         f,
                         str(best_limit[j]),
                         float(best_error[j]) if np.isfinite(best_error[j]) else float("nan"),
-                        float(lengths[j] / f),
+                        float(lengths[j] / f) if f > 0 else float("inf"),
                     )
                 )
     return out

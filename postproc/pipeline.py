@@ -262,6 +262,11 @@ def plan(
 
         segment_feed = {}
         for f in allowable_feeds(part, machine, tolerance_mm=tolerance, kinematics=(machine.kinematics,)):
+            if f.feed_mm_s <= 0.0:
+                raise LimitError(
+                    f"{part.source or 'part'}: contour {f.contour} segment {f.index}: no feed meets the "
+                    f"tolerance {tolerance:g} mm and the axis limits ({f.limit}); --feed auto is not possible"
+                )
             segment_feed.setdefault(f.contour, []).append(min(f.feed_mm_s, machine.max_feed_mm_s))
     needed = sum(interval_count(c.length, feed * period) for c in part.contours) if not auto else 0
     if needed > max_intervals:

@@ -87,9 +87,9 @@ def _machining_times(plan) -> dict:
         totals = {}
         for f in feeds:
             totals[f.kinematics] = totals.get(f.kinematics, 0.0) + f.time_s
-        out["at_max_feed"] = totals
+        out["at_max_feed"] = {k: (v if math.isfinite(v) else None) for k, v in totals.items()}
         own = [f for f in feeds if f.kinematics == plan.machine.kinematics]
-        if own:  # one constant feed that meets the tolerance on every segment
+        if own and min(f.feed_mm_s for f in own) > 0:  # one constant feed meeting it everywhere
             slowest = min(f.feed_mm_s for f in own)
             out["at_constant_safe_feed"] = sum(c.length for c in plan.part.contours) / slowest
             out["constant_safe_feed_mm_s"] = slowest
