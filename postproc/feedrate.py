@@ -30,8 +30,12 @@ from .kinematics.redundant import polar_increments
 __all__ = ["SegmentFeed", "allowable_feeds", "KINEMATICS_ORDER"]
 
 KINEMATICS_ORDER = ("cartesian", "polar", "redundant")
-#: Power-law iterations per kinematics.
-FEED_ITERATIONS = 10
+#: Iterations per kinematics (power-law steps, safeguarded by bisection).
+FEED_ITERATIONS = 16
+#: The search stops when the bracket is this narrow (relative), or at the feed cap.
+FEED_RESOLUTION = 1e-3
+#: A model step this close to the bracket's ends is replaced by a bisection.
+BRACKET_MARGIN = 1e-4
 #: Interval pairs evaluated per segment and trial feed (spread evenly over the segment).
 PAIRS_PER_SEGMENT = 6
 #: Search floor (mm/s): a segment that needs less is reported at this feed as infeasible.
@@ -186,6 +190,7 @@ def _search(contour, machine, kin_name, axes, start_feed, tolerance, cap, policy
     best_error = np.full(len(lengths), np.nan)
     previous = None
     last_binding = best_limit
+    infeasible = np.full(len(lengths), np.inf)
     for _ in range(FEED_ITERATIONS):
         errors, scales = _evaluate(contour, machine, kin_name, feeds, tolerance, axes, policy)
         limit_scale = np.full(len(lengths), np.inf)
@@ -215,10 +220,20 @@ def _search(contour, machine, kin_name, axes, start_feed, tolerance, cap, policy
         binding = np.where(target >= cap, "max feed", binding)
         best_limit = np.where(improve, binding, best_limit)
         last_binding = binding
-        target = np.maximum(target, MIN_FEED_MM_S)
-        if np.allclose(target, feeds, rtol=1e-6, atol=0.0):
+        # safeguard: keep the trial inside the bracket (largest feasible, smallest infeasible);
+        # a model step that leaves it, or barely moves, becomes a geometric bisection
+        infeasible = np.where(~feasible, np.minimum(infeasible, feeds), infeasible)
+        lo = np.maximum(best, MIN_FEED_MM_S)
+        hi = np.minimum(infeasible, cap)
+        inside = (target > lo * (1.0 + BRACKET_MARGIN)) & (target < hi * (1.0 - BRACKET_MARGIN))
+        at_cap = np.isclose(lo, cap, rtol=1e-12) | ((target >= cap) & ~np.isfinite(infeasible))
+        bisect = np.where(np.isfinite(hi), np.sqrt(lo * hi), np.minimum(lo * 4.0, cap))
+        target = np.where(inside | at_cap, target, bisect)
+        target = np.clip(target, MIN_FEED_MM_S, cap)
+        done = np.isclose(lo, cap, rtol=1e-12) | (hi <= lo * (1.0 + FEED_RESOLUTION))
+        if np.all(done | np.isclose(target, feeds, rtol=1e-9, atol=0.0)):
             break
-        feeds = target
+        feeds = np.where(done, feeds, target)
     never = ~np.isfinite(best_error)  # no feasible feed down to the search floor
     best = np.where(never, 0.0, best)
     best_limit = np.where(never, np.array([f"infeasible ({b})" for b in last_binding], dtype=object), best_limit)
