@@ -47,6 +47,7 @@ from __future__ import annotations
 
 import math
 import os
+import reprlib
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -323,8 +324,17 @@ class _Doc:
         return self.map_lines.get((), self.root_line)
 
 
-def _index_lines(doc: _Doc, node: yaml.Node, path: tuple[str, ...]) -> None:
-    """Record key and mapping lines of ``node`` (recursively); reject duplicate keys."""
+def _index_lines(doc: _Doc, node: yaml.Node, path: tuple[str, ...], seen_nodes: set | None = None) -> None:
+    """Record key and mapping lines of ``node`` (recursively); reject duplicate keys.
+
+    An alias is the same node object as its anchor: each node is visited once, so a
+    "billion laughs" document (aliases of aliases, 10⁹ leaves in 300 bytes) takes
+    linear, not exponential, time.
+    """
+    seen_nodes = set() if seen_nodes is None else seen_nodes
+    if id(node) in seen_nodes:
+        return
+    seen_nodes.add(id(node))
     if isinstance(node, yaml.MappingNode):
         doc.map_lines.setdefault(path, node.start_mark.line + 1)
         seen: dict[str, int] = {}
@@ -340,10 +350,10 @@ def _index_lines(doc: _Doc, node: yaml.Node, path: tuple[str, ...]) -> None:
                 )
             seen[key] = line
             doc.key_lines.setdefault(path + (key,), line)
-            _index_lines(doc, value_node, path + (key,))
+            _index_lines(doc, value_node, path + (key,), seen_nodes)
     elif isinstance(node, yaml.SequenceNode):
         for item in node.value:
-            _index_lines(doc, item, path)
+            _index_lines(doc, item, path, seen_nodes)
 
 
 def _parse_yaml(text: str, source: str) -> tuple[Any, _Doc]:
@@ -421,9 +431,15 @@ def _got(value: Any) -> str:
     if isinstance(value, dict):
         return "a mapping"
     if isinstance(value, list):
-        text = repr(value)
-        return text if len(text) <= 60 else f"a list of {len(value)} items"
+        # bounded repr: an aliased list of lists (billion laughs) would take forever in repr()
+        text = _SHORT_REPR.repr(value)
+        return text if len(text) <= 60 and "..." not in text else f"a list of {len(value)} items"
     return f"a {type(value).__name__} ({value!r:.40})"
+
+
+_SHORT_REPR = reprlib.Repr()
+_SHORT_REPR.maxlist = _SHORT_REPR.maxlevel = 6
+_SHORT_REPR.maxstring = 60
 
 
 def _is_number(value: Any) -> bool:

@@ -550,7 +550,8 @@ def test_mutated_text_loads_or_raises_machine_error(start, length, insert):
 @pytest.mark.parametrize(
     ("text", "message"),
     [
-        ("a: &a [*a]\n", r"^<string>: not valid YAML: nesting too deep \(or a recursive alias\)$"),
+        # a recursive alias is plain (self-referencing) data: the schema refuses it, in linear time
+        ("a: &a [*a]\n", r"^<string>:1: a: unknown key; allowed keys: name, "),
         ("sampling_period_ms: " + "9" * 5000 + "\n", r"^<string>: not valid YAML: Exceeds the limit"),
         ("? [a, b]\n: 1\n", r"^<string>:1: not valid YAML: found unhashable key"),
         ("a: 1\n---\nb: 2\n", r"^<string>:2: not valid YAML: but found another document"),

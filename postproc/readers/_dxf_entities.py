@@ -64,6 +64,17 @@ def _finite(*values) -> None:
             raise BadGeometry(f"non-finite coordinate {np.asarray(array).tolist()}")
 
 
+#: Coordinates beyond this (mm, after unit scaling) are refused before any curve is built
+#: (an arc-length map of a 1e300 mm spline takes a minute to fail).
+MAX_COORDINATE_MM = 1e6
+
+
+def _in_range(values_mm) -> None:
+    worst = float(np.max(np.abs(np.asarray(values_mm, dtype=np.float64)), initial=0.0))
+    if not worst <= MAX_COORDINATE_MM:
+        raise BadGeometry(f"coordinate {worst:.10g} mm is out of range (|value| ≤ {MAX_COORDINATE_MM:g} mm)")
+
+
 def _xyz(v, scale: float) -> np.ndarray:
     return np.array([v[0], v[1], v[2]], dtype=np.float64) * scale
 
@@ -141,6 +152,7 @@ def ellipse(entity, scale: float, tol_mm: float) -> Piece | None:
         raise BadGeometry(
             f"degenerate ellipse (major axis {tool.major_axis.magnitude}, ratio {tool.ratio})"
         )
+    _in_range(np.array([*tool.center, *tool.major_axis]) * scale)
     span = tool.param_span
     full = span >= 2.0 * math.pi - 1e-12
     if full:
@@ -192,6 +204,7 @@ def spline(entity, scale: float, tol_mm: float) -> Piece | None:
     _finite(points, knots)
     if weights is not None:
         _finite(weights)
+    _in_range(points * scale)
     curve = Spline(points[:, :2] * scale, knots, tool.degree, weights)
     if curve.length <= tol_mm:
         return None

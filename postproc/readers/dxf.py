@@ -37,7 +37,9 @@ from __future__ import annotations
 import math
 import os
 import re
+import struct
 import sys
+import threading
 import warnings
 from collections.abc import Iterable, Iterator
 from pathlib import Path
@@ -50,6 +52,7 @@ from ezdxf.lldxf.const import DXFError, DXFStructureError
 from ..errors import GeometryError, ReaderError
 from ..geometry import Contour, Line, Part
 from ._dxf_chain import chain_pieces
+from . import _dxf_entities as _entities
 from ._dxf_entities import CONVERTERS, BadGeometry, Piece, Unsupported
 
 __all__ = ["read_dxf", "INSUNITS_TO_MM"]
@@ -106,38 +109,108 @@ def read_dxf(path, *, layers: Iterable[str] | None = None, join_tolerance_mm: fl
     if not (math.isfinite(tolerance) and tolerance > 0.0):
         raise ValueError(f"join_tolerance_mm must be finite and > 0, got {join_tolerance_mm!r}")
     keep = None if layers is None else {str(layer).casefold() for layer in ([layers] if isinstance(layers, str) else layers)}
-    doc = _load(name)
-    scale = _unit_scale(doc, name)
-    pieces: list[Piece] = []
-    for entity, where, layer_ok in _walk(doc.modelspace(), keep, name):
-        if not layer_ok:
-            continue
-        piece = _convert(entity, where, scale, tolerance, name)
-        if piece is not None:
-            pieces.append(piece)
-    contours = _contours(pieces, tolerance, name)
-    if not contours:
-        _warn(name, "no contours found" + ("" if keep is None else f" on layers {sorted(keep)}"))
+    _WARNINGS.shown, _WARNINGS.hidden = 0, 0
+    try:
+        doc = _load(name)
+        scale = _unit_scale(doc, name)
+        pieces: list[Piece] = []
+        budget = _Budget(doc, name)
+        for entity, where, layer_ok in _walk(doc.modelspace(), keep, name, budget=budget):
+            if not layer_ok:
+                continue
+            piece = _convert(entity, where, scale, tolerance, name)
+            if piece is not None:
+                pieces.append(piece)
+        contours = _contours(pieces, tolerance, name)
+        if not contours:
+            _warn(name, "no contours found" + ("" if keep is None else f" on layers {sorted(keep)}"))
+    finally:
+        hidden, _WARNINGS.shown, _WARNINGS.hidden = _WARNINGS.hidden, 0, 0
+    if hidden:
+        warnings.warn(f"{name}: {hidden} more warnings not shown (only the first {MAX_WARNINGS} are)",
+                      UserWarning, stacklevel=2)
     return Part(tuple(contours), name)
+
+
+#: A drawing with more entities than this (INSERTs exploded) is refused: reading 10⁵
+#: entities takes ~15 s, and a small file can reference blocks of blocks (10¹⁰ entities).
+MAX_ENTITIES = 200_000
+#: At most this many warnings per file; the rest are counted in one last warning.
+MAX_WARNINGS = 20
+_WARNINGS = threading.local()
+_WARNINGS.shown = _WARNINGS.hidden = 0
+
+
+class _Budget:
+    """Counts the entities a drawing explodes into, before exploding any INSERT."""
+
+    def __init__(self, doc, name: str) -> None:
+        self.doc, self.name, self.used, self._sizes = doc, name, 0, {}
+
+    def block_size(self, block_name: str, label: str, active: tuple = ()) -> int:
+        """Entities of block ``block_name`` with its INSERTs exploded (nested, MINSERT grids).
+
+        Raises ReaderError for a block that inserts itself (directly or through others).
+        """
+        if block_name in active:
+            cycle = " → ".join(repr(b) for b in active[active.index(block_name):] + (block_name,))
+            raise ReaderError(f"{label}: block references itself ({cycle})", self.name)
+        if block_name in self._sizes:
+            return self._sizes[block_name]
+        block = self.doc.blocks.get(block_name)
+        if block is None:
+            return 1  # reported by ezdxf when the INSERT is exploded
+        size = 0
+        for entity in block:
+            if entity.dxftype() == "INSERT":
+                size += _copies(entity) * self.block_size(entity.dxf.name, label, active + (block_name,))
+            else:
+                size += 1
+            if size > MAX_ENTITIES:
+                break
+        self._sizes[block_name] = size
+        return size
+
+    def take(self, count: int, label: str) -> None:
+        self.used += count
+        if self.used > MAX_ENTITIES:
+            raise ReaderError(f"{label}: the drawing explodes into more than {MAX_ENTITIES} entities "
+                              "(INSERTs and MINSERT grids counted); refused", self.name)
+
+
+def _copies(insert) -> int:
+    rows, columns = int(insert.dxf.get("row_count", 1) or 1), int(insert.dxf.get("column_count", 1) or 1)
+    return max(rows, 1) * max(columns, 1)
 
 
 # -- loading ---------------------------------------------------------------------------
 def _load(name: str):
-    """The ezdxf document; strict reader first, ``ezdxf.recover`` for damaged files."""
+    """The ezdxf document; strict reader first, ``ezdxf.recover`` for damaged ASCII files.
+
+    ``ezdxf.recover`` reads ASCII DXF only, so a binary DXF that the strict reader refuses
+    (cut off, garbled) is refused. ezdxf's low-level loaders raise bare ``struct.error``,
+    ``IndexError``, ``StopIteration`` … on cut-off input; they become one ReaderError.
+    """
     if not os.path.isfile(name):
         raise ReaderError("no such file" if not os.path.exists(name) else "not a regular file", name)
     try:
         if os.path.getsize(name) == 0:
             raise ReaderError("empty file (not a DXF file)", name)
+        binary = _is_binary(name)
+        truncated = None if binary else _truncated(name)
         try:
             return ezdxf.readfile(name)
-        except (DXFStructureError, OSError) as strict_error:
+        except (DXFStructureError, OSError, *_LOADER_ERRORS) as strict_error:
             if isinstance(strict_error, (FileNotFoundError, PermissionError, IsADirectoryError)):
                 raise
-            strict_message = str(strict_error)
-        truncated = _truncated(name)
+            if binary:
+                detail = _describe(strict_error)
+                raise ReaderError(f"truncated or damaged binary DXF ({detail})", name) from None
+            strict_message = _describe(strict_error)
         if truncated is not None:
             raise ReaderError(f"truncated DXF: {truncated}", name)
+        if not _has_sections(name):
+            raise ReaderError("not a DXF file: no SECTION found", name)
         doc, auditor = recover.readfile(name)
         if not len(doc.modelspace()) and not doc.header.get("$ACADVER"):
             raise ReaderError(f"not a DXF file ({strict_message})", name)
@@ -149,9 +222,37 @@ def _load(name: str):
         raise
     except DXFError as exc:
         message, line = _split_line(str(exc))
+        if _is_binary(name):
+            line = None  # ezdxf counts tags in a binary file, not lines
         raise ReaderError(f"invalid DXF: {message}", name, line) from None
-    except (OSError, UnicodeError, ValueError) as exc:
-        raise ReaderError(f"cannot read DXF: {exc}", name) from None
+    except (OSError, UnicodeError, ValueError, *_LOADER_ERRORS) as exc:
+        raise ReaderError(f"cannot read DXF: {_describe(exc)}", name) from None
+
+
+#: What ezdxf's tag loaders raise on cut-off or garbled input besides DXFError.
+_LOADER_ERRORS = (struct.error, IndexError, KeyError, StopIteration, EOFError, ValueError, TypeError, UnicodeError)
+
+
+def _describe(exc: BaseException) -> str:
+    text = " ".join(str(exc).split()).replace("DXFStructureError: ", "")
+    return text or type(exc).__name__
+
+
+def _is_binary(name: str) -> bool:
+    with open(name, "rb") as stream:
+        return stream.read(22).startswith(b"AutoCAD Binary DXF")
+
+
+def _has_sections(name: str) -> bool:
+    """Whether the file has a ``0 / SECTION`` tag at all (a DXF has at least one)."""
+    with open(name, "rb") as stream:
+        return re.search(rb"(?m)^\s*0\s*\r?\n\s*SECTION\s*$", stream.read()) is not None
+
+
+def _declares_insunits(name: str) -> bool:
+    """Whether the file itself sets ``$INSUNITS`` (ezdxf fills a missing one with 6, metres)."""
+    with open(name, "rb") as stream:
+        return b"$INSUNITS" in stream.read()
 
 
 def _split_line(message: str) -> tuple[str, int | None]:
@@ -167,16 +268,26 @@ def _truncated(name: str) -> str | None:
 
     Entities lost to a truncation cannot be recovered; a file that ends after a complete
     ENTITIES section (only OBJECTS or the EOF tag missing) is left to ``ezdxf.recover``.
+    Also raises ReaderError at the first group code that is not an integer 0…1071:
+    ezdxf would skip such a tag (strict reader) or drop it (recover), and with it a
+    coordinate, which changes the part instead of refusing the file.
     """
     with open(name, "rb") as stream:
         head = stream.read(22)
         if head.startswith(b"AutoCAD Binary DXF"):
             return None
         data = head + stream.read()
-    lines = data.decode("latin-1").splitlines()
+    lines = data.decode("latin-1").split("\n")  # not splitlines(): ezdxf counts "\n" only
+    if lines and not lines[-1].strip():
+        lines.pop()
     tags = [(lines[i].strip(), lines[i + 1].strip()) for i in range(0, len(lines) - 1, 2)]
-    if not tags or tags[0][0] not in {"0", "999"}:
-        return None  # not DXF-shaped at all: recover reports the line
+    for index in range(0, len(lines), 2):
+        code = lines[index].strip()
+        if not (code.isascii() and code.isdigit() and len(code) <= 4 and int(code) <= _MAX_GROUP_CODE):
+            shown = lines[index].strip("\r\n")
+            raise ReaderError(f'invalid DXF: Invalid group code "{shown[:40]}"', name, index + 1)
+    if not tags:
+        return None
     if tags[-1] == ("0", "EOF"):
         return None
     in_entities = seen_entities = False
@@ -192,8 +303,12 @@ def _truncated(name: str) -> str | None:
     return None
 
 
+#: The largest DXF group code (extended data, 1071).
+_MAX_GROUP_CODE = 1071
+
+
 def _unit_scale(doc, name: str) -> float:
-    code = int(doc.header.get("$INSUNITS", 0) or 0)
+    code = int(doc.header.get("$INSUNITS", 0) or 0) if _declares_insunits(name) else 0
     if code == 0:
         _warn(name, "$INSUNITS is 0 (unitless) or missing; assuming mm")
         return 1.0
@@ -204,7 +319,7 @@ def _unit_scale(doc, name: str) -> float:
 
 # -- entities --------------------------------------------------------------------------
 def _walk(layout, keep: set[str] | None, name: str, parent_layer: str | None = None,
-          parent_ok: bool = True, where: str = "") -> Iterator[tuple[object, str, bool]]:
+          parent_ok: bool = True, where: str = "", *, budget: "_Budget") -> Iterator[tuple[object, str, bool]]:
     """Entities in file order with INSERTs exploded: (entity, location text, layer kept)."""
     for entity in layout:
         layer = str(entity.dxf.get("layer", "0"))
@@ -213,10 +328,14 @@ def _walk(layout, keep: set[str] | None, name: str, parent_layer: str | None = N
         ok = parent_ok and (keep is None or layer.casefold() in keep)
         label = _label(entity, where)
         if entity.dxftype() != "INSERT":
+            if not where:
+                budget.take(1, label)  # block contents were counted with their INSERT
             yield entity, label, ok
             continue
         if not ok:
             continue
+        if not where:
+            budget.take(_copies(entity) * budget.block_size(entity.dxf.name, label), label)
         try:
             inserts = list(entity.multi_insert()) if entity.mcount > 1 else [entity]
             for insert in inserts:
@@ -226,7 +345,7 @@ def _walk(layout, keep: set[str] | None, name: str, parent_layer: str | None = N
                 inside = f"INSERT {_handle(entity).removeprefix('handle ')}" + (f" in {where}" if where else "")
                 for child, reason in skipped:
                     _warn(name, f"skipped {_label(child, inside)}: {reason}")
-                yield from _walk(children, keep, name, layer, ok, inside)
+                yield from _walk(children, keep, name, layer, ok, inside, budget=budget)
         except RecursionError:
             raise ReaderError(f"{label}: block references itself", name) from None
         except DXFError as exc:
@@ -254,7 +373,9 @@ def _convert(entity, label: str, scale: float, tolerance: float, name: str) -> P
         _warn(name, f"skipped {label}")
         return None
     try:
-        piece = converter(entity, scale, tolerance)
+        with np.errstate(over="ignore", invalid="ignore"):  # overflow becomes inf: refused below
+            piece = converter(entity, scale, tolerance)
+            _check_range(piece)
     except Unsupported as exc:
         _warn(name, f"skipped {label}: {exc}")
         return None
@@ -265,6 +386,26 @@ def _convert(entity, label: str, scale: float, tolerance: float, name: str) -> P
     elif piece.dropped:
         _warn(name, f"dropped {piece.dropped} zero-length segment(s) of {label}")
     return piece
+
+
+#: Coordinates (and radii) beyond this, in mm, are refused as nonsense, as in the G-code reader:
+#: a 1e300 mm line would need 1e302 sampling intervals and overflows every distance.
+MAX_COORDINATE_MM = _entities.MAX_COORDINATE_MM
+
+
+def _check_range(piece: Piece | None) -> None:
+    if piece is None:
+        return
+    values = [piece.start, piece.end]
+    for segment in piece.segments:
+        values += [segment.start, segment.end]
+        if segment.kind == "arc":
+            values += [segment.center, [segment.radius]]
+        elif hasattr(segment, "control_points"):
+            values.append(segment.control_points.reshape(-1))
+    worst = max(float(np.max(np.abs(np.asarray(v, dtype=np.float64)))) for v in values)
+    if not worst <= MAX_COORDINATE_MM:
+        raise BadGeometry(f"coordinate {worst:.10g} mm is out of range (|value| ≤ {MAX_COORDINATE_MM:g} mm)")
 
 
 # -- contours --------------------------------------------------------------------------
@@ -326,7 +467,15 @@ def _snap_lines(segments: list, loop: bool) -> list:
 
 
 def _warn(name: str, message: str) -> None:
-    """One ``UserWarning`` ``part.dxf: message``, attributed to the caller of read_dxf."""
+    """One ``UserWarning`` ``part.dxf: message``, attributed to the caller of read_dxf.
+
+    After ``MAX_WARNINGS`` in one read the warnings are only counted (read_dxf reports the
+    count once): 50 000 skipped TEXT entities must not become 50 000 lines on stderr.
+    """
+    if _WARNINGS.shown >= MAX_WARNINGS:
+        _WARNINGS.hidden += 1
+        return
+    _WARNINGS.shown += 1
     frame, level = sys._getframe(1), 2
     while frame is not None and frame.f_globals.get("__name__", "").startswith("postproc.readers"):
         frame, level = frame.f_back, level + 1

@@ -229,7 +229,7 @@ class _Program:
                 value = words[letter] * scale
                 target[axis] = value if self.absolute else target[axis] + value
                 if not abs(target[axis]) <= MAX_COORDINATE_MM:
-                    raise self.error(f"{letter} coordinate {target[axis]:.6g} mm is out of range "
+                    raise self.error(f"{letter} coordinate {target[axis]:.10g} mm is out of range "
                                      f"(|value| ≤ {MAX_COORDINATE_MM:g} mm)")
         return target
 
@@ -392,6 +392,8 @@ def read_gcode(path: str | os.PathLike, *, fit_tolerance_mm: float | None = None
         if not program.execute(block):
             break
     program.flush()
+    if not program.contours:
+        warnings.warn(f"{text_path}: no feed moves in the XY plane (no contours)", stacklevel=2)
     if program.ramps:
         warnings.warn(
             f"{text_path}: {program.ramps} feed moves change Z together with XY (ramps/helices); "

@@ -185,7 +185,8 @@ def test_zero_length_feed_moves_are_dropped(tmp_path):
 
 
 def test_empty_program_gives_an_empty_part(tmp_path):
-    part = read(tmp_path, "(nothing)\nG0 X1 Y1\nM2\n")
+    with pytest.warns(UserWarning, match=r"part\.ngc: no feed moves in the XY plane \(no contours\)"):
+        part = read(tmp_path, "(nothing)\nG0 X1 Y1\nM2\n")
     assert part.contours == () and part.length == 0.0
 
 
@@ -240,8 +241,8 @@ REJECTED = [
     ("G1 X1 $\n", 1, r"malformed word: expected a letter at '\$'"),
     ("G1 X" + "9" * 400 + "\n", 1, r"number out of range"),
     ("G1 X1e308\n", 1, r"E word"),
-    ("G1 X99999999 F10\n", 1, r"X coordinate 1e\+08 mm is out of range"),
-    ("G20\nG1 Y50000 F10\n", 2, r"Y coordinate 1.27e\+06 mm is out of range"),
+    ("G1 X99999999 F10\n", 1, r"X coordinate 99999999 mm is out of range"),
+    ("G20\nG1 Y50000 F10\n", 2, r"Y coordinate 1270000 mm is out of range"),
     ("G1 X1 (unclosed\n", 1, r"unclosed, unopened or nested comment"),
     ("G1 X1 (a (nested) comment)\n", 1, r"unclosed, unopened or nested comment"),
     ("G1 X1 )\n", 1, r"unclosed, unopened"),

@@ -1,0 +1,10 @@
+name: polar-with-y
+kinematics: polar
+sampling_period_ms: 5
+default_feed_mm_s: 10
+max_feed_mm_s: 50
+chord_tolerance_mm: 0.0001
+axes:
+  X: {travel_mm: [-25, 25], max_velocity_mm_s: 300, max_acceleration_mm_s2: 9810}
+  Y: {travel_mm: [-25, 25], max_velocity_mm_s: 300, max_acceleration_mm_s2: 9810}
+  C: {travel_deg: null, max_velocity_deg_s: 3600, max_acceleration_deg_s2: 36000}
