@@ -34,10 +34,14 @@ KINEMATICS_ORDER = ("cartesian", "polar", "redundant")
 FEED_ITERATIONS = 16
 #: The search stops when the bracket is this narrow (relative), or at the feed cap.
 FEED_RESOLUTION = 1e-3
+#: The optimised redundant machine (a redundancy search per trial) stops at 1 %.
+FEED_RESOLUTION_REDUNDANT = 1e-2
 #: A model step this close to the bracket's ends is replaced by a bisection.
 BRACKET_MARGIN = 1e-4
 #: Interval pairs evaluated per segment and trial feed (spread evenly over the segment).
 PAIRS_PER_SEGMENT = 6
+#: Fewer pairs for the optimised redundant machine (a redundancy search per trial feed).
+PAIRS_REDUNDANT = 3
 #: Search floor (mm/s): a segment that needs less is reported at this feed as infeasible.
 MIN_FEED_MM_S = 1e-4
 #: Relative safety on the accepted feed so rounding never puts it just past a limit.
@@ -83,7 +87,7 @@ def _limits_for(machine, kinematics: str):
     return axes
 
 
-def _segment_pairs(contour, feeds: np.ndarray, period_s: float):
+def _segment_pairs(contour, feeds: np.ndarray, period_s: float, pairs_per_segment: int = None):
     """Pairs of consecutive intervals of every segment sampled from its start at its own
     step feeds[j]·T: up to PAIRS_PER_SEGMENT pairs spread evenly (first and last included).
 
@@ -100,7 +104,7 @@ def _segment_pairs(contour, feeds: np.ndarray, period_s: float):
     short = full < 2
     steps = np.where(short, lengths / 2.0, steps)
     full = np.where(short, 2, full)
-    pairs = np.minimum(PAIRS_PER_SEGMENT, full // 2)  # disjoint pairs: k spaced by ≥ 2
+    pairs = np.minimum(pairs_per_segment or PAIRS_PER_SEGMENT, full // 2)  # disjoint pairs: k spaced by ≥ 2
     seg = np.repeat(np.arange(len(lengths)), pairs)
     j = np.arange(pairs.sum()) - np.repeat(np.cumsum(pairs) - pairs, pairs)
     denominator = np.maximum(pairs[seg] - 1, 1)
@@ -118,7 +122,8 @@ def _evaluate(contour, machine, kinematics: str, feeds: np.ndarray, tolerance_mm
     """Per segment: max chord error, and the feed scale factors allowed by each axis limit."""
     period = machine.sampling_period_s
     center = np.asarray(machine.table_center_mm, dtype=np.float64)
-    starts, ends, seg = _segment_pairs(contour, feeds, period)
+    optimise = kinematics == "redundant" and policy == "optimize"
+    starts, ends, seg = _segment_pairs(contour, feeds, period, PAIRS_REDUNDANT if optimise else PAIRS_PER_SEGMENT)
     keep = ends > starts
     evaluator = ChordEvaluator(contour, starts, center, ends=ends)
     kin = kinematics_for(kinematics)
@@ -230,7 +235,8 @@ def _search(contour, machine, kin_name, axes, start_feed, tolerance, cap, policy
         bisect = np.where(np.isfinite(hi), np.sqrt(lo * hi), np.minimum(lo * 4.0, cap))
         target = np.where(inside | at_cap, target, bisect)
         target = np.clip(target, MIN_FEED_MM_S, cap)
-        done = np.isclose(lo, cap, rtol=1e-12) | (hi <= lo * (1.0 + FEED_RESOLUTION))
+        resolution = FEED_RESOLUTION_REDUNDANT if (kin_name == "redundant" and policy == "optimize") else FEED_RESOLUTION
+        done = np.isclose(lo, cap, rtol=1e-12) | (hi <= lo * (1.0 + resolution))
         if np.all(done | np.isclose(target, feeds, rtol=1e-9, atol=0.0)):
             break
         feeds = np.where(done, feeds, target)

@@ -50,7 +50,7 @@ _GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
 #: Golden-section steps of one minimax polishing step.
 MINIMAX_STEPS = 45
 #: Bisection steps of the ``tolerance`` objective.
-TOLERANCE_STEPS = 30
+TOLERANCE_STEPS = 12
 
 
 class Redundant(Kinematics):
