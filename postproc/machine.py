@@ -57,6 +57,7 @@ import numpy as np
 import yaml
 
 from postproc.errors import MachineError
+from postproc.readers._inputs import remember_input
 
 __all__ = [
     "Axis",
@@ -704,6 +705,8 @@ BUNDLED_MACHINES: tuple[str, ...] = tuple(_bundled_files())
 
 
 def _read_text(path, source: str) -> str:
+    if isinstance(path, Path):
+        remember_input(path)  # a writer must never replace it
     try:
         raw = path.read_bytes()
     except FileNotFoundError:

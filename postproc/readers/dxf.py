@@ -52,6 +52,7 @@ from ezdxf.lldxf.const import DXFError, DXFStructureError
 from ..errors import GeometryError, ReaderError
 from ..geometry import Contour, Line, Part
 from ._dxf_chain import chain_pieces
+from ._inputs import remember_input
 from . import _dxf_entities as _entities
 from ._dxf_entities import CONVERTERS, BadGeometry, Piece, Unsupported
 
@@ -111,6 +112,7 @@ def read_dxf(path, *, layers: Iterable[str] | None = None, join_tolerance_mm: fl
     keep = None if layers is None else {str(layer).casefold() for layer in ([layers] if isinstance(layers, str) else layers)}
     _WARNINGS.shown, _WARNINGS.hidden = 0, 0
     try:
+        remember_input(name)
         doc = _load(name)
         scale = _unit_scale(doc, name)
         pieces: list[Piece] = []

@@ -32,6 +32,7 @@ from ..errors import GeometryError, ReaderError
 from ..geometry import Arc, Contour, Line, Part
 from ._gcode_fit import fit_line_runs
 from ._gcode_lexer import Block, LexError, lex_line
+from ._inputs import remember_input
 
 __all__ = ["read_gcode"]
 
@@ -325,6 +326,7 @@ class _Program:
 
 
 def _read_text(path: Path) -> str:
+    remember_input(path)
     try:
         data = path.read_bytes()
     except FileNotFoundError:
