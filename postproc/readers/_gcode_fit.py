@@ -57,6 +57,11 @@ def _point_segment_distance(points: np.ndarray, starts: np.ndarray, ends: np.nda
     return np.hypot(*np.moveaxis(points - foot, -1, 0))
 
 
+#: The check samples the spline (``_SPAN_SAMPLES`` per span), so its maximum can fall short
+#: of the true one by a fraction of a percent: a fit is accepted at 98 % of the tolerance.
+FIT_SAFETY = 0.98
+
+
 def polyline_spline_distance_mm(vertices: np.ndarray, curve: BSpline, u_vertices: np.ndarray) -> float:
     """Upper bound of the Hausdorff distance between a polyline and a B-spline curve.
 
@@ -132,7 +137,7 @@ def _fit_run(vertices: np.ndarray, tolerance_mm: float) -> Spline | None:
             control = np.array(curve.c, dtype=np.float64)
             control[0], control[-1] = vertices[0], vertices[-1]
             curve = BSpline(knots, control, _DEGREE, extrapolate=False)
-            if polyline_spline_distance_mm(vertices, curve, u_vertices) <= tolerance_mm:
+            if polyline_spline_distance_mm(vertices, curve, u_vertices) <= FIT_SAFETY * tolerance_mm:
                 return Spline(control, knots, _DEGREE)
         pieces = max(pieces + 1, int(math.ceil(pieces * _SPAN_GROWTH)))
     return None
