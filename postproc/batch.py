@@ -206,9 +206,22 @@ def part_summary(plan, report: dict | None = None) -> dict:
 _emit: Callable[[Event], None] | None = None
 
 
+def plain_warnings() -> None:
+    """Show library warnings as their bare message, one line on stderr (they already name
+    the file: ``part.dxf: skipped TEXT entity (handle 2F)``), not Python's two-line form."""
+    import sys
+    import warnings
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        (file or sys.stderr).write(f"{message}\n")
+
+    warnings.showwarning = show
+
+
 def _init_worker(queue) -> None:
     global _emit
     _emit = queue.put
+    plain_warnings()
 
 
 def _send(event: Event) -> None:

@@ -228,8 +228,11 @@ def run(
     part and OUT/batch.json. Exit status: 0 done, 1 a file failed, 2 bad options or machine,
     or no input could be read.
     """
-    from .batch import run_batch
+    from .batch import plain_warnings, run_batch
     from .machine import load_machine
+
+    if not debug:
+        plain_warnings()
 
     with _guard(debug):
         feed_value = _parse_feed(feed)

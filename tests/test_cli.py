@@ -87,19 +87,20 @@ def test_summary_table_wraps_long_names_at_80_columns():
 
 
 def test_json_summary_is_the_batch_record(tmp_path, tiny):
-    result = invoke(tiny, "-m", "redundant", "-o", tmp_path, "--json", "--report", "html")
+    out = tmp_path / "out"  # not the input's folder: tiny.ngc would overwrite the input
+    result = invoke(tiny, "-m", "redundant", "-o", out, "--json", "--report", "html")
     assert result.exit_code == 0, result.output
     record = json.loads(result.stdout)
     assert record["schema"] == "postproc.batch/1" and record["exit_status"] == 0
-    assert record == json.loads((tmp_path / "batch.json").read_text())
+    assert record == json.loads((out / "batch.json").read_text())
     (entry,) = record["files"]
     assert entry["outputs"] == ["tiny.ngc", "tiny.blocks.csv", "tiny.report.html"]
     assert entry["summary"]["kinematics"] == "redundant" and entry["summary"]["intervals"] == 17
-    assert not (tmp_path / "tiny.report.json").exists()
+    assert not (out / "tiny.report.json").exists()
 
 
 def test_quiet_prints_only_errors(tmp_path, tiny, broken):
-    result = invoke(tiny, broken, "-m", "cartesian", "-o", tmp_path, "-q")
+    result = invoke(tiny, broken, "-m", "cartesian", "-o", tmp_path / "out", "-q")
     assert result.exit_code == 1 and result.stdout == ""
     assert len(result.stderr.splitlines()) == 1 and result.stderr.startswith(f"{broken}:3: ")
 

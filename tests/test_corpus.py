@@ -185,8 +185,6 @@ def test_cli(name, cli_results, tmp_path_factory):
     assert result.stdout == ""
 
 
-@pytest.mark.xfail(strict=True, reason="the CLI (cli.py/batch.py, not ours) lets Python print warnings: "
-                   "'…/batch.py:229: UserWarning: part: message' plus the source line, two lines per warning")
 def test_cli_warning_is_one_plain_line(cli_results):
     result = cli_results["dxf/duplicated_points.dxf"] if "dxf/duplicated_points.dxf" in cli_results else None
     assert result is not None
