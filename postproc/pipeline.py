@@ -289,6 +289,7 @@ def plan(
                 max_alpha_rad=c_axis.max_velocity * period,
                 objective=machine.redundancy,
                 tolerance_mm=tolerance,
+                max_alpha_step_rad=c_axis.max_acceleration * period * period,
             )
             alpha, errors = result.alpha_rad, result.chord_error_mm
         else:

@@ -49,6 +49,8 @@ FINAL_STEPS = 10
 _GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
 #: Golden-section steps of one minimax polishing step.
 MINIMAX_STEPS = 45
+#: Largest α grid of the acceleration coupling (per interval).
+COUPLING_MAX_GRID = 161
 #: Bisection steps of the ``tolerance`` objective.
 TOLERANCE_STEPS = 12
 
@@ -209,8 +211,13 @@ def resolve_redundancy(
     max_alpha_rad: float = math.inf,
     objective: Literal["min-error", "tolerance"] = "min-error",
     tolerance_mm: float | None = None,
+    max_alpha_step_rad: float | None = None,
 ) -> RedundancyResult:
     """Choose α_k for every interval of ``evaluator``'s contour sampling.
+
+    max_alpha_step_rad : C-acceleration limit times T², |α_{k+1} − α_k| ≤ this (and
+        |α_0|, |α_{n−1}| ≤ this: the table starts and stops at rest). It couples the
+        intervals; resolved by dynamic programming over a grid of α (see ``couple_increments``).
 
     max_alpha_rad : C-velocity limit times the sampling period, |α_k| ≤ this
     objective : ``min-error`` minimises the chord error; ``tolerance`` takes the smallest
@@ -276,7 +283,55 @@ def resolve_redundancy(
 
     if objective == "tolerance":
         best_alpha, best_error = _least_motion(evaluator, best_alpha, best_error, tolerance_mm)
+    if max_alpha_step_rad is not None and np.any(_steps_from_rest(best_alpha) > max_alpha_step_rad * (1 + 1e-9)):
+        best_alpha = couple_increments(evaluator, best_alpha, limit, float(max_alpha_step_rad))
+        best_error = evaluator.errors(best_alpha)
     return RedundancyResult(best_alpha, best_error)
+
+
+def _steps_from_rest(alpha: np.ndarray) -> np.ndarray:
+    return np.abs(np.diff(np.concatenate([[0.0], alpha, [0.0]])))
+
+
+def couple_increments(evaluator: ChordEvaluator, preferred: np.ndarray, limit: float, step: float) -> np.ndarray:
+    """Increments meeting |α_{k+1} − α_k| ≤ step (from rest to rest) that minimise the sum of
+    the chord errors, by dynamic programming (Viterbi) over per-interval candidates: a grid
+    of spacing step/2 over [−limit, limit] (0 included, so the cartesian α = 0 path is always
+    feasible) plus each interval's unconstrained optimum. Candidate errors are the sampled
+    (unrefined) errors; O(n·G²) with G ≈ 4·limit/step.
+    """
+    n = len(evaluator)
+    count = min(COUPLING_MAX_GRID, 2 * int(math.ceil(limit / (0.5 * step))) + 1)
+    grid = np.linspace(-limit, limit, count)
+    grid = np.sort(np.concatenate([grid, [0.0]]))
+    cands = np.vstack([np.broadcast_to(grid[:, None], (len(grid), n)), preferred[None, :]])  # (G, n)
+    cost = _sampled_grid(evaluator, cands)
+    reach = step * (1.0 + 1e-9)
+    g = cands.shape[0]
+    total = np.where(np.abs(cands[:, 0]) <= reach, cost[:, 0], np.inf)
+    back = np.zeros((n, g), dtype=np.intp)
+    for k in range(1, n):
+        jump = np.abs(cands[:, k][:, None] - cands[:, k - 1][None, :])  # (to, from)
+        options = np.where(jump <= reach, total[None, :], np.inf)
+        back[k] = options.argmin(axis=1)
+        total = options[np.arange(g), back[k]] + cost[:, k]
+    total = np.where(np.abs(cands[:, n - 1]) <= reach, total, np.inf)
+    j = int(total.argmin())
+    if not np.isfinite(total[j]):  # cannot happen: α = 0 throughout is feasible
+        return np.zeros(n)
+    out = np.empty(n)
+    for k in range(n - 1, -1, -1):
+        out[k] = cands[j, k]
+        j = back[k, j]
+    return out
+
+
+def _sampled_grid(evaluator: ChordEvaluator, alpha: np.ndarray) -> np.ndarray:
+    steps, evaluator.refine_steps = evaluator.refine_steps, 0
+    try:
+        return evaluator.errors_grid(alpha)
+    finally:
+        evaluator.refine_steps = steps
 
 
 def _golden_exact(evaluator, center, half, limit):

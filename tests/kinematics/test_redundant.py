@@ -139,3 +139,40 @@ def test_inverse_kinematics_reproduce_the_part():
     rel = xyc[:, :2] - center
     back = np.column_stack([np.cos(-phi) * rel[:, 0] - np.sin(-phi) * rel[:, 1], np.sin(-phi) * rel[:, 0] + np.cos(-phi) * rel[:, 1]])
     np.testing.assert_allclose(back, points, atol=1e-14)
+
+
+def test_acceleration_coupling_is_the_exhaustive_optimum_over_its_candidates():
+    import itertools
+
+    from postproc.kinematics.redundant import _sampled_grid, couple_increments
+
+    ev = evaluator(CURVES["log spiral"].contours[0], step=0.2)  # 5 intervals
+    limit, step = 0.02, 0.01
+    preferred = resolve_redundancy(ev, max_alpha_rad=limit).alpha_rad
+    got = couple_increments(ev, preferred, limit, step)
+    # the same candidates, every combination (11^5), feasible from rest to rest
+    grid = np.sort(np.concatenate([np.linspace(-limit, limit, 9), [0.0]]))
+    cands = np.vstack([np.broadcast_to(grid[:, None], (len(grid), len(ev))), preferred[None, :]])
+    cost = _sampled_grid(ev, cands)
+    best, best_total = None, np.inf
+    for combo in itertools.product(range(len(cands)), repeat=len(ev)):
+        alpha = cands[list(combo), np.arange(len(ev))]
+        if np.all(np.abs(np.diff(np.concatenate([[0.0], alpha, [0.0]]))) <= step * (1 + 1e-9)):
+            total = cost[list(combo), np.arange(len(ev))].sum()
+            if total < best_total - 1e-18:
+                best, best_total = alpha, total
+    got_total = sum(cost[np.flatnonzero(np.isclose(cands[:, k], got[k], rtol=0, atol=0))[0], k] for k in range(len(ev)))
+    assert got_total == pytest.approx(best_total, rel=1e-12, abs=1e-18)
+
+
+def test_planned_redundant_program_respects_the_c_acceleration_limit():
+    import postproc
+
+    machine = postproc.load_machine("redundant")
+    plan = postproc.plan(CURVES["involute"], machine, feedrates=False)
+    assert not [v for v in plan.violations if v.axis == "C" and v.kind == "acceleration"]
+    steps = np.abs(np.diff(np.concatenate([[0.0], plan.alpha_rad, [0.0]])))
+    assert steps.max() <= machine.axes["C"].max_acceleration * 0.005**2 * (1 + 1e-9)
+    cartesian = evaluator(CURVES["involute"].contours[0]).errors(0.0)
+    # α = 0 throughout is feasible, so the coupled optimum (least total error) beats it
+    assert plan.chord_error_mm.sum() <= cartesian.sum() * (1 + 1e-6)
