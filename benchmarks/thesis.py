@@ -83,11 +83,14 @@ def run(plots: Path | None) -> None:
         free = resolve_redundancy(ev)
         limited = resolve_redundancy(ev, max_alpha_rad=c_limit)
         elapsed = time.perf_counter() - clock
+        a_step = machine.axes["C"].max_acceleration * T_S**2
+        coupled = resolve_redundancy(ev, max_alpha_rad=c_limit, max_alpha_step_rad=a_step)
         rows = {
             "cartesian": ev.errors(0.0),
             "polar": ev.errors(polar_alpha),
             "redundant (no limits)": free.chord_error_mm,
             "redundant (C limit)": limited.chord_error_mm,
+            "redundant (C vel+acc)": coupled.chord_error_mm,
         }
         c_accel = np.abs(np.diff(np.concatenate([[0.0], limited.alpha_rad, [0.0]]))) / T_S**2
         results[name] = (s, rows)

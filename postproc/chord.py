@@ -45,6 +45,10 @@ _JOINT_TOLERANCE_MM = 1e-12
 _GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
 
 
+#: Intervals evaluated at once by ``ChordEvaluator.errors`` (≈ 50 MB of work arrays).
+EVALUATION_CHUNK = 20_000
+
+
 def _rotate(v: np.ndarray, angle: np.ndarray) -> np.ndarray:
     """R(angle) v for v of shape (..., 2) and angle of shape (...)."""
     c, s = np.cos(angle), np.sin(angle)
@@ -387,7 +391,7 @@ class ChordEvaluator:
         new._desired = self._desired[piece]
         return new
 
-    def errors_grid(self, alpha: np.ndarray, max_batch: int = 200_000) -> np.ndarray:
+    def errors_grid(self, alpha: np.ndarray, max_batch: int = EVALUATION_CHUNK) -> np.ndarray:
         """Errors for a grid of increments ``alpha`` (G, n) → (G, n), in batches of intervals."""
         alpha = np.asarray(alpha, dtype=np.float64)
         g, n = alpha.shape
@@ -470,8 +474,18 @@ class ChordEvaluator:
 
     # -- errors ------------------------------------------------------------------
     def errors(self, alpha) -> np.ndarray:
-        """Chord error of every interval for table increments ``alpha`` (n,) rad → (n,) mm."""
-        return np.maximum(*self.directed(alpha))
+        """Chord error of every interval for table increments ``alpha`` (n,) rad → (n,) mm.
+
+        Evaluated in blocks of ``EVALUATION_CHUNK`` intervals, so memory stays bounded."""
+        n = len(self)
+        alpha = np.broadcast_to(np.asarray(alpha, dtype=np.float64), (n,))
+        if n <= EVALUATION_CHUNK:
+            return np.maximum(*self.directed(alpha))
+        out = np.empty(n)
+        for lo in range(0, n, EVALUATION_CHUNK):
+            block = np.arange(lo, min(lo + EVALUATION_CHUNK, n))
+            out[block] = np.maximum(*self.take(block).directed(alpha[block]))
+        return out
 
     def directed(self, alpha) -> tuple[np.ndarray, np.ndarray]:
         """(desired→actual, actual→desired) directed distances per interval, (n,) each."""

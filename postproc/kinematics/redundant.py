@@ -49,6 +49,8 @@ FINAL_STEPS = 10
 _GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
 #: Golden-section steps of one minimax polishing step.
 MINIMAX_STEPS = 45
+#: Intervals searched at once (memory grows with block × candidates × samples).
+CHUNK_INTERVALS = 2000
 #: Largest α grid of the acceleration coupling (per interval).
 COUPLING_MAX_GRID = 161
 #: Bisection steps of the ``tolerance`` objective.
@@ -236,6 +238,23 @@ def resolve_redundancy(
     if objective == "tolerance" and (tolerance_mm is None or not tolerance_mm > 0):
         raise ValueError(f"objective 'tolerance' needs tolerance_mm > 0, got {tolerance_mm!r}")
     n = len(evaluator)
+    if n > CHUNK_INTERVALS:  # bounded memory: the per-interval search in blocks, then coupling
+        parts = [
+            resolve_redundancy(
+                evaluator.take(np.arange(lo, min(lo + CHUNK_INTERVALS, n))),
+                max_alpha_rad=max_alpha_rad,
+                objective=objective,
+                tolerance_mm=tolerance_mm,
+            )
+            for lo in range(0, n, CHUNK_INTERVALS)
+        ]
+        best_alpha = np.concatenate([r.alpha_rad for r in parts])
+        best_error = np.concatenate([r.chord_error_mm for r in parts])
+        limit = float(max_alpha_rad) if math.isfinite(max_alpha_rad) else UNLIMITED_ALPHA_RAD
+        if max_alpha_step_rad is not None and np.any(_steps_from_rest(best_alpha) > max_alpha_step_rad * (1 + 1e-9)):
+            best_alpha = couple_increments(evaluator, best_alpha, limit, float(max_alpha_step_rad))
+            best_error = evaluator.errors(best_alpha)
+        return RedundancyResult(best_alpha, best_error)
     limit = float(max_alpha_rad) if math.isfinite(max_alpha_rad) else UNLIMITED_ALPHA_RAD
     polar = np.clip(-polar_increments(evaluator.start_points, evaluator.end_points), -limit, limit)
     grid = _scan_grid(evaluator, limit, polar)
