@@ -22,10 +22,11 @@ the error by up to the point spacing.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
+
+from ._search import golden_minimize
 
 __all__ = ["relative_path", "ChordEvaluator", "chord_errors"]
 
@@ -42,7 +43,6 @@ _MAX_NEWTON_STEP = 0.125
 _REFINE_STEPS = 6
 #: A joint this close to a sample (mm) does not split the interval.
 _JOINT_TOLERANCE_MM = 1e-12
-_GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
 
 
 #: Intervals evaluated at once by ``ChordEvaluator.errors`` (≈ 50 MB of work arrays).
@@ -143,25 +143,8 @@ def _project(t, distance, derivatives) -> np.ndarray:
 
 def _golden_min(f, lo, hi, steps: int = 48) -> np.ndarray:
     """Minimum value of f on [lo, hi] per entry by golden section (f unimodal there)."""
-    x1 = hi - _GOLDEN * (hi - lo)
-    x2 = lo + _GOLDEN * (hi - lo)
-    f1, f2 = f(x1), f(x2)
-    best = np.minimum(np.minimum(f1, f2), np.minimum(f(lo), f(hi)))
-    for _ in range(steps):
-        left = f1 < f2
-        hi_new = np.where(left, x2, hi)
-        lo_new = np.where(left, lo, x1)
-        x_new = np.where(left, hi_new - _GOLDEN * (hi_new - lo_new), lo_new + _GOLDEN * (hi_new - lo_new))
-        f_new = f(x_new)
-        best = np.minimum(best, f_new)
-        x1, f1, x2, f2 = (
-            np.where(left, x_new, x2),
-            np.where(left, f_new, f2),
-            np.where(left, x1, x_new),
-            np.where(left, f1, f_new),
-        )
-        lo, hi = lo_new, hi_new
-    return best
+    best = np.minimum(f(lo), f(hi))
+    return np.minimum(best, golden_minimize(f, lo, hi, steps)[1])
 
 
 def _newton_step(t, diff, d1, d2) -> np.ndarray:

@@ -18,8 +18,7 @@ iterate is kept. The binding constraint is named: ``chord``, ``X velocity``,
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 

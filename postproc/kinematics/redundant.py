@@ -22,6 +22,7 @@ from typing import Literal
 
 import numpy as np
 
+from .._search import golden_minimize
 from ..chord import ChordEvaluator
 from ._base import Kinematics, polar_angles, rotate
 
@@ -46,7 +47,6 @@ POLISH_STEPS = 10
 #: Final golden-section polish on the exact error: bracket (fraction of e / |∂e/∂α|), steps.
 FINAL_BRACKET = 0.05
 FINAL_STEPS = 10
-_GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
 #: Golden-section steps of one minimax polishing step.
 MINIMAX_STEPS = 45
 #: Intervals searched at once (memory grows with block × candidates × samples).
@@ -190,21 +190,7 @@ def _minimax_step(e: np.ndarray, g: np.ndarray, width: np.ndarray) -> np.ndarray
     def f(delta):
         return np.max(np.abs(e + g * delta[:, None]), axis=1)
 
-    x1, x2 = hi - _GOLDEN * (hi - lo), lo + _GOLDEN * (hi - lo)
-    f1, f2 = f(x1), f(x2)
-    for _ in range(MINIMAX_STEPS):
-        left = f1 < f2
-        hi_new, lo_new = np.where(left, x2, hi), np.where(left, lo, x1)
-        x_new = np.where(left, hi_new - _GOLDEN * (hi_new - lo_new), lo_new + _GOLDEN * (hi_new - lo_new))
-        f_new = f(x_new)
-        x1, f1, x2, f2 = (
-            np.where(left, x_new, x2),
-            np.where(left, f_new, f2),
-            np.where(left, x1, x_new),
-            np.where(left, f1, f_new),
-        )
-        lo, hi = lo_new, hi_new
-    return np.where(f1 < f2, x1, x2)
+    return golden_minimize(f, lo, hi, MINIMAX_STEPS)[0]
 
 
 def resolve_redundancy(
@@ -358,24 +344,9 @@ def _golden_exact(evaluator, center, half, limit):
     C-velocity limit); keeps the centre if nothing better is found."""
     lo, hi = np.clip(center - half, -limit, limit), np.clip(center + half, -limit, limit)
     best_alpha, best_error = center, evaluator.errors(center)
-    x1, x2 = hi - _GOLDEN * (hi - lo), lo + _GOLDEN * (hi - lo)
-    f1, f2 = evaluator.errors(x1), evaluator.errors(x2)
-    for _ in range(FINAL_STEPS):
-        left = f1 < f2
-        hi_new, lo_new = np.where(left, x2, hi), np.where(left, lo, x1)
-        x_new = np.where(left, hi_new - _GOLDEN * (hi_new - lo_new), lo_new + _GOLDEN * (hi_new - lo_new))
-        f_new = evaluator.errors(x_new)
-        x1, f1, x2, f2 = (
-            np.where(left, x_new, x2),
-            np.where(left, f_new, f2),
-            np.where(left, x1, x_new),
-            np.where(left, f1, f_new),
-        )
-        lo, hi = lo_new, hi_new
-    for x, f in ((x1, f1), (x2, f2)):
-        better = f < best_error
-        best_alpha, best_error = np.where(better, x, best_alpha), np.where(better, f, best_error)
-    return best_alpha, best_error
+    x, f = golden_minimize(evaluator.errors, lo, hi, FINAL_STEPS)
+    better = f < best_error
+    return np.where(better, x, best_alpha), np.where(better, f, best_error)
 
 
 def _sampled(evaluator: ChordEvaluator, k: np.ndarray, alpha: np.ndarray) -> np.ndarray:

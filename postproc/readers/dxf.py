@@ -42,7 +42,6 @@ import sys
 import threading
 import warnings
 from collections.abc import Iterable, Iterator
-from pathlib import Path
 
 import numpy as np
 import ezdxf

@@ -393,7 +393,7 @@ def render_html(plan, *, report: dict | None = None, data: FigureData | None = N
     over = int(np.count_nonzero(errors > tol))
     name = html.escape(str(plan.part.source or "part"))
     verdict = (
-        f'<span class="ok">within tolerance</span>'
+        '<span class="ok">within tolerance</span>'
         if over == 0
         else f'<span class="bad">{over} of {plan.intervals} intervals over tolerance</span>'
     )
