@@ -290,6 +290,7 @@ def plan(
                 objective=machine.redundancy,
                 tolerance_mm=tolerance,
                 max_alpha_step_rad=c_axis.max_acceleration * period * period,
+                max_xy_step_mm=min(machine.axes["X"].max_velocity, machine.axes["Y"].max_velocity) * period,
             )
             alpha, errors = result.alpha_rad, result.chord_error_mm
         else:

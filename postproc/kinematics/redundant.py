@@ -200,12 +200,16 @@ def resolve_redundancy(
     objective: Literal["min-error", "tolerance"] = "min-error",
     tolerance_mm: float | None = None,
     max_alpha_step_rad: float | None = None,
+    max_xy_step_mm: float | None = None,
 ) -> RedundancyResult:
     """Choose α_k for every interval of ``evaluator``'s contour sampling.
 
     max_alpha_step_rad : C-acceleration limit times T², |α_{k+1} − α_k| ≤ this (and
         |α_0|, |α_{n−1}| ≤ this: the table starts and stops at rest). It couples the
         intervals; resolved by dynamic programming over a grid of α (see ``couple_increments``).
+    max_xy_step_mm : XY velocity limit times T: the gantry's move in an interval,
+        |R(α_k) p_{k+1} − p_k| (independent of the table angle), must not exceed it; an
+        α that breaks it is never chosen (α = 0 is kept if even it breaks it).
 
     max_alpha_rad : C-velocity limit times the sampling period, |α_k| ≤ this
     objective : ``min-error`` minimises the chord error; ``tolerance`` takes the smallest
@@ -231,6 +235,7 @@ def resolve_redundancy(
                 max_alpha_rad=max_alpha_rad,
                 objective=objective,
                 tolerance_mm=tolerance_mm,
+                max_xy_step_mm=max_xy_step_mm,
             )
             for lo in range(0, n, CHUNK_INTERVALS)
         ]
@@ -238,7 +243,7 @@ def resolve_redundancy(
         best_error = np.concatenate([r.chord_error_mm for r in parts])
         limit = float(max_alpha_rad) if math.isfinite(max_alpha_rad) else UNLIMITED_ALPHA_RAD
         if max_alpha_step_rad is not None and np.any(_steps_from_rest(best_alpha) > max_alpha_step_rad * (1 + 1e-9)):
-            best_alpha = couple_increments(evaluator, best_alpha, limit, float(max_alpha_step_rad))
+            best_alpha = couple_increments(evaluator, best_alpha, limit, float(max_alpha_step_rad), max_xy_step_mm)
             best_error = evaluator.errors(best_alpha)
         return RedundancyResult(best_alpha, best_error)
     limit = float(max_alpha_rad) if math.isfinite(max_alpha_rad) else UNLIMITED_ALPHA_RAD
@@ -249,7 +254,8 @@ def resolve_redundancy(
     root_k, root_alpha = _roots(evaluator, grid, limit)
     cand_k = np.concatenate([np.arange(n), np.arange(n), root_k])
     cand_alpha = np.concatenate([np.zeros(n), polar, root_alpha])
-    score = _sampled(evaluator, cand_k, cand_alpha)
+    ok = _xy_ok(evaluator, cand_k, cand_alpha, max_xy_step_mm)
+    score = np.where(ok, _sampled(evaluator, cand_k, cand_alpha), np.inf)
     order = np.lexsort((score, cand_k))
     cand_k, cand_alpha, score = cand_k[order], cand_alpha[order], score[order]
     first = np.searchsorted(cand_k, np.arange(n))
@@ -264,7 +270,7 @@ def resolve_redundancy(
         e, g = sub.deviations(cand_alpha, stride=1)
         step = _minimax_step(e, g, width)
         trial = np.clip(cand_alpha + step, -limit, limit)
-        trial_score = _sampled_direct(sub, trial)
+        trial_score = np.where(_xy_ok(evaluator, cand_k, trial, max_xy_step_mm), _sampled_direct(sub, trial), np.inf)
         better = trial_score < score
         cand_alpha = np.where(better, trial, cand_alpha)
         score = np.where(better, trial_score, score)
@@ -280,25 +286,40 @@ def resolve_redundancy(
     slope = np.max(np.abs(g), axis=1)[best]
     with np.errstate(divide="ignore", invalid="ignore"):
         half = np.where(slope > 0.0, FINAL_BRACKET * score[best] / slope, 0.0)
-    best_alpha, best_error = _golden_exact(evaluator, best_alpha, np.minimum(half, limit), limit)
+    half = np.where(np.isfinite(half), half, 0.0)
+    best_alpha, best_error = _golden_exact(evaluator, best_alpha, np.minimum(half, limit), limit, max_xy_step_mm)
+    every = np.arange(n)
     for fixed in (np.zeros(n), polar):
         error = evaluator.errors(fixed)
-        better = error < best_error
+        better = (error < best_error) & _xy_ok(evaluator, every, fixed, max_xy_step_mm)
+        better |= (fixed == 0.0) & ~np.isfinite(best_error)  # nothing feasible: keep the table still
         best_alpha, best_error = np.where(better, fixed, best_alpha), np.where(better, error, best_error)
 
     if objective == "tolerance":
-        best_alpha, best_error = _least_motion(evaluator, best_alpha, best_error, tolerance_mm)
+        best_alpha, best_error = _least_motion(evaluator, best_alpha, best_error, tolerance_mm, max_xy_step_mm)
     if max_alpha_step_rad is not None and np.any(_steps_from_rest(best_alpha) > max_alpha_step_rad * (1 + 1e-9)):
-        best_alpha = couple_increments(evaluator, best_alpha, limit, float(max_alpha_step_rad))
+        best_alpha = couple_increments(evaluator, best_alpha, limit, float(max_alpha_step_rad), max_xy_step_mm)
         best_error = evaluator.errors(best_alpha)
     return RedundancyResult(best_alpha, best_error)
+
+
+def _xy_ok(evaluator: ChordEvaluator, k: np.ndarray, alpha: np.ndarray, max_xy_step_mm: float | None) -> np.ndarray:
+    """Whether the gantry's move |R(α) p_{k+1} − p_k| stays within the XY velocity limit."""
+    alpha = np.asarray(alpha, dtype=np.float64)
+    if max_xy_step_mm is None:
+        return np.ones(np.shape(alpha), dtype=bool)
+    p, q = evaluator.start_points[k], evaluator.end_points[k]
+    move = _rotate_many(q, alpha) - p
+    return np.hypot(move[..., 0], move[..., 1]) <= max_xy_step_mm * (1.0 + 1e-12)
 
 
 def _steps_from_rest(alpha: np.ndarray) -> np.ndarray:
     return np.abs(np.diff(np.concatenate([[0.0], alpha, [0.0]])))
 
 
-def couple_increments(evaluator: ChordEvaluator, preferred: np.ndarray, limit: float, step: float) -> np.ndarray:
+def couple_increments(
+    evaluator: ChordEvaluator, preferred: np.ndarray, limit: float, step: float, max_xy_step_mm: float | None = None
+) -> np.ndarray:
     """Increments meeting |α_{k+1} − α_k| ≤ step (from rest to rest) that minimise the sum of
     the chord errors, by dynamic programming (Viterbi) over per-interval candidates: a grid
     of spacing step/2 over [−limit, limit] (0 included, so the cartesian α = 0 path is always
@@ -311,6 +332,7 @@ def couple_increments(evaluator: ChordEvaluator, preferred: np.ndarray, limit: f
     grid = np.sort(np.concatenate([grid, [0.0]]))
     cands = np.vstack([np.broadcast_to(grid[:, None], (len(grid), n)), preferred[None, :]])  # (G, n)
     cost = _sampled_grid(evaluator, cands)
+    cost = np.where(_xy_ok(evaluator, np.arange(n)[None, :], cands, max_xy_step_mm) | (cands == 0.0), cost, np.inf)
     reach = step * (1.0 + 1e-9)
     g = cands.shape[0]
     total = np.where(np.abs(cands[:, 0]) <= reach, cost[:, 0], np.inf)
@@ -339,12 +361,17 @@ def _sampled_grid(evaluator: ChordEvaluator, alpha: np.ndarray) -> np.ndarray:
         evaluator.refine_steps = steps
 
 
-def _golden_exact(evaluator, center, half, limit):
+def _golden_exact(evaluator, center, half, limit, max_xy_step_mm=None):
     """Golden-section minimisation of the exact error on [center ± half] (clipped to the
     C-velocity limit); keeps the centre if nothing better is found."""
     lo, hi = np.clip(center - half, -limit, limit), np.clip(center + half, -limit, limit)
-    best_alpha, best_error = center, evaluator.errors(center)
-    x, f = golden_minimize(evaluator.errors, lo, hi, FINAL_STEPS)
+    every = np.arange(len(evaluator))
+
+    def error(alpha):
+        return np.where(_xy_ok(evaluator, every, alpha, max_xy_step_mm), evaluator.errors(alpha), np.inf)
+
+    best_alpha, best_error = center, error(center)
+    x, f = golden_minimize(error, lo, hi, FINAL_STEPS)
     better = f < best_error
     return np.where(better, x, best_alpha), np.where(better, f, best_error)
 
@@ -362,7 +389,7 @@ def _sampled_direct(sub: ChordEvaluator, alpha: np.ndarray) -> np.ndarray:
         sub.refine_steps = steps
 
 
-def _least_motion(evaluator, best_alpha, best_error, tolerance_mm):
+def _least_motion(evaluator, best_alpha, best_error, tolerance_mm, max_xy_step_mm=None):
     """Smallest |α| meeting the tolerance on the way from 0 to the min-error α (bisection on
     the exact error, assuming the error falls monotonically along it); intervals where α = 0
     already meets it take 0; those that cannot meet it keep min-error."""
@@ -374,7 +401,8 @@ def _least_motion(evaluator, best_alpha, best_error, tolerance_mm):
     lo, hi = np.zeros(n), best_alpha.copy()  # lo infeasible, hi feasible
     for _ in range(TOLERANCE_STEPS):
         mid = 0.5 * (lo + hi)
-        ok = evaluator.errors(np.where(needs, mid, best_alpha)) <= tolerance_mm
+        trial = np.where(needs, mid, best_alpha)
+        ok = (evaluator.errors(trial) <= tolerance_mm) & _xy_ok(evaluator, np.arange(n), trial, max_xy_step_mm)
         hi = np.where(needs & ok, mid, hi)
         lo = np.where(needs & ~ok, mid, lo)
     alpha = np.where(needs, hi, alpha)

@@ -176,3 +176,19 @@ def test_planned_redundant_program_respects_the_c_acceleration_limit():
     cartesian = evaluator(CURVES["involute"].contours[0]).errors(0.0)
     # α = 0 throughout is feasible, so the coupled optimum (least total error) beats it
     assert plan.chord_error_mm.sum() <= cartesian.sum() * (1 + 1e-6)
+
+
+def test_xy_velocity_limit_is_a_constraint_of_the_search():
+    from postproc.chord import _rotate
+
+    ev = evaluator(CURVES["involute"].contours[0])
+    free = resolve_redundancy(ev, max_alpha_rad=ALPHA_MAX)
+    p, q = ev.start_points, ev.end_points
+    move = lambda a: np.hypot(*(_rotate(q, a) - p).T)  # noqa: E731
+    chord = np.hypot(*(q - p).T)
+    cap = 1.5 * chord.max()  # the cartesian move fits, the exact involute increments do not
+    assert move(free.alpha_rad).max() > cap
+    limited = resolve_redundancy(ev, max_alpha_rad=ALPHA_MAX, max_xy_step_mm=cap)
+    assert move(limited.alpha_rad).max() <= cap * (1 + 1e-12)
+    assert np.all(limited.chord_error_mm <= ev.errors(0.0) + 1e-15)
+    assert np.all(limited.chord_error_mm >= free.chord_error_mm * 0.99 - 1e-12)
