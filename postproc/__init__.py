@@ -31,7 +31,6 @@ __all__ = [
 ]
 
 from .errors import GeometryError, LimitError, MachineError, PostprocError, ReaderError
-from .geometry import Part, parametric
 
 
 def read(path, **options):
@@ -57,7 +56,18 @@ def plan(part, machine, **options):
     return _plan(part, machine, **options)
 
 
+def parametric(x, y, u_start, u_end, **options):
+    """A one-contour Part from vectorized x(u), y(u) (see ``postproc.geometry.parametric``)."""
+    from .geometry import parametric as _parametric
+
+    return _parametric(x, y, u_start, u_end, **options)
+
+
 def __getattr__(name):
+    if name == "Part":
+        from .geometry import Part
+
+        return Part
     if name == "Plan":
         from .pipeline import Plan
 

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-from scipy.interpolate import BSpline
 
 from ..errors import GeometryError
 from ._curve import ArcLengthCurve
@@ -61,6 +60,8 @@ class Spline(ArcLengthCurve):
             coefficients = points
         else:
             coefficients = np.column_stack([points * weights[:, None], weights])
+        from scipy.interpolate import BSpline  # lazy: keeps `postproc --help` fast
+
         self._bspline = BSpline(knots, coefficients, degree, extrapolate=False)
         inner = knots[degree : n + 1]
         self._build_arc_length(inner)
