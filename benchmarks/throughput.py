@@ -28,13 +28,13 @@ from postproc.kinematics import polar_angles, resolve_redundancy
 from postproc.pipeline import sample_contour
 
 
-def synthetic_contour(target_intervals: int, seed: int = 1) -> Contour:
+def synthetic_contour(target_intervals: int, seed: int = 1, kinds=("line", "arc", "spline")) -> Contour:
     """Random tangent-continuous-ish chain of splines, lines and arcs, 2–10 mm from the centre."""
     rng = np.random.default_rng(seed)
     length_needed = target_intervals * 0.05
     segments, point, heading, total = [], np.array([4.0, 0.0]), math.pi / 2, 0.0
     while total < length_needed:
-        kind = rng.choice(["line", "arc", "spline"])
+        kind = rng.choice(list(kinds))
         if kind == "line":
             end = point + rng.uniform(0.2, 1.0) * np.array([math.cos(heading), math.sin(heading)])
             seg = Line(point, end)
@@ -110,6 +110,16 @@ def main(intervals: int, baseline_count: int) -> None:
         f"ours better on {(ours < base_err - 1e-15).sum()}, equal on {(np.abs(ours - base_err) <= 1e-15).sum()}, "
         f"worse on {(ours > base_err + 1e-15).sum()} (worst ratio {np.max(ours / np.maximum(base_err, 1e-300)):.3g})"
     )
+    # lines and arcs only (what DXF and G-code parts mostly are): the cartesian closed form
+    lines_arcs = synthetic_contour(intervals, seed=2, kinds=("line", "arc"))
+    offsets = np.append(lines_arcs.segment_offsets, lines_arcs.length)
+    # each segment sampled on its own (as --feed auto does), so no interval straddles a joint
+    pieces = [np.linspace(a, b, max(1, math.ceil((b - a) / 0.05)) + 1)[:-1] for a, b in zip(offsets[:-1], offsets[1:])]
+    s2 = np.append(np.concatenate(pieces), lines_arcs.length)
+    t0 = time.perf_counter()
+    ChordEvaluator(lines_arcs, s2).errors(0.0)
+    t_la = time.perf_counter() - t0
+    print(f"cartesian, lines+arcs   {rate(len(s2) - 1, t_la)}   (Sun's closed form, setup included; {len(s2) - 1} intervals)")
     rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"peak RSS {rss_mb:.0f} MB")
 

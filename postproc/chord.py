@@ -205,6 +205,31 @@ class _Pieces:
         return out
 
 
+def _closed_form_radius(contour, starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
+    """Per interval: inf if it lies on one line, the radius if on one arc turning ≤ π,
+    NaN otherwise (no closed form for its cartesian chord error)."""
+    index, _ = contour.locate(starts)
+    offsets = np.append(contour.segment_offsets, contour.length)
+    inside = ends <= offsets[index + 1] + _JOINT_TOLERANCE_MM
+    kinds = np.array([seg.kind for seg in contour.segments])[index]
+    radius = np.array([seg.radius if seg.kind == "arc" else np.inf for seg in contour.segments])[index]
+    out = np.full(len(starts), np.nan)
+    out[inside & (kinds == "line")] = np.inf
+    arc = inside & (kinds == "arc") & ((ends - starts) <= np.pi * radius)
+    out[arc] = radius[arc]
+    return out
+
+
+def _sagitta(radius: np.ndarray, p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Chord error of a chord c of an arc of radius ρ turning ≤ π: ρ − √(ρ² − c²/4) (Sun et
+    al. 2006), the Hausdorff distance in both directions; 0 for a line (ρ = ∞). Written as
+    (c²/4) / (ρ + √(ρ² − c²/4)) to avoid cancellation."""
+    quarter = 0.25 * np.sum((q - p) ** 2, axis=-1)
+    with np.errstate(invalid="ignore"):
+        out = quarter / (radius + np.sqrt(np.maximum(radius * radius - quarter, 0.0)))
+    return np.where(np.isinf(radius), 0.0, out)
+
+
 class _PieceSubset:
     """Evaluate chosen pieces at one abscissa each (for the golden-section fallback)."""
 
@@ -343,8 +368,23 @@ class ChordEvaluator:
             self.starts, self.ends = s, np.asarray(ends, dtype=np.float64)
             self._p = contour.point(self.starts) - self.center
             self._q = contour.point(self.ends) - self.center
-        self.pieces = _split_at_breakpoints(contour, self.starts, self.ends, self.center)
-        self._desired = self.pieces.evaluate(np.broadcast_to(self.grid, (len(self.pieces.a), len(self.grid))))[0]
+        self._pieces = None  # built on first use: chords of lines and arcs never need them
+        self._closed_radius = _closed_form_radius(contour, self.starts, self.ends)
+
+    @property
+    def pieces(self) -> _Pieces:
+        """The analytic pieces of the desired path (built once, on first use)."""
+        if self._pieces is None:
+            self._pieces = _split_at_breakpoints(self.contour, self.starts, self.ends, self.center)
+            grid = np.broadcast_to(self.grid, (len(self._pieces.a), len(self.grid)))
+            self._desired_samples = self._pieces.evaluate(grid)[0]
+        return self._pieces
+
+    @property
+    def _desired(self) -> np.ndarray:
+        """Desired points at the sample grid of every piece, (P, m+1, 2)."""
+        self.pieces
+        return self._desired_samples
 
     def __len__(self) -> int:
         return len(self._p)
@@ -353,6 +393,13 @@ class ChordEvaluator:
         """An evaluator of the chosen intervals (repeats allowed), e.g. to score a grid of α
         for every interval in one vectorized call. Its ``s`` and ``points`` are not kept."""
         intervals = np.asarray(intervals, dtype=np.intp)
+        if self._pieces is None and (intervals.size < 2 or np.all(np.diff(intervals) > 0)):
+            # sorted, no repeats: a fresh evaluator of just these intervals
+            new = ChordEvaluator(
+                self.contour, self.starts[intervals], self.center, len(self.grid) - 1, self.refine_steps,
+                ends=self.ends[intervals],
+            )
+            return new
         pc = self.pieces
         counts = np.diff(np.append(pc.starts, len(pc.a)))[intervals]
         first = pc.starts[intervals]
@@ -361,8 +408,9 @@ class ChordEvaluator:
         new.contour, new.center, new.grid, new.refine_steps = self.contour, self.center, self.grid, self.refine_steps
         new.s = new.points = None
         new.starts, new.ends = self.starts[intervals], self.ends[intervals]
+        new._closed_radius = self._closed_radius[intervals]
         new._p, new._q = self._p[intervals], self._q[intervals]
-        new.pieces = _Pieces(
+        new._pieces = _Pieces(
             np.repeat(np.arange(len(intervals)), counts),
             pc.a[piece],
             pc.b[piece],
@@ -371,7 +419,7 @@ class ChordEvaluator:
             pc.d1[piece],
             pc.d2[piece],
         )
-        new._desired = self._desired[piece]
+        new._desired_samples = self._desired[piece]
         return new
 
     def errors_grid(self, alpha: np.ndarray, max_batch: int = EVALUATION_CHUNK) -> np.ndarray:
@@ -462,6 +510,14 @@ class ChordEvaluator:
         Evaluated in blocks of ``EVALUATION_CHUNK`` intervals, so memory stays bounded."""
         n = len(self)
         alpha = np.broadcast_to(np.asarray(alpha, dtype=np.float64), (n,))
+        closed = (alpha == 0.0) & ~np.isnan(self._closed_radius)
+        if closed.any():  # chords of lines and arcs: the exact closed form
+            out = np.empty(n)
+            out[closed] = _sagitta(self._closed_radius[closed], self._p[closed], self._q[closed])
+            rest = np.flatnonzero(~closed)
+            if rest.size:
+                out[rest] = self.take(rest).errors(alpha[rest])
+            return out
         if n <= EVALUATION_CHUNK:
             return np.maximum(*self.directed(alpha))
         out = np.empty(n)

@@ -130,6 +130,8 @@ def test_every_input_bad_is_status_2(tmp_path, broken):
     result = invoke(broken, missing, "-m", "cartesian", "-o", tmp_path / "out")
     assert result.exit_code == 2
     lines = result.stderr.splitlines()
+    # errors stream as files finish (pool order), so compare them as a set
+    lines = sorted(lines, key=lambda line: not line.startswith(f"{broken}:"))
     assert len(lines) == 2 and lines[0].startswith(f"{broken}:3: ") and lines[1].startswith(f"{missing}: ")
     assert json.loads((tmp_path / "out" / "batch.json").read_text())["counts"] == {"ok": 0, "failed": 2, "skipped": 0}
 
