@@ -67,6 +67,12 @@ def _fsync_folder(folder: Path) -> None:
         os.close(fd)
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 @contextmanager
 def atomic_open(path, mode: str = "w", newline: str | None = "\n"):
     """Open ``path`` for writing so that it appears complete or not at all.
@@ -93,6 +99,7 @@ def atomic_open(path, mode: str = "w", newline: str | None = "\n"):
             yield handle
             handle.flush()
             os.fsync(handle.fileno())
+        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; outputs follow the umask
         os.replace(tmp, path)
         _fsync_folder(path.parent)
     except BaseException:
