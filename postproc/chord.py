@@ -366,8 +366,15 @@ class ChordEvaluator:
         else:  # separate intervals [s_i, ends_i], sorted and disjoint
             self.s = self.points = None
             self.starts, self.ends = s, np.asarray(ends, dtype=np.float64)
+            # each end on the segment of its interval's start when it lies there (an interval
+            # ending on a joint must not take the next segment's start: contours given as
+            # separate segments, e.g. by postproc.feedrate, need not be connected)
+            segment, _ = contour.locate(self.starts)
+            offsets = np.append(contour.segment_offsets, contour.length)
+            own = self.ends <= offsets[segment + 1] + _JOINT_TOLERANCE_MM
+            end_segment = np.where(own, segment, contour.locate(self.ends)[0])
             self._p = contour.point(self.starts) - self.center
-            self._q = contour.point(self.ends) - self.center
+            self._q = contour.frame(self.ends, end_segment)[0] - self.center
         self._pieces = None  # built on first use: chords of lines and arcs never need them
         self._closed_radius = _closed_form_radius(contour, self.starts, self.ends)
 

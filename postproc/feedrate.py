@@ -259,36 +259,47 @@ def allowable_feeds(plan_or_part, machine=None, *, tolerance_mm: float | None = 
         part = plan_or_part
     tolerance = machine.chord_tolerance_mm if tolerance_mm is None else float(tolerance_mm)
     cap = machine.max_feed_mm_s
+    from .geometry import Contour
+
+    # every segment of the part at once: each is sampled on its own (no interval crosses a
+    # joint), so one contour holding them all in a row serves, whatever their positions
+    ids = [(ci, j) for ci, contour in enumerate(part.contours) for j in range(len(contour.segments))]
+    if not ids:
+        return []
+    contour = Contour(tuple(seg for c in part.contours for seg in c.segments))
+    lengths = np.array([seg.length for seg in contour.segments])
+    by_kinematics = {}
+    for kin_name in kinematics:
+        axes = _limits_for(machine, kin_name)
+        best, best_limit, best_error = _search(contour, machine, kin_name, axes, min(machine.default_feed_mm_s, cap), tolerance, cap)
+        if kin_name == "redundant":
+            # the redundant machine can also lock its table (cartesian on X, Y) or follow
+            # the polar increments: its allowable feed is the best of the three policies
+            start = min(machine.default_feed_mm_s, cap)
+            alternatives = [
+                (_search(contour, machine, "cartesian", {"X": axes["X"], "Y": axes["Y"]}, start, tolerance, cap), " (C locked)"),
+                (_search(contour, machine, "redundant", axes, start, tolerance, cap, policy="polar"), " (polar increments)"),
+            ]
+            for (feed, limit, error), label in alternatives:
+                take = feed > best * (1.0 + 1e-9)
+                best = np.where(take, feed, best)
+                best_limit = np.where(take, np.array([f"{x}{label}" for x in limit], dtype=object), best_limit)
+                best_error = np.where(take, error, best_error)
+        by_kinematics[kin_name] = (best, best_limit, best_error)
     out = []
-    for ci, contour in enumerate(part.contours):
-        lengths = np.array([seg.length for seg in contour.segments])
+    for i, (ci, j) in enumerate(ids):
         for kin_name in kinematics:
-            axes = _limits_for(machine, kin_name)
-            best, best_limit, best_error = _search(contour, machine, kin_name, axes, min(machine.default_feed_mm_s, cap), tolerance, cap)
-            if kin_name == "redundant":
-                # the redundant machine can also lock its table (cartesian on X, Y) or follow
-                # the polar increments: its allowable feed is the best of the three policies
-                start = min(machine.default_feed_mm_s, cap)
-                alternatives = [
-                    (_search(contour, machine, "cartesian", {"X": axes["X"], "Y": axes["Y"]}, start, tolerance, cap), " (C locked)"),
-                    (_search(contour, machine, "redundant", axes, start, tolerance, cap, policy="polar"), " (polar increments)"),
-                ]
-                for (feed, limit, error), label in alternatives:
-                    take = feed > best * (1.0 + 1e-9)
-                    best = np.where(take, feed, best)
-                    best_limit = np.where(take, np.array([f"{x}{label}" for x in limit], dtype=object), best_limit)
-                    best_error = np.where(take, error, best_error)
-            for j in range(len(lengths)):
-                f = float(best[j])
-                out.append(
-                    SegmentFeed(
-                        ci,
-                        j,
-                        kin_name,
-                        f,
-                        str(best_limit[j]),
-                        float(best_error[j]) if np.isfinite(best_error[j]) else float("nan"),
-                        float(lengths[j] / f) if f > 0 else float("inf"),
-                    )
+            best, best_limit, best_error = by_kinematics[kin_name]
+            f = float(best[i])
+            out.append(
+                SegmentFeed(
+                    ci,
+                    j,
+                    kin_name,
+                    f,
+                    str(best_limit[i]),
+                    float(best_error[i]) if np.isfinite(best_error[i]) else float("nan"),
+                    float(lengths[i] / f) if f > 0 else float("inf"),
                 )
+            )
     return out
