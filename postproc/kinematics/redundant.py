@@ -17,6 +17,7 @@ candidates) as long as they are feasible.
 from __future__ import annotations
 
 import math
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Literal
 
@@ -353,12 +354,19 @@ def couple_increments(
     return out
 
 
-def _sampled_grid(evaluator: ChordEvaluator, alpha: np.ndarray) -> np.ndarray:
+@contextmanager
+def _unrefined(evaluator: ChordEvaluator):
+    """The evaluator's sampled errors only (no refinement of the maxima): a lower bound, for scoring."""
     steps, evaluator.refine_steps = evaluator.refine_steps, 0
     try:
-        return evaluator.errors_grid(alpha)
+        yield evaluator
     finally:
         evaluator.refine_steps = steps
+
+
+def _sampled_grid(evaluator: ChordEvaluator, alpha: np.ndarray) -> np.ndarray:
+    with _unrefined(evaluator):
+        return evaluator.errors_grid(alpha)
 
 
 def _golden_exact(evaluator, center, half, limit, max_xy_step_mm=None):
@@ -382,11 +390,8 @@ def _sampled(evaluator: ChordEvaluator, k: np.ndarray, alpha: np.ndarray) -> np.
 
 
 def _sampled_direct(sub: ChordEvaluator, alpha: np.ndarray) -> np.ndarray:
-    steps, sub.refine_steps = sub.refine_steps, 0
-    try:
+    with _unrefined(sub):
         return sub.errors(alpha)
-    finally:
-        sub.refine_steps = steps
 
 
 def _least_motion(evaluator, best_alpha, best_error, tolerance_mm, max_xy_step_mm=None):
