@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import GeometryError
-from ._line import as_point
+from ._line import ClosedFormSegment, as_point
 
 __all__ = ["Arc"]
 
@@ -17,7 +17,7 @@ FULL_CIRCLE_TOLERANCE_MM = 1e-9
 
 
 @dataclass(frozen=True, eq=False)
-class Arc:
+class Arc(ClosedFormSegment):
     """Arc about ``center``: angle(s) = start_angle_rad + sign(sweep) * s / radius.
 
     center : (2,) float, mm
@@ -104,23 +104,6 @@ class Arc:
     def curvature(self, s) -> np.ndarray:
         """Signed curvature (1/mm): +1/r counter-clockwise, −1/r clockwise."""
         return np.full(np.shape(s), math.copysign(1.0, self.sweep_rad) / self.radius)
-
-    def parameter_at(self, s) -> np.ndarray:
-        """The curve parameter at arc lengths ``s``: arc length itself."""
-        return np.asarray(s, dtype=np.float64)
-
-    def point_at_parameter(self, u) -> np.ndarray:
-        """Points at curve parameters ``u`` (arc length here), ``u.shape + (2,)``."""
-        return self.point(u)
-
-    @property
-    def breakpoints(self) -> np.ndarray:
-        """Arc lengths inside the segment where it is not analytic: none."""
-        return np.empty(0)
-
-    def frame(self, s) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Point, unit tangent and signed curvature at arc lengths ``s``."""
-        return self.point(s), self.tangent(s), self.curvature(s)
 
     def reversed(self) -> "Arc":
         return Arc(self.center, self.radius, self.end_angle_rad, -self.sweep_rad)

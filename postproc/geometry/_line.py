@@ -8,7 +8,7 @@ import numpy as np
 
 from ..errors import GeometryError
 
-__all__ = ["Line"]
+__all__ = ["ClosedFormSegment", "Line"]
 
 
 def as_point(value, name: str) -> np.ndarray:
@@ -21,8 +21,30 @@ def as_point(value, name: str) -> np.ndarray:
     return point
 
 
+class ClosedFormSegment:
+    """What lines and arcs share: arc length is their own parameter and they are analytic
+    throughout; subclasses give ``point``, ``tangent``, ``curvature``."""
+
+    def parameter_at(self, s) -> np.ndarray:
+        """The curve parameter at arc lengths ``s``: arc length itself."""
+        return np.asarray(s, dtype=np.float64)
+
+    def point_at_parameter(self, u) -> np.ndarray:
+        """Points at curve parameters ``u`` (arc length here), ``u.shape + (2,)``."""
+        return self.point(u)
+
+    @property
+    def breakpoints(self) -> np.ndarray:
+        """Arc lengths inside the segment where it is not analytic: none."""
+        return np.empty(0)
+
+    def frame(self, s) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Point, unit tangent and signed curvature at arc lengths ``s``."""
+        return self.point(s), self.tangent(s), self.curvature(s)
+
+
 @dataclass(frozen=True, eq=False)
-class Line:
+class Line(ClosedFormSegment):
     """Segment from ``start`` to ``end``; ``point(s) = start + s * direction``.
 
     start, end : (2,) float, mm
@@ -59,23 +81,6 @@ class Line:
 
     def curvature(self, s) -> np.ndarray:
         return np.zeros(np.shape(s))
-
-    def parameter_at(self, s) -> np.ndarray:
-        """The curve parameter at arc lengths ``s``: arc length itself."""
-        return np.asarray(s, dtype=np.float64)
-
-    def point_at_parameter(self, u) -> np.ndarray:
-        """Points at curve parameters ``u`` (arc length here), ``u.shape + (2,)``."""
-        return self.point(u)
-
-    @property
-    def breakpoints(self) -> np.ndarray:
-        """Arc lengths inside the segment where it is not analytic: none."""
-        return np.empty(0)
-
-    def frame(self, s) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Point, unit tangent and signed curvature at arc lengths ``s``."""
-        return self.point(s), self.tangent(s), self.curvature(s)
 
     def reversed(self) -> "Line":
         return Line(self.end, self.start)
