@@ -12,9 +12,11 @@ the redundant one. The desired piece is D_k = {P(s) − c : s ∈ [s_k, s_{k+1}]
 e_k = max( max_s dist(D_k(s), A_k), max_τ dist(A_k(τ), D_k) )
 
 Each directed distance is sampled at ``samples + 1`` points, every sample is projected on the
-other curve by Newton's method (exact to rounding, no nearest-of-discrete-points), and the two
-largest sampled local maxima are refined by golden-section search. Intervals that straddle a
-segment joint are split there into pieces that each lie on one segment, so corners are exact.
+other curve by safeguarded Newton from the nearest sample of that curve (exact to rounding, no
+nearest-of-discrete-points), and the two largest sampled local maxima are refined by parabolic
+interpolation. Intervals that straddle a segment joint are split there into pieces that each
+lie on one segment, so corners are exact. The per-interval loops are compiled
+(``postproc._kernels``, numba); this module prepares the pieces and the closed forms.
 
 This replaces the thesis's measure (nearest of discrete points, §4.1.3), which over-estimates
 the error by up to the point spacing.
@@ -26,26 +28,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._search import golden_minimize
-
 __all__ = ["relative_path", "ChordEvaluator", "chord_errors"]
 
-#: Newton iterations of a point-to-curve projection (quadratic convergence from a guess
-#: within a fraction of the interval: 5 reach rounding).
-_PROJECTION_STEPS = 6
-#: A projection whose last Newton step exceeds this (piece fraction) has not converged.
-_PROJECTION_CONVERGED = 1e-10
-#: Speed below this fraction of the piece's mid speed marks a stationary (cusp) parameter.
-_STATIONARY_SPEED = 1e-3
-#: Largest Newton step of a projection, as a fraction of the piece (two sample spacings).
-_MAX_NEWTON_STEP = 0.125
 #: Parabolic-interpolation steps refining a sampled maximum.
 _REFINE_STEPS = 6
 #: A joint this close to a sample (mm) does not split the interval.
 _JOINT_TOLERANCE_MM = 1e-12
 
 
-#: Intervals evaluated at once by ``ChordEvaluator.errors`` (≈ 50 MB of work arrays).
+#: Intervals evaluated at once by ``ChordEvaluator.errors`` (their pieces: ≈ 1 kB each).
 EVALUATION_CHUNK = 20_000
 
 
@@ -89,80 +80,6 @@ def _path(p, r1, alpha, tau, order: int):
     return out
 
 
-def _nearest_sample(x: np.ndarray, samples: np.ndarray, grid: np.ndarray) -> np.ndarray:
-    """Grid value of the sample (R, G, 2) nearest to each query x (R, m, 2) → (R, m).
-
-    A global start for the Newton projections: without it a far-off start converges to a
-    local, not the nearest, foot point and over-estimates the distance.
-    """
-    d2 = np.sum((x[:, :, None, :] - samples[:, None, :, :]) ** 2, axis=-1)
-    return grid[np.argmin(d2, axis=-1)]
-
-
-def _project_on_path(x, p, r1, alpha, tau) -> np.ndarray:
-    """Distance from points x (…, 2) to the paths A(τ), τ ∈ [0, 1], starting Newton at ``tau``."""
-    p, r1, alpha = (np.broadcast_to(v, np.shape(tau) + v.shape[len(np.shape(tau)):]) for v in (p, r1, np.asarray(alpha)[..., None]))
-    alpha = alpha[..., 0]
-
-    def distance(t, sel=slice(None)):
-        diff = _path(p[sel], r1[sel], alpha[sel], t, 0)[0] - x[sel]
-        return np.hypot(diff[..., 0], diff[..., 1])
-
-    def derivatives(t):
-        a, a1, a2 = _path(p, r1, alpha, t, 2)
-        return a - x, a1, a2
-
-    return _project(tau, distance, derivatives)
-
-
-def _project(t, distance, derivatives) -> np.ndarray:
-    """Foot-point distance by safeguarded Newton; entries that do not converge (a vanishing
-    derivative, as at the cusp where a thesis curve starts) finish by golden section on the
-    distance around the last iterate. Every iterate is a real point of the curve and the
-    best one is kept, so the result is an upper bound that converges to the distance."""
-    best = np.full(np.shape(t), np.inf)
-    step = np.zeros(np.shape(t))
-    typical_speed = np.hypot(*np.moveaxis(derivatives(np.full(np.shape(t), 0.5))[1], -1, 0))
-    for _ in range(_PROJECTION_STEPS):
-        diff, d1, d2 = derivatives(t)
-        best = np.minimum(best, np.hypot(diff[..., 0], diff[..., 1]))
-        t_new = _newton_step(t, diff, d1, d2)
-        step, t = t_new - t, t_new
-    best = np.minimum(best, distance(t))
-    # not converged: still moving, or parked where the derivative (nearly) vanishes, where
-    # g = (C − x)·C' is zero without C being the foot point
-    speed = np.hypot(*np.moveaxis(d1, -1, 0))
-    slow = (np.abs(step) > _PROJECTION_CONVERGED) | (speed < _STATIONARY_SPEED * typical_speed)
-    if slow.any():
-        sel = np.nonzero(slow)
-        lo = np.clip(t[sel] - _MAX_NEWTON_STEP, 0.0, 1.0)
-        hi = np.clip(t[sel] + _MAX_NEWTON_STEP, 0.0, 1.0)
-        best[sel] = np.minimum(best[sel], _golden_min(lambda u: distance(u, sel), lo, hi))
-    return best
-
-
-def _golden_min(f, lo, hi, steps: int = 48) -> np.ndarray:
-    """Minimum value of f on [lo, hi] per entry by golden section (f unimodal there)."""
-    best = np.minimum(f(lo), f(hi))
-    return np.minimum(best, golden_minimize(f, lo, hi, steps)[1])
-
-
-def _newton_step(t, diff, d1, d2) -> np.ndarray:
-    """One safeguarded Newton step on g(t) = (C(t) − x)·C'(t) for the foot point, t ∈ [0, 1].
-
-    The step is bounded by _MAX_NEWTON_STEP and falls back to a gradient step where g' ≤ 0
-    (or C' vanishes, as at a cusp). Callers keep the best distance over all iterates, each
-    a real point of the curve, so a poor step can never under- or over-state the result.
-    """
-    g = np.sum(diff * d1, axis=-1)
-    speed2 = np.sum(d1 * d1, axis=-1)
-    dg = speed2 + np.sum(diff * d2, axis=-1)
-    dg = np.where(dg > 0.0, dg, speed2 + 1e-300)
-    with np.errstate(over="ignore", invalid="ignore"):
-        step = np.clip(g / dg, -_MAX_NEWTON_STEP, _MAX_NEWTON_STEP)
-    return np.clip(t - np.nan_to_num(step), 0.0, 1.0)
-
-
 #: Chebyshev degree of the local representation of a desired piece. Pieces are analytic
 #: (split at joints and spline knots, turning ≤ _MAX_PIECE_TURN_RAD), so degree 16 reproduces
 #: them to rounding: the truncation error is below (turn/2)^17 / 17! of the piece size.
@@ -174,6 +91,7 @@ _CHEB_FROM_VALUES = np.linalg.inv(np.polynomial.chebyshev.chebvander(_CHEB_NODES
 _CHEB_DERIVATIVE = np.array(
     [np.append(np.polynomial.chebyshev.chebder(np.eye(_CHEB_DEGREE + 1)[i]), 0.0) for i in range(_CHEB_DEGREE + 1)]
 ).T  # coefficients of d/dx as a matrix acting on coefficients
+_CHEB_AT_ZERO = np.polynomial.chebyshev.chebvander(np.array([0.0]), _CHEB_DEGREE)[0]  # T_k(0)
 
 
 @dataclass(frozen=True)
@@ -192,6 +110,8 @@ class _Pieces:
     coeffs: np.ndarray
     d1: np.ndarray
     d2: np.ndarray
+    degree: np.ndarray  # (P,) int64, where each series may be truncated (tail below rounding)
+    speed: np.ndarray  # (P,) float, |dD/dσ| at σ = ½
 
     def evaluate(self, sigma: np.ndarray, order: int = 0) -> list[np.ndarray]:
         """Point (and σ-derivatives) at fractions sigma (P, m) → list of (P, m, 2)."""
@@ -228,17 +148,6 @@ def _sagitta(radius: np.ndarray, p: np.ndarray, q: np.ndarray) -> np.ndarray:
     with np.errstate(invalid="ignore"):
         out = quarter / (radius + np.sqrt(np.maximum(radius * radius - quarter, 0.0)))
     return np.where(np.isinf(radius), 0.0, out)
-
-
-class _PieceSubset:
-    """Evaluate chosen pieces at one abscissa each (for the golden-section fallback)."""
-
-    def __init__(self, pieces: _Pieces, piece: np.ndarray):
-        self.coeffs = pieces.coeffs[piece]
-
-    def evaluate(self, sigma: np.ndarray) -> np.ndarray:
-        basis = np.polynomial.chebyshev.chebvander(2.0 * sigma - 1.0, _CHEB_DEGREE)  # (K, 17)
-        return np.einsum("kj,kjd->kd", basis, self.coeffs)
 
 
 def _split_at_breakpoints(contour, starts: np.ndarray, ends: np.ndarray, center: np.ndarray) -> _Pieces:
@@ -286,54 +195,19 @@ def _split_at_breakpoints(contour, starts: np.ndarray, ends: np.ndarray, center:
     coeffs = np.einsum("kj,pjd->pkd", _CHEB_FROM_VALUES, values)
     d1 = np.einsum("kj,pjd->pkd", _CHEB_DERIVATIVE, coeffs)
     d2 = np.einsum("kj,pjd->pkd", _CHEB_DERIVATIVE, d1)
-    return _Pieces(interval, a, b, starts, coeffs, d1, d2)
+    mid_speed = 2.0 * np.einsum("k,pkd->pd", _CHEB_AT_ZERO, d1)
+    speed = np.hypot(mid_speed[:, 0], mid_speed[:, 1])
+    return _Pieces(interval, a, b, starts, coeffs, d1, d2, _truncated_degree(coeffs), speed)
 
 
-def _refine_max(values: np.ndarray, grid: np.ndarray, f, steps: int = _REFINE_STEPS) -> np.ndarray:
-    """Max of f over [0, 1] per row, from samples ``values`` (R, m+1) at ``grid`` (m+1,).
-
-    The two largest sampled local maxima of each row are refined by successive parabolic
-    interpolation (Brent's step without the golden fallback: the bracket x0 < x1 < x2 with
-    f(x1) ≥ f(x0), f(x2) always holds, so the iterate never leaves it); f maps (R,)
-    abscissae to (R,) values. The distance functions are smooth inside a piece, so a few
-    steps converge to rounding.
-    """
-    rows = np.arange(len(values))
-    best = values.max(axis=1)
-    if steps == 0:
-        return best
-    m = len(grid) - 1
-    first = values.argmax(axis=1)
-    masked = values.copy()
-    for shift in (-1, 0, 1):
-        masked[rows, np.clip(first + shift, 0, m)] = -np.inf
-    second = masked.argmax(axis=1)
-    for j in (first, second):
-        j = np.clip(j, 1, m - 1)
-        x0, x1, x2 = grid[j - 1], grid[j], grid[j + 1]
-        f0, f1, f2 = values[rows, j - 1], values[rows, j], values[rows, j + 1]
-        for _ in range(steps):
-            a, b = (x1 - x0) * (f1 - f2), (x1 - x2) * (f1 - f0)
-            num = (x1 - x0) * a - (x1 - x2) * b
-            den = 2.0 * (a - b)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                xv = x1 - num / den
-            wide_right = (x2 - x1) > (x1 - x0)
-            fallback = np.where(wide_right, x1 + 0.381966 * (x2 - x1), x1 - 0.381966 * (x1 - x0))
-            ok = np.isfinite(xv) & (xv > x0) & (xv < x2) & (np.abs(xv - x1) > 1e-12 * (x2 - x0))
-            xv = np.where(ok, xv, fallback)
-            fv = f(xv)
-            right, up = xv > x1, fv >= f1
-            x0, x1, x2, f0, f1, f2 = (
-                np.where(right, np.where(up, x1, x0), np.where(up, x0, xv)),
-                np.where(up, xv, x1),
-                np.where(right, np.where(up, x2, xv), np.where(up, x1, x2)),
-                np.where(right, np.where(up, f1, f0), np.where(up, f0, fv)),
-                np.where(up, fv, f1),
-                np.where(right, np.where(up, f2, fv), np.where(up, f1, f2)),
-            )
-        best = np.maximum(best, f1)
-    return best
+def _truncated_degree(coeffs: np.ndarray) -> np.ndarray:
+    """Per piece, the degree beyond which the Chebyshev tail is below rounding of the
+    piece's size (Σ_{k>deg} |c_k| ≤ 2⁻⁴⁶ (|c_0| + |c_1|), ≈ 1e-14 of it, where the
+    interpolated values' own rounding already is), (P,) int64."""
+    size = np.abs(coeffs[:, :2, :]).sum(axis=(1, 2))
+    tail = np.cumsum(np.abs(coeffs[:, ::-1, :]).sum(axis=2), axis=1)[:, ::-1]  # tail[k] = Σ_{j≥k} |c_j|
+    keep = tail > np.ldexp(size, -46)[:, None]
+    return np.maximum(keep.shape[1] - 1 - np.argmax(keep[:, ::-1], axis=1), 1).astype(np.int64)
 
 
 class ChordEvaluator:
@@ -425,6 +299,8 @@ class ChordEvaluator:
             pc.coeffs[piece],
             pc.d1[piece],
             pc.d2[piece],
+            pc.degree[piece],
+            pc.speed[piece],
         )
         new._desired_samples = self._desired[piece]
         return new
@@ -440,24 +316,6 @@ class ChordEvaluator:
             hi = min(lo + max_batch, g * n)
             out[lo:hi] = self.take(flat_interval[lo:hi]).errors(flat_alpha[lo:hi])
         return out.reshape(g, n)
-
-    def _distance_to_desired(self, x: np.ndarray, sigma: np.ndarray) -> np.ndarray:
-        """Distance from x (P, m, 2) to each piece, Newton on the piece fraction from sigma."""
-        pc = self.pieces
-
-        def distance(t, sel=None):
-            if sel is None:
-                diff = pc.evaluate(t)[0] - x
-            else:
-                piece = sel[0]
-                diff = _PieceSubset(pc, piece).evaluate(t) - x[sel]
-            return np.hypot(diff[..., 0], diff[..., 1])
-
-        def derivatives(t):
-            point, d1, d2 = pc.evaluate(t, 2)
-            return point - x, d1, d2
-
-        return _project(sigma, distance, derivatives)
 
     @property
     def start_points(self) -> np.ndarray:
@@ -479,36 +337,18 @@ class ChordEvaluator:
         ∂A/∂α = τ(1 − τ) R(−ατ) J (R(α) p_{k+1} − p_k).
         The redundancy search minimises max_i |e_i + g_i δα| to polish an α.
         """
-        alpha = np.broadcast_to(np.asarray(alpha, dtype=np.float64), (len(self),))
+        from . import _kernels
+
+        alpha = np.ascontiguousarray(np.broadcast_to(np.asarray(alpha, dtype=np.float64), (len(self),)))
         pc = self.pieces
-        tau = self.grid[::stride]
-        n = len(self)
-        taus = np.broadcast_to(tau, (n, len(tau)))
-        r1 = _rotate(self._q, alpha)
-        actual = _path(self._p[:, None, :], r1[:, None, :], alpha[:, None], taus, 0)[0]
-        x = actual[pc.interval]
-        sigma = _nearest_sample(x, self._desired, self.grid)
-        for _ in range(_PROJECTION_STEPS):
-            point, d1, d2 = pc.evaluate(sigma, 2)
-            sigma = _newton_step(sigma, point - x, d1, d2)
-        point, d1 = pc.evaluate(sigma, 1)
-        diff = x - point
-        dist = np.hypot(diff[..., 0], diff[..., 1])
-        speed = np.hypot(d1[..., 0], d1[..., 1])
-        normal = _perp(d1) / np.where(speed > 0.0, speed, 1.0)[..., None]
-        fallback = diff / np.where(dist > 0.0, dist, 1.0)[..., None]
-        normal = np.where((speed > 0.0)[..., None], normal, fallback)
-        signed = np.sum(diff * normal, axis=-1)
-        if len(pc.a) != n:  # intervals with several pieces: the nearest piece per sample
-            best = np.minimum.reduceat(dist, pc.starts, axis=0)
-            pick = (dist <= best[pc.interval]).astype(float)
-            count = np.add.reduceat(pick, pc.starts, axis=0)
-            signed = np.add.reduceat(signed * pick, pc.starts, axis=0) / count
-            normal = np.add.reduceat(normal * pick[..., None], pc.starts, axis=0) / count[..., None]
-        grad_a = (taus * (1.0 - taus))[..., None] * _rotate(
-            np.broadcast_to(_perp(r1 - self._p)[:, None, :], (n, len(tau), 2)), -alpha[:, None] * taus
+        taus = np.ascontiguousarray(self.grid[::stride])
+        signed = np.empty((len(self), len(taus)))
+        gradient = np.empty_like(signed)
+        _kernels.deviations(
+            self._p, self._q, alpha, self._first, pc.coeffs, pc.d1, pc.d2, pc.degree,
+            self._desired, self.grid, taus, signed, gradient,
         )
-        return signed, np.sum(grad_a * normal, axis=-1)
+        return signed, gradient
 
     # -- errors ------------------------------------------------------------------
     def errors(self, alpha) -> np.ndarray:
@@ -535,44 +375,22 @@ class ChordEvaluator:
 
     def directed(self, alpha) -> tuple[np.ndarray, np.ndarray]:
         """(desired→actual, actual→desired) directed distances per interval, (n,) each."""
-        alpha = np.broadcast_to(np.asarray(alpha, dtype=np.float64), (len(self),))
+        from . import _kernels
+
+        alpha = np.ascontiguousarray(np.broadcast_to(np.asarray(alpha, dtype=np.float64), (len(self),)))
         pc = self.pieces
-        p = self._p
-        r1 = _rotate(self._q, alpha)
-        interval = pc.interval
-
-        n = len(self)
-        grid = self.grid
-        actual = _path(p[:, None, :], r1[:, None, :], alpha[:, None], np.broadcast_to(grid, (n, len(grid))), 0)[0]
-
-        # desired → actual, per piece, then max over the pieces of each interval
-        pp, rr, aa = p[interval][:, None, :], r1[interval][:, None, :], alpha[interval][:, None]
-        actual_pieces = actual[interval]
-
-        def to_actual(x):
-            return _project_on_path(x, pp, rr, aa, _nearest_sample(x, actual_pieces, grid))
-
-        sampled = to_actual(self._desired)
-
-        def f_forward(sigma):
-            return to_actual(pc.evaluate(sigma[:, None])[0])[:, 0]
-
-        forward = np.maximum.reduceat(_refine_max(sampled, grid, f_forward, self.refine_steps), pc.starts)
-
-        # actual → desired, per interval: min over its pieces
-        def to_desired(a):  # (n, m, 2) -> (n, m)
-            x = a[interval]
-            dist = self._distance_to_desired(x, _nearest_sample(x, self._desired, grid))
-            return np.minimum.reduceat(dist, pc.starts, axis=0)
-
-        sampled = to_desired(actual)
-
-        def f_backward(tau):
-            return to_desired(_path(p[:, None, :], r1[:, None, :], alpha[:, None], tau[:, None], 0)[0])[:, 0]
-
-        backward = _refine_max(sampled, grid, f_backward, self.refine_steps)
+        forward, backward = np.empty(len(self)), np.empty(len(self))
+        _kernels.directed(
+            self._p, self._q, alpha, self._first, pc.coeffs, pc.d1, pc.d2, pc.degree,
+            self._desired, pc.speed, self.grid, self.refine_steps, forward, backward,
+        )
         return forward, backward
 
+    @property
+    def _first(self) -> np.ndarray:
+        """(n + 1,) int64: the pieces of interval i are _first[i] … _first[i + 1] − 1."""
+        pc = self.pieces
+        return np.append(pc.starts, len(pc.a)).astype(np.int64)
 
 def chord_errors(contour, s, alpha, center=(0.0, 0.0), samples: int = 16) -> np.ndarray:
     """Chord error (mm) of every sampling interval of ``contour``.

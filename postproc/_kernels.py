@@ -1,0 +1,603 @@
+"""Compiled inner loops of ``postproc.chord`` and of the redundancy search (numba, compiled
+once and cached on disk; one module, because numba's cache does not notice when a function
+in another module that a cached one calls has changed).
+
+The algorithm is the one ``postproc.chord`` describes, written for one interval at a time
+in scalar code, so no (intervals × samples × samples) work arrays exist and every Newton
+iteration stops as soon as it has converged:
+
+* each sample of one curve is projected on the other by safeguarded Newton from the
+  nearest sample of that curve, keeping the best distance over all iterates (each a real
+  point of the curve: an upper bound converging to the distance); where Newton cannot
+  converge (a cusp, a vanishing derivative) golden section on the distance finishes;
+* the two largest sampled local maxima of each directed distance are refined by
+  successive parabolic interpolation.
+
+Desired pieces are Chebyshev interpolants in the piece fraction σ ∈ [0, 1] (x = 2σ − 1),
+coefficients (P, D + 1, 2) with their derivative series; ``degree`` (P,) is where each
+series may be truncated. The actual path of an interval is
+A(τ) = R(−ατ)(p + τ d), d = R(α) q − p.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+#: Newton iterations of one projection, and the step (curve fraction) that counts as converged.
+PROJECTION_STEPS = 6
+PROJECTION_CONVERGED = 1e-10
+#: Stop iterating once a step is below this (the distance then is exact to rounding).
+PROJECTION_DONE = 1e-13
+#: Largest Newton step (curve fraction), and the speed ratio that marks a stationary point.
+MAX_NEWTON_STEP = 0.125
+STATIONARY_SPEED = 1e-3
+#: A parabolic refinement stops once its step is below this (a fraction of the piece): the
+#: maximum is stationary there, so its value is exact to ~(step)² × curvature.
+REFINE_DONE = 1e-7
+#: The second sampled local maximum is refined only if it is at least this fraction of the
+#: first: refining raises a sampled peak by about (spacing/2)² × |f''| / 2, a few % of it.
+SECOND_PEAK = 0.5
+#: Golden-section steps of the fallback when Newton does not converge.
+GOLDEN_STEPS = 48
+_GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
+_FORWARD, _BACKWARD = 0, 1
+
+
+@njit(cache=True)
+def _norm(x, y):
+    """|(x, y)| (coordinates are mm of a part: no overflow, so no need for hypot's care)."""
+    return math.sqrt(x * x + y * y)
+
+
+@njit(cache=True)
+def _path(px, py, dx, dy, alpha, t):
+    """A(t) and its first two t-derivatives."""
+    wx, wy = px + t * dx, py + t * dy
+    if alpha == 0.0:  # the straight chord
+        return wx, wy, dx, dy, 0.0, 0.0
+    c, s = math.cos(alpha * t), math.sin(alpha * t)
+    ux, uy = dx + alpha * wy, dy - alpha * wx  # d − α J w
+    vx, vy = 2.0 * alpha * dy - alpha * alpha * wx, -2.0 * alpha * dx - alpha * alpha * wy  # −2αJd − α²w
+    return (c * wx + s * wy, -s * wx + c * wy, c * ux + s * uy, -s * ux + c * uy, c * vx + s * vy, -s * vx + c * vy)
+
+
+@njit(cache=True)
+def _path_point(px, py, dx, dy, alpha, t):
+    wx, wy = px + t * dx, py + t * dy
+    if alpha == 0.0:
+        return wx, wy
+    c, s = math.cos(alpha * t), math.sin(alpha * t)
+    return c * wx + s * wy, -s * wx + c * wy
+
+
+@njit(cache=True)
+def _clenshaw(c, j, deg, x):
+    bx1 = by1 = bx2 = by2 = 0.0
+    for k in range(deg, 0, -1):
+        bx0 = c[j, k, 0] + 2.0 * x * bx1 - bx2
+        by0 = c[j, k, 1] + 2.0 * x * by1 - by2
+        bx2, by2, bx1, by1 = bx1, by1, bx0, by0
+    return c[j, 0, 0] + x * bx1 - bx2, c[j, 0, 1] + x * by1 - by2
+
+
+@njit(cache=True)
+def _piece(coeffs, d1, d2, degree, j, sigma):
+    """Desired piece j at σ and its first two σ-derivatives."""
+    x = 2.0 * sigma - 1.0
+    deg = degree[j]
+    ax, ay = _clenshaw(coeffs, j, deg, x)
+    bx, by = _clenshaw(d1, j, max(deg - 1, 0), x)
+    cx, cy = _clenshaw(d2, j, max(deg - 2, 0), x)
+    return ax, ay, 2.0 * bx, 2.0 * by, 4.0 * cx, 4.0 * cy
+
+
+@njit(cache=True)
+def _piece_point(coeffs, degree, j, sigma):
+    return _clenshaw(coeffs, j, degree[j], 2.0 * sigma - 1.0)
+
+
+@njit(cache=True)
+def _newton(t, ex, ey, t1x, t1y, t2x, t2y):
+    """One safeguarded Newton step on g(t) = (C(t) − x)·C'(t), clipped to [0, 1]."""
+    g = ex * t1x + ey * t1y
+    speed2 = t1x * t1x + t1y * t1y
+    dg = speed2 + ex * t2x + ey * t2y
+    if not dg > 0.0:
+        dg = speed2 + 1e-300
+    step = g / dg
+    if not math.isfinite(step):
+        step = 0.0
+    step = min(max(step, -MAX_NEWTON_STEP), MAX_NEWTON_STEP)
+    return min(max(t - step, 0.0), 1.0)
+
+
+@njit(cache=True)
+def _distance_to_path(x, y, px, py, dx, dy, alpha, t, typical):
+    best = math.inf
+    step = 0.0
+    speed = typical
+    for _ in range(PROJECTION_STEPS):
+        ax, ay, a1x, a1y, a2x, a2y = _path(px, py, dx, dy, alpha, t)
+        best = min(best, _norm(ax - x, ay - y))
+        speed = _norm(a1x, a1y)
+        t_new = _newton(t, ax - x, ay - y, a1x, a1y, a2x, a2y)
+        step, t = t_new - t, t_new
+        if abs(step) <= PROJECTION_DONE:
+            break
+    ax, ay = _path_point(px, py, dx, dy, alpha, t)
+    best = min(best, _norm(ax - x, ay - y))
+    if abs(step) > PROJECTION_CONVERGED or speed < STATIONARY_SPEED * typical:
+        lo, hi = max(t - MAX_NEWTON_STEP, 0.0), min(t + MAX_NEWTON_STEP, 1.0)
+        for u in (lo, hi):
+            ax, ay = _path_point(px, py, dx, dy, alpha, u)
+            best = min(best, _norm(ax - x, ay - y))
+        x1, x2 = hi - _GOLDEN * (hi - lo), lo + _GOLDEN * (hi - lo)
+        ax, ay = _path_point(px, py, dx, dy, alpha, x1)
+        f1 = _norm(ax - x, ay - y)
+        ax, ay = _path_point(px, py, dx, dy, alpha, x2)
+        f2 = _norm(ax - x, ay - y)
+        best = min(best, f1, f2)
+        for _ in range(GOLDEN_STEPS):
+            if f1 < f2:
+                hi, x2, f2 = x2, x1, f1
+                x1 = hi - _GOLDEN * (hi - lo)
+                ax, ay = _path_point(px, py, dx, dy, alpha, x1)
+                f1 = _norm(ax - x, ay - y)
+                best = min(best, f1)
+            else:
+                lo, x1, f1 = x1, x2, f2
+                x2 = lo + _GOLDEN * (hi - lo)
+                ax, ay = _path_point(px, py, dx, dy, alpha, x2)
+                f2 = _norm(ax - x, ay - y)
+                best = min(best, f2)
+    return best
+
+
+@njit(cache=True)
+def _distance_to_piece(x, y, coeffs, d1, d2, degree, j, t, typical):
+    best = math.inf
+    step = 0.0
+    speed = typical
+    for _ in range(PROJECTION_STEPS):
+        cx, cy, c1x, c1y, c2x, c2y = _piece(coeffs, d1, d2, degree, j, t)
+        best = min(best, _norm(cx - x, cy - y))
+        speed = _norm(c1x, c1y)
+        t_new = _newton(t, cx - x, cy - y, c1x, c1y, c2x, c2y)
+        step, t = t_new - t, t_new
+        if abs(step) <= PROJECTION_DONE:
+            break
+    cx, cy = _piece_point(coeffs, degree, j, t)
+    best = min(best, _norm(cx - x, cy - y))
+    if abs(step) > PROJECTION_CONVERGED or speed < STATIONARY_SPEED * typical:
+        lo, hi = max(t - MAX_NEWTON_STEP, 0.0), min(t + MAX_NEWTON_STEP, 1.0)
+        for u in (lo, hi):
+            cx, cy = _piece_point(coeffs, degree, j, u)
+            best = min(best, _norm(cx - x, cy - y))
+        x1, x2 = hi - _GOLDEN * (hi - lo), lo + _GOLDEN * (hi - lo)
+        cx, cy = _piece_point(coeffs, degree, j, x1)
+        f1 = _norm(cx - x, cy - y)
+        cx, cy = _piece_point(coeffs, degree, j, x2)
+        f2 = _norm(cx - x, cy - y)
+        best = min(best, f1, f2)
+        for _ in range(GOLDEN_STEPS):
+            if f1 < f2:
+                hi, x2, f2 = x2, x1, f1
+                x1 = hi - _GOLDEN * (hi - lo)
+                cx, cy = _piece_point(coeffs, degree, j, x1)
+                f1 = _norm(cx - x, cy - y)
+                best = min(best, f1)
+            else:
+                lo, x1, f1 = x1, x2, f2
+                x2 = lo + _GOLDEN * (hi - lo)
+                cx, cy = _piece_point(coeffs, degree, j, x2)
+                f2 = _norm(cx - x, cy - y)
+                best = min(best, f2)
+    return best
+
+
+@njit(cache=True)
+def _nearest(x, y, pts, grid):
+    """Start of a projection of (x, y) on a curve sampled as pts (m + 1, 2) at ``grid``:
+    the nearest sample, moved to the foot point on the nearer of the two polygon edges at
+    it (a global start, within O(spacing² × curvature) of the foot point)."""
+    best, arg = math.inf, 0
+    m = pts.shape[0] - 1
+    for l in range(m + 1):
+        ex, ey = pts[l, 0] - x, pts[l, 1] - y
+        d2 = ex * ex + ey * ey
+        if d2 < best:
+            best, arg = d2, l
+    guess, best = grid[arg], math.inf
+    for a in (arg - 1, arg):
+        if a < 0 or a >= m:
+            continue
+        ux, uy = pts[a + 1, 0] - pts[a, 0], pts[a + 1, 1] - pts[a, 1]
+        length2 = ux * ux + uy * uy
+        t = ((x - pts[a, 0]) * ux + (y - pts[a, 1]) * uy) / length2 if length2 > 0.0 else 0.0
+        t = min(max(t, 0.0), 1.0)
+        ex, ey = pts[a, 0] + t * ux - x, pts[a, 1] + t * uy - y
+        d2 = ex * ex + ey * ey
+        if d2 < best:
+            best, guess = d2, grid[a] + t * (grid[a + 1] - grid[a])
+    return guess
+
+
+@njit(cache=True)
+def _value(mode, u, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed):
+    """Forward: distance from desired piece j at σ = u to the path; backward: distance from
+    A(τ = u) to the nearest of pieces lo … hi − 1."""
+    if mode == _FORWARD:
+        x, y = _piece_point(coeffs, degree, j, u)
+        return _distance_to_path(x, y, px, py, dx, dy, alpha, _nearest(x, y, actual, grid), path_speed)
+    x, y = _path_point(px, py, dx, dy, alpha, u)
+    best = math.inf
+    for jj in range(lo, hi):
+        t0 = _nearest(x, y, desired[jj], grid)
+        best = min(best, _distance_to_piece(x, y, coeffs, d1, d2, degree, jj, t0, piece_speed[jj]))
+    return best
+
+
+@njit(cache=True)
+def _refine(values, steps, mode, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed):
+    """Max over [0, 1] from samples ``values`` at ``grid``: the two largest sampled local
+    maxima refined by successive parabolic interpolation inside their bracket."""
+    m = len(grid) - 1
+    first = 0
+    for l in range(1, m + 1):
+        if values[l] > values[first]:
+            first = l
+    best = values[first]
+    if steps == 0:
+        return best
+    second, second_value = -1, -math.inf
+    for l in range(m + 1):
+        if abs(l - first) > 1 and values[l] > second_value:
+            second, second_value = l, values[l]
+    if second_value < SECOND_PEAK * best:
+        second = -1
+    for which in range(2):
+        jl = first if which == 0 else second
+        if jl < 0:
+            continue
+        jl = min(max(jl, 1), m - 1)
+        x0, x1, x2 = grid[jl - 1], grid[jl], grid[jl + 1]
+        f0, f1, f2 = values[jl - 1], values[jl], values[jl + 1]
+        for _ in range(steps):
+            a, b = (x1 - x0) * (f1 - f2), (x1 - x2) * (f1 - f0)
+            num = (x1 - x0) * a - (x1 - x2) * b
+            den = 2.0 * (a - b)
+            xv = x1 - num / den if den != 0.0 else math.nan
+            if not (math.isfinite(xv) and x0 < xv < x2 and abs(xv - x1) > 1e-12 * (x2 - x0)):
+                xv = x1 + 0.381966 * (x2 - x1) if (x2 - x1) > (x1 - x0) else x1 - 0.381966 * (x1 - x0)
+            fv = _value(mode, xv, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed)
+            moved = abs(xv - x1)
+            if xv > x1:
+                if fv >= f1:
+                    x0, f0, x1, f1 = x1, f1, xv, fv
+                else:
+                    x2, f2 = xv, fv
+            else:
+                if fv >= f1:
+                    x2, f2, x1, f1 = x1, f1, xv, fv
+                else:
+                    x0, f0 = xv, fv
+            if moved <= REFINE_DONE:
+                break
+        best = max(best, f1)
+    return best
+
+
+@njit(cache=True)
+def _interval_error(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, steps, actual, values):
+    """(desired→actual, actual→desired) directed distances of one interval at increment a;
+    pieces lo … hi − 1; actual, values: work arrays (m + 1, 2), (m + 1,)."""
+    m = len(grid) - 1
+    c, s = math.cos(a), math.sin(a)
+    dx, dy = c * qx - s * qy - px, s * qx + c * qy - py
+    for l in range(m + 1):
+        actual[l, 0], actual[l, 1] = _path_point(px, py, dx, dy, a, grid[l])
+    _, _, sx, sy, _, _ = _path(px, py, dx, dy, a, 0.5)
+    path_speed = _norm(sx, sy)
+    fwd = 0.0
+    for j in range(lo, hi):
+        for l in range(m + 1):
+            x, y = desired[j, l, 0], desired[j, l, 1]
+            values[l] = _distance_to_path(x, y, px, py, dx, dy, a, _nearest(x, y, actual, grid), path_speed)
+        fwd = max(fwd, _refine(values, steps, _FORWARD, j, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed))
+    for l in range(m + 1):
+        x, y = actual[l, 0], actual[l, 1]
+        best = math.inf
+        for j in range(lo, hi):
+            t0 = _nearest(x, y, desired[j], grid)
+            best = min(best, _distance_to_piece(x, y, coeffs, d1, d2, degree, j, t0, piece_speed[j]))
+        values[l] = best
+    bwd = _refine(values, steps, _BACKWARD, lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed)
+    return fwd, bwd
+
+
+@njit(cache=True)
+def directed(p, q, alpha, first, coeffs, d1, d2, degree, desired, piece_speed, grid, steps, forward, backward):
+    """Both directed distances of every interval into ``forward`` and ``backward`` (n,).
+
+    p, q (n, 2): start and end point; first (n + 1,): pieces of interval i are
+    first[i] … first[i + 1] − 1; desired (P, m + 1, 2): piece points at ``grid``;
+    piece_speed (P,): |dD/dσ| at σ = ½ (the scale of the stationary-point test).
+    """
+    m = len(grid) - 1
+    actual = np.empty((m + 1, 2))
+    values = np.empty(m + 1)
+    for i in range(len(alpha)):
+        forward[i], backward[i] = _interval_error(
+            p[i, 0], p[i, 1], q[i, 0], q[i, 1], alpha[i], first[i], first[i + 1],
+            coeffs, d1, d2, degree, desired, piece_speed, grid, steps, actual, values,
+        )
+
+
+@njit(cache=True)
+def _deviation(x, y, lo, hi, coeffs, d1, d2, degree, desired, grid):
+    """Signed normal deviation of (x, y) from the nearest of pieces lo … hi − 1 (its foot
+    point by Newton from the nearest sample) and that piece's unit normal there; points
+    equidistant from several pieces (a joint) take the mean deviation and normal."""
+    best, total, nx_sum, ny_sum, count = math.inf, 0.0, 0.0, 0.0, 0
+    for j in range(lo, hi):
+        t = _nearest(x, y, desired[j], grid)
+        for _ in range(PROJECTION_STEPS):
+            cx, cy, c1x, c1y, c2x, c2y = _piece(coeffs, d1, d2, degree, j, t)
+            t_new = _newton(t, cx - x, cy - y, c1x, c1y, c2x, c2y)
+            moved, t = abs(t_new - t), t_new
+            if moved <= PROJECTION_DONE:
+                break
+        cx, cy, c1x, c1y, _, _ = _piece(coeffs, d1, d2, degree, j, t)
+        ex, ey = x - cx, y - cy
+        dist = _norm(ex, ey)
+        speed = _norm(c1x, c1y)
+        if speed > 0.0:
+            nx, ny = -c1y / speed, c1x / speed
+        elif dist > 0.0:
+            nx, ny = ex / dist, ey / dist
+        else:
+            nx, ny = 0.0, 0.0
+        if dist < best:
+            best, total, nx_sum, ny_sum, count = dist, ex * nx + ey * ny, nx, ny, 1
+        elif dist == best:
+            total, nx_sum, ny_sum, count = total + ex * nx + ey * ny, nx_sum + nx, ny_sum + ny, count + 1
+    return total / count, nx_sum / count, ny_sum / count
+
+
+@njit(cache=True)
+def _interval_deviations(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, grid, taus, signed, gradient):
+    """Signed deviations of A(τ) at ``taus`` and their α-derivatives (one interval) into
+    signed, gradient (len(taus),); returns max |signed|."""
+    c, s = math.cos(a), math.sin(a)
+    dx, dy = c * qx - s * qy - px, s * qx + c * qy - py
+    jx, jy = -dy, dx  # J (R(α) q − p)
+    worst = 0.0
+    for l in range(len(taus)):
+        tau = taus[l]
+        c, s = (1.0, 0.0) if a == 0.0 else (math.cos(a * tau), math.sin(a * tau))
+        wx, wy = px + tau * dx, py + tau * dy
+        x, y = c * wx + s * wy, -s * wx + c * wy  # A(τ) = R(−ατ) w
+        e, nx, ny = _deviation(x, y, lo, hi, coeffs, d1, d2, degree, desired, grid)
+        gx, gy = c * jx + s * jy, -s * jx + c * jy
+        signed[l] = e
+        gradient[l] = tau * (1.0 - tau) * (gx * nx + gy * ny)
+        worst = max(worst, abs(e))
+    return worst
+
+
+@njit(cache=True)
+def deviations(p, q, alpha, first, coeffs, d1, d2, degree, desired, grid, taus, signed, gradient):
+    """Signed normal deviation of A(τ) from the desired path at ``taus`` and its exact
+    α-derivative, into ``signed`` and ``gradient`` (n, len(taus)); see
+    ``ChordEvaluator.deviations``."""
+    for i in range(len(alpha)):
+        _interval_deviations(
+            p[i, 0], p[i, 1], q[i, 0], q[i, 1], alpha[i], first[i], first[i + 1],
+            coeffs, d1, d2, degree, desired, grid, taus, signed[i], gradient[i],
+        )
+
+
+# -- redundancy search (postproc.kinematics.redundant) -------------------------------------
+
+#: Scan of the bracketing model per interval: linear points over ± SCAN_SPAN × the natural
+#: α scale, and log-spaced points per sign over LOG_DECADES below the C-velocity limit.
+SCAN_LINEAR = 33
+SCAN_SPAN = 8.0
+SCAN_LOG = 24
+LOG_DECADES = 6.0
+#: Regula-falsi (Illinois) steps refining a root of the model.
+ROOT_STEPS = 40
+#: Candidates polished per interval, and the most polishing steps of each.
+POLISHED = 2
+POLISH_STEPS = 12
+#: Polishing stops when the linear model promises to lower the sampled error by less than
+#: this fraction.
+POLISH_GAIN = 1e-4
+#: Golden-section steps solving one linearised minimax step.
+MINIMAX_STEPS = 45
+#: Most candidates per interval (0, polar, model roots).
+MAX_CANDIDATES = 24
+
+
+@njit(cache=True)
+def _model(px, py, qx, qy, mx, my, tx, ty, kappa, a):
+    """Bracketing model: offset of A(½; a) from the desired curve's osculating parabola at
+    the interval's middle, η − κξ²/2 in the (tangent, normal) frame there (mm)."""
+    c2, s2 = math.cos(0.5 * a), math.sin(0.5 * a)
+    c, s = c2 * c2 - s2 * s2, 2.0 * s2 * c2
+    wx, wy = 0.5 * (px + c * qx - s * qy), 0.5 * (py + s * qx + c * qy)
+    ax, ay = c2 * wx + s2 * wy - mx, -s2 * wx + c2 * wy - my
+    xi = ax * tx + ay * ty
+    eta = ay * tx - ax * ty
+    return eta - 0.5 * kappa * xi * xi
+
+
+@njit(cache=True)
+def _xy_ok(px, py, qx, qy, a, max_xy):
+    if not math.isfinite(max_xy):
+        return True
+    c, s = math.cos(a), math.sin(a)
+    return _norm(c * qx - s * qy - px, s * qx + c * qy - py) <= max_xy * (1.0 + 1e-12)
+
+
+@njit(cache=True)
+def _minimax(e, g, width):
+    """argmin over |δ| ≤ width of max_l |e_l + g_l δ| (convex, piecewise linear) by golden section."""
+    lo, hi = -width, width
+    x1, x2 = hi - _GOLDEN * (hi - lo), lo + _GOLDEN * (hi - lo)
+    f1 = f2 = 0.0
+    for l in range(len(e)):
+        f1 = max(f1, abs(e[l] + g[l] * x1))
+        f2 = max(f2, abs(e[l] + g[l] * x2))
+    for _ in range(MINIMAX_STEPS):
+        if f1 < f2:
+            hi, x2, f2 = x2, x1, f1
+            x1 = hi - _GOLDEN * (hi - lo)
+            f1 = 0.0
+            for l in range(len(e)):
+                f1 = max(f1, abs(e[l] + g[l] * x1))
+        else:
+            lo, x1, f1 = x1, x2, f2
+            x2 = lo + _GOLDEN * (hi - lo)
+            f2 = 0.0
+            for l in range(len(e)):
+                f2 = max(f2, abs(e[l] + g[l] * x2))
+    return x1 if f1 < f2 else x2
+
+
+@njit(cache=True)
+def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desired, piece_speed, grid, score_taus,
+           taus, limit, max_xy, steps, out_alpha, out_error):
+    """Min-error table increment of every interval, |α| ≤ limit, gantry move ≤ max_xy.
+
+    1. bracket: the sign changes (and touching minima) of the bracketing model on a
+       multi-scale scan mark the basins; each root is refined by regula falsi;
+    2. score the roots and the cartesian (0) and polar (−Δθ) candidates by the normal
+       deviations at ``score_taus``;
+    3. polish the best POLISHED by minimax steps on the linearised deviations at ``taus``,
+       in a trust region that shrinks when a step does not lower the sampled error, until
+       the linear model promises less than POLISH_GAIN of the error;
+    4. the exact error of the winner; a fixed machine whose sampled error (≈ a lower bound
+       of its exact error) does not exceed it is evaluated exactly and kept if better, so no
+       interval is worse than the cartesian or polar machine.
+    Infeasible everywhere (the XY limit): α = 0, the table still.
+    """
+    m = len(grid) - 1
+    actual = np.empty((m + 1, 2))
+    values = np.empty(m + 1)
+    e, g = np.empty(len(taus)), np.empty(len(taus))
+    e_score, g_score = np.empty(len(score_taus)), np.empty(len(score_taus))
+    e_trial, g_trial = np.empty(len(taus)), np.empty(len(taus))
+    g_scan = SCAN_LINEAR + 2 * SCAN_LOG + 2
+    scan = np.empty(g_scan)
+    h = np.empty(g_scan)
+    cand = np.empty(MAX_CANDIDATES)
+    score = np.empty(MAX_CANDIDATES)
+    for i in range(len(scale)):
+        px, py, qx, qy = p[i, 0], p[i, 1], q[i, 0], q[i, 1]
+        lo, hi = first[i], first[i + 1]
+        mx, my, tx, ty, k = mid[i, 0], mid[i, 1], tangent[i, 0], tangent[i, 1], kappa[i]
+        dtheta = math.atan2(qy, qx) - math.atan2(py, px)
+        dtheta = math.atan2(math.sin(dtheta), math.cos(dtheta))
+        polar = min(max(-dtheta, -limit), limit)
+        # 1. the scan
+        span = min(SCAN_SPAN * scale[i], limit)
+        for l in range(SCAN_LINEAR):
+            scan[l] = span * (2.0 * l / (SCAN_LINEAR - 1) - 1.0)
+        for l in range(SCAN_LOG):
+            w = limit * 10.0 ** (-LOG_DECADES * (1.0 - l / (SCAN_LOG - 1)))
+            scan[SCAN_LINEAR + 2 * l] = w
+            scan[SCAN_LINEAR + 2 * l + 1] = -w
+        scan[g_scan - 2] = 0.0
+        scan[g_scan - 1] = polar
+        scan.sort()
+        for l in range(g_scan):
+            h[l] = _model(px, py, qx, qy, mx, my, tx, ty, k, scan[l])
+        count = 0
+        cand[count], cand[count + 1] = 0.0, polar
+        count = 2
+        for l in range(g_scan - 1):
+            if count >= MAX_CANDIDATES:
+                break
+            a_lo, a_hi, f_lo, f_hi = scan[l], scan[l + 1], h[l], h[l + 1]
+            if (f_lo < 0.0) != (f_hi < 0.0):
+                for _ in range(ROOT_STEPS):
+                    x = (a_lo * f_hi - a_hi * f_lo) / (f_hi - f_lo) if f_hi != f_lo else 0.5 * (a_lo + a_hi)
+                    if not (a_lo < x < a_hi):
+                        x = 0.5 * (a_lo + a_hi)
+                    fx = _model(px, py, qx, qy, mx, my, tx, ty, k, x)
+                    if (fx < 0.0) == (f_lo < 0.0):
+                        a_lo, f_lo, f_hi = x, fx, 0.5 * f_hi
+                    else:
+                        a_hi, f_hi, f_lo = x, fx, 0.5 * f_lo
+                    if a_hi - a_lo <= 1e-15 * max(abs(a_lo), abs(a_hi), 1e-300):
+                        break
+                cand[count] = min(max(0.5 * (a_lo + a_hi), -limit), limit)
+                count += 1
+            elif 0 < l < g_scan - 2 and abs(h[l]) < abs(h[l - 1]) and abs(h[l]) <= abs(h[l + 1]) \
+                    and (h[l - 1] < 0.0) == (h[l] < 0.0) and (h[l + 1] < 0.0) == (h[l] < 0.0):
+                cand[count] = scan[l]  # touching without crossing: a local minimum of |model|
+                count += 1
+        # 2. scores
+        for c_i in range(count):
+            if _xy_ok(px, py, qx, qy, cand[c_i], max_xy):
+                score[c_i] = _interval_deviations(
+                    px, py, qx, qy, cand[c_i], lo, hi, coeffs, d1, d2, degree, desired, grid, score_taus, e_score, g_score
+                )
+            else:
+                score[c_i] = math.inf
+        score_zero, score_polar = score[0], score[1]
+        # 3. polish the best POLISHED candidates
+        best_alpha, best_score = 0.0, math.inf
+        for _ in range(POLISHED):
+            pick = -1
+            for c_i in range(count):
+                if math.isfinite(score[c_i]) and (pick < 0 or score[c_i] < score[pick]):
+                    pick = c_i
+            if pick < 0:
+                break
+            alpha = cand[pick]
+            score[pick] = math.inf  # taken
+            s_alpha = _interval_deviations(px, py, qx, qy, alpha, lo, hi, coeffs, d1, d2, degree, desired, grid, taus, e, g)
+            width = 0.5 * max(abs(alpha), scale[i])
+            for _ in range(POLISH_STEPS):
+                step = _minimax(e, g, width)
+                promised = 0.0
+                for l in range(len(e)):
+                    promised = max(promised, abs(e[l] + g[l] * step))
+                if s_alpha - promised <= POLISH_GAIN * s_alpha:
+                    break
+                trial = min(max(alpha + step, -limit), limit)
+                if trial == alpha or not _xy_ok(px, py, qx, qy, trial, max_xy):
+                    width *= 0.25
+                    continue
+                s_trial = _interval_deviations(px, py, qx, qy, trial, lo, hi, coeffs, d1, d2, degree, desired, grid, taus, e_trial, g_trial)
+                if s_trial < s_alpha:
+                    moved = abs(trial - alpha)
+                    alpha, s_alpha = trial, s_trial
+                    e, e_trial, g, g_trial = e_trial, e, g_trial, g
+                    width = max(2.0 * moved, 0.25 * width)
+                    if moved <= 1e-13 * max(abs(alpha), 1e-300):
+                        break
+                else:
+                    width *= 0.25
+                if width <= 1e-15 * max(abs(alpha), 1e-300):
+                    break
+            if s_alpha < best_score:
+                best_alpha, best_score = alpha, s_alpha
+        # 4. exact error of the winner against the fixed machines
+        if not math.isfinite(best_score):  # nothing feasible: keep the table still
+            fwd, bwd = _interval_error(px, py, qx, qy, 0.0, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, steps, actual, values)
+            out_alpha[i], out_error[i] = 0.0, max(fwd, bwd)
+            continue
+        fwd, bwd = _interval_error(px, py, qx, qy, best_alpha, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, steps, actual, values)
+        error = max(fwd, bwd)
+        for fixed, s_fixed in ((0.0, score_zero), (polar, score_polar)):
+            if fixed != best_alpha and s_fixed <= error * (1.0 + 1e-9) + 1e-15:
+                fwd, bwd = _interval_error(px, py, qx, qy, fixed, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, steps, actual, values)
+                if max(fwd, bwd) < error:
+                    best_alpha, error = fixed, max(fwd, bwd)
+        out_alpha[i], out_error[i] = best_alpha, error
