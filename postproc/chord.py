@@ -165,39 +165,55 @@ def _split_at_breakpoints(contour, starts: np.ndarray, ends: np.ndarray, center:
     last = np.append(interval[1:] != interval[:-1], True)
     b = np.where(last, ends[interval], np.append(a[1:], 0.0))
 
-    # split pieces that turn a lot (small arcs at a high feed) into equal parts
-    segment, local_a = contour.locate(0.5 * (a + b))
-    probe = a[:, None] + np.linspace(0.0, 1.0, 9)[None, :] * (b - a)[:, None]
-    tangent = contour.frame(probe, np.broadcast_to(segment[:, None], probe.shape))[1]
-    heading = np.arctan2(tangent[..., 1], tangent[..., 0])
+    segment, _ = contour.locate(0.5 * (a + b))
+    values = _node_values(contour, segment, a, b, center)
+    # split pieces that turn a lot (small arcs at a high feed) into equal parts; the turn is
+    # that of the polygon through the Chebyshev nodes (close to the piece's own turn)
+    edges = np.diff(values, axis=1)
+    heading = np.arctan2(edges[..., 1], edges[..., 0])
     turn = np.sum(np.abs(np.angle(np.exp(1j * np.diff(heading, axis=1)))), axis=1)
     parts = np.clip(np.ceil(turn / _MAX_PIECE_TURN_RAD), 1, 64).astype(int)
     if np.any(parts > 1):
         rep = np.repeat(np.arange(len(a)), parts)
         j = np.arange(len(rep)) - np.repeat(np.cumsum(parts) - parts, parts)
         width = (b - a)[rep] / parts[rep]
+        split = np.flatnonzero(parts[rep] > 1)
         a, b = a[rep] + j * width, a[rep] + (j + 1) * width
-        interval, segment = interval[rep], segment[rep]
+        interval, segment, values = interval[rep], segment[rep], values[rep]
+        values[split] = _node_values(contour, segment[split], a[split], b[split], center)
     starts = np.flatnonzero(np.append(True, interval[1:] != interval[:-1]))
 
-    # Chebyshev interpolants in each segment's own parameter
-    offsets = contour.segment_offsets
-    values = np.empty((len(a), _CHEB_DEGREE + 1, 2))
-    frac = 0.5 * (_CHEB_NODES + 1.0)
-    for seg_index in np.unique(segment):
-        pick = np.flatnonzero(segment == seg_index)
-        seg = contour.segments[seg_index]
-        ua = seg.parameter_at(a[pick] - offsets[seg_index])
-        ub = seg.parameter_at(b[pick] - offsets[seg_index])
-        u = ua[:, None] + frac[None, :] * (ub - ua)[:, None]
-        values[pick] = seg.point_at_parameter(u)
-    values -= center
-    coeffs = np.einsum("kj,pjd->pkd", _CHEB_FROM_VALUES, values)
-    d1 = np.einsum("kj,pjd->pkd", _CHEB_DERIVATIVE, coeffs)
-    d2 = np.einsum("kj,pjd->pkd", _CHEB_DERIVATIVE, d1)
+    coeffs = np.matmul(_CHEB_FROM_VALUES, values)
+    d1 = np.matmul(_CHEB_DERIVATIVE, coeffs)
+    d2 = np.matmul(_CHEB_DERIVATIVE, d1)
     mid_speed = 2.0 * np.einsum("k,pkd->pd", _CHEB_AT_ZERO, d1)
     speed = np.hypot(mid_speed[:, 0], mid_speed[:, 1])
     return _Pieces(interval, a, b, starts, coeffs, d1, d2, _truncated_degree(coeffs), speed)
+
+
+def _node_values(contour, segment: np.ndarray, a: np.ndarray, b: np.ndarray, center: np.ndarray) -> np.ndarray:
+    """Points (table coordinates) at the Chebyshev nodes of pieces [a, b] of ``segment``,
+    in each segment's own parameter, (P, 17, 2). Lines and arcs are parameterised by arc
+    length, so theirs come from the contour's closed forms in one vectorized call; other
+    segments invert their arc-length map at the piece ends only (each end once)."""
+    frac = 0.5 * (_CHEB_NODES + 1.0)
+    values = np.empty((len(a), _CHEB_DEGREE + 1, 2))
+    kinds = np.array([seg.kind for seg in contour.segments])[segment]
+    closed = np.flatnonzero((kinds == "line") | (kinds == "arc"))
+    offsets = contour.segment_offsets
+    if closed.size:
+        start = a[closed] - offsets[segment[closed]]
+        nodes = start[:, None] + frac[None, :] * (b - a)[closed, None]
+        values[closed] = contour.frame_on(np.broadcast_to(segment[closed, None], nodes.shape), nodes)[0]
+    other = np.flatnonzero((kinds != "line") & (kinds != "arc"))
+    for seg_index in np.unique(segment[other]):
+        pick = other[segment[other] == seg_index]
+        seg = contour.segments[seg_index]
+        ends, where = np.unique(np.concatenate([a[pick], b[pick]]), return_inverse=True)
+        u_ends = seg.parameter_at(ends - offsets[seg_index])
+        ua, ub = u_ends[where[: len(pick)]], u_ends[where[len(pick) :]]
+        values[pick] = seg.point_at_parameter(ua[:, None] + frac[None, :] * (ub - ua)[:, None])
+    return values - center
 
 
 def _truncated_degree(coeffs: np.ndarray) -> np.ndarray:

@@ -110,7 +110,14 @@ class Contour:
             index = np.broadcast_to(np.asarray(index), s.shape)
             lengths = np.diff(self._offsets)
             local = np.clip(s - self._offsets[index], 0.0, lengths[index])
-        shape = s.shape
+        return self.frame_on(index, local)
+
+    def frame_on(self, index, local) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``frame`` at local arc lengths ``local`` along segments ``index`` (same shape):
+        no rounding from subtracting a long contour's offsets."""
+        index = np.asarray(index)
+        local = np.asarray(local, dtype=np.float64)
+        shape = local.shape
         index, local = index.reshape(-1), local.reshape(-1)
         point = np.empty((index.size, 2))
         tangent = np.empty((index.size, 2))
