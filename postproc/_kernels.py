@@ -31,6 +31,9 @@ PROJECTION_STEPS = 6
 PROJECTION_CONVERGED = 1e-10
 #: Stop iterating once a step is below this (the distance then is exact to rounding).
 PROJECTION_DONE = 1e-13
+#: The deviations' foot-point iteration stops after a step below this (converging
+#: quadratically, the next would be below rounding).
+DEVIATION_DONE = 1e-8
 #: Largest Newton step (curve fraction), and the speed ratio that marks a stationary point.
 MAX_NEWTON_STEP = 0.125
 STATIONARY_SPEED = 1e-3
@@ -46,13 +49,13 @@ _GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
 _FORWARD, _BACKWARD = 0, 1
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _norm(x, y):
     """|(x, y)| (coordinates are mm of a part: no overflow, so no need for hypot's care)."""
     return math.sqrt(x * x + y * y)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _path(px, py, dx, dy, alpha, t):
     """A(t) and its first two t-derivatives."""
     wx, wy = px + t * dx, py + t * dy
@@ -64,7 +67,7 @@ def _path(px, py, dx, dy, alpha, t):
     return (c * wx + s * wy, -s * wx + c * wy, c * ux + s * uy, -s * ux + c * uy, c * vx + s * vy, -s * vx + c * vy)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _path_point(px, py, dx, dy, alpha, t):
     wx, wy = px + t * dx, py + t * dy
     if alpha == 0.0:
@@ -73,7 +76,7 @@ def _path_point(px, py, dx, dy, alpha, t):
     return c * wx + s * wy, -s * wx + c * wy
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _clenshaw(c, j, deg, x):
     bx1 = by1 = bx2 = by2 = 0.0
     for k in range(deg, 0, -1):
@@ -83,7 +86,7 @@ def _clenshaw(c, j, deg, x):
     return c[j, 0, 0] + x * bx1 - bx2, c[j, 0, 1] + x * by1 - by2
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _piece(coeffs, d1, d2, degree, j, sigma):
     """Desired piece j at σ and its first two σ-derivatives."""
     x = 2.0 * sigma - 1.0
@@ -94,12 +97,12 @@ def _piece(coeffs, d1, d2, degree, j, sigma):
     return ax, ay, 2.0 * bx, 2.0 * by, 4.0 * cx, 4.0 * cy
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _piece_point(coeffs, degree, j, sigma):
     return _clenshaw(coeffs, j, degree[j], 2.0 * sigma - 1.0)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _newton(t, ex, ey, t1x, t1y, t2x, t2y):
     """One safeguarded Newton step on g(t) = (C(t) − x)·C'(t), clipped to [0, 1]."""
     g = ex * t1x + ey * t1y
@@ -198,7 +201,7 @@ def _distance_to_piece(x, y, coeffs, d1, d2, degree, j, t, typical):
     return best
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _nearest(x, y, pts, grid):
     """Start of a projection of (x, y) on a curve sampled as pts (m + 1, 2) at ``grid``:
     the nearest sample, moved to the foot point on the nearer of the two polygon edges at
@@ -336,7 +339,7 @@ def directed(p, q, alpha, first, coeffs, d1, d2, degree, desired, piece_speed, g
         )
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _deviation(x, y, lo, hi, coeffs, d1, d2, degree, desired, grid):
     """Signed normal deviation of (x, y) from the nearest of pieces lo … hi − 1 (its foot
     point by Newton from the nearest sample) and that piece's unit normal there; points
@@ -348,7 +351,7 @@ def _deviation(x, y, lo, hi, coeffs, d1, d2, degree, desired, grid):
             cx, cy, c1x, c1y, c2x, c2y = _piece(coeffs, d1, d2, degree, j, t)
             t_new = _newton(t, cx - x, cy - y, c1x, c1y, c2x, c2y)
             moved, t = abs(t_new - t), t_new
-            if moved <= PROJECTION_DONE:
+            if moved <= DEVIATION_DONE:  # quadratic convergence: the next step would be ~moved²
                 break
         cx, cy, c1x, c1y, _, _ = _piece(coeffs, d1, d2, degree, j, t)
         ex, ey = x - cx, y - cy
@@ -416,13 +419,15 @@ POLISH_STEPS = 12
 #: Polishing stops when the linear model promises to lower the sampled error by less than
 #: this fraction.
 POLISH_GAIN = 1e-4
+#: Trust region of the final polish on the fine sample times (fraction of max(|α|, scale)).
+FINE_WIDTH = 0.1
 #: Golden-section steps solving one linearised minimax step.
 MINIMAX_STEPS = 45
 #: Most candidates per interval (0, polar, model roots).
 MAX_CANDIDATES = 24
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _model(px, py, qx, qy, mx, my, tx, ty, kappa, a):
     """Bracketing model: offset of A(½; a) from the desired curve's osculating parabola at
     the interval's middle, η − κξ²/2 in the (tangent, normal) frame there (mm)."""
@@ -435,7 +440,7 @@ def _model(px, py, qx, qy, mx, my, tx, ty, kappa, a):
     return eta - 0.5 * kappa * xi * xi
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _xy_ok(px, py, qx, qy, a, max_xy):
     if not math.isfinite(max_xy):
         return True
@@ -469,17 +474,49 @@ def _minimax(e, g, width):
 
 
 @njit(cache=True)
+def _polish(alpha, width, limit, max_xy, px, py, qx, qy, lo, hi, coeffs, d1, d2, degree, desired, grid, taus, e, g, e_trial, g_trial):
+    """Minimax steps on the linearised deviations at ``taus`` from ``alpha``, in a trust
+    region ``width`` that shrinks when a step does not lower the sampled error, until the
+    linear model promises less than POLISH_GAIN of it → (α, sampled error); e, g, e_trial,
+    g_trial: work arrays (len(taus),)."""
+    s_alpha = _interval_deviations(px, py, qx, qy, alpha, lo, hi, coeffs, d1, d2, degree, desired, grid, taus, e, g)
+    for _ in range(POLISH_STEPS):
+        step = _minimax(e, g, width)
+        promised = 0.0
+        for l in range(len(e)):
+            promised = max(promised, abs(e[l] + g[l] * step))
+        if s_alpha - promised <= POLISH_GAIN * s_alpha:
+            break
+        trial = min(max(alpha + step, -limit), limit)
+        if trial == alpha or not _xy_ok(px, py, qx, qy, trial, max_xy):
+            width *= 0.25
+            continue
+        s_trial = _interval_deviations(px, py, qx, qy, trial, lo, hi, coeffs, d1, d2, degree, desired, grid, taus, e_trial, g_trial)
+        if s_trial < s_alpha:
+            moved = abs(trial - alpha)
+            alpha, s_alpha = trial, s_trial
+            e, e_trial, g, g_trial = e_trial, e, g_trial, g
+            width = max(2.0 * moved, 0.25 * width)
+            if moved <= 1e-13 * max(abs(alpha), 1e-300):
+                break
+        else:
+            width *= 0.25
+        if width <= 1e-15 * max(abs(alpha), 1e-300):
+            break
+    return alpha, s_alpha
+
+
+@njit(cache=True)
 def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desired, piece_speed, grid, score_taus,
-           taus, limit, max_xy, steps, out_alpha, out_error):
+           coarse_taus, taus, limit, max_xy, steps, out_alpha, out_error):
     """Min-error table increment of every interval, |α| ≤ limit, gantry move ≤ max_xy.
 
     1. bracket: the sign changes (and touching minima) of the bracketing model on a
        multi-scale scan mark the basins; each root is refined by regula falsi;
     2. score the roots and the cartesian (0) and polar (−Δθ) candidates by the normal
        deviations at ``score_taus``;
-    3. polish the best POLISHED by minimax steps on the linearised deviations at ``taus``,
-       in a trust region that shrinks when a step does not lower the sampled error, until
-       the linear model promises less than POLISH_GAIN of the error;
+    3. polish the best POLISHED (``_polish``) on the deviations at ``coarse_taus``, then the
+       better of them on those at ``taus``;
     4. the exact error of the winner; a fixed machine whose sampled error (≈ a lower bound
        of its exact error) does not exceed it is evaluated exactly and kept if better, so no
        interval is worse than the cartesian or polar machine.
@@ -491,6 +528,8 @@ def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desi
     e, g = np.empty(len(taus)), np.empty(len(taus))
     e_score, g_score = np.empty(len(score_taus)), np.empty(len(score_taus))
     e_trial, g_trial = np.empty(len(taus)), np.empty(len(taus))
+    e_coarse, g_coarse = np.empty(len(coarse_taus)), np.empty(len(coarse_taus))
+    e_coarse_trial, g_coarse_trial = np.empty(len(coarse_taus)), np.empty(len(coarse_taus))
     g_scan = SCAN_LINEAR + 2 * SCAN_LOG + 2
     scan = np.empty(g_scan)
     h = np.empty(g_scan)
@@ -561,33 +600,17 @@ def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desi
                 break
             alpha = cand[pick]
             score[pick] = math.inf  # taken
-            s_alpha = _interval_deviations(px, py, qx, qy, alpha, lo, hi, coeffs, d1, d2, degree, desired, grid, taus, e, g)
-            width = 0.5 * max(abs(alpha), scale[i])
-            for _ in range(POLISH_STEPS):
-                step = _minimax(e, g, width)
-                promised = 0.0
-                for l in range(len(e)):
-                    promised = max(promised, abs(e[l] + g[l] * step))
-                if s_alpha - promised <= POLISH_GAIN * s_alpha:
-                    break
-                trial = min(max(alpha + step, -limit), limit)
-                if trial == alpha or not _xy_ok(px, py, qx, qy, trial, max_xy):
-                    width *= 0.25
-                    continue
-                s_trial = _interval_deviations(px, py, qx, qy, trial, lo, hi, coeffs, d1, d2, degree, desired, grid, taus, e_trial, g_trial)
-                if s_trial < s_alpha:
-                    moved = abs(trial - alpha)
-                    alpha, s_alpha = trial, s_trial
-                    e, e_trial, g, g_trial = e_trial, e, g_trial, g
-                    width = max(2.0 * moved, 0.25 * width)
-                    if moved <= 1e-13 * max(abs(alpha), 1e-300):
-                        break
-                else:
-                    width *= 0.25
-                if width <= 1e-15 * max(abs(alpha), 1e-300):
-                    break
+            alpha, s_alpha = _polish(
+                alpha, 0.5 * max(abs(alpha), scale[i]), limit, max_xy, px, py, qx, qy, lo, hi,
+                coeffs, d1, d2, degree, desired, grid, coarse_taus, e_coarse, g_coarse, e_coarse_trial, g_coarse_trial,
+            )
             if s_alpha < best_score:
                 best_alpha, best_score = alpha, s_alpha
+        if math.isfinite(best_score):  # the winner once more on the fine sample times
+            best_alpha, best_score = _polish(
+                best_alpha, FINE_WIDTH * max(abs(best_alpha), scale[i]), limit, max_xy, px, py, qx, qy, lo, hi,
+                coeffs, d1, d2, degree, desired, grid, taus, e, g, e_trial, g_trial,
+            )
         # 4. exact error of the winner against the fixed machines
         if not math.isfinite(best_score):  # nothing feasible: keep the table still
             fwd, bwd = _interval_error(px, py, qx, qy, 0.0, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, steps, actual, values)

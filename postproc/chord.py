@@ -333,6 +333,27 @@ class ChordEvaluator:
             out[lo:hi] = self.take(flat_interval[lo:hi]).errors(flat_alpha[lo:hi])
         return out.reshape(g, n)
 
+    def middle_frame(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Point (table coordinates), unit tangent and signed curvature of the desired path
+        at the middle of every interval, from its pieces, (n, 2), (n, 2), (n,). The middle is
+        the arc-length middle on lines and arcs and the parameter middle of the piece there
+        on other segments (a model's reference point, not an exact quantity)."""
+        pc = self.pieces
+        mid = 0.5 * (self.starts + self.ends)
+        last = np.append(pc.starts[1:], len(pc.a)) - 1
+        piece = np.clip(np.searchsorted(pc.b, mid, side="left"), pc.starts, last)
+        width = pc.b[piece] - pc.a[piece]
+        sigma = np.clip(np.where(width > 0.0, (mid - pc.a[piece]) / np.where(width > 0.0, width, 1.0), 0.5), 0.0, 1.0)
+        basis = np.polynomial.chebyshev.chebvander(2.0 * sigma - 1.0, _CHEB_DEGREE)
+        point = np.einsum("nk,nkd->nd", basis, pc.coeffs[piece])
+        d1 = np.einsum("nk,nkd->nd", basis, pc.d1[piece])
+        d2 = np.einsum("nk,nkd->nd", basis, pc.d2[piece])
+        speed = np.hypot(d1[:, 0], d1[:, 1])
+        safe = np.where(speed > 0.0, speed, 1.0)
+        cross = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]  # curvature is the same in x = 2σ − 1
+        kappa = np.where(speed > 0.0, cross / safe**3, 0.0)
+        return point, d1 / safe[:, None], kappa
+
     @property
     def start_points(self) -> np.ndarray:
         """p_k, (n, 2) table coordinates."""

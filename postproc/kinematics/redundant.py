@@ -33,9 +33,10 @@ OBJECTIVES = ("min-error", "tolerance")
 #: Feasible |α| when the machine sets no C-velocity limit (rad per interval).
 UNLIMITED_ALPHA_RAD = math.pi
 #: The search scores its candidates on the deviations at every SCORE_STRIDE-th interior
-#: sample time and polishes on every DEVIATION_STRIDE-th (the ends have none).
+#: sample time, polishes them on every COARSE_STRIDE-th and the winner on every one (the
+#: ends have none).
 SCORE_STRIDE = 4
-DEVIATION_STRIDE = 1
+COARSE_STRIDE = 2
 #: Intervals searched at once (memory grows with block × candidates × samples).
 CHUNK_INTERVALS = 20000
 #: Largest α grid of the acceleration coupling (per interval).
@@ -81,12 +82,13 @@ def polar_increments(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     return np.angle(np.exp(1j * (np.arctan2(q[:, 1], q[:, 0]) - np.arctan2(p[:, 1], p[:, 0]))))
 
 
-def _natural_scale(evaluator: ChordEvaluator) -> np.ndarray:
-    """Per interval, the α scale of interest: max(|Δθ|, Δs²|κ| / (2 r)) (rad)."""
+def _natural_scale(evaluator: ChordEvaluator, kappa: np.ndarray | None = None) -> np.ndarray:
+    """Per interval, the α scale of interest: max(|Δθ|, Δs²|κ| / (2 r)) (rad); κ at the
+    interval's middle (``ChordEvaluator.middle_frame``) unless given."""
     p, q = evaluator.start_points, evaluator.end_points
     dtheta = np.abs(np.angle(np.exp(1j * (np.arctan2(q[:, 1], q[:, 0]) - np.arctan2(p[:, 1], p[:, 0])))))
     ds = evaluator.ends - evaluator.starts
-    kappa = np.abs(evaluator.contour.curvature(0.5 * (evaluator.starts + evaluator.ends)))
+    kappa = np.abs(evaluator.middle_frame()[2] if kappa is None else kappa)
     r = np.maximum(np.hypot(p[:, 0], p[:, 1]), ds)
     return np.maximum.reduce([dtheta, ds * ds * kappa / (2.0 * r), ds / r * 1e-3])
 
@@ -160,15 +162,14 @@ def _search(evaluator: ChordEvaluator, limit: float, max_xy_step_mm: float | Non
     from .. import _kernels
 
     n = len(evaluator)
-    mid = 0.5 * (evaluator.starts + evaluator.ends)
-    point, tangent, kappa = evaluator.contour.frame(mid)
+    point, tangent, kappa = evaluator.middle_frame()
     pc = evaluator.pieces
     alpha, error = np.empty(n), np.empty(n)
     _kernels.search(
-        evaluator.start_points, evaluator.end_points, np.ascontiguousarray(point - evaluator.center),
-        np.ascontiguousarray(tangent), np.ascontiguousarray(kappa), _natural_scale(evaluator), evaluator._first,
+        evaluator.start_points, evaluator.end_points, point, tangent, kappa, _natural_scale(evaluator, kappa), evaluator._first,
         pc.coeffs, pc.d1, pc.d2, pc.degree, evaluator._desired, pc.speed, evaluator.grid,
-        _interior(evaluator.grid, SCORE_STRIDE), _interior(evaluator.grid, DEVIATION_STRIDE), float(limit),
+        _interior(evaluator.grid, SCORE_STRIDE), _interior(evaluator.grid, COARSE_STRIDE), _interior(evaluator.grid, 1),
+        float(limit),
         math.inf if max_xy_step_mm is None else float(max_xy_step_mm), evaluator.refine_steps, alpha, error,
     )
     return alpha, error
