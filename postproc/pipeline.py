@@ -10,6 +10,7 @@ acceleration and travel limits.
 from __future__ import annotations
 
 import math
+import weakref
 from dataclasses import dataclass, field
 from typing import Callable
 
@@ -20,13 +21,26 @@ from .errors import LimitError, PostprocError
 from .geometry import Part
 from .kinematics import kinematics_for, resolve_redundancy
 
-__all__ = ["ContourPlan", "Plan", "Violation", "plan", "sample_contour", "interval_count"]
+__all__ = [
+    "ContourPlan",
+    "Plan",
+    "Violation",
+    "blocks",
+    "closed_form",
+    "fixed_increments_errors",
+    "interval_count",
+    "plan",
+    "sample_contour",
+]
 
 #: Relative slack when dividing a length by the step, so 1 mm at 0.05 mm is 20, not 21.
 SAMPLING_ROUNDING = 1e-9
 #: Default refusal threshold: a plan with more intervals than this is not attempted
 #: (10⁷ intervals ≈ 14 h of cutting at 5 ms).
 DEFAULT_MAX_INTERVALS = 10_000_000
+#: Intervals per block when planning a contour (chord errors, limit checks): the memory
+#: of planning is the plan's own arrays plus O(PLAN_CHUNK); the numbers do not depend on it.
+PLAN_CHUNK = 100_000
 #: Rapids run this far above the highest contour (mm).
 DEFAULT_CLEARANCE_MM = 0.5
 
@@ -82,23 +96,58 @@ class ContourPlan:
     """The plan of one contour.
 
     s_mm : (N+1,) sample arc lengths
-    points_mm : (N+1, 2) sample points, part coordinates
     alpha_rad : (N,) table rotation per interval (0 on cartesian machines)
     joints : (N+1, J) joint positions at the samples, mm / rad
     chord_error_mm : (N,)
+    table_center_mm : (2,) the machine's table centre (part coordinates)
+
+    ``points_mm`` (N+1, 2), the sample points in part coordinates: for a contour of lines
+    and arcs computed on access (``points_at`` for some of them), not stored, since the
+    contour and ``s_mm`` determine it exactly; stored for other contours.
     """
 
     index: int
     contour: object
     s_mm: np.ndarray
-    points_mm: np.ndarray
     alpha_rad: np.ndarray
     joints: np.ndarray
     chord_error_mm: np.ndarray
+    table_center_mm: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    #: the sample points when they cannot be recomputed exactly piecewise (see ``points_at``)
+    stored_points_mm: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def intervals(self) -> int:
         return len(self.s_mm) - 1
+
+    def points_at(self, index=slice(None)) -> np.ndarray:
+        """Sample points ``s_mm[index]`` (a slice or an index array) in part coordinates,
+        (m, 2) mm, the numbers the plan was made from: for a contour of lines and arcs
+        recomputed (the table-coordinate points plus the table centre, the same
+        arithmetic), for other contours the stored points."""
+        if self.stored_points_mm is not None:
+            return self.stored_points_mm[index]
+        center = self.table_center_mm
+        return (self.contour.point(self.s_mm[index]) - center) + center
+
+    @property
+    def points_mm(self) -> np.ndarray:
+        """(N+1, 2) sample points, part coordinates (recomputed on each access for a
+        contour of lines and arcs)."""
+        return self.points_at()
+
+
+def blocks(n: int, size: int | None = None):
+    """(lo, hi) ranges covering 0..n in order, each of ``size`` (default ``PLAN_CHUNK``) to
+    2·size − 1 items (a short remainder joins the last block, so a contour longer than one
+    block is never evaluated in a tiny piece); one empty range for n = 0."""
+    size = max(1, PLAN_CHUNK if size is None else int(size))
+    if n <= 0:
+        yield 0, 0
+        return
+    count = max(1, n // size)
+    for i in range(count):
+        yield i * size, (n if i == count - 1 else (i + 1) * size)
 
 
 @dataclass(frozen=True, eq=False)
@@ -108,7 +157,9 @@ class Plan:
     Per-interval arrays (n = total intervals): ``contour``, ``k``, ``s_mm`` (start arc
     length), ``t_s`` (start time of cutting, rapids excluded), ``chord_error_mm``,
     ``alpha_rad``, ``joints`` (n, J) at the interval starts, ``joint_velocities`` (n, J)
-    in mm/s and rad/s.
+    in mm/s and rad/s. They are concatenated from ``contours`` on access and kept only
+    while the caller holds them (a weak cache), so a plan of 10⁷ intervals does not carry
+    copies of its own arrays; keep a reference when reading one many times.
     """
 
     part: Part
@@ -140,11 +191,16 @@ class Plan:
     def intervals(self) -> int:
         return sum(c.intervals for c in self.contours)
 
-    def _concat(self, name: str, build: Callable) -> np.ndarray:
-        if name not in self._cache:
+    def _concat(self, name: str, build: Callable, columns: int | None = None) -> np.ndarray:
+        ref = self._cache.get(name)
+        array = ref() if ref is not None else None
+        if array is None:
             parts = [build(c) for c in self.contours]
-            self._cache[name] = np.concatenate(parts) if parts else np.empty(0)
-        return self._cache[name]
+            array = np.concatenate(parts) if parts else np.empty(0)
+            if columns is not None:
+                array = array.reshape(-1, columns)
+            self._cache[name] = weakref.ref(array)
+        return array
 
     @property
     def contour(self) -> np.ndarray:
@@ -172,12 +228,12 @@ class Plan:
 
     @property
     def joints(self) -> np.ndarray:
-        return self._concat("joints", lambda c: c.joints[:-1]).reshape(-1, len(self.joint_names))
+        return self._concat("joints", lambda c: c.joints[:-1], len(self.joint_names))
 
     @property
     def joint_velocities(self) -> np.ndarray:
-        return self._concat("joint_velocities", lambda c: np.diff(c.joints, axis=0) / self.period_s).reshape(
-            -1, len(self.joint_names)
+        return self._concat(
+            "joint_velocities", lambda c: np.diff(c.joints, axis=0) / self.period_s, len(self.joint_names)
         )
 
     @property
@@ -193,34 +249,115 @@ class Plan:
 
 
 def _check_limits(machine, index: int, joints: np.ndarray, period_s: float) -> list[Violation]:
-    """Every velocity, acceleration (from rest at both ends) and travel violation."""
-    out: list[Violation] = []
-    velocity = np.diff(joints, axis=0) / period_s
+    """Every velocity, acceleration (from rest at both ends) and travel violation, in the
+    order joint by joint, then velocity, acceleration, travel, then sample; checked in
+    blocks of ``PLAN_CHUNK`` samples (the same numbers as one pass over the contour)."""
+    names = machine.joint_names
+    found = {(name, kind): [] for name in names for kind in ("velocity", "acceleration", "travel")}
+    n = len(joints) - 1  # intervals
     zero = np.zeros((1, joints.shape[1]))
-    acceleration = np.diff(np.vstack([zero, velocity, zero]), axis=0) / period_s
-    for j, name in enumerate(machine.joint_names):
+    for lo, hi in blocks(n + 1):  # samples lo..hi-1: accelerations; intervals lo..min(hi, n)-1: velocities
+        # velocities of intervals lo-1 .. hi-1 (those that exist), padded with rest outside
+        first, last = max(lo - 1, 0), min(hi, n)
+        velocity = np.diff(joints[first : last + 1], axis=0) / period_s
+        padded = np.vstack([zero] * (lo == 0) + [velocity] + [zero] * (hi == n + 1))
+        acceleration = np.diff(padded, axis=0) / period_s  # samples lo .. hi-1
+        own = velocity[lo - first :]  # intervals lo .. last-1
+        for j, name in enumerate(names):
+            axis = machine.axes[name]
+            for kind, value, limit in (
+                ("velocity", np.abs(own[:, j]), axis.max_velocity),
+                ("acceleration", np.abs(acceleration[:, j]), axis.max_acceleration),
+            ):
+                for k in np.flatnonzero(value > limit * (1.0 + 1e-12)):
+                    found[name, kind].append((lo + int(k), value[k], limit))
+            if axis.travel is not None:
+                low, high = axis.travel
+                if machine.kinematics == "polar" and name == "X":
+                    low = max(low, 0.0)
+                pos = joints[lo:hi, j]
+                for k in np.flatnonzero((pos < low) | (pos > high)):
+                    found[name, "travel"].append((lo + int(k), pos[k], low if pos[k] < low else high))
+    out: list[Violation] = []
+    for name in names:
         axis = machine.axes[name]
         unit = axis.unit
-        checks = [
-            ("velocity", np.abs(velocity[:, j]), axis.max_velocity, f"{unit}/s"),
-            ("acceleration", np.abs(acceleration[:, j]), axis.max_acceleration, f"{unit}/s^2"),
-        ]
-        for kind, value, limit, shown in checks:
-            for k in np.flatnonzero(value > limit * (1.0 + 1e-12)):
-                out.append(
-                    Violation(name, kind, index, int(k), float(axis.to_display(value[k])), float(axis.to_display(limit)), shown)
-                )
-        if axis.travel is not None:
-            lo, hi = axis.travel
-            if machine.kinematics == "polar" and name == "X":
-                lo = max(lo, 0.0)
-            pos = joints[:, j]
-            for k in np.flatnonzero((pos < lo) | (pos > hi)):
-                bound = lo if pos[k] < lo else hi
-                out.append(
-                    Violation(name, "travel", index, int(k), float(axis.to_display(pos[k])), float(axis.to_display(bound)), unit)
-                )
+        shown = {"velocity": f"{unit}/s", "acceleration": f"{unit}/s^2", "travel": unit}
+        for kind in ("velocity", "acceleration", "travel"):
+            for k, value, bound in found[name, kind]:
+                out.append(Violation(name, kind, index, k, float(axis.to_display(value)), float(axis.to_display(bound)), shown[kind]))
     return out
+
+
+def closed_form(contour) -> bool:
+    """True when every segment is a line or an arc: then its points (and the chord errors
+    of its intervals) are exact per sample, whatever the number of samples evaluated at
+    once. A spline's arc-length inversion iterates over all samples of a call together,
+    so its points depend (to rounding) on which samples share a call: such contours are
+    evaluated whole, as one call."""
+    return all(seg.kind in ("line", "arc") for seg in contour.segments)
+
+
+def fixed_increments_errors(contour, s: np.ndarray, kinematics, center) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Table points, increments and chord errors of one contour on a machine whose
+    increments the kinematics fix (cartesian: 0, polar: −Δθ).
+
+    contour : Contour;  s : (N+1,) sample arc lengths;  kinematics : Kinematics
+    center : (2,) float, mm, the table centre
+    Returns table_points (N+1, 2) mm, alpha (N,) rad, errors (N,) mm.
+
+    A contour of lines and arcs (``closed_form``) is evaluated in ``blocks`` of
+    ``PLAN_CHUNK`` intervals, each interval's error depending only on its own samples and
+    increment: the same numbers as one evaluator over the contour, with O(PLAN_CHUNK) work
+    memory. Other contours are one evaluator (as before). The increments are one pass over
+    the contour (the polar angle is unwrapped along it).
+    """
+    center = np.asarray(center, dtype=np.float64)
+    if not closed_form(contour):
+        evaluator = ChordEvaluator(contour, s, center)
+        alpha = kinematics.increments(evaluator.points)
+        return evaluator.points, alpha, evaluator.errors(alpha)
+    n = len(s) - 1
+    table_points = np.empty((n + 1, 2))
+    for lo, hi in blocks(n + 1):
+        table_points[lo:hi] = contour.point(s[lo:hi]) - center  # as ChordEvaluator.points
+    alpha = kinematics.increments(table_points)
+    errors = np.empty(n)
+    # at least 2 intervals per evaluator: numpy takes other paths for a single interval
+    # (its errors differ from the same interval's in a larger call by rounding)
+    for lo, hi in blocks(n, max(2, PLAN_CHUNK)):
+        if hi > lo:
+            errors[lo:hi] = ChordEvaluator(contour, s[lo : hi + 1], center).errors(alpha[lo:hi])
+    return table_points, alpha, errors
+
+
+def _plan_contour(contour, s: np.ndarray, machine, kinematics, center: np.ndarray, tolerance: float, phi_start: float):
+    """Increments, chord errors and joints of one contour → (table points, alpha, errors,
+    joints).
+
+    Cartesian and polar machines: ``fixed_increments_errors`` (in blocks). The redundant
+    machine's search couples the intervals of a contour (acceleration limit, from rest to
+    rest) and runs on it whole.
+    """
+    period = machine.sampling_period_s
+    if machine.kinematics == "redundant":
+        evaluator = ChordEvaluator(contour, s, center)
+        table_points = evaluator.points
+        c_axis = machine.axes["C"]
+        result = resolve_redundancy(
+            evaluator,
+            max_alpha_rad=c_axis.max_velocity * period,
+            objective=machine.redundancy,
+            tolerance_mm=tolerance,
+            max_alpha_step_rad=c_axis.max_acceleration * period * period,
+            max_xy_step_mm=min(machine.axes["X"].max_velocity, machine.axes["Y"].max_velocity) * period,
+        )
+        alpha, errors = result.alpha_rad, result.chord_error_mm
+        del evaluator, result
+    else:
+        table_points, alpha, errors = fixed_increments_errors(contour, s, kinematics, center)
+    joints = kinematics.inverse(table_points, alpha, center, start_angle_rad=phi_start)
+    return table_points, alpha, errors, joints
 
 
 def plan(
@@ -280,26 +417,14 @@ def plan(
     phi_start = 0.0
     for index, contour in enumerate(part.contours):
         s = sample_segments(contour, segment_feed[index], period) if auto else sample_contour(contour, feed, period)
-        evaluator = ChordEvaluator(contour, s, center)
-        table_points = evaluator.points
-        if machine.kinematics == "redundant":
-            c_axis = machine.axes["C"]
-            result = resolve_redundancy(
-                evaluator,
-                max_alpha_rad=c_axis.max_velocity * period,
-                objective=machine.redundancy,
-                tolerance_mm=tolerance,
-                max_alpha_step_rad=c_axis.max_acceleration * period * period,
-                max_xy_step_mm=min(machine.axes["X"].max_velocity, machine.axes["Y"].max_velocity) * period,
-            )
-            alpha, errors = result.alpha_rad, result.chord_error_mm
-        else:
-            alpha = kinematics.increments(table_points)
-            errors = evaluator.errors(alpha)
-        joints = kinematics.inverse(table_points, alpha, center, start_angle_rad=phi_start)
+        table_points, alpha, errors, joints = _plan_contour(contour, s, machine, kinematics, center, tolerance, phi_start)
         if machine.kinematics == "redundant":
             phi_start = float(joints[-1, 2])  # the next contour starts where the table stopped
-        contour_plans.append(ContourPlan(index, contour, s, table_points + center, alpha, joints, errors))
+        # the points of a contour of lines and arcs are recomputed when needed (exactly);
+        # others' are kept, as computed in one call
+        stored = None if closed_form(contour) else table_points + center
+        del table_points
+        contour_plans.append(ContourPlan(index, contour, s, alpha, joints, errors, center, stored))
         violations.extend(_check_limits(machine, index, joints, period))
         if progress is not None:
             progress(index + 1, len(part.contours))
