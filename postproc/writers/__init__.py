@@ -8,15 +8,19 @@ import re
 from pathlib import Path
 
 from ._atomic import atomic_open
-from .blocks import block_header, block_rows
-from .gcode import program_lines, quantization_bound_mm
+from .blocks import block_chunks, block_header, block_rows
+from .gcode import program_chunks, program_lines, quantization_bound_mm
 from .report import SCHEMA, report_dict, segment_table
 
 __all__ = [
     "FORMATS",
     "SCHEMA",
     "atomic_open",
+    "block_chunks",
+    "block_header",
+    "block_rows",
     "output_stem",
+    "program_chunks",
     "program_lines",
     "quantization_bound_mm",
     "report_dict",
@@ -47,12 +51,12 @@ def write_outputs(plan, outdir, stem: str | None = None, formats=("ngc", "csv", 
         path = outdir / f"{stem}{FORMATS[kind]}"
         with atomic_open(path) as handle:
             if kind == "ngc":
-                for line in program_lines(plan, title=stem):
-                    handle.write(line + "\n")
+                for chunk in program_chunks(plan, title=stem):
+                    handle.write(chunk)
             elif kind == "csv":
-                writer = csv.writer(handle, lineterminator="\n")
-                writer.writerow(block_header(plan))
-                writer.writerows(block_rows(plan))
+                csv.writer(handle, lineterminator="\n").writerow(block_header(plan))
+                for chunk in block_chunks(plan):
+                    handle.write(chunk)
             elif kind == "json":
                 json.dump(report_dict(plan), handle, indent=2, allow_nan=False)
                 handle.write("\n")

@@ -1,12 +1,20 @@
-"""Velocity blocks (CSV): one row per sampling interval (DESIGN §7)."""
+"""Velocity blocks (CSV): one row per sampling interval (DESIGN §7).
+
+Rows are formatted ``WRITE_CHUNK`` at a time with one printf-style row template (see
+``postproc.writers.gcode``): the same text as formatting every value on its own.
+"""
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 
-from .gcode import _fmt
+from ..pipeline import blocks
+from . import gcode
+from .gcode import _zero, format_rows
 
-__all__ = ["block_header", "block_rows"]
+__all__ = ["block_chunks", "block_header", "block_rows"]
 
 
 def block_header(plan) -> list[str]:
@@ -20,24 +28,43 @@ def block_header(plan) -> list[str]:
     )
 
 
-def block_rows(plan, decimals: int = 9):
-    """Yield CSV rows (lists of strings), contour by contour."""
+def block_chunks(plan, decimals: int = 9):
+    """Yield the CSV rows (no header) as text chunks of at most ``WRITE_CHUNK`` lines.
+
+    Columns: contour, k, t (s, 6 decimals), s (mm), joints at the interval start and joint
+    velocities (display units, ``decimals``, minus zero written as zero), chord error (mm,
+    6 significant decimals in exponent form)."""
     period = plan.period_s
+    axes = [plan.machine.axes[name] for name in plan.joint_names]
+    joint_count = len(axes)
+    fixed = f"%.{decimals}f"
+    # a joint or velocity field that printed as minus zero: a comma, "-0.000…" with exactly
+    # ``decimals`` decimals, and the end of the field (the t, s and error columns are never
+    # negative, and the error column's exponent form never ends a field after its digits)
+    negative_zero = f",-{_zero(decimals)}"
+    minus_zero = re.compile(rf",-({re.escape(_zero(decimals))})(?=[,\n])")
     t0 = 0.0
     for cp in plan.contours:
         n = cp.intervals
-        joints = cp.joints[:-1].copy()
-        velocity = np.diff(cp.joints, axis=0) / period
-        for j, name in enumerate(plan.joint_names):
-            axis = plan.machine.axes[name]
-            joints[:, j] = axis.to_display(joints[:, j])
-            velocity[:, j] = axis.to_display(velocity[:, j])
-        t = t0 + np.arange(n) * period
-        t0 += n * period
-        for k in range(n):
-            yield (
-                [str(cp.index), str(k), f"{t[k]:.6f}", f"{cp.s_mm[k]:.{decimals}f}"]
-                + [_fmt(v, decimals) for v in joints[k]]
-                + [_fmt(v, decimals) for v in velocity[k]]
-                + [f"{cp.chord_error_mm[k]:.6e}"]
+        template = f"{cp.index},%d,%.6f,{fixed}," + ",".join([fixed] * (2 * joint_count)) + ",%.6e\n"
+        for lo, hi in blocks(n, gcode.WRITE_CHUNK):
+            if hi == lo:
+                continue
+            joints = cp.joints[lo:hi]
+            velocity = np.diff(cp.joints[lo : hi + 1], axis=0) / period
+            columns = (
+                [np.arange(lo, hi, dtype=np.float64), t0 + np.arange(lo, hi) * period, cp.s_mm[lo:hi]]
+                + [axis.to_display(joints[:, j]) for j, axis in enumerate(axes)]
+                + [axis.to_display(velocity[:, j]) for j, axis in enumerate(axes)]
+                + [cp.chord_error_mm[lo:hi]]
             )
+            text = format_rows(template, columns)
+            yield minus_zero.sub(r",\1", text) if negative_zero in text else text
+        t0 += n * period
+
+
+def block_rows(plan, decimals: int = 9):
+    """Yield CSV rows (lists of strings), contour by contour."""
+    for chunk in block_chunks(plan, decimals):
+        for line in chunk.split("\n")[:-1]:
+            yield line.split(",")

@@ -1,4 +1,12 @@
-"""LinuxCNC RS274NGC program: one inverse-time G1 block per sampling interval (DESIGN §7)."""
+"""LinuxCNC RS274NGC program: one inverse-time G1 block per sampling interval (DESIGN §7).
+
+The blocks are formatted ``WRITE_CHUNK`` rows at a time: one printf-style template per row
+(``"G1 X%.6f Y%.6f F12000.000\\n"``) repeated over the chunk and applied to the chunk's
+values in one ``%`` operation, so the formatting runs in C, not once per value in Python.
+``%.6f`` and ``f"{v:.6f}"`` are the same conversion (correctly rounded decimal), and a joint
+word that rounds to "-0.000000" is written "0.000000" (``_fmt``), so the text is the same as
+formatting every value on its own.
+"""
 
 from __future__ import annotations
 
@@ -7,8 +15,14 @@ import math
 import numpy as np
 
 from .. import __version__
+from ..pipeline import blocks
 
-__all__ = ["program_lines", "quantization_bound_mm"]
+__all__ = ["WRITE_CHUNK", "program_chunks", "program_lines", "quantization_bound_mm"]
+
+#: Rows (blocks of the program, lines of the CSV) formatted at once: bounds the writers'
+#: memory (≈ 15 MB per chunk of CSV: values, text); the text does not depend on it, and
+#: the speed hardly does above ~10⁴ rows (the float conversions dominate).
+WRITE_CHUNK = 20_000
 
 
 def _fmt(value: float, decimals: int) -> str:
@@ -16,6 +30,45 @@ def _fmt(value: float, decimals: int) -> str:
     if text.startswith("-") and float(text) == 0.0:
         text = text[1:]
     return text
+
+
+def _zero(decimals: int) -> str:
+    """How 0 prints with ``decimals`` fixed decimals ("0.000000"; "0" for none)."""
+    return "0." + "0" * decimals if decimals > 0 else "0"
+
+
+def format_rows(template: str, columns, strip: tuple = ()) -> str:
+    """``template`` (printf style, one row, ending in a newline) applied to every row of
+    ``columns`` (equal-length float arrays, one per ``%`` conversion), as one string.
+
+    strip : ``(prefix, decimals)`` pairs: where ``prefix`` is followed by a value that
+        printed as minus zero at those decimals ("-0.000000"), the minus is dropped, as
+        ``_fmt`` does. The prefix must mark exactly the fields meant (a word letter
+        " X", a delimiter plus a lookahead is the caller's business), and every such field
+        must have exactly ``decimals`` decimals (so "-0.000000" is the whole field).
+    """
+    m = len(columns[0]) if columns else 0
+    if m == 0:
+        return ""
+    values = np.column_stack([np.asarray(c, dtype=np.float64) for c in columns]).ravel().tolist()
+    text = (template * m) % tuple(values)
+    for prefix, decimals in strip:
+        zero = _zero(decimals)
+        text = text.replace(f"{prefix}-{zero}", f"{prefix}{zero}")
+    return text
+
+
+def _max_radius_mm(plan) -> float:
+    """Largest distance of a sample point from the table centre (mm), cached on the plan."""
+    if "max_radius_mm" not in plan._cache:
+        radius = 0.0
+        center = plan.machine.table_center_mm
+        for cp in plan.contours:
+            for lo, hi in blocks(len(cp.s_mm)):
+                if hi > lo:
+                    radius = max(radius, float(np.hypot(*(cp.points_at(slice(lo, hi)) - center).T).max()))
+        plan._cache["max_radius_mm"] = radius
+    return plan._cache["max_radius_mm"]
 
 
 def quantization_bound_mm(plan) -> float:
@@ -26,23 +79,21 @@ def quantization_bound_mm(plan) -> float:
     linear = [n for n in plan.joint_names if not plan.machine.axes[n].rotary]
     bound = unit * math.sqrt(len(linear))
     if "C" in plan.joint_names:
-        radius = max((float(np.hypot(*(c.points_mm - plan.machine.table_center_mm).T).max()) for c in plan.contours), default=0.0)
-        bound += math.radians(unit) * radius
+        bound += math.radians(unit) * (_max_radius_mm(plan) if plan.contours else 0.0)
     return bound
 
 
-def _joint_words(plan, joints: np.ndarray) -> list[str]:
-    """Joint rows (n, J) in mm / rad → "X… Y… C…" strings, C in degrees (unwrapped)."""
-    decimals = plan.machine.decimals
-    columns = []
-    for j, name in enumerate(plan.joint_names):
-        values = np.degrees(joints[:, j]) if plan.machine.axes[name].rotary else joints[:, j]
-        columns.append([f"{name}{_fmt(v, decimals)}" for v in values])
-    return [" ".join(words) for words in zip(*columns)]
+def _display_columns(plan, joints: np.ndarray) -> list[np.ndarray]:
+    """Joint rows (m, J) in mm / rad → one column per joint, C in degrees (unwrapped)."""
+    return [
+        np.degrees(joints[:, j]) if plan.machine.axes[name].rotary else joints[:, j]
+        for j, name in enumerate(plan.joint_names)
+    ]
 
 
-def program_lines(plan, title: str = "part"):
-    """Yield the program's lines (no newlines)."""
+def program_chunks(plan, title: str = "part"):
+    """Yield the program as text chunks (whole lines, each ending in a newline), at most
+    ``WRITE_CHUNK`` motion blocks per chunk."""
     machine = plan.machine
     period = machine.sampling_period_s
     inverse_time_f = 60.0 / period  # G93: F = 1/T in 1/min
@@ -50,23 +101,34 @@ def program_lines(plan, title: str = "part"):
     z_levels = [c.contour.z_mm for c in plan.contours] or [0.0]
     safe_z = max(z_levels) + plan.clearance_mm
     plunge_f = plan.feed_mm_s * 60.0
-    yield f"(postproc {__version__}: {title} on {machine.name}, {machine.kinematics} kinematics)"
-    yield (
-        f"(feed {plan.feed_mm_s:g} mm/s, sampling period {period * 1e3:g} ms, "
-        f"{plan.intervals} intervals, cutting time {plan.cycle_time_s:.3f} s)"
-    )
-    yield f"(joint words rounded to {decimals} decimals: path error <= {quantization_bound_mm(plan):.3g} mm)"
-    yield "G21 G90 G17 G94 G40 G49"
-    yield f"G0 Z{_fmt(safe_z, decimals)}"
+    words = "".join(f" {name}%.{decimals}f" for name in plan.joint_names)
+    strip = tuple((f" {name}", decimals) for name in plan.joint_names)
+    rapid = f"G0{words}\n"
+    block = f"G1{words} F{_fmt(inverse_time_f, 3)}\n"
+    yield "\n".join(
+        [
+            f"(postproc {__version__}: {title} on {machine.name}, {machine.kinematics} kinematics)",
+            f"(feed {plan.feed_mm_s:g} mm/s, sampling period {period * 1e3:g} ms, "
+            f"{plan.intervals} intervals, cutting time {plan.cycle_time_s:.3f} s)",
+            f"(joint words rounded to {decimals} decimals: path error <= {quantization_bound_mm(plan):.3g} mm)",
+            "G21 G90 G17 G94 G40 G49",
+            f"G0 Z{_fmt(safe_z, decimals)}",
+        ]
+    ) + "\n"
     for cp in plan.contours:
-        words = _joint_words(plan, cp.joints)
-        yield f"(contour {cp.index}: {cp.intervals} intervals, length {cp.contour.length:.6f} mm)"
-        yield f"G0 {words[0]}"
-        yield f"G1 Z{_fmt(cp.contour.z_mm, decimals)} F{_fmt(plunge_f, 3)}"
-        yield "G93"
-        f_word = f" F{_fmt(inverse_time_f, 3)}"
-        for line in words[1:]:
-            yield f"G1 {line}{f_word}"
-        yield "G94"
-        yield f"G0 Z{_fmt(safe_z, decimals)}"
-    yield "M2"
+        yield (
+            f"(contour {cp.index}: {cp.intervals} intervals, length {cp.contour.length:.6f} mm)\n"
+            + format_rows(rapid, _display_columns(plan, cp.joints[:1]), strip)
+            + f"G1 Z{_fmt(cp.contour.z_mm, decimals)} F{_fmt(plunge_f, 3)}\nG93\n"
+        )
+        for lo, hi in blocks(cp.intervals, WRITE_CHUNK):  # the blocks end at samples 1..N
+            if hi > lo:
+                yield format_rows(block, _display_columns(plan, cp.joints[1 + lo : 1 + hi]), strip)
+        yield f"G94\nG0 Z{_fmt(safe_z, decimals)}\n"
+    yield "M2\n"
+
+
+def program_lines(plan, title: str = "part"):
+    """Yield the program's lines (no newlines)."""
+    for chunk in program_chunks(plan, title):
+        yield from chunk.split("\n")[:-1]
