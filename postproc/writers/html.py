@@ -13,7 +13,11 @@ Two layers, so the numbers can be checked apart from the drawing:
   with the axis limits.
 - :func:`render_html` draws them (lines of more than ``MAX_PLOT_POINTS`` points are
   thinned by a min/max envelope that keeps every extreme, so the peak chord error is
-  always drawn) and lays out the page, the segment and violation tables.
+  always drawn; the path of more than ``MAX_PLOT_POINTS`` intervals is drawn as that many
+  groups, each coloured by its worst interval) and lays out the page, the segment and
+  violation tables. The thinned points (:class:`PlotData`) come from :func:`plot_data`,
+  which makes the same points as thinning :func:`figure_data` but contour by contour and
+  in blocks, so a plan of 10⁷ intervals is drawn without its full-resolution arrays.
 
 Every figure element carries ``data-`` attributes with the series it shows and their
 maxima, and every SVG line group an ``id`` (``chord-cartesian``, ``velocity-X`` …).
@@ -34,10 +38,13 @@ from .report import report_dict
 __all__ = [
     "FigureData",
     "MAX_PLOT_POINTS",
+    "PlotData",
     "MAX_TABLE_ROWS",
     "REDUNDANT_COMPARISON_MAX_INTERVALS",
     "envelope_indices",
     "figure_data",
+    "plot_data",
+    "thin_figure_data",
     "allowable_cycle_time_s",
     "render_html",
     "segment_feeds",
@@ -87,29 +94,36 @@ class FigureData:
     notes: list = field(default_factory=list)
 
 
-def _other_errors(plan, kinematics: str, redundant_max_intervals: int) -> tuple[np.ndarray | None, str | None]:
-    """Chord errors of ``kinematics`` on the plan's own samples, or (None, why not)."""
+def _other_errors_of(plan, cp, kinematics: str, max_alpha: float) -> np.ndarray:
+    """Chord errors of ``kinematics`` on the samples of one contour plan, (N,) mm."""
     from ..chord import ChordEvaluator
-    from ..kinematics import Polar, resolve_redundancy
+    from ..kinematics import Cartesian, Polar, resolve_redundancy
+    from ..pipeline import fixed_increments_errors
 
-    if kinematics == "redundant" and plan.intervals > redundant_max_intervals:
-        return None, (
-            f"redundant (XYC) comparison omitted: {plan.intervals} intervals, more than "
-            f"{redundant_max_intervals} for the redundancy search"
-        )
     center = np.asarray(plan.machine.table_center_mm, dtype=np.float64)
+    if kinematics == "redundant":
+        return resolve_redundancy(ChordEvaluator(cp.contour, cp.s_mm, center), max_alpha_rad=max_alpha).chord_error_mm
+    fixed = Cartesian() if kinematics == "cartesian" else Polar()
+    return fixed_increments_errors(cp.contour, cp.s_mm, fixed, center)[2]
+
+
+def _comparisons(plan, compare: bool, redundant_max_intervals: int) -> tuple[list, list, float]:
+    """The other kinematics to evaluate (in ``KINEMATICS_ORDER``), the notes on those
+    left out, and the C-velocity bound of the redundant search (rad per interval)."""
+    names, notes = [], []
+    for kinematics in KINEMATICS_ORDER if compare else ():
+        if kinematics == plan.kinematics:
+            continue
+        if kinematics == "redundant" and plan.intervals > redundant_max_intervals:
+            notes.append(
+                f"redundant (XYC) comparison omitted: {plan.intervals} intervals, more than "
+                f"{redundant_max_intervals} for the redundancy search"
+            )
+            continue
+        names.append(kinematics)
     c_axis = plan.machine.axes.get("C")
     max_alpha = c_axis.max_velocity * plan.period_s if c_axis is not None else math.inf
-    parts = []
-    for cp in plan.contours:
-        evaluator = ChordEvaluator(cp.contour, cp.s_mm, center)
-        if kinematics == "cartesian":
-            parts.append(evaluator.errors(np.zeros(cp.intervals)))
-        elif kinematics == "polar":
-            parts.append(evaluator.errors(Polar().increments(evaluator.points)))
-        else:
-            parts.append(resolve_redundancy(evaluator, max_alpha_rad=max_alpha).chord_error_mm)
-    return (np.concatenate(parts) if parts else np.empty(0)), None
+    return names, notes, max_alpha
 
 
 def figure_data(plan, *, compare: bool = True, redundant_max_intervals: int = REDUNDANT_COMPARISON_MAX_INTERVALS) -> FigureData:
@@ -128,24 +142,19 @@ def figure_data(plan, *, compare: bool = True, redundant_max_intervals: int = RE
     offset = 0.0
     for cp in plan.contours:
         m = cp.intervals
-        segments[start : start + m, 0] = cp.points_mm[:-1]
-        segments[start : start + m, 1] = cp.points_mm[1:]
+        points = cp.points_mm
+        segments[start : start + m, 0] = points[:-1]
+        segments[start : start + m, 1] = points[1:]
         s_part[start : start + m] = offset + cp.s_mm[:-1]
         offset += float(cp.s_mm[-1])
         start += m
     errors = np.asarray(plan.chord_error_mm, dtype=np.float64)
 
     chord = {plan.kinematics: errors}
-    notes = []
-    if compare:
-        for kinematics in KINEMATICS_ORDER:
-            if kinematics == plan.kinematics:
-                continue
-            values, why = _other_errors(plan, kinematics, redundant_max_intervals)
-            if values is None:
-                notes.append(why)
-            else:
-                chord[kinematics] = values
+    others, notes, max_alpha = _comparisons(plan, compare, redundant_max_intervals)
+    for kinematics in others:
+        parts = [_other_errors_of(plan, cp, kinematics, max_alpha) for cp in plan.contours]
+        chord[kinematics] = np.concatenate(parts) if parts else np.empty(0)
     chord = {k: chord[k] for k in KINEMATICS_ORDER if k in chord}
 
     # joints per sample, contour after contour, a NaN row between contours breaks the lines
@@ -164,29 +173,26 @@ def figure_data(plan, *, compare: bool = True, redundant_max_intervals: int = RE
     pos = np.vstack(positions[:-1]) if positions else np.empty((0, joint_count))
     vel = np.vstack(velocities[:-1]) if velocities else np.empty((0, joint_count))
 
-    position, velocity, travel, vmax, units = {}, {}, {}, {}, {}
+    position, velocity = {}, {}
     for j, name in enumerate(plan.joint_names):
         axis = plan.machine.axes[name]
         position[name] = axis.to_display(pos[:, j])
         velocity[name] = axis.to_display(vel[:, j])
-        units[name] = axis.unit
-        vmax[name] = float(axis.to_display(axis.max_velocity))
-        bounds = axis.travel_display
-        if bounds is not None and plan.kinematics == "polar" and name == "X":
-            bounds = (max(bounds[0], 0.0), bounds[1])  # polar X commands r >= 0
-        travel[name] = None if bounds is None else (float(bounds[0]), float(bounds[1]))
+    travel, vmax, units = _axes_info(plan)
     return FigureData(segments, errors, s_part, chord, time_s, position, velocity, travel, vmax, units, notes)
 
 
 # ----------------------------------------------------------------------------- drawing
 
 
-def envelope_indices(y: np.ndarray, max_points: int = MAX_PLOT_POINTS) -> np.ndarray:
-    """Indices of ``y`` to draw: all when ``len(y) <= max_points``, else per bucket the
-    first, minimum, maximum and last index (sorted), so every extreme is kept.
+def envelope_indices(y: np.ndarray, max_points: int | None = None) -> np.ndarray:
+    """Indices of ``y`` to draw: all when ``len(y) <= max_points`` (default
+    ``MAX_PLOT_POINTS``), else per bucket the first, minimum, maximum and last index
+    (sorted), so every extreme is kept.
 
     y : (n,) float (NaN allowed: a bucket keeps its NaN so broken lines stay broken)
     """
+    max_points = MAX_PLOT_POINTS if max_points is None else max_points
     y = np.asarray(y, dtype=np.float64)
     n = len(y)
     if n <= max_points:
@@ -201,6 +207,228 @@ def envelope_indices(y: np.ndarray, max_points: int = MAX_PLOT_POINTS) -> np.nda
     keep.append(starts + np.array([np.argmin(filled[a:b]) for a, b in zip(edges[:-1], edges[1:])]))
     nan = np.flatnonzero(np.isnan(y))
     return np.unique(np.concatenate(keep + [nan]))
+
+
+class _Envelope:
+    """``envelope_indices`` of a long series fed in consecutive chunks: the same points
+    (x[keep], y[keep]) with memory for the kept points only.
+
+    n : total length of the series, known in advance (it fixes the buckets)
+    """
+
+    def __init__(self, n: int, max_points: int | None = None):
+        max_points = MAX_PLOT_POINTS if max_points is None else max_points
+        self.n, self.offset = n, 0
+        self.full = n <= max_points
+        self.parts: list = []  # (index, x, y) arrays of kept points
+        if not self.full:
+            buckets = max(1, max_points // 4)
+            self.edges = np.linspace(0, n, buckets + 1).astype(np.int64)
+            self.high = [None] * buckets  # per bucket (filled value, index, x, y) of its max
+            self.low = [None] * buckets
+
+    def add(self, x: np.ndarray, y: np.ndarray) -> None:
+        x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
+        lo = self.offset
+        hi = lo + len(y)
+        self.offset = hi
+        if len(y) == 0:
+            return
+        index = np.arange(lo, hi)
+        if self.full:
+            self.parts.append((index, x, y))
+            return
+        edges = self.edges
+        fixed = np.concatenate([edges[:-1], edges[1:] - 1])
+        fixed = fixed[(fixed >= lo) & (fixed < hi)]
+        nan = np.flatnonzero(np.isnan(y))
+        pick = np.concatenate([fixed - lo, nan])
+        self.parts.append((index[pick], x[pick], y[pick]))
+        first = int(np.searchsorted(edges, lo, side="right")) - 1
+        last = int(np.searchsorted(edges, hi - 1, side="right")) - 1
+        for b in range(first, last + 1):
+            a, e = max(int(edges[b]), lo) - lo, min(int(edges[b + 1]), hi) - lo
+            piece = y[a:e]
+            for store, fill, better in ((self.high, -np.inf, np.greater), (self.low, np.inf, np.less)):
+                filled = np.where(np.isnan(piece), fill, piece)
+                i = int(np.argmax(filled) if fill < 0 else np.argmin(filled))
+                # strictly better only: the first extreme of the bucket wins, as np.argmax
+                if store[b] is None or better(filled[i], store[b][0]):
+                    store[b] = (filled[i], lo + a + i, x[a + i], piece[i])
+
+    def points(self) -> tuple[np.ndarray, np.ndarray]:
+        """(x, y) of the kept points in order."""
+        parts = list(self.parts)
+        if not self.full:
+            for store in (self.high, self.low):
+                done = [v for v in store if v is not None]
+                if done:
+                    parts.append((np.array([v[1] for v in done]), np.array([v[2] for v in done]), np.array([v[3] for v in done])))
+        if not parts:
+            return np.empty(0), np.empty(0)
+        index = np.concatenate([np.asarray(p[0], dtype=np.int64) for p in parts])
+        x = np.concatenate([p[1] for p in parts])
+        y = np.concatenate([p[2] for p in parts])
+        _, first = np.unique(index, return_index=True)
+        return x[first], y[first]
+
+
+@dataclass(frozen=True, eq=False)
+class PlotData:
+    """What the plots draw: every line already thinned by ``envelope_indices``.
+
+    path_segments_mm : (g, 2, 2) float, the path as g pieces (intervals, or groups of
+        intervals when there are more than ``MAX_PLOT_POINTS``), part coordinates
+    path_ratio : (g,) float, chord error / tolerance of each piece (a group: its worst)
+    chord : dict kinematics -> (x, y): arc length along the part (mm), chord error (mm)
+    chord_max_mm : dict kinematics -> float, the largest chord error (all intervals)
+    position, velocity : dict joint -> (x, y): cutting time (s), display units, NaN breaks
+    travel, max_velocity, units, notes : as in :class:`FigureData`
+    samples : number of joint samples (all contours)
+    """
+
+    path_segments_mm: np.ndarray
+    path_ratio: np.ndarray
+    chord: dict
+    chord_max_mm: dict
+    position: dict
+    velocity: dict
+    travel: dict
+    max_velocity: dict
+    units: dict
+    notes: list
+    samples: int
+
+
+def _maximum(values: np.ndarray) -> float:
+    return float(values.max()) if values.size else 0.0
+
+
+def _path_groups(n: int) -> np.ndarray | None:
+    """Group edges (interval indices) of the path plot, None to draw every interval."""
+    return np.linspace(0, n, MAX_PLOT_POINTS + 1).astype(np.int64) if n > MAX_PLOT_POINTS else None
+
+
+def _axes_info(plan) -> tuple[dict, dict, dict]:
+    travel, vmax, units = {}, {}, {}
+    for name in plan.joint_names:
+        axis = plan.machine.axes[name]
+        units[name] = axis.unit
+        vmax[name] = float(axis.to_display(axis.max_velocity))
+        bounds = axis.travel_display
+        if bounds is not None and plan.kinematics == "polar" and name == "X":
+            bounds = (max(bounds[0], 0.0), bounds[1])  # polar X commands r >= 0
+        travel[name] = None if bounds is None else (float(bounds[0]), float(bounds[1]))
+    return travel, vmax, units
+
+
+def thin_figure_data(data: FigureData, tolerance_mm: float) -> PlotData:
+    """The plotted points of full-resolution ``data`` (what the page draws)."""
+    segments, ratio = data.segments_mm, data.error_mm / tolerance_mm
+    edges = _path_groups(len(segments))
+    if edges is not None:  # draw groups of intervals coloured by their worst
+        ratio = np.maximum.reduceat(ratio, edges[:-1])
+        segments = np.stack([segments[edges[:-1], 0], segments[edges[1:] - 1, 1]], axis=1)
+
+    def thin(x, y):
+        keep = envelope_indices(y)
+        return x[keep], y[keep]
+
+    chord = {k: thin(data.s_part_mm, v) for k, v in data.chord_error_mm.items()}
+    return PlotData(
+        segments, ratio, chord, {k: _maximum(v) for k, v in data.chord_error_mm.items()},
+        {k: thin(data.time_s, v) for k, v in data.position.items()},
+        {k: thin(data.time_s, v) for k, v in data.velocity.items()},
+        data.travel, data.max_velocity, data.units, list(data.notes), int(np.isfinite(data.time_s).sum()),
+    )
+
+
+def plot_data(plan, *, compare: bool = True, redundant_max_intervals: int = REDUNDANT_COMPARISON_MAX_INTERVALS) -> PlotData:
+    """``thin_figure_data(figure_data(plan, …), plan.tolerance_mm)``, the same numbers,
+    computed contour by contour and in blocks of ``WRITE_CHUNK`` samples: memory for the
+    plotted points and one contour's comparison errors, not for every interval."""
+    from ..pipeline import blocks
+    from . import gcode
+
+    chunk = gcode.WRITE_CHUNK
+    period, tol = plan.period_s, plan.tolerance_mm
+    n = plan.intervals
+    names = plan.joint_names
+    axes = [plan.machine.axes[name] for name in names]
+    others, notes, max_alpha = _comparisons(plan, compare, redundant_max_intervals)
+    kinds = [k for k in KINEMATICS_ORDER if k == plan.kinematics or k in others]
+    chord = {k: _Envelope(n) for k in kinds}
+    chord_max = dict.fromkeys(kinds, -np.inf)
+    samples = sum(cp.intervals + 1 for cp in plan.contours)
+    series = samples + max(0, len(plan.contours) - 1)  # a NaN row between contours
+    position = {name: _Envelope(series) for name in names}
+    velocity = {name: _Envelope(series) for name in names}
+
+    edges = _path_groups(n)
+    if edges is None:
+        segments, ratio = np.empty((n, 2, 2)), np.empty(n)
+    else:
+        groups = len(edges) - 1
+        ratio = np.full(groups, -np.inf)
+        wanted_start, wanted_end = edges[:-1], edges[1:] - 1  # intervals whose ends are drawn
+        segments = np.empty((groups, 2, 2))
+
+    start, offset, t0 = 0, 0.0, 0.0
+    nan_row = np.array([np.nan])
+    for c, cp in enumerate(plan.contours):
+        m = cp.intervals
+        errors = {plan.kinematics: cp.chord_error_mm}
+        for kinematics in others:
+            errors[kinematics] = _other_errors_of(plan, cp, kinematics, max_alpha)
+        # chord error against arc length along the part; the path
+        for lo, hi in blocks(m, chunk):
+            if hi == lo:
+                continue
+            x = offset + cp.s_mm[lo:hi]
+            for k in kinds:
+                chord[k].add(x, errors[k][lo:hi])
+            if edges is None:
+                points = cp.points_at(slice(lo, hi + 1))
+                segments[start + lo : start + hi, 0] = points[:-1]
+                segments[start + lo : start + hi, 1] = points[1:]
+                ratio[start + lo : start + hi] = cp.chord_error_mm[lo:hi] / tol
+            else:
+                g0 = int(np.searchsorted(edges, start + lo, side="right")) - 1
+                g1 = int(np.searchsorted(edges, start + hi - 1, side="right")) - 1
+                cuts = np.maximum(edges[g0 : g1 + 1], start + lo) - (start + lo)
+                piece = np.maximum.reduceat(cp.chord_error_mm[lo:hi] / tol, cuts)
+                ratio[g0 : g1 + 1] = np.maximum(ratio[g0 : g1 + 1], piece)
+        for k in kinds:
+            chord_max[k] = max(chord_max[k], _maximum(errors[k]))
+        if edges is not None:  # the first and last sample of every group
+            for wanted, end, column in ((wanted_start, 0, 0), (wanted_end, 1, 1)):
+                pick = np.flatnonzero((wanted >= start) & (wanted < start + m))
+                if pick.size:
+                    segments[pick, column] = cp.points_at(wanted[pick] - start + end)
+        del errors
+        # joints against time, one sample per row, NaN rows between contours
+        for lo, hi in blocks(m + 1, chunk):
+            t = t0 + np.arange(lo, hi) * period
+            v = np.diff(cp.joints[lo : min(hi, m) + 1], axis=0) / period
+            if hi == m + 1:
+                v = np.vstack([v, np.full((1, len(names)), np.nan)])
+            for j, (name, axis) in enumerate(zip(names, axes)):
+                position[name].add(t, axis.to_display(cp.joints[lo:hi, j]))
+                velocity[name].add(t, axis.to_display(v[:, j]))
+        if c < len(plan.contours) - 1:
+            for name in names:
+                position[name].add(nan_row, nan_row)
+                velocity[name].add(nan_row, nan_row)
+        start += m
+        offset += float(cp.s_mm[-1])
+        t0 += m * period
+    travel, vmax, units = _axes_info(plan)
+    return PlotData(
+        segments, ratio,
+        {k: chord[k].points() for k in kinds}, {k: (v if n else 0.0) for k, v in chord_max.items()},
+        {k: e.points() for k, e in position.items()}, {k: e.points() for k, e in velocity.items()},
+        travel, vmax, units, notes, samples,
+    )
 
 
 def _svg(fig) -> str:
@@ -220,17 +448,13 @@ def _figure(width_in: float, height_in: float):
     return Figure(figsize=(width_in, height_in), layout="constrained")
 
 
-def _path_svg(data: FigureData, tolerance_mm: float) -> str:
+def _path_svg(data: PlotData) -> str:
     from matplotlib.collections import LineCollection
     from matplotlib.colors import TwoSlopeNorm, Normalize
 
     fig = _figure(7.5, 5.0)
     ax = fig.add_subplot()
-    segments, ratio = data.segments_mm, data.error_mm / tolerance_mm
-    if len(segments) > MAX_PLOT_POINTS:  # draw groups of intervals coloured by their worst
-        edges = np.linspace(0, len(segments), MAX_PLOT_POINTS + 1).astype(np.int64)
-        ratio = np.maximum.reduceat(ratio, edges[:-1])
-        segments = np.stack([segments[edges[:-1], 0], segments[edges[1:] - 1, 1]], axis=1)
+    segments, ratio = data.path_segments_mm, data.path_ratio
     top = max(1.0, float(ratio.max()) if ratio.size else 1.0)
     norm = TwoSlopeNorm(vmin=0.0, vcenter=1.0, vmax=top) if top > 1.0 else Normalize(0.0, 1.0)
     lines = LineCollection(segments, array=ratio, cmap="RdYlGn_r", norm=norm, linewidths=1.6, gid="path")
@@ -246,14 +470,13 @@ def _path_svg(data: FigureData, tolerance_mm: float) -> str:
     return _svg(fig)
 
 
-def _chord_svg(data: FigureData, tolerance_mm: float, own: str) -> str:
+def _chord_svg(data: PlotData, tolerance_mm: float, own: str) -> str:
     fig = _figure(7.5, 3.6)
     ax = fig.add_subplot()
-    for name, values in data.chord_error_mm.items():
-        keep = envelope_indices(values)
+    for name, (x, values) in data.chord.items():
         label = f"{name} (this machine)" if name == own else name
         ax.plot(
-            data.s_part_mm[keep], values[keep] * 1e3, color=_COLOURS[name], linewidth=1.0 if name == own else 0.8,
+            x, values * 1e3, color=_COLOURS[name], linewidth=1.0 if name == own else 0.8,
             label=label, gid=f"chord-{name}", zorder=3 if name == own else 2,
         )
     ax.axhline(tolerance_mm * 1e3, color="crimson", linestyle="--", linewidth=1.0, label="tolerance", gid="tolerance")
@@ -265,23 +488,22 @@ def _chord_svg(data: FigureData, tolerance_mm: float, own: str) -> str:
     return _svg(fig)
 
 
-def _joints_svg(data: FigureData) -> str:
+def _joints_svg(data: PlotData) -> str:
     names = list(data.position)
     fig = _figure(7.5, 1.9 * len(names) + 0.6)
     axes = fig.subplots(len(names), 2, squeeze=False, sharex=True)
     for row, name in enumerate(names):
         unit = data.units[name]
-        for col, (values, label, limits) in enumerate(
+        for col, ((x, values), label, limits) in enumerate(
             (
                 (data.position[name], f"{name} ({unit})", data.travel[name]),
                 (data.velocity[name], f"v{name} ({unit}/s)", (-data.max_velocity[name], data.max_velocity[name])),
             )
         ):
             ax = axes[row, col]
-            keep = envelope_indices(values)
             kind = "position" if col == 0 else "velocity"
             ax.plot(
-                data.time_s[keep], values[keep], color="#333333", linewidth=0.8,
+                x, values, color="#333333", linewidth=0.8,
                 drawstyle="default" if col == 0 else "steps-post", gid=f"{kind}-{name}",
             )
             if limits is not None:
@@ -381,16 +603,22 @@ def render_html(plan, *, report: dict | None = None, data: FigureData | None = N
 
     report : ``report_dict(plan)`` if already made (its segment rows may carry
         ``max_feed_mm_s`` and ``limit``: shown when present, "—" otherwise)
-    data : ``figure_data(plan)`` if already made; ``figure_options`` go to it otherwise
+    data : ``figure_data(plan)`` if already made; otherwise the plotted points are made
+        by ``plot_data(plan, **figure_options)`` (the same points, in bounded memory)
     """
     report = report_dict(plan) if report is None else report
-    data = figure_data(plan, **figure_options) if data is None else data
     machine = plan.machine
     tol = plan.tolerance_mm
-    errors = data.error_mm
+    if data is None:
+        plot = plot_data(plan, **figure_options)
+        errors = plan.chord_error_mm
+    else:
+        plot = thin_figure_data(data, tol)
+        errors = data.error_mm
     worst = float(errors.max()) if errors.size else 0.0
     mean = float(errors.mean()) if errors.size else 0.0
     over = int(np.count_nonzero(errors > tol))
+    del errors
     name = html.escape(str(plan.part.source or "part"))
     verdict = (
         '<span class="ok">within tolerance</span>'
@@ -424,27 +652,27 @@ def render_html(plan, *, report: dict | None = None, data: FigureData | None = N
 
     # figures
     path_fig = _figure_html(
-        _path_svg(data, tol),
+        _path_svg(plot),
         "The part as cut, each sampling interval coloured by its chord error relative to the tolerance: "
         "green is well inside, yellow at the tolerance, red over it.",
         figure="path", intervals=plan.intervals, max_chord_error_mm=repr(worst), tolerance_mm=repr(tol),
     )
-    maxima = {k: float(v.max()) if v.size else 0.0 for k, v in data.chord_error_mm.items()}
-    notes = "".join(f'<p class="note">{html.escape(n)}</p>' for n in data.notes)
+    maxima = plot.chord_max_mm
+    notes = "".join(f'<p class="note">{html.escape(n)}</p>' for n in plot.notes)
     chord_fig = _figure_html(
-        _chord_svg(data, tol, plan.kinematics),
+        _chord_svg(plot, tol, plan.kinematics),
         "Chord error of every interval along the part for this machine's kinematics and, on the same samples, "
         "for the other kinematics (cartesian: straight chords; polar: spiral pieces about the table centre; "
         "redundant: the best table increment per interval). The dashed line is the tolerance."
         + "".join(f" Max {k}: {_um(v)}." for k, v in maxima.items()),
-        figure="chord-error", series=" ".join(data.chord_error_mm), intervals=plan.intervals,
+        figure="chord-error", series=" ".join(plot.chord), intervals=plan.intervals,
         **{f"max_{k}_mm": repr(v) for k, v in maxima.items()},
     )
     joints_fig = _figure_html(
-        _joints_svg(data),
+        _joints_svg(plot),
         "Joint positions (left) and velocities (right) against cutting time, contours one after another "
         "(rapids between them are not drawn). Dashed red lines are the axis limits (travel, ± max velocity).",
-        figure="joints", joints=" ".join(plan.joint_names), samples=int(np.isfinite(data.time_s).sum()),
+        figure="joints", joints=" ".join(plan.joint_names), samples=plot.samples,
     )
 
     # segment table
