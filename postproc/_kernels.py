@@ -624,3 +624,61 @@ def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desi
                 if max(fwd, bwd) < error:
                     best_alpha, error = fixed, max(fwd, bwd)
         out_alpha[i], out_error[i] = best_alpha, error
+
+
+# -- C-acceleration coupling ------------------------------------------------------------
+
+@njit(cache=True)
+def _score(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, grid, taus, max_xy, e, g):
+    """The coupling's cost of increment a: max |normal deviation| at ``taus``; inf where the
+    gantry's move breaks the XY limit (except a = 0, the table still, always allowed)."""
+    if a != 0.0 and not _xy_ok(px, py, qx, qy, a, max_xy):
+        return math.inf
+    return _interval_deviations(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, grid, taus, e, g)
+
+
+@njit(cache=True)
+def scores(p, q, first, coeffs, d1, d2, degree, desired, grid, taus, cands, max_xy, out):
+    """``_score`` of every candidate cands[j, k] of every interval k into out (G, n)."""
+    e, g = np.empty(len(taus)), np.empty(len(taus))
+    for k in range(cands.shape[1]):
+        for j in range(cands.shape[0]):
+            out[j, k] = _score(p[k, 0], p[k, 1], q[k, 0], q[k, 1], cands[j, k], first[k], first[k + 1],
+                               coeffs, d1, d2, degree, desired, grid, taus, max_xy, e, g)
+
+
+@njit(cache=True)
+def couple(p, q, first, coeffs, d1, d2, degree, desired, grid, taus, cands, max_xy, reach, out):
+    """Increments with |α_{k+1} − α_k| ≤ reach from rest to rest minimising Σ ``_score``,
+    by dynamic programming (Viterbi) over the candidates cands (G, n) into out (n,);
+    returns False if no sequence is feasible. Memory: the back pointers, n × G int16."""
+    n_cand, n = cands.shape
+    total, new_total, cost = np.empty(n_cand), np.empty(n_cand), np.empty(n_cand)
+    back = np.empty((n, n_cand), dtype=np.int16)
+    e, g = np.empty(len(taus)), np.empty(len(taus))
+    for k in range(n):
+        for j in range(n_cand):
+            cost[j] = _score(p[k, 0], p[k, 1], q[k, 0], q[k, 1], cands[j, k], first[k], first[k + 1],
+                             coeffs, d1, d2, degree, desired, grid, taus, max_xy, e, g)
+        if k == 0:
+            for j in range(n_cand):
+                total[j] = cost[j] if abs(cands[j, 0]) <= reach else math.inf
+            continue
+        for j in range(n_cand):
+            best, arg = math.inf, 0
+            for i in range(n_cand):
+                if abs(cands[j, k] - cands[i, k - 1]) <= reach and total[i] < best:
+                    best, arg = total[i], i
+            new_total[j] = best + cost[j]
+            back[k, j] = arg
+        total, new_total = new_total, total
+    j, best = 0, math.inf
+    for i in range(n_cand):
+        if abs(cands[i, n - 1]) <= reach and total[i] < best:
+            best, j = total[i], i
+    if not math.isfinite(best):
+        return False
+    for k in range(n - 1, -1, -1):
+        out[k] = cands[j, k]
+        j = back[k, j]
+    return True

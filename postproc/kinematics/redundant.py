@@ -17,7 +17,6 @@ candidates) as long as they are feasible.
 from __future__ import annotations
 
 import math
-from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Literal
 
@@ -170,7 +169,7 @@ def _search(evaluator: ChordEvaluator, limit: float, max_xy_step_mm: float | Non
         pc.coeffs, pc.d1, pc.d2, pc.degree, evaluator._desired, pc.speed, evaluator.grid,
         _interior(evaluator.grid, SCORE_STRIDE), _interior(evaluator.grid, COARSE_STRIDE), _interior(evaluator.grid, 1),
         float(limit),
-        math.inf if max_xy_step_mm is None else float(max_xy_step_mm), evaluator.refine_steps, alpha, error,
+        _xy_limit(max_xy_step_mm), evaluator.refine_steps, alpha, error,
     )
     return alpha, error
 
@@ -197,70 +196,85 @@ def couple_increments(
     evaluator: ChordEvaluator, preferred: np.ndarray, limit: float, step: float, max_xy_step_mm: float | None = None
 ) -> np.ndarray:
     """Increments meeting |α_{k+1} − α_k| ≤ step (from rest to rest) that minimise the sum of
-    the chord errors, by dynamic programming (Viterbi) over per-interval candidates: a grid
-    of spacing step/2 over [−limit, limit] (0 included, so the cartesian α = 0 path is always
-    feasible) plus each interval's unconstrained optimum. Candidate errors are the sampled
-    (unrefined) errors; O(n·G²) with G ≈ 4·limit/step.
+    the sampled errors, by dynamic programming (Viterbi, compiled: ``postproc._kernels.couple``)
+    over per-interval candidates: a grid of spacing step/2 over [−limit, limit] (0 included,
+    so the cartesian α = 0 path is always feasible) plus each interval's unconstrained
+    optimum. A candidate's cost is its largest normal deviation at the sample times
+    τ = ¼, ½, ¾ (``_sampled_grid``); O(n·G²) time, O(n·G) int16 memory, G ≈ 4·limit/step.
     """
+    from .. import _kernels
+
     n = len(evaluator)
-    count = min(COUPLING_MAX_GRID, 2 * int(math.ceil(limit / (0.5 * step))) + 1)
-    grid = np.linspace(-limit, limit, count)
-    grid = np.sort(np.concatenate([grid, [0.0]]))
-    cands = np.vstack([np.broadcast_to(grid[:, None], (len(grid), n)), preferred[None, :]])  # (G, n)
-    cost = _sampled_grid(evaluator, cands)
-    cost = np.where(_xy_ok(evaluator, np.arange(n)[None, :], cands, max_xy_step_mm) | (cands == 0.0), cost, np.inf)
-    reach = step * (1.0 + 1e-9)
-    g = cands.shape[0]
-    total = np.where(np.abs(cands[:, 0]) <= reach, cost[:, 0], np.inf)
-    back = np.zeros((n, g), dtype=np.intp)
-    for k in range(1, n):
-        jump = np.abs(cands[:, k][:, None] - cands[:, k - 1][None, :])  # (to, from)
-        options = np.where(jump <= reach, total[None, :], np.inf)
-        back[k] = options.argmin(axis=1)
-        total = options[np.arange(g), back[k]] + cost[:, k]
-    total = np.where(np.abs(cands[:, n - 1]) <= reach, total, np.inf)
-    j = int(total.argmin())
-    if not np.isfinite(total[j]):  # cannot happen: α = 0 throughout is feasible
-        return np.zeros(n)
+    cands = _coupling_candidates(preferred, limit, step)
+    pc = evaluator.pieces
     out = np.empty(n)
-    for k in range(n - 1, -1, -1):
-        out[k] = cands[j, k]
-        j = back[k, j]
+    feasible = _kernels.couple(
+        evaluator.start_points, evaluator.end_points, evaluator._first, pc.coeffs, pc.d1, pc.d2, pc.degree,
+        evaluator._desired, evaluator.grid, _interior(evaluator.grid, SCORE_STRIDE), cands,
+        _xy_limit(max_xy_step_mm), step * (1.0 + 1e-9), out,
+    )
+    return out if feasible else np.zeros(n)  # infeasible cannot happen: α = 0 throughout is feasible
+
+
+def _coupling_candidates(preferred: np.ndarray, limit: float, step: float) -> np.ndarray:
+    """(G, n): the grid of spacing step/2 over [−limit, limit] with 0, then ``preferred``."""
+    count = min(COUPLING_MAX_GRID, 2 * int(math.ceil(limit / (0.5 * step))) + 1)
+    grid = np.sort(np.concatenate([np.linspace(-limit, limit, count), [0.0]]))
+    n = len(preferred)
+    return np.ascontiguousarray(np.vstack([np.broadcast_to(grid[:, None], (len(grid), n)), preferred[None, :]]))
+
+
+def _xy_limit(max_xy_step_mm: float | None) -> float:
+    return math.inf if max_xy_step_mm is None else float(max_xy_step_mm)
+
+
+def _sampled_grid(evaluator: ChordEvaluator, alpha: np.ndarray, max_xy_step_mm: float | None = None) -> np.ndarray:
+    """The coupling's cost of increments alpha (G, n) → (G, n): the largest normal deviation
+    at τ = ¼, ½, ¾; inf where the gantry's move breaks the XY limit (α = 0 excepted)."""
+    from .. import _kernels
+
+    pc = evaluator.pieces
+    out = np.empty(np.shape(alpha))
+    _kernels.scores(
+        evaluator.start_points, evaluator.end_points, evaluator._first, pc.coeffs, pc.d1, pc.d2, pc.degree,
+        evaluator._desired, evaluator.grid, _interior(evaluator.grid, SCORE_STRIDE),
+        np.ascontiguousarray(alpha, dtype=np.float64), _xy_limit(max_xy_step_mm), out,
+    )
     return out
 
 
-@contextmanager
-def _unrefined(evaluator: ChordEvaluator):
-    """The evaluator's sampled errors only (no refinement of the maxima): a lower bound, for scoring."""
-    steps, evaluator.refine_steps = evaluator.refine_steps, 0
-    try:
-        yield evaluator
-    finally:
-        evaluator.refine_steps = steps
-
-
-def _sampled_grid(evaluator: ChordEvaluator, alpha: np.ndarray) -> np.ndarray:
-    with _unrefined(evaluator):
-        return evaluator.errors_grid(alpha)
-
-
 def _least_motion(evaluator, best_alpha, best_error, tolerance_mm, max_xy_step_mm=None):
-    """Smallest |α| meeting the tolerance on the way from 0 to the min-error α (bisection on
-    the exact error, assuming the error falls monotonically along it); intervals where α = 0
-    already meets it take 0; those that cannot meet it keep min-error."""
+    """Smallest |α| meeting the tolerance on the way from 0 to the min-error α (regula falsi,
+    Illinois, on exact error − tolerance, assuming the error falls monotonically along it,
+    to a bracket of 2⁻¹² of the way); intervals where α = 0 already meets it take 0; those
+    that cannot meet it keep min-error."""
     n = len(evaluator)
     zero_error = evaluator.errors(np.zeros(n))
     alpha = np.where(zero_error <= tolerance_mm, 0.0, best_alpha)
     error = np.where(zero_error <= tolerance_mm, zero_error, best_error)
-    needs = (zero_error > tolerance_mm) & (best_error <= tolerance_mm)
-    lo, hi = np.zeros(n), best_alpha.copy()  # lo infeasible, hi feasible
-    for _ in range(TOLERANCE_STEPS):
-        mid = 0.5 * (lo + hi)
-        trial = np.where(needs, mid, best_alpha)
-        ok = (evaluator.errors(trial) <= tolerance_mm) & _xy_ok(evaluator, np.arange(n), trial, max_xy_step_mm)
-        hi = np.where(needs & ok, mid, hi)
-        lo = np.where(needs & ~ok, mid, lo)
-    alpha = np.where(needs, hi, alpha)
-    final = evaluator.errors(alpha)
-    keep = final <= np.maximum(error, tolerance_mm)
-    return np.where(keep, alpha, best_alpha), np.where(keep, final, best_error)
+    idx = np.flatnonzero((zero_error > tolerance_mm) & (best_error <= tolerance_mm))
+    if idx.size == 0:
+        return alpha, error
+    sub = evaluator.take(idx)
+    sub.pieces  # built once, then sliced by every iteration's take
+    lo, hi = np.zeros(idx.size), best_alpha[idx].copy()  # lo infeasible, hi feasible
+    f_lo, f_hi = zero_error[idx] - tolerance_mm, best_error[idx] - tolerance_mm
+    hi_error = best_error[idx].copy()
+    resolution = np.abs(best_alpha[idx]) * 2.0**-TOLERANCE_STEPS
+    for _ in range(2 * TOLERANCE_STEPS):
+        open_ = np.flatnonzero(np.abs(hi - lo) > resolution)
+        if open_.size == 0:
+            break
+        a, b, fa, fb = lo[open_], hi[open_], f_lo[open_], f_hi[open_]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            x = (a * fb - b * fa) / (fb - fa)
+        inside = np.isfinite(x) & ((x - a) * (b - x) > 0.0)
+        x = np.where(inside, x, 0.5 * (a + b))
+        e = sub.take(open_).errors(x)
+        ok = (e <= tolerance_mm) & _xy_ok(sub, open_, x, max_xy_step_mm)
+        f = np.where(ok, e - tolerance_mm, np.maximum(e - tolerance_mm, np.abs(fa) * 1e-3))
+        hi[open_], f_hi[open_] = np.where(ok, x, b), np.where(ok, f, 0.5 * fb)
+        lo[open_], f_lo[open_] = np.where(ok, a, x), np.where(ok, 0.5 * fa, f)
+        hi_error[open_] = np.where(ok, e, hi_error[open_])
+    alpha[idx], error[idx] = hi, hi_error
+    return alpha, error
