@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .chord import ChordEvaluator
+from .geometry import Contour
 from .kinematics import kinematics_for, resolve_redundancy
 from .kinematics.redundant import polar_increments
 
@@ -152,7 +153,11 @@ def _evaluate(contour, machine, kinematics: str, feeds: np.ndarray, tolerance_mm
     # accelerations of X, Y are checked on the rotation-invariant XY vector when C turns)
     triple = np.stack([p[0::2], q[0::2], q[1::2]], axis=1)  # (P, 3, 2)
     pair_alpha = alpha.reshape(-1, 2)
-    joints = np.stack([kin.inverse(t, a, center) for t, a in zip(triple, pair_alpha)]) if len(triple) else np.zeros((0, 3, len(kin.joint_names)))
+    # all triples in one call, a zero increment between them: each triple's joints are then
+    # its own up to a constant offset (and a common rotation of X, Y), which its
+    # differences do not see
+    seam = np.column_stack([pair_alpha, np.zeros(len(pair_alpha))]).reshape(-1)[:-1]
+    joints = kin.inverse(triple.reshape(-1, 2), seam, center).reshape(len(triple), 3, len(kin.joint_names))
     velocity = np.diff(joints, axis=1) / period  # (P, 2, J)
     accel = (velocity[:, 1] - velocity[:, 0]) / period  # (P, J)
     scales = {}
@@ -195,8 +200,19 @@ def _search(contour, machine, kin_name, axes, start_feed, tolerance, cap, policy
     previous = None
     last_binding = best_limit
     infeasible = np.full(len(lengths), np.inf)
+    done = np.zeros(len(lengths), dtype=bool)
+    errors = np.zeros(len(lengths))
+    scales: dict = {}
     for _ in range(FEED_ITERATIONS):
-        errors, scales = _evaluate(contour, machine, kin_name, feeds, tolerance, axes, policy)
+        # only the segments still searching are sampled again (each is sampled on its own,
+        # so any subset of them makes a contour); the others keep their last evaluation
+        active = np.flatnonzero(~done)
+        sub = contour if active.size == len(lengths) else Contour(tuple(contour.segments[i] for i in active))
+        sub_errors, sub_scales = _evaluate(sub, machine, kin_name, feeds[active], tolerance, axes, policy)
+        errors = errors.copy()
+        errors[active] = sub_errors
+        for name, value in sub_scales.items():
+            scales.setdefault(name, np.full(len(lengths), np.inf))[active] = value
         limit_scale = np.full(len(lengths), np.inf)
         limit_name = np.array(["chord"] * len(lengths), dtype=object)
         for name, scale in scales.items():
@@ -259,7 +275,6 @@ def allowable_feeds(plan_or_part, machine=None, *, tolerance_mm: float | None = 
         part = plan_or_part
     tolerance = machine.chord_tolerance_mm if tolerance_mm is None else float(tolerance_mm)
     cap = machine.max_feed_mm_s
-    from .geometry import Contour
 
     # every segment of the part at once: each is sampled on its own (no interval crosses a
     # joint), so one contour holding them all in a row serves, whatever their positions
