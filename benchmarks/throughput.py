@@ -1,37 +1,57 @@
-"""Throughput of the planning stages, with a baseline timed in the same run.
+"""Throughput of every planning stage, with a baseline timed in the same run.
 
-Seeded synthetic contour: a chain of random cubic splines, lines and arcs (≈ --intervals
-intervals at 10 mm/s, T = 5 ms). Reports intervals/s for sampling, exact chord error on the
-cartesian and polar machines, the redundant optimisation, and the baseline: a straightforward
-per-interval ``scipy.optimize.minimize_scalar`` (bounded) on the same exact error, timed on
-a subset, with the speed-up as a ratio and the error each reaches; plus peak RSS.
+Seeded synthetic contours (≈ --intervals intervals at 10 mm/s, T = 5 ms): a chain of random
+cubic splines, lines and arcs, and one of lines and arcs only (what DXF and G-code parts
+mostly are), plus the thesis curves. Reports intervals/s for sampling, each kinematics'
+inverse, the exact chord error of each, the redundant optimisation with and without
+C-acceleration coupling, the allowable-feed analysis, and ``postproc`` end to end on a
+generated G-code part (a subprocess: start-up included); peak RSS; machine and commit.
 
-    python benchmarks/throughput.py [--intervals 20000] [--baseline 100]
+The baseline is a straightforward per-interval ``scipy.optimize.minimize_scalar``
+(bounded, xatol 1e-12) on the same exact chord error, timed on a subset: the speed-up is a
+ratio measured in this run, with the error each method reaches.
+
+    python benchmarks/throughput.py [--intervals 20000] [--baseline 100] [--end-to-end 100000]
+
+Kernels are compiled (numba) before timing; the first run after installing also prints the
+compile time.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import math
+import os
 import platform
 import resource
 import subprocess
+import sys
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 from scipy.optimize import minimize_scalar
 
 import postproc
 from postproc.chord import ChordEvaluator
-from postproc.geometry import Arc, Contour, Line, Spline
-from postproc.kinematics import polar_angles, resolve_redundancy
-from postproc.pipeline import sample_contour
+from postproc.geometry import Arc, Contour, Line, Part, Spline, parametric
+from postproc.kinematics import Cartesian, Polar, Redundant, polar_angles, resolve_redundancy
+from postproc.feedrate import allowable_feeds
+from postproc.pipeline import sample_contour, sample_segments
+
+ROOT = Path(__file__).resolve().parent.parent
+PERIOD_S, FEED = 0.005, 10.0
+#: The bundled redundant machine's C limits at T = 5 ms.
+C_VELOCITY = math.radians(3600) * PERIOD_S
+C_STEP = math.radians(36000) * PERIOD_S**2
 
 
 def synthetic_contour(target_intervals: int, seed: int = 1, kinds=("line", "arc", "spline")) -> Contour:
     """Random tangent-continuous-ish chain of splines, lines and arcs, 2–10 mm from the centre."""
     rng = np.random.default_rng(seed)
-    length_needed = target_intervals * 0.05
+    length_needed = target_intervals * FEED * PERIOD_S
     segments, point, heading, total = [], np.array([4.0, 0.0]), math.pi / 2, 0.0
     while total < length_needed:
         kind = rng.choice(list(kinds))
@@ -62,71 +82,169 @@ def synthetic_contour(target_intervals: int, seed: int = 1, kinds=("line", "arc"
     return Contour(tuple(segments))
 
 
-def rate(n: int, seconds: float) -> str:
-    return f"{n / seconds:12,.0f} intervals/s"
+def thesis_contour(target_intervals: int) -> Contour:
+    """The thesis's involute r = 2 (about the table centre), long enough for the target."""
+    length = target_intervals * FEED * PERIOD_S  # s(u) = u² (involute of a circle of radius 2)
+    u1 = math.sqrt(length) + 0.5
+    return parametric(lambda u: 2 * (np.cos(u) + u * np.sin(u)), lambda u: 2 * (np.sin(u) - u * np.cos(u)), 0.5, u1).contours[0]
 
 
-def main(intervals: int, baseline_count: int) -> None:
-    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
-    print(f"postproc {postproc.__version__} @ {commit or '?'}, {platform.processor() or platform.machine()}, Python {platform.python_version()}")
-    contour = synthetic_contour(intervals)
-    t0 = time.perf_counter()
-    s = sample_contour(contour, 10.0, 0.005)
-    t_sample = time.perf_counter() - t0
-    n = len(s) - 1
-    print(f"contour: {len(contour.segments)} segments, {contour.length:.1f} mm, {n} intervals")
-    print(f"sampling                {rate(n, t_sample)}")
-    t0 = time.perf_counter()
-    ev = ChordEvaluator(contour, s)
-    t_setup = time.perf_counter() - t0
-    print(f"chord setup (pieces)    {rate(n, t_setup)}")
-    t0 = time.perf_counter()
-    cart = ev.errors(0.0)
-    t_cart = time.perf_counter() - t0
-    print(f"cartesian chord error   {rate(n, t_cart)}   (max {cart.max():.3e} mm)")
-    polar_alpha = -np.diff(polar_angles(ev.points))
-    t0 = time.perf_counter()
-    pol = ev.errors(polar_alpha)
-    t_pol = time.perf_counter() - t0
-    print(f"polar chord error       {rate(n, t_pol)}   (max {pol.max():.3e} mm)")
-    limit = math.radians(3600) * 0.005
-    t0 = time.perf_counter()
-    red = resolve_redundancy(ev, max_alpha_rad=limit)
-    t_red = time.perf_counter() - t0
-    print(f"redundant min-error     {rate(n, t_red)}   (max {red.chord_error_mm.max():.3e} mm, mean {red.chord_error_mm.mean():.3e})")
+def gcode_part(path: Path, target_intervals: int) -> None:
+    """A G-code part of lines and arcs: serpentines of 60 rows of 20 mm joined by
+    semicircles (r 0.25 mm), as many contours (on top of each other) as needed, within ±20 mm."""
+    step = FEED * PERIOD_S
+    row = 20.0
+    per_row = row + math.pi * 0.25
+    rows = math.ceil(target_intervals * step / per_row)
+    lines = ["( throughput benchmark part )", "G21 G90 G17 G94 G91.1", "G0 Z1", "F600"]
+    rows_per_contour = 60
+    for c0 in range(0, rows, rows_per_contour):
+        n = min(rows_per_contour, rows - c0)
+        x0, y0 = -10.0, -15.0
+        lines += [f"G0 X{x0:.4f} Y{y0:.4f}", "G1 Z-0.05"]
+        x, y = x0, y0
+        for r in range(n):
+            x = x0 + row if r % 2 == 0 else x0
+            lines.append(f"G1 X{x:.4f} Y{y:.4f}")
+            if r < n - 1:
+                arc = "G3" if r % 2 == 0 else "G2"  # turn left at the right end, right at the left
+                lines.append(f"{arc} X{x:.4f} Y{y + 0.5:.4f} I0 J0.25")
+                y += 0.5
+        lines.append("G0 Z1")
+    lines.append("M2")
+    path.write_text("\n".join(lines) + "\n")
 
-    # baseline: per-interval bounded scalar minimisation of the same exact error
-    pick = np.linspace(0, n - 1, min(baseline_count, n)).astype(int)
-    base_err = np.empty(len(pick))
+
+class Table:
+    def __init__(self):
+        self.rows: list[tuple[str, str, str]] = []
+
+    def add(self, stage: str, count: int, seconds: float, note: str = "") -> float:
+        rate = count / seconds
+        self.rows.append((stage, f"{rate:,.0f}", note))
+        print(f"{stage:46s} {rate:14,.0f} /s   {note}", flush=True)
+        return rate
+
+
+def timed(f, *args, repeat: int = 1, **kwargs):
+    best, out = math.inf, None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = f(*args, **kwargs)
+        best = min(best, time.perf_counter() - t0)
+    return best, out
+
+
+def warm_up() -> float:
+    """Compile (or load from the cache) every kernel; returns the seconds it took."""
     t0 = time.perf_counter()
-    for i, k in enumerate(pick):
-        one = ev.take([k])
-        res = minimize_scalar(lambda a: float(one.errors(np.array([a]))[0]), bounds=(-limit, limit), method="bounded", options={"xatol": 1e-12})
-        base_err[i] = res.fun
-    t_base = time.perf_counter() - t0
-    ours = red.chord_error_mm[pick]
-    print(
-        f"baseline minimize_scalar{rate(len(pick), t_base)}   on {len(pick)} intervals: ours is ×{(n / t_red) / (len(pick) / t_base):.1f} faster; "
-        f"ours better on {(ours < base_err - 1e-15).sum()}, equal on {(np.abs(ours - base_err) <= 1e-15).sum()}, "
-        f"worse on {(ours > base_err + 1e-15).sum()} (worst ratio {np.max(ours / np.maximum(base_err, 1e-300)):.3g})"
-    )
-    # lines and arcs only (what DXF and G-code parts mostly are): the cartesian closed form
-    lines_arcs = synthetic_contour(intervals, seed=2, kinds=("line", "arc"))
-    offsets = np.append(lines_arcs.segment_offsets, lines_arcs.length)
-    # each segment sampled on its own (as --feed auto does), so no interval straddles a joint
-    pieces = [np.linspace(a, b, max(1, math.ceil((b - a) / 0.05)) + 1)[:-1] for a, b in zip(offsets[:-1], offsets[1:])]
-    s2 = np.append(np.concatenate(pieces), lines_arcs.length)
-    t0 = time.perf_counter()
-    ChordEvaluator(lines_arcs, s2).errors(0.0)
-    t_la = time.perf_counter() - t0
-    print(f"cartesian, lines+arcs   {rate(len(s2) - 1, t_la)}   (Sun's closed form, setup included; {len(s2) - 1} intervals)")
-    rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    print(f"peak RSS {rss_mb:.0f} MB")
+    small = synthetic_contour(40)
+    ev = ChordEvaluator(small, sample_contour(small, FEED, PERIOD_S))
+    ev.errors(0.01)
+    ev.deviations(0.01)
+    resolve_redundancy(ev, max_alpha_rad=C_VELOCITY, max_alpha_step_rad=C_STEP)
+    return time.perf_counter() - t0
+
+
+def main(intervals: int, baseline_count: int, end_to_end: int) -> None:
+    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=ROOT).stdout.strip()
+    print(f"postproc {postproc.__version__} @ {commit or '?'}, {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, numpy {np.__version__}")
+    print(f"kernels compiled or loaded in {warm_up():.2f} s")
+    table = Table()
+    mixed = synthetic_contour(intervals)
+    la = synthetic_contour(intervals, seed=2, kinds=("line", "arc"))
+    for name, contour in (("mixed splines, lines, arcs", mixed), ("lines and arcs", la)):
+        print(f"-- {name}: {len(contour.segments)} segments, {contour.length:.1f} mm")
+        t, s = timed(sample_contour, contour, FEED, PERIOD_S, repeat=3)
+        n = len(s) - 1
+        table.add(f"sampling ({name})", n, t)
+        t, ev = timed(ChordEvaluator, contour, s)
+        t_pieces, _ = timed(lambda: ev.pieces)
+        table.add(f"chord setup: samples + pieces ({name})", n, t + t_pieces)
+        points = ev.points
+        polar_alpha = Polar().increments(points)
+        for kin, alpha in (("cartesian", np.zeros(n)), ("polar", polar_alpha)):
+            machine = Cartesian() if kin == "cartesian" else Polar()
+            t, _ = timed(machine.inverse, points, alpha, np.zeros(2), repeat=3)
+            table.add(f"{kin} inverse kinematics ({name})", n, t)
+            fresh = ChordEvaluator(contour, s)
+            t, e = timed(fresh.errors, alpha)
+            table.add(f"{kin} chord error, setup included ({name})", n, t, f"max {e.max():.3e} mm")
+        fresh = ChordEvaluator(contour, s)
+        t, red = timed(resolve_redundancy, fresh, max_alpha_rad=C_VELOCITY)
+        table.add(f"redundant min-error, C velocity limit ({name})", n, t, f"max {red.chord_error_mm.max():.3e}, mean {red.chord_error_mm.mean():.3e} mm")
+        fresh = ChordEvaluator(contour, s)
+        t, cpl = timed(resolve_redundancy, fresh, max_alpha_rad=C_VELOCITY, max_alpha_step_rad=C_STEP)
+        table.add(f"redundant, + C acceleration coupling ({name})", n, t, f"mean {cpl.chord_error_mm.mean():.3e} mm")
+        t, _ = timed(Redundant().inverse, points, red.alpha_rad, np.zeros(2), repeat=3)
+        table.add(f"redundant inverse kinematics ({name})", n, t)
+        if contour is mixed:
+            # baseline: per-interval bounded scalar minimisation of the same exact error
+            pick = np.linspace(0, n - 1, min(baseline_count, n)).astype(int)
+            base_err = np.empty(len(pick))
+            t0 = time.perf_counter()
+            for i, k in enumerate(pick):
+                one = ev.take([k])
+                res = minimize_scalar(lambda a: float(one.errors(np.array([a]))[0]), bounds=(-C_VELOCITY, C_VELOCITY), method="bounded", options={"xatol": 1e-12})
+                base_err[i] = res.fun
+            t_base = time.perf_counter() - t0
+            ours = red.chord_error_mm[pick]
+            rate_ours = n / timed(resolve_redundancy, ChordEvaluator(contour, s), max_alpha_rad=C_VELOCITY)[0]
+            worse = ours > base_err * (1 + 1e-9) + 1e-15
+            table.add(
+                "baseline: per-interval minimize_scalar", len(pick), t_base,
+                f"ours ×{rate_ours / (len(pick) / t_base):.0f} faster; ours lower error on {(ours < base_err * (1 - 1e-9) - 1e-15).sum()}, "
+                f"higher on {worse.sum()} of {len(pick)} (worst ratio {np.max(ours / np.maximum(base_err, 1e-300)):.4g})",
+            )
+    # lines and arcs sampled segment by segment (as --feed auto and the feed analysis do):
+    # no interval straddles a joint, so every cartesian chord error is Sun's closed form
+    s = sample_segments(la, [FEED] * len(la.segments), PERIOD_S)
+    t, e = timed(lambda: ChordEvaluator(la, s).errors(0.0))
+    table.add("cartesian chord error, lines and arcs per segment (closed form)", len(s) - 1, t, f"max {e.max():.3e} mm")
+    t, e = timed(lambda: ChordEvaluator(la, s).errors(Polar().increments(la.point(s))))
+    table.add("polar chord error, lines and arcs per segment", len(s) - 1, t, f"max {e.max():.3e} mm")
+    # thesis involute about the table centre: the redundant machine cuts it exactly
+    inv = thesis_contour(intervals)
+    s = sample_contour(inv, FEED, PERIOD_S)
+    t, red = timed(resolve_redundancy, ChordEvaluator(inv, s), max_alpha_rad=C_VELOCITY)
+    table.add("redundant min-error, thesis involute", len(s) - 1, t, f"max {red.chord_error_mm.max():.2e} mm")
+    t, e = timed(ChordEvaluator(inv, s).errors, -np.diff(polar_angles(inv.point(s))))
+    table.add("polar chord error, thesis involute", len(s) - 1, t, f"max {e.max():.2e} mm")
+
+    # allowable feed per segment (all three kinematics, bundled redundant machine)
+    machine = postproc.load_machine("redundant")
+    part = Part((la,), source="lines and arcs")
+    t, feeds = timed(allowable_feeds, part, machine)
+    table.add("allowable feed, 3 kinematics (segments/s)", len(la.segments), t)
+
+    # end to end: the command line on a generated G-code part, start-up included
+    with tempfile.TemporaryDirectory() as tmp:
+        source = Path(tmp) / "bench.ngc"
+        gcode_part(source, end_to_end)
+        for machine_name, flags in (("cartesian", ["--no-feedrates"]), ("cartesian", []), ("redundant", ["--no-feedrates"])):
+            cmd = [sys.executable, "-m", "postproc.cli", str(source), "--machine", machine_name, "-o", str(Path(tmp) / "out"), "--quiet", "--json", *flags]
+            t0 = time.perf_counter()
+            done = subprocess.run(cmd, capture_output=True, text=True)
+            wall = time.perf_counter() - t0
+            if done.returncode not in (0, 1):
+                print(done.stderr)
+            summary = json.loads(done.stdout) if done.stdout.strip() else {}
+            count = sum(f.get("intervals") or 0 for f in summary.get("files", []))
+            note = f"{count} intervals: {wall:.2f} s wall, exit {done.returncode}"
+            print(f"postproc bench.ngc -m {machine_name} {' '.join(flags):18s} {note}")
+            table.rows.append((f"end to end: postproc -m {machine_name} {' '.join(flags)}", f"{count / wall:,.0f}", note))
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "postproc.cli", "--help"], capture_output=True)
+        print(f"postproc --help: {time.perf_counter() - t0:.2f} s")
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    child = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+    print(f"peak RSS: this process {rss:.0f} MB, largest postproc subprocess {child:.0f} MB")
 
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--intervals", type=int, default=20000)
     parser.add_argument("--baseline", type=int, default=100)
+    parser.add_argument("--end-to-end", type=int, default=100000)
     args = parser.parse_args()
-    main(args.intervals, args.baseline)
+    main(args.intervals, args.baseline, args.end_to_end)
