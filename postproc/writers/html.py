@@ -401,10 +401,10 @@ def plot_data(plan, *, compare: bool = True, redundant_max_intervals: int = REDU
         for k in kinds:
             chord_max[k] = max(chord_max[k], _maximum(errors[k]))
         if edges is not None:  # the first and last sample of every group
-            for wanted, end, column in ((wanted_start, 0, 0), (wanted_end, 1, 1)):
+            for wanted, end in ((wanted_start, 0), (wanted_end, 1)):  # sample k or k + 1
                 pick = np.flatnonzero((wanted >= start) & (wanted < start + m))
                 if pick.size:
-                    segments[pick, column] = cp.points_at(wanted[pick] - start + end)
+                    segments[pick, end] = cp.points_at(wanted[pick] - start + end)
         del errors
         # joints against time, one sample per row, NaN rows between contours
         for lo, hi in blocks(m + 1, chunk):
