@@ -191,6 +191,12 @@ class Plan:
     def intervals(self) -> int:
         return sum(c.intervals for c in self.contours)
 
+    def __getstate__(self) -> dict:
+        """Pickle without the weak references of the array cache."""
+        state = dict(self.__dict__)
+        state["_cache"] = {k: v for k, v in self._cache.items() if not isinstance(v, weakref.ref)}
+        return state
+
     def _concat(self, name: str, build: Callable, columns: int | None = None) -> np.ndarray:
         ref = self._cache.get(name)
         array = ref() if ref is not None else None

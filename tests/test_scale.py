@@ -5,6 +5,7 @@ value on its own."""
 import csv
 import io
 import math
+import pickle
 from pathlib import Path
 
 import numpy as np
@@ -94,6 +95,8 @@ def test_plan_arrays_are_the_contour_arrays(parts):
         plan.joint_velocities, np.concatenate([np.diff(cp.joints, axis=0) for cp in plan.contours]) / plan.period_s
     )
     np.testing.assert_array_equal(plan.chord_error_mm, np.concatenate([cp.chord_error_mm for cp in plan.contours]))
+    copy = pickle.loads(pickle.dumps(plan))  # the weak cache does not travel
+    np.testing.assert_array_equal(copy.joints, joints)
     first = plan.contours[0]
     np.testing.assert_array_equal(first.points_mm[3:9], first.points_at(slice(3, 9)))
     np.testing.assert_allclose(first.points_mm, first.contour.point(first.s_mm), rtol=0, atol=1e-15)
