@@ -38,22 +38,24 @@ def parts():
     return {"watch": postproc.read(SAMPLES / "watch_plate.dxf"), "two": _two_curves()}
 
 
-def _outputs(part, machine, outdir: Path, formats=FORMATS) -> dict:
-    plan = postproc.plan(part, machine, feedrates=False)
+def _outputs(part, machine, outdir: Path, formats=FORMATS, feed=None) -> dict:
+    plan = postproc.plan(part, machine, feed_mm_s=feed, feedrates=False)
     return {p.suffix: p.read_bytes() for p in write_outputs(plan, outdir, formats=formats)}
 
 
 @pytest.mark.parametrize(
-    "machine, part_name", [("cartesian", "watch"), ("polar", "watch"), ("redundant", "two")]
+    "machine, part_name, feed",
+    # --feed auto puts a sample on every segment joint
+    [("cartesian", "watch", None), ("polar", "watch", None), ("polar", "watch", "auto"), ("redundant", "two", None)],
 )
-def test_tiny_chunks_write_the_same_bytes(tmp_path, monkeypatch, parts, machine, part_name):
+def test_tiny_chunks_write_the_same_bytes(tmp_path, monkeypatch, parts, machine, part_name, feed):
     part = parts[part_name]
-    whole = _outputs(part, machine, tmp_path / "whole")
+    whole = _outputs(part, machine, tmp_path / "whole", feed=feed)
     assert whole[".csv"].count(b"\n") > 20
     for plan_chunk, write_chunk in ((7, 5), (2, 1)):
         monkeypatch.setattr(pipeline, "PLAN_CHUNK", plan_chunk)
         monkeypatch.setattr(gcode, "WRITE_CHUNK", write_chunk)
-        chunked = _outputs(part, machine, tmp_path / f"chunked-{plan_chunk}")
+        chunked = _outputs(part, machine, tmp_path / f"chunked-{plan_chunk}", feed=feed)
         for suffix in whole:
             assert chunked[suffix] == whole[suffix], f"{machine} {suffix} differs with chunks {plan_chunk}/{write_chunk}"
 
