@@ -46,7 +46,7 @@ SECOND_PEAK = 0.5
 #: Golden-section steps of the fallback when Newton does not converge.
 GOLDEN_STEPS = 48
 _GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
-_FORWARD, _BACKWARD = 0, 1
+_FORWARD, _BACKWARD, _GRAPH_FORWARD, _GRAPH_BACKWARD = 0, 1, 2, 3
 
 
 @njit(cache=True, inline="always")
@@ -229,13 +229,23 @@ def _nearest(x, y, pts, grid):
 
 
 @njit(cache=True)
-def _value(mode, u, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed):
-    """Forward: distance from desired piece j at σ = u to the path; backward: distance from
-    A(τ = u) to the nearest of pieces lo … hi − 1."""
-    if mode == _FORWARD:
-        x, y = _piece_point(coeffs, degree, j, u)
+def _value(mode, u, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph):
+    """Forward: distance from desired piece j at σ = u (on the graph: at x = u·c) to the
+    path; backward: distance from A(τ = u) to the nearest of pieces lo … hi − 1 (to the
+    graph, where its foot point is within reach)."""
+    if mode == _FORWARD or mode == _GRAPH_FORWARD:
+        if mode == _FORWARD:
+            x, y = _piece_point(coeffs, degree, j, u)
+        else:
+            x, y = _graph_point(graph, px, py, u)
         return _distance_to_path(x, y, px, py, dx, dy, alpha, _nearest(x, y, actual, grid), path_speed)
     x, y = _path_point(px, py, dx, dy, alpha, u)
+    if mode == _GRAPH_BACKWARD:
+        ux, uy = graph[_G_UX], graph[_G_UY]
+        xi, eta = (x - px) * ux + (y - py) * uy, -(x - px) * uy + (y - py) * ux
+        found, fx, fg, _ = _graph_foot(graph, xi, eta)
+        if found:
+            return _norm(xi - fx, eta - fg)
     best = math.inf
     for jj in range(lo, hi):
         t0 = _nearest(x, y, desired[jj], grid)
@@ -243,8 +253,17 @@ def _value(mode, u, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, de
     return best
 
 
+@njit(cache=True, inline="always")
+def _graph_point(graph, px, py, u):
+    """The graph's point at x = u·c, table coordinates."""
+    c, ux, uy = graph[_G_C], graph[_G_UX], graph[_G_UY]
+    g = _series(graph, _G0, int(graph[_G_DEG]), 2.0 * u - 1.0)
+    x = u * c
+    return px + x * ux - g * uy, py + x * uy + g * ux
+
+
 @njit(cache=True)
-def _refine(values, steps, mode, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed):
+def _refine(values, steps, mode, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph):
     """Max over [0, 1] from samples ``values`` at ``grid``: the two largest sampled local
     maxima refined by successive parabolic interpolation inside their bracket."""
     m = len(grid) - 1
@@ -275,7 +294,7 @@ def _refine(values, steps, mode, j, lo, hi, px, py, dx, dy, alpha, actual, coeff
             xv = x1 - num / den if den != 0.0 else math.nan
             if not (math.isfinite(xv) and x0 < xv < x2 and abs(xv - x1) > 1e-12 * (x2 - x0)):
                 xv = x1 + 0.381966 * (x2 - x1) if (x2 - x1) > (x1 - x0) else x1 - 0.381966 * (x1 - x0)
-            fv = _value(mode, xv, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed)
+            fv = _value(mode, xv, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph)
             moved = abs(xv - x1)
             if xv > x1:
                 if fv >= f1:
@@ -294,9 +313,10 @@ def _refine(values, steps, mode, j, lo, hi, px, py, dx, dy, alpha, actual, coeff
 
 
 @njit(cache=True)
-def _interval_error(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, steps, actual, values):
+def _interval_error(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graph, steps, actual, values):
     """(desired→actual, actual→desired) directed distances of one interval at increment a;
-    pieces lo … hi − 1; actual, values: work arrays (m + 1, 2), (m + 1,)."""
+    pieces lo … hi − 1, ``graph`` the interval's graph row (used where valid);
+    actual, values: work arrays (m + 1, 2), (m + 1,)."""
     m = len(grid) - 1
     c, s = math.cos(a), math.sin(a)
     dx, dy = c * qx - s * qy - px, s * qx + c * qy - py
@@ -304,25 +324,28 @@ def _interval_error(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, 
         actual[l, 0], actual[l, 1] = _path_point(px, py, dx, dy, a, grid[l])
     _, _, sx, sy, _, _ = _path(px, py, dx, dy, a, 0.5)
     path_speed = _norm(sx, sy)
+    on_graph = graph[_G_OK] > 0.0
     fwd = 0.0
-    for j in range(lo, hi):
+    if on_graph:
         for l in range(m + 1):
-            x, y = desired[j, l, 0], desired[j, l, 1]
+            x, y = _graph_point(graph, px, py, grid[l])
             values[l] = _distance_to_path(x, y, px, py, dx, dy, a, _nearest(x, y, actual, grid), path_speed)
-        fwd = max(fwd, _refine(values, steps, _FORWARD, j, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed))
-    for l in range(m + 1):
-        x, y = actual[l, 0], actual[l, 1]
-        best = math.inf
+        fwd = _refine(values, steps, _GRAPH_FORWARD, lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph)
+    else:
         for j in range(lo, hi):
-            t0 = _nearest(x, y, desired[j], grid)
-            best = min(best, _distance_to_piece(x, y, coeffs, d1, d2, degree, j, t0, piece_speed[j]))
-        values[l] = best
-    bwd = _refine(values, steps, _BACKWARD, lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed)
+            for l in range(m + 1):
+                x, y = desired[j, l, 0], desired[j, l, 1]
+                values[l] = _distance_to_path(x, y, px, py, dx, dy, a, _nearest(x, y, actual, grid), path_speed)
+            fwd = max(fwd, _refine(values, steps, _FORWARD, j, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph))
+    mode = _GRAPH_BACKWARD if on_graph else _BACKWARD
+    for l in range(m + 1):
+        values[l] = _value(mode, grid[l], lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph)
+    bwd = _refine(values, steps, mode, lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph)
     return fwd, bwd
 
 
 @njit(cache=True)
-def directed(p, q, alpha, first, coeffs, d1, d2, degree, desired, piece_speed, grid, steps, forward, backward):
+def directed(p, q, alpha, first, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs, steps, forward, backward):
     """Both directed distances of every interval into ``forward`` and ``backward`` (n,).
 
     p, q (n, 2): start and end point; first (n + 1,): pieces of interval i are
@@ -335,7 +358,7 @@ def directed(p, q, alpha, first, coeffs, d1, d2, degree, desired, piece_speed, g
     for i in range(len(alpha)):
         forward[i], backward[i] = _interval_error(
             p[i, 0], p[i, 1], q[i, 0], q[i, 1], alpha[i], first[i], first[i + 1],
-            coeffs, d1, d2, degree, desired, piece_speed, grid, steps, actual, values,
+            coeffs, d1, d2, degree, desired, piece_speed, grid, graphs[i], steps, actual, values,
         )
 
 
@@ -370,20 +393,153 @@ def _deviation(x, y, lo, hi, coeffs, d1, d2, degree, desired, grid):
     return total / count, nx_sum / count, ny_sum / count
 
 
+# -- the desired piece of an interval as a graph over its chord --------------------------
+#
+# An interval on one piece that turns little is, in its chord frame (origin p, x along
+# q − p, y = J x), the graph y = G(x), x ∈ [0, c], c = |q − p|: a Chebyshev interpolant of
+# degree GRAPH_DEGREE through X(σ_k) = x_k (Lobatto nodes, X inverted by Newton). A point
+# within the curve's radius of curvature has one foot point on it, found by Newton on x
+# from its own abscissa, so no nearest-sample search is needed. Row layout (one per
+# interval): ok, c, u_x, u_y, degree, bound on |G''|, then G, G', G'' as Chebyshev series
+# in t = 2x/c − 1 (derivatives in t).
+
+GRAPH_DEGREE = 16
+_G_OK, _G_C, _G_UX, _G_UY, _G_DEG, _G_KAPPA, _G0 = 0, 1, 2, 3, 4, 5, 6
+GRAPH_WIDTH = _G0 + 3 * (GRAPH_DEGREE + 1)
+#: A point this close to the graph, in units of its radius of curvature, has one foot point.
+GRAPH_REACH = 0.25
+
+
+@njit(cache=True, inline="always")
+def _series(row, offset, deg, t):
+    b1 = b2 = 0.0
+    for k in range(deg, 0, -1):
+        b0 = row[offset + k] + 2.0 * t * b1 - b2
+        b2, b1 = b1, b0
+    return row[offset] + t * b1 - b2
+
+
 @njit(cache=True)
-def _interval_deviations(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, grid, taus, signed, gradient):
+def build_graphs(p, q, first, coeffs, d1, d2, degree, nodes, from_values, out):
+    """The graph row (see above) of every interval into out (n, GRAPH_WIDTH); ok = 0 where
+    the interval has several pieces or its piece is not a graph over the chord."""
+    k_nodes = len(nodes)
+    values = np.empty(k_nodes)
+    for i in range(len(first) - 1):
+        row = out[i]
+        row[:] = 0.0
+        if first[i + 1] - first[i] != 1:
+            continue
+        j = first[i]
+        px, py = p[i, 0], p[i, 1]
+        cx, cy = q[i, 0] - px, q[i, 1] - py
+        c = _norm(cx, cy)
+        if not c > 0.0:
+            continue
+        ux, uy = cx / c, cy / c
+        ok = True
+        for k in range(k_nodes):
+            xk = 0.5 * c * (1.0 + nodes[k])
+            sigma = xk / c
+            for _ in range(12):
+                dx, dy, t1x, t1y, _, _ = _piece(coeffs, d1, d2, degree, j, sigma)
+                slope = t1x * ux + t1y * uy
+                if not slope > 0.0:
+                    ok = False
+                    break
+                step = ((dx - px) * ux + (dy - py) * uy - xk) / slope
+                sigma = min(max(sigma - step, 0.0), 1.0)
+                if abs(step) <= 1e-15:
+                    break
+            if not ok:
+                break
+            dx, dy = _piece_point(coeffs, degree, j, sigma)
+            values[k] = -(dx - px) * uy + (dy - py) * ux
+        if not ok:
+            continue
+        size = abs(px) + abs(py) + c
+        for k in range(k_nodes):
+            acc = 0.0
+            for l in range(k_nodes):
+                acc += from_values[k, l] * values[l]
+            row[_G0 + k] = acc
+        deg = k_nodes - 1
+        if abs(row[_G0 + deg]) + abs(row[_G0 + deg - 1]) > size * 2.0**-40:
+            continue  # the series has not converged (a cusp, as where the involute starts): no graph
+        tail = 0.0
+        while deg > 1:
+            tail += abs(row[_G0 + deg])
+            if tail > size * 2.0**-44:
+                break
+            deg -= 1
+        # derivative series: c'_{k-1} = c'_{k+1} + 2k c_k, c'_0 halved
+        for order in range(2):
+            src, dst = _G0 + order * k_nodes, _G0 + (order + 1) * k_nodes
+            nxt = cur = 0.0
+            for k in range(k_nodes - 1, 0, -1):
+                val = nxt + 2.0 * k * row[src + k]
+                row[dst + k - 1] = val
+                nxt, cur = cur, val
+            row[dst] *= 0.5
+        bound = 0.0
+        for k in range(deg + 1):
+            bound += abs(row[_G0 + 2 * k_nodes + k])
+        row[_G_OK], row[_G_C], row[_G_UX], row[_G_UY], row[_G_DEG] = 1.0, c, ux, uy, deg
+        row[_G_KAPPA] = bound * 4.0 / (c * c)
+
+
+@njit(cache=True, inline="always")
+def _graph_foot(row, xi, eta):
+    """Foot point of chord-frame (xi, eta) on the graph → (ok, x, G, G')."""
+    c, deg = row[_G_C], int(row[_G_DEG])
+    k1 = GRAPH_DEGREE + 1
+    x = min(max(xi, 0.0), c)
+    g = g1 = 0.0
+    for _ in range(PROJECTION_STEPS + 2):
+        t = 2.0 * x / c - 1.0
+        g = _series(row, _G0, deg, t)
+        g1 = _series(row, _G0 + k1, deg, t) * (2.0 / c)
+        g2 = _series(row, _G0 + 2 * k1, deg, t) * (4.0 / (c * c))
+        r = g - eta
+        if abs(r) * row[_G_KAPPA] > GRAPH_REACH:
+            return False, x, g, g1
+        step = ((x - xi) + r * g1) / (1.0 + g1 * g1 + r * g2)
+        x_new = min(max(x - step, 0.0), c)
+        moved, x = abs(x_new - x), x_new
+        if moved <= DEVIATION_DONE * c:
+            t = 2.0 * x / c - 1.0
+            return True, x, _series(row, _G0, deg, t), _series(row, _G0 + k1, deg, t) * (2.0 / c)
+    return False, x, g, g1
+
+
+@njit(cache=True)
+def _interval_deviations(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus, signed, gradient):
     """Signed deviations of A(τ) at ``taus`` and their α-derivatives (one interval) into
-    signed, gradient (len(taus),); returns max |signed|."""
+    signed, gradient (len(taus),); returns max |signed|. On the interval's graph row
+    ``graph`` where it is valid and the point within its reach, else by projection on the
+    pieces from the nearest sample."""
     c, s = math.cos(a), math.sin(a)
     dx, dy = c * qx - s * qy - px, s * qx + c * qy - py
     jx, jy = -dy, dx  # J (R(α) q − p)
+    use_graph = graph[_G_OK] > 0.0
+    ux, uy = graph[_G_UX], graph[_G_UY]
     worst = 0.0
     for l in range(len(taus)):
         tau = taus[l]
         c, s = (1.0, 0.0) if a == 0.0 else (math.cos(a * tau), math.sin(a * tau))
         wx, wy = px + tau * dx, py + tau * dy
         x, y = c * wx + s * wy, -s * wx + c * wy  # A(τ) = R(−ατ) w
-        e, nx, ny = _deviation(x, y, lo, hi, coeffs, d1, d2, degree, desired, grid)
+        found = False
+        if use_graph:
+            xi, eta = (x - px) * ux + (y - py) * uy, -(x - px) * uy + (y - py) * ux
+            found, fx, fg, fg1 = _graph_foot(graph, xi, eta)
+            if found:
+                norm = math.sqrt(1.0 + fg1 * fg1)
+                ncx, ncy = -fg1 / norm, 1.0 / norm  # chord frame
+                e = (xi - fx) * ncx + (eta - fg) * ncy
+                nx, ny = ncx * ux - ncy * uy, ncx * uy + ncy * ux
+        if not found:
+            e, nx, ny = _deviation(x, y, lo, hi, coeffs, d1, d2, degree, desired, grid)
         gx, gy = c * jx + s * jy, -s * jx + c * jy
         signed[l] = e
         gradient[l] = tau * (1.0 - tau) * (gx * nx + gy * ny)
@@ -392,14 +548,14 @@ def _interval_deviations(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desi
 
 
 @njit(cache=True)
-def deviations(p, q, alpha, first, coeffs, d1, d2, degree, desired, grid, taus, signed, gradient):
+def deviations(p, q, alpha, first, coeffs, d1, d2, degree, desired, grid, graphs, taus, signed, gradient):
     """Signed normal deviation of A(τ) from the desired path at ``taus`` and its exact
     α-derivative, into ``signed`` and ``gradient`` (n, len(taus)); see
     ``ChordEvaluator.deviations``."""
     for i in range(len(alpha)):
         _interval_deviations(
             p[i, 0], p[i, 1], q[i, 0], q[i, 1], alpha[i], first[i], first[i + 1],
-            coeffs, d1, d2, degree, desired, grid, taus, signed[i], gradient[i],
+            coeffs, d1, d2, degree, desired, grid, graphs[i], taus, signed[i], gradient[i],
         )
 
 
@@ -419,10 +575,10 @@ POLISH_STEPS = 12
 #: Polishing stops when the linear model promises to lower the sampled error by less than
 #: this fraction.
 POLISH_GAIN = 1e-4
+#: After a step that failed, polishing stops if the model had promised less than this fraction.
+POLISH_STALL = 1e-2
 #: Trust region of the final polish on the fine sample times (fraction of max(|α|, scale)).
 FINE_WIDTH = 0.1
-#: Golden-section steps solving one linearised minimax step.
-MINIMAX_STEPS = 45
 #: Most candidates per interval (0, polar, model roots).
 MAX_CANDIDATES = 24
 
@@ -448,38 +604,59 @@ def _xy_ok(px, py, qx, qy, a, max_xy):
     return _norm(c * qx - s * qy - px, s * qx + c * qy - py) <= max_xy * (1.0 + 1e-12)
 
 
+@njit(cache=True, inline="always")
+def _active(e, g, delta):
+    """The signed line s·(e_l + g_l δ) that attains F(δ) = max_l |e_l + g_l δ| → (F, a, b):
+    F(δ) = a + b δ near δ."""
+    best, a, b = -1.0, 0.0, 0.0
+    for l in range(len(e)):
+        v = e[l] + g[l] * delta
+        if v >= 0.0 and v > best:
+            best, a, b = v, e[l], g[l]
+        elif v < 0.0 and -v > best:
+            best, a, b = -v, -e[l], -g[l]
+    return best, a, b
+
+
 @njit(cache=True)
 def _minimax(e, g, width):
-    """argmin over |δ| ≤ width of max_l |e_l + g_l δ| (convex, piecewise linear) by golden section."""
+    """argmin over |δ| ≤ width of F(δ) = max_l |e_l + g_l δ|, exactly: F is convex and
+    piecewise linear, so the crossing of the lines active at the two ends of a bracket
+    either is the minimum (F there equals both lines) or replaces one end (each step
+    removes a line; bisection if a crossing leaves the bracket)."""
     lo, hi = -width, width
-    x1, x2 = hi - _GOLDEN * (hi - lo), lo + _GOLDEN * (hi - lo)
-    f1 = f2 = 0.0
-    for l in range(len(e)):
-        f1 = max(f1, abs(e[l] + g[l] * x1))
-        f2 = max(f2, abs(e[l] + g[l] * x2))
-    for _ in range(MINIMAX_STEPS):
-        if f1 < f2:
-            hi, x2, f2 = x2, x1, f1
-            x1 = hi - _GOLDEN * (hi - lo)
-            f1 = 0.0
-            for l in range(len(e)):
-                f1 = max(f1, abs(e[l] + g[l] * x1))
+    f_lo, a_lo, b_lo = _active(e, g, lo)
+    f_hi, a_hi, b_hi = _active(e, g, hi)
+    if b_lo >= 0.0:  # F does not fall anywhere in the bracket
+        return lo
+    if b_hi <= 0.0:
+        return hi
+    best, best_f = (lo, f_lo) if f_lo <= f_hi else (hi, f_hi)
+    for _ in range(4 * len(e) + 8):
+        delta = (a_hi - a_lo) / (b_lo - b_hi)
+        if not lo < delta < hi:
+            delta = 0.5 * (lo + hi)
+        f, a, b = _active(e, g, delta)
+        if f < best_f:
+            best, best_f = delta, f
+        if f <= a_lo + b_lo * delta + 1e-15 * abs(f) or hi - lo <= 1e-15 * width:
+            break  # the minimum: no line above the two crossing ones
+        if b > 0.0:
+            hi, a_hi, b_hi = delta, a, b
+        elif b < 0.0:
+            lo, a_lo, b_lo = delta, a, b
         else:
-            lo, x1, f1 = x1, x2, f2
-            x2 = lo + _GOLDEN * (hi - lo)
-            f2 = 0.0
-            for l in range(len(e)):
-                f2 = max(f2, abs(e[l] + g[l] * x2))
-    return x1 if f1 < f2 else x2
+            break
+    return best
 
 
 @njit(cache=True)
-def _polish(alpha, width, limit, max_xy, px, py, qx, qy, lo, hi, coeffs, d1, d2, degree, desired, grid, taus, e, g, e_trial, g_trial):
+def _polish(alpha, width, limit, max_xy, px, py, qx, qy, lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus, e, g, e_trial, g_trial):
     """Minimax steps on the linearised deviations at ``taus`` from ``alpha``, in a trust
     region ``width`` that shrinks when a step does not lower the sampled error, until the
     linear model promises less than POLISH_GAIN of it → (α, sampled error); e, g, e_trial,
     g_trial: work arrays (len(taus),)."""
-    s_alpha = _interval_deviations(px, py, qx, qy, alpha, lo, hi, coeffs, d1, d2, degree, desired, grid, taus, e, g)
+    s_alpha = _interval_deviations(px, py, qx, qy, alpha, lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus, e, g)
     for _ in range(POLISH_STEPS):
         step = _minimax(e, g, width)
         promised = 0.0
@@ -491,7 +668,7 @@ def _polish(alpha, width, limit, max_xy, px, py, qx, qy, lo, hi, coeffs, d1, d2,
         if trial == alpha or not _xy_ok(px, py, qx, qy, trial, max_xy):
             width *= 0.25
             continue
-        s_trial = _interval_deviations(px, py, qx, qy, trial, lo, hi, coeffs, d1, d2, degree, desired, grid, taus, e_trial, g_trial)
+        s_trial = _interval_deviations(px, py, qx, qy, trial, lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus, e_trial, g_trial)
         if s_trial < s_alpha:
             moved = abs(trial - alpha)
             alpha, s_alpha = trial, s_trial
@@ -499,15 +676,17 @@ def _polish(alpha, width, limit, max_xy, px, py, qx, qy, lo, hi, coeffs, d1, d2,
             width = max(2.0 * moved, 0.25 * width)
             if moved <= 1e-13 * max(abs(alpha), 1e-300):
                 break
-        else:
-            width *= 0.25
+        else:  # the linear model overshot: trust it over half that step at most
+            if s_alpha - promised <= POLISH_STALL * s_alpha:
+                break  # and it promised little: the model's resolution is reached
+            width = 0.5 * abs(trial - alpha)
         if width <= 1e-15 * max(abs(alpha), 1e-300):
             break
     return alpha, s_alpha
 
 
 @njit(cache=True)
-def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desired, piece_speed, grid, score_taus,
+def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs, score_taus,
            coarse_taus, taus, limit, max_xy, steps, out_alpha, out_error):
     """Min-error table increment of every interval, |α| ≤ limit, gantry move ≤ max_xy.
 
@@ -584,7 +763,7 @@ def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desi
         for c_i in range(count):
             if _xy_ok(px, py, qx, qy, cand[c_i], max_xy):
                 score[c_i] = _interval_deviations(
-                    px, py, qx, qy, cand[c_i], lo, hi, coeffs, d1, d2, degree, desired, grid, score_taus, e_score, g_score
+                    px, py, qx, qy, cand[c_i], lo, hi, coeffs, d1, d2, degree, desired, grid, graphs[i], score_taus, e_score, g_score
                 )
             else:
                 score[c_i] = math.inf
@@ -602,25 +781,25 @@ def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desi
             score[pick] = math.inf  # taken
             alpha, s_alpha = _polish(
                 alpha, 0.5 * max(abs(alpha), scale[i]), limit, max_xy, px, py, qx, qy, lo, hi,
-                coeffs, d1, d2, degree, desired, grid, coarse_taus, e_coarse, g_coarse, e_coarse_trial, g_coarse_trial,
+                coeffs, d1, d2, degree, desired, grid, graphs[i], coarse_taus, e_coarse, g_coarse, e_coarse_trial, g_coarse_trial,
             )
             if s_alpha < best_score:
                 best_alpha, best_score = alpha, s_alpha
         if math.isfinite(best_score):  # the winner once more on the fine sample times
             best_alpha, best_score = _polish(
                 best_alpha, FINE_WIDTH * max(abs(best_alpha), scale[i]), limit, max_xy, px, py, qx, qy, lo, hi,
-                coeffs, d1, d2, degree, desired, grid, taus, e, g, e_trial, g_trial,
+                coeffs, d1, d2, degree, desired, grid, graphs[i], taus, e, g, e_trial, g_trial,
             )
         # 4. exact error of the winner against the fixed machines
         if not math.isfinite(best_score):  # nothing feasible: keep the table still
-            fwd, bwd = _interval_error(px, py, qx, qy, 0.0, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, steps, actual, values)
+            fwd, bwd = _interval_error(px, py, qx, qy, 0.0, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs[i], steps, actual, values)
             out_alpha[i], out_error[i] = 0.0, max(fwd, bwd)
             continue
-        fwd, bwd = _interval_error(px, py, qx, qy, best_alpha, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, steps, actual, values)
+        fwd, bwd = _interval_error(px, py, qx, qy, best_alpha, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs[i], steps, actual, values)
         error = max(fwd, bwd)
         for fixed, s_fixed in ((0.0, score_zero), (polar, score_polar)):
             if fixed != best_alpha and s_fixed <= error * (1.0 + 1e-9) + 1e-15:
-                fwd, bwd = _interval_error(px, py, qx, qy, fixed, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, steps, actual, values)
+                fwd, bwd = _interval_error(px, py, qx, qy, fixed, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs[i], steps, actual, values)
                 if max(fwd, bwd) < error:
                     best_alpha, error = fixed, max(fwd, bwd)
         out_alpha[i], out_error[i] = best_alpha, error
@@ -629,26 +808,26 @@ def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desi
 # -- C-acceleration coupling ------------------------------------------------------------
 
 @njit(cache=True)
-def _score(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, grid, taus, max_xy, e, g):
+def _score(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus, max_xy, e, g):
     """The coupling's cost of increment a: max |normal deviation| at ``taus``; inf where the
     gantry's move breaks the XY limit (except a = 0, the table still, always allowed)."""
     if a != 0.0 and not _xy_ok(px, py, qx, qy, a, max_xy):
         return math.inf
-    return _interval_deviations(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, grid, taus, e, g)
+    return _interval_deviations(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus, e, g)
 
 
 @njit(cache=True)
-def scores(p, q, first, coeffs, d1, d2, degree, desired, grid, taus, cands, max_xy, out):
+def scores(p, q, first, coeffs, d1, d2, degree, desired, grid, graphs, taus, cands, max_xy, out):
     """``_score`` of every candidate cands[j, k] of every interval k into out (G, n)."""
     e, g = np.empty(len(taus)), np.empty(len(taus))
     for k in range(cands.shape[1]):
         for j in range(cands.shape[0]):
             out[j, k] = _score(p[k, 0], p[k, 1], q[k, 0], q[k, 1], cands[j, k], first[k], first[k + 1],
-                               coeffs, d1, d2, degree, desired, grid, taus, max_xy, e, g)
+                               coeffs, d1, d2, degree, desired, grid, graphs[k], taus, max_xy, e, g)
 
 
 @njit(cache=True)
-def couple(p, q, first, coeffs, d1, d2, degree, desired, grid, taus, cands, max_xy, reach, out):
+def couple(p, q, first, coeffs, d1, d2, degree, desired, grid, graphs, taus, cands, max_xy, reach, out):
     """Increments with |α_{k+1} − α_k| ≤ reach from rest to rest minimising Σ ``_score``,
     by dynamic programming (Viterbi) over the candidates cands (G, n) into out (n,);
     returns False if no sequence is feasible. Memory: the back pointers, n × G int16."""
@@ -659,7 +838,7 @@ def couple(p, q, first, coeffs, d1, d2, degree, desired, grid, taus, cands, max_
     for k in range(n):
         for j in range(n_cand):
             cost[j] = _score(p[k, 0], p[k, 1], q[k, 0], q[k, 1], cands[j, k], first[k], first[k + 1],
-                             coeffs, d1, d2, degree, desired, grid, taus, max_xy, e, g)
+                             coeffs, d1, d2, degree, desired, grid, graphs[k], taus, max_xy, e, g)
         if k == 0:
             for j in range(n_cand):
                 total[j] = cost[j] if abs(cands[j, 0]) <= reach else math.inf

@@ -266,6 +266,7 @@ class ChordEvaluator:
             self._p = contour.point(self.starts) - self.center
             self._q = contour.frame(self.ends, end_segment)[0] - self.center
         self._pieces = None  # built on first use: chords of lines and arcs never need them
+        self._graphs = None
         self._closed_radius = _closed_form_radius(contour, self.starts, self.ends)
 
     @property
@@ -276,6 +277,22 @@ class ChordEvaluator:
             grid = np.broadcast_to(self.grid, (len(self._pieces.a), len(self.grid)))
             self._desired_samples = self._pieces.evaluate(grid)[0]
         return self._pieces
+
+    @property
+    def graphs(self) -> np.ndarray:
+        """Per interval, its desired piece as a graph y = G(x) over its chord (rows of
+        ``postproc._kernels.build_graphs``; invalid rows where an interval has several
+        pieces), built on first use. The redundancy search measures deviations on them."""
+        if self._graphs is None:
+            from . import _kernels
+
+            pc = self.pieces
+            out = np.empty((len(self), _kernels.GRAPH_WIDTH))
+            _kernels.build_graphs(
+                self._p, self._q, self._first, pc.coeffs, pc.d1, pc.d2, pc.degree, _CHEB_NODES, _CHEB_FROM_VALUES, out
+            )
+            self._graphs = out
+        return self._graphs
 
     @property
     def _desired(self) -> np.ndarray:
@@ -304,6 +321,7 @@ class ChordEvaluator:
         new = object.__new__(ChordEvaluator)
         new.contour, new.center, new.grid, new.refine_steps = self.contour, self.center, self.grid, self.refine_steps
         new.s = new.points = None
+        new._graphs = None if self._graphs is None else self._graphs[intervals]
         new.starts, new.ends = self.starts[intervals], self.ends[intervals]
         new._closed_radius = self._closed_radius[intervals]
         new._p, new._q = self._p[intervals], self._q[intervals]
@@ -383,7 +401,7 @@ class ChordEvaluator:
         gradient = np.empty_like(signed)
         _kernels.deviations(
             self._p, self._q, alpha, self._first, pc.coeffs, pc.d1, pc.d2, pc.degree,
-            self._desired, self.grid, taus, signed, gradient,
+            self._desired, self.grid, self.graphs, taus, signed, gradient,
         )
         return signed, gradient
 
@@ -419,7 +437,7 @@ class ChordEvaluator:
         forward, backward = np.empty(len(self)), np.empty(len(self))
         _kernels.directed(
             self._p, self._q, alpha, self._first, pc.coeffs, pc.d1, pc.d2, pc.degree,
-            self._desired, pc.speed, self.grid, self.refine_steps, forward, backward,
+            self._desired, pc.speed, self.grid, self.graphs, self.refine_steps, forward, backward,
         )
         return forward, backward
 
