@@ -1,0 +1,102 @@
+"""The compiled kernels' shortcuts against the slow ways they replace.
+
+* the chord-frame graph of an interval (Newton on x) gives the same chord errors and
+  deviations as the projection on the Chebyshev pieces from the nearest sample;
+* the exact minimax step equals the minimum over every crossing of the lines;
+* the compiled coupling is the optimum of a brute-force dynamic programme in numpy.
+"""
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+
+from postproc import _kernels
+from postproc.chord import ChordEvaluator
+from postproc.geometry import Arc, Contour, Line, Spline, parametric
+from postproc.kinematics import polar_angles
+
+SPIRAL = parametric(lambda u: np.exp(u) * np.cos(u), lambda u: np.exp(u) * np.sin(u), 0.0, 1.2).contours[0]
+CHAIN = Contour(
+    (
+        Line((3.0, 0.0), (3.0, 1.0)),
+        Arc((2.0, 1.0), 1.0, 0.0, 1.3),
+        Spline([[2.0 + math.cos(1.3), 1.0 + math.sin(1.3)], [1.9, 2.4], [1.2, 2.6], [0.6, 2.2]], [0, 0, 0, 0, 1, 1, 1, 1], 3),
+    )
+)
+
+
+def evaluator(contour, step=0.05):
+    n = max(1, math.ceil(contour.length / step - 1e-9))
+    return ChordEvaluator(contour, np.linspace(0.0, contour.length, n + 1))
+
+
+def without_graphs(ev):
+    ev.graphs
+    ev._graphs = np.zeros_like(ev._graphs)  # every row invalid: the general projection
+    return ev
+
+
+@pytest.mark.parametrize("contour", [SPIRAL, CHAIN], ids=["log spiral", "line-arc-spline"])
+def test_graph_and_piece_projections_agree(contour):
+    graph, pieces = evaluator(contour), without_graphs(evaluator(contour))
+    assert graph.graphs[:, 0].mean() > 0.8  # most intervals are graphs over their chord
+    n = len(graph)
+    rng = np.random.default_rng(3)
+    polar = -np.diff(polar_angles(graph.points))
+    for alpha in (np.zeros(n), polar, rng.uniform(-0.02, 0.02, n)):
+        np.testing.assert_allclose(graph.errors(alpha), pieces.errors(alpha), rtol=0, atol=1e-12)
+        (e1, g1), (e0, g0) = graph.deviations(alpha, 1), pieces.deviations(alpha, 1)
+        np.testing.assert_allclose(e1, e0, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(g1, g0, rtol=0, atol=1e-12)
+
+
+def test_no_graph_where_an_interval_has_several_pieces_or_a_cusp():
+    corner = Contour((Line((0.0, 0.0), (1.0, 0.0)), Line((1.0, 0.0), (1.0, 1.0))))
+    ev = ChordEvaluator(corner, np.array([0.0, 0.97, 1.03, 2.0]))
+    assert ev.graphs[:, 0].tolist() == [1.0, 0.0, 1.0]
+    involute = parametric(lambda u: np.cos(u) + u * np.sin(u), lambda u: np.sin(u) - u * np.cos(u), 0.0, 1.0).contours[0]
+    assert evaluator(involute).graphs[0, 0] == 0.0  # s = u²/2: a cusp at u = 0
+
+
+def test_minimax_step_is_the_exact_minimum():
+    rng = np.random.default_rng(0)
+    for _ in range(500):
+        m = int(rng.integers(1, 16))
+        e = rng.normal(size=m) * 10.0 ** rng.uniform(-12, -3)
+        g = rng.normal(size=m) * 10.0 ** rng.uniform(-6, 0)
+        width = 10.0 ** rng.uniform(-6, 0)
+
+        def f(x):
+            return np.max(np.abs(e[None, :] + g[None, :] * np.atleast_1d(x)[:, None]), axis=1)
+
+        # the minimum of a convex piecewise-linear function is at a crossing or an end
+        crossings = [-width, width] + [
+            (s * e[b] - e[a]) / (g[a] - s * g[b]) for a, b in itertools.product(range(m), repeat=2) for s in (1, -1) if g[a] != s * g[b]
+        ]
+        exact = f(np.clip(np.array(crossings), -width, width)).min()
+        got = _kernels._minimax(e, g, width)
+        assert abs(got) <= width
+        assert f(got)[0] <= exact * (1 + 1e-12) + 1e-300
+
+
+def test_compiled_coupling_is_the_numpy_dynamic_programme():
+    from postproc.kinematics.redundant import _coupling_candidates, _sampled_grid, couple_increments
+
+    ev = evaluator(SPIRAL, step=0.1)
+    limit, step = 0.03, 0.012
+    preferred = np.linspace(-0.02, 0.025, len(ev))
+    got = couple_increments(ev, preferred, limit, step)
+    cands = _coupling_candidates(preferred, limit, step)
+    cost = _sampled_grid(ev, cands)
+    reach = step * (1 + 1e-9)
+    total = np.where(np.abs(cands[:, 0]) <= reach, cost[:, 0], np.inf)
+    for k in range(1, len(ev)):
+        jump = np.abs(cands[:, k][:, None] - cands[:, k - 1][None, :])
+        total = np.where(jump <= reach, total[None, :], np.inf).min(axis=1) + cost[:, k]
+    best = np.where(np.abs(cands[:, -1]) <= reach, total, np.inf).min()
+    steps = np.abs(np.diff(np.concatenate([[0.0], got, [0.0]])))
+    assert steps.max() <= reach
+    picked = [cost[np.flatnonzero(cands[:, k] == got[k])[0], k] for k in range(len(ev))]
+    assert sum(picked) == pytest.approx(best, rel=1e-12)
