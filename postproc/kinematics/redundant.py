@@ -166,7 +166,7 @@ def _search(evaluator: ChordEvaluator, limit: float, max_xy_step_mm: float | Non
     alpha, error = np.empty(n), np.empty(n)
     _kernels.search(
         evaluator.start_points, evaluator.end_points, point, tangent, kappa, _natural_scale(evaluator, kappa), evaluator._first,
-        pc.coeffs, pc.d1, pc.d2, pc.degree, evaluator._desired, pc.speed, evaluator.grid,
+        pc.coeffs, pc.d1, pc.d2, pc.degree, evaluator._desired, pc.speed, evaluator.grid, evaluator.graphs,
         _interior(evaluator.grid, SCORE_STRIDE), _interior(evaluator.grid, COARSE_STRIDE), _interior(evaluator.grid, 1),
         float(limit),
         _xy_limit(max_xy_step_mm), evaluator.refine_steps, alpha, error,
@@ -210,7 +210,7 @@ def couple_increments(
     out = np.empty(n)
     feasible = _kernels.couple(
         evaluator.start_points, evaluator.end_points, evaluator._first, pc.coeffs, pc.d1, pc.d2, pc.degree,
-        evaluator._desired, evaluator.grid, _interior(evaluator.grid, SCORE_STRIDE), cands,
+        evaluator._desired, evaluator.grid, evaluator.graphs, _interior(evaluator.grid, SCORE_STRIDE), cands,
         _xy_limit(max_xy_step_mm), step * (1.0 + 1e-9), out,
     )
     return out if feasible else np.zeros(n)  # infeasible cannot happen: α = 0 throughout is feasible
@@ -237,7 +237,7 @@ def _sampled_grid(evaluator: ChordEvaluator, alpha: np.ndarray, max_xy_step_mm: 
     out = np.empty(np.shape(alpha))
     _kernels.scores(
         evaluator.start_points, evaluator.end_points, evaluator._first, pc.coeffs, pc.d1, pc.d2, pc.degree,
-        evaluator._desired, evaluator.grid, _interior(evaluator.grid, SCORE_STRIDE),
+        evaluator._desired, evaluator.grid, evaluator.graphs, _interior(evaluator.grid, SCORE_STRIDE),
         np.ascontiguousarray(alpha, dtype=np.float64), _xy_limit(max_xy_step_mm), out,
     )
     return out
