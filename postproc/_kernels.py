@@ -201,7 +201,7 @@ def _distance_to_piece(x, y, coeffs, d1, d2, degree, j, t, typical):
     return best
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _nearest(x, y, pts, grid):
     """Start of a projection of (x, y) on a curve sampled as pts (m + 1, 2) at ``grid``:
     the nearest sample, moved to the foot point on the nearer of the two polygon edges at
@@ -253,7 +253,7 @@ def _value(mode, u, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, de
     return best
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _graph_point(graph, px, py, u):
     """The graph's point at x = u·c, table coordinates."""
     c, ux, uy = graph[_G_C], graph[_G_UX], graph[_G_UY]
@@ -362,7 +362,7 @@ def directed(p, q, alpha, first, coeffs, d1, d2, degree, desired, piece_speed, g
         )
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _deviation(x, y, lo, hi, coeffs, d1, d2, degree, desired, grid):
     """Signed normal deviation of (x, y) from the nearest of pieces lo … hi − 1 (its foot
     point by Newton from the nearest sample) and that piece's unit normal there; points
@@ -488,7 +488,7 @@ def build_graphs(p, q, first, coeffs, d1, d2, degree, nodes, from_values, out):
         row[_G_KAPPA] = bound * 4.0 / (c * c)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _graph_foot(row, xi, eta):
     """Foot point of chord-frame (xi, eta) on the graph → (ok, x, G, G')."""
     c, deg = row[_G_C], int(row[_G_DEG])
@@ -583,7 +583,7 @@ FINE_WIDTH = 0.1
 MAX_CANDIDATES = 24
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _model(px, py, qx, qy, mx, my, tx, ty, kappa, a):
     """Bracketing model: offset of A(½; a) from the desired curve's osculating parabola at
     the interval's middle, η − κξ²/2 in the (tangent, normal) frame there (mm)."""
@@ -596,7 +596,7 @@ def _model(px, py, qx, qy, mx, my, tx, ty, kappa, a):
     return eta - 0.5 * kappa * xi * xi
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _xy_ok(px, py, qx, qy, a, max_xy):
     if not math.isfinite(max_xy):
         return True
@@ -604,7 +604,7 @@ def _xy_ok(px, py, qx, qy, a, max_xy):
     return _norm(c * qx - s * qy - px, s * qx + c * qy - py) <= max_xy * (1.0 + 1e-12)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _active(e, g, delta):
     """The signed line s·(e_l + g_l δ) that attains F(δ) = max_l |e_l + g_l δ| → (F, a, b):
     F(δ) = a + b δ near δ."""
