@@ -606,15 +606,15 @@ def render_html(plan, *, report: dict | None = None, data: FigureData | None = N
     data : ``figure_data(plan)`` if already made; otherwise the plotted points are made
         by ``plot_data(plan, **figure_options)`` (the same points, in bounded memory)
     """
-    report = report_dict(plan) if report is None else report
     machine = plan.machine
     tol = plan.tolerance_mm
-    if data is None:
+    if data is None:  # before the report: the comparisons' work memory and the report's apart
         plot = plot_data(plan, **figure_options)
         errors = plan.chord_error_mm
     else:
         plot = thin_figure_data(data, tol)
         errors = data.error_mm
+    report = report_dict(plan) if report is None else report
     worst = float(errors.max()) if errors.size else 0.0
     mean = float(errors.mean()) if errors.size else 0.0
     over = int(np.count_nonzero(errors > tol))
