@@ -204,7 +204,7 @@ def _node_values(contour, segment: np.ndarray, a: np.ndarray, b: np.ndarray, cen
     if closed.size:
         start = a[closed] - offsets[segment[closed]]
         nodes = start[:, None] + frac[None, :] * (b - a)[closed, None]
-        values[closed] = contour.frame_on(np.broadcast_to(segment[closed, None], nodes.shape), nodes)[0]
+        values[closed] = contour.points_along(segment[closed], nodes)
     other = np.flatnonzero((kinds != "line") & (kinds != "arc"))
     for seg_index in np.unique(segment[other]):
         pick = other[segment[other] == seg_index]

@@ -147,6 +147,28 @@ class Contour:
                 point[pick], tangent[pick], kappa[pick] = p, t, k
         return point.reshape(shape + (2,)), tangent.reshape(shape + (2,)), kappa.reshape(shape)
 
+    def points_along(self, index, local) -> np.ndarray:
+        """Points at local arc lengths ``local`` (P, K) along line or arc segments ``index``
+        (P,), (P, K, 2), mm: each segment's constants broadcast over its row (the
+        Chebyshev nodes of a chord-error piece). Segments of other kinds raise ValueError."""
+        index = np.asarray(index)
+        local = np.asarray(local, dtype=np.float64)
+        kind, row = self._kinds[index], self._table[index]
+        if np.any(kind == _OTHER):
+            raise ValueError("points_along takes lines and arcs only")
+        out = np.empty(local.shape + (2,))
+        lines = kind == _LINE
+        if lines.any():
+            r = row[lines]
+            out[lines] = r[:, None, 0:2] + local[lines][..., None] * r[:, None, 2:4]
+        arcs = ~lines
+        if arcs.any():
+            r = row[arcs]
+            angle = r[:, 5, None] + (r[:, 6] / r[:, 4])[:, None] * local[arcs]
+            out[arcs, :, 0] = r[:, 0, None] + r[:, 4, None] * np.cos(angle)
+            out[arcs, :, 1] = r[:, 1, None] + r[:, 4, None] * np.sin(angle)
+        return out
+
     def point(self, s) -> np.ndarray:
         """Points at contour arc lengths ``s`` (any shape), ``s.shape + (2,)``, mm."""
         return self.frame(s)[0]
