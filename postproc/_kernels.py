@@ -442,8 +442,9 @@ def build_graphs(p, q, first, coeffs, d1, d2, degree, nodes, from_values, out):
             xk = 0.5 * c * (1.0 + nodes[k])
             sigma = xk / c
             for _ in range(12):
-                dx, dy, t1x, t1y, _, _ = _piece(coeffs, d1, d2, degree, j, sigma)
-                slope = t1x * ux + t1y * uy
+                dx, dy = _piece_point(coeffs, degree, j, sigma)
+                t1x, t1y = _clenshaw(d1, j, max(degree[j] - 1, 0), 2.0 * sigma - 1.0)
+                slope = 2.0 * (t1x * ux + t1y * uy)  # dX/dσ (the series is in x = 2σ − 1)
                 if not slope > 0.0:
                     ok = False
                     break
