@@ -119,11 +119,14 @@ def _segment_pairs(contour, feeds: np.ndarray, period_s: float, pairs_per_segmen
 
 
 def _evaluate(contour, machine, kinematics: str, feeds: np.ndarray, tolerance_mm: float, axes, policy: str = "optimize"):
-    """Per segment: max chord error, and the feed scale factors allowed by each axis limit."""
+    """Per segment: max chord error, the error the feed model follows (the least achievable
+    one on the optimised redundant machine, else the same), and the feed scale factors
+    allowed by each axis limit."""
     period = machine.sampling_period_s
     center = np.asarray(machine.table_center_mm, dtype=np.float64)
     optimise = kinematics == "redundant" and policy == "optimize"
     starts, ends, seg = _segment_pairs(contour, feeds, period, PAIRS_REDUNDANT if optimise else PAIRS_PER_SEGMENT)
+    least = None
     keep = ends > starts
     evaluator = ChordEvaluator(contour, starts, center, ends=ends)
     kin = kinematics_for(kinematics)
@@ -138,7 +141,7 @@ def _evaluate(contour, machine, kinematics: str, feeds: np.ndarray, tolerance_mm
         result = resolve_redundancy(
             evaluator, max_alpha_rad=axes["C"].max_velocity * period, objective="tolerance", tolerance_mm=tolerance_mm
         )
-        alpha, errors = result.alpha_rad, result.chord_error_mm
+        alpha, errors, least = result.alpha_rad, result.chord_error_mm, result.min_error_mm
     elif kinematics == "polar":
         alpha = -polar_increments(p, q)
         errors = evaluator.errors(alpha)
@@ -149,6 +152,13 @@ def _evaluate(contour, machine, kinematics: str, feeds: np.ndarray, tolerance_mm
     nseg = len(contour.segments)
     worst = np.zeros(nseg)
     np.maximum.at(worst, np.repeat(seg, 2), errors)
+    # the chord model of the feed search: the least error at this feed (the ``tolerance``
+    # objective pins the achieved error at δ whatever the feed, which says nothing of the
+    # next feed to try)
+    model = worst
+    if least is not None:
+        model = np.zeros(nseg)
+        np.maximum.at(model, np.repeat(seg, 2), np.where(keep, least, 0.0))
     # joints of each pair's three samples (table angle 0 at the first: velocities and
     # accelerations of X, Y are checked on the rotation-invariant XY vector when C turns)
     triple = np.stack([p[0::2], q[0::2], q[1::2]], axis=1)  # (P, 3, 2)
@@ -187,7 +197,7 @@ def _evaluate(contour, machine, kinematics: str, feeds: np.ndarray, tolerance_mm
         j = kin.joint_names.index(name)
         axis = axes[name]
         bound(name, np.abs(velocity[..., j]).max(axis=1), np.abs(accel[:, j]), axis.max_velocity, axis.max_acceleration)
-    return worst, scales
+    return worst, model, scales
 
 
 def _search(contour, machine, kin_name, axes, start_feed, tolerance, cap, policy="optimize"):
@@ -202,15 +212,16 @@ def _search(contour, machine, kin_name, axes, start_feed, tolerance, cap, policy
     infeasible = np.full(len(lengths), np.inf)
     done = np.zeros(len(lengths), dtype=bool)
     errors = np.zeros(len(lengths))
+    model = np.zeros(len(lengths))
     scales: dict = {}
     for _ in range(FEED_ITERATIONS):
         # only the segments still searching are sampled again (each is sampled on its own,
         # so any subset of them makes a contour); the others keep their last evaluation
         active = np.flatnonzero(~done)
         sub = contour if active.size == len(lengths) else Contour(tuple(contour.segments[i] for i in active))
-        sub_errors, sub_scales = _evaluate(sub, machine, kin_name, feeds[active], tolerance, axes, policy)
-        errors = errors.copy()
-        errors[active] = sub_errors
+        sub_errors, sub_model, sub_scales = _evaluate(sub, machine, kin_name, feeds[active], tolerance, axes, policy)
+        errors, model = errors.copy(), model.copy()
+        errors[active], model[active] = sub_errors, sub_model
         for name, value in sub_scales.items():
             scales.setdefault(name, np.full(len(lengths), np.inf))[active] = value
         limit_scale = np.full(len(lengths), np.inf)
@@ -229,11 +240,11 @@ def _search(contour, machine, kin_name, axes, start_feed, tolerance, cap, policy
         else:
             f0, e0 = previous
             with np.errstate(divide="ignore", invalid="ignore"):
-                power = np.log(errors / e0) / np.log(feeds / f0)
+                power = np.log(model / e0) / np.log(feeds / f0)
             power = np.where(np.isfinite(power), np.clip(power, 1.0, 6.0), 2.0)
-        previous = (feeds.copy(), np.maximum(errors, 1e-300))
+        previous = (feeds.copy(), np.maximum(model, 1e-300))
         with np.errstate(divide="ignore", over="ignore"):
-            chord_feed = np.where(errors > 0, feeds * (tolerance / np.maximum(errors, 1e-300)) ** (1.0 / power), np.inf)
+            chord_feed = np.where(model > 0, feeds * (tolerance / np.maximum(model, 1e-300)) ** (1.0 / power), np.inf)
         limit_feed = feeds * limit_scale
         target = np.minimum(np.minimum(chord_feed, limit_feed) * FEED_SAFETY, cap)
         binding = np.where(chord_feed <= limit_feed, "chord", limit_name)

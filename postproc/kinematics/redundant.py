@@ -29,7 +29,9 @@ __all__ = ["Redundant", "RedundancyResult", "resolve_redundancy", "OBJECTIVES"]
 
 OBJECTIVES = ("min-error", "tolerance")
 
-#: Feasible |α| when the machine sets no C-velocity limit (rad per interval).
+#: The search never turns the table more than this per interval (rad), whatever the C
+#: limit: beyond half a turn the path only loops around the centre, and the multi-scale
+#: scan, which spans decades below the limit, must reach the useful increments.
 UNLIMITED_ALPHA_RAD = math.pi
 #: The search scores its candidates on the deviations at every SCORE_STRIDE-th interior
 #: sample time, polishes them on every COARSE_STRIDE-th and the winner on every one (the
@@ -69,10 +71,13 @@ class RedundancyResult:
 
     alpha_rad : (n,) float
     chord_error_mm : (n,) float
+    min_error_mm : (n,) float, the least error of each interval (the min-error search, before
+        the ``tolerance`` objective and the acceleration coupling trade it for less motion)
     """
 
     alpha_rad: np.ndarray
     chord_error_mm: np.ndarray
+    min_error_mm: np.ndarray | None = None
 
 
 def polar_increments(p: np.ndarray, q: np.ndarray) -> np.ndarray:
@@ -140,19 +145,21 @@ def resolve_redundancy(
         ]
         best_alpha = np.concatenate([r.alpha_rad for r in parts])
         best_error = np.concatenate([r.chord_error_mm for r in parts])
-        limit = float(max_alpha_rad) if math.isfinite(max_alpha_rad) else UNLIMITED_ALPHA_RAD
+        least = np.concatenate([r.min_error_mm for r in parts])
+        limit = min(float(max_alpha_rad), UNLIMITED_ALPHA_RAD)
         if max_alpha_step_rad is not None and np.any(_steps_from_rest(best_alpha) > max_alpha_step_rad * (1 + 1e-9)):
             best_alpha = couple_increments(evaluator, best_alpha, limit, float(max_alpha_step_rad), max_xy_step_mm)
             best_error = evaluator.errors(best_alpha)
-        return RedundancyResult(best_alpha, best_error)
-    limit = float(max_alpha_rad) if math.isfinite(max_alpha_rad) else UNLIMITED_ALPHA_RAD
+        return RedundancyResult(best_alpha, best_error, least)
+    limit = min(float(max_alpha_rad), UNLIMITED_ALPHA_RAD)
     best_alpha, best_error = _search(evaluator, limit, max_xy_step_mm)
+    least = best_error.copy()
     if objective == "tolerance":
         best_alpha, best_error = _least_motion(evaluator, best_alpha, best_error, tolerance_mm, max_xy_step_mm)
     if max_alpha_step_rad is not None and np.any(_steps_from_rest(best_alpha) > max_alpha_step_rad * (1 + 1e-9)):
         best_alpha = couple_increments(evaluator, best_alpha, limit, float(max_alpha_step_rad), max_xy_step_mm)
         best_error = evaluator.errors(best_alpha)
-    return RedundancyResult(best_alpha, best_error)
+    return RedundancyResult(best_alpha, best_error, least)
 
 
 def _search(evaluator: ChordEvaluator, limit: float, max_xy_step_mm: float | None) -> tuple[np.ndarray, np.ndarray]:
