@@ -73,6 +73,8 @@ def run(plots: Path | None) -> None:
     print(header)
     print("-" * len(header))
     results = {}
+    warm = postproc.parametric(np.cos, np.sin, 0.0, 0.2).contours[0]  # load the compiled kernels before timing
+    resolve_redundancy(ChordEvaluator(warm, sample_contour(warm, FEED, T_S)), max_alpha_rad=c_limit)
     for name, (x, y, u1) in CURVES.items():
         part = postproc.parametric(x, y, 0.0, u1)
         contour = part.contours[0]
