@@ -117,87 +117,64 @@ def _newton(t, ex, ey, t1x, t1y, t2x, t2y):
     return min(max(t - step, 0.0), 1.0)
 
 
-@njit(cache=True)
-def _distance_to_path(x, y, px, py, dx, dy, alpha, t, typical):
-    best = math.inf
-    step = 0.0
-    speed = typical
-    for _ in range(PROJECTION_STEPS):
-        ax, ay, a1x, a1y, a2x, a2y = _path(px, py, dx, dy, alpha, t)
-        best = min(best, _norm(ax - x, ay - y))
-        speed = _norm(a1x, a1y)
-        t_new = _newton(t, ax - x, ay - y, a1x, a1y, a2x, a2y)
-        step, t = t_new - t, t_new
-        if abs(step) <= PROJECTION_DONE:
-            break
-    ax, ay = _path_point(px, py, dx, dy, alpha, t)
-    best = min(best, _norm(ax - x, ay - y))
-    if abs(step) > PROJECTION_CONVERGED or speed < STATIONARY_SPEED * typical:
-        lo, hi = max(t - MAX_NEWTON_STEP, 0.0), min(t + MAX_NEWTON_STEP, 1.0)
-        for u in (lo, hi):
-            ax, ay = _path_point(px, py, dx, dy, alpha, u)
-            best = min(best, _norm(ax - x, ay - y))
-        x1, x2 = hi - _GOLDEN * (hi - lo), lo + _GOLDEN * (hi - lo)
-        ax, ay = _path_point(px, py, dx, dy, alpha, x1)
-        f1 = _norm(ax - x, ay - y)
-        ax, ay = _path_point(px, py, dx, dy, alpha, x2)
-        f2 = _norm(ax - x, ay - y)
-        best = min(best, f1, f2)
-        for _ in range(GOLDEN_STEPS):
-            if f1 < f2:
-                hi, x2, f2 = x2, x1, f1
-                x1 = hi - _GOLDEN * (hi - lo)
-                ax, ay = _path_point(px, py, dx, dy, alpha, x1)
-                f1 = _norm(ax - x, ay - y)
-                best = min(best, f1)
-            else:
-                lo, x1, f1 = x1, x2, f2
-                x2 = lo + _GOLDEN * (hi - lo)
-                ax, ay = _path_point(px, py, dx, dy, alpha, x2)
-                f2 = _norm(ax - x, ay - y)
-                best = min(best, f2)
-    return best
+_PATH, _PIECE = 0, 1
+
+
+@njit(cache=True, inline="always")
+def _curve(kind, t, px, py, dx, dy, alpha, coeffs, d1, d2, degree, j):
+    """The path A(t) (``_PATH``) or desired piece j at σ = t (``_PIECE``), with its first two
+    derivatives."""
+    if kind == _PATH:
+        return _path(px, py, dx, dy, alpha, t)
+    return _piece(coeffs, d1, d2, degree, j, t)
+
+
+@njit(cache=True, inline="always")
+def _curve_gap(kind, t, x, y, px, py, dx, dy, alpha, coeffs, degree, j):
+    """|curve(t) − (x, y)|."""
+    if kind == _PATH:
+        cx, cy = _path_point(px, py, dx, dy, alpha, t)
+    else:
+        cx, cy = _piece_point(coeffs, degree, j, t)
+    return _norm(cx - x, cy - y)
 
 
 @njit(cache=True)
-def _distance_to_piece(x, y, coeffs, d1, d2, degree, j, t, typical):
-    best = math.inf
-    step = 0.0
-    speed = typical
+def _distance(x, y, t, typical, kind, px, py, dx, dy, alpha, coeffs, d1, d2, degree, j):
+    """Distance from (x, y) to the path or piece ``kind`` by safeguarded Newton from t; where
+    it does not converge (still moving, or parked where the derivative nearly vanishes:
+    speed below STATIONARY_SPEED × ``typical``) golden section on the distance around the
+    last iterate finishes. Every iterate is a point of the curve and the best is kept."""
+    best, step, speed = math.inf, 0.0, typical
     for _ in range(PROJECTION_STEPS):
-        cx, cy, c1x, c1y, c2x, c2y = _piece(coeffs, d1, d2, degree, j, t)
+        cx, cy, c1x, c1y, c2x, c2y = _curve(kind, t, px, py, dx, dy, alpha, coeffs, d1, d2, degree, j)
         best = min(best, _norm(cx - x, cy - y))
         speed = _norm(c1x, c1y)
         t_new = _newton(t, cx - x, cy - y, c1x, c1y, c2x, c2y)
         step, t = t_new - t, t_new
         if abs(step) <= PROJECTION_DONE:
             break
-    cx, cy = _piece_point(coeffs, degree, j, t)
-    best = min(best, _norm(cx - x, cy - y))
-    if abs(step) > PROJECTION_CONVERGED or speed < STATIONARY_SPEED * typical:
-        lo, hi = max(t - MAX_NEWTON_STEP, 0.0), min(t + MAX_NEWTON_STEP, 1.0)
-        for u in (lo, hi):
-            cx, cy = _piece_point(coeffs, degree, j, u)
-            best = min(best, _norm(cx - x, cy - y))
-        x1, x2 = hi - _GOLDEN * (hi - lo), lo + _GOLDEN * (hi - lo)
-        cx, cy = _piece_point(coeffs, degree, j, x1)
-        f1 = _norm(cx - x, cy - y)
-        cx, cy = _piece_point(coeffs, degree, j, x2)
-        f2 = _norm(cx - x, cy - y)
-        best = min(best, f1, f2)
-        for _ in range(GOLDEN_STEPS):
-            if f1 < f2:
-                hi, x2, f2 = x2, x1, f1
-                x1 = hi - _GOLDEN * (hi - lo)
-                cx, cy = _piece_point(coeffs, degree, j, x1)
-                f1 = _norm(cx - x, cy - y)
-                best = min(best, f1)
-            else:
-                lo, x1, f1 = x1, x2, f2
-                x2 = lo + _GOLDEN * (hi - lo)
-                cx, cy = _piece_point(coeffs, degree, j, x2)
-                f2 = _norm(cx - x, cy - y)
-                best = min(best, f2)
+    best = min(best, _curve_gap(kind, t, x, y, px, py, dx, dy, alpha, coeffs, degree, j))
+    if abs(step) <= PROJECTION_CONVERGED and speed >= STATIONARY_SPEED * typical:
+        return best
+    lo, hi = max(t - MAX_NEWTON_STEP, 0.0), min(t + MAX_NEWTON_STEP, 1.0)
+    best = min(best, _curve_gap(kind, lo, x, y, px, py, dx, dy, alpha, coeffs, degree, j))
+    best = min(best, _curve_gap(kind, hi, x, y, px, py, dx, dy, alpha, coeffs, degree, j))
+    x1, x2 = hi - _GOLDEN * (hi - lo), lo + _GOLDEN * (hi - lo)
+    f1 = _curve_gap(kind, x1, x, y, px, py, dx, dy, alpha, coeffs, degree, j)
+    f2 = _curve_gap(kind, x2, x, y, px, py, dx, dy, alpha, coeffs, degree, j)
+    best = min(best, f1, f2)
+    for _ in range(GOLDEN_STEPS):
+        if f1 < f2:
+            hi, x2, f2 = x2, x1, f1
+            x1 = hi - _GOLDEN * (hi - lo)
+            f1 = _curve_gap(kind, x1, x, y, px, py, dx, dy, alpha, coeffs, degree, j)
+            best = min(best, f1)
+        else:
+            lo, x1, f1 = x1, x2, f2
+            x2 = lo + _GOLDEN * (hi - lo)
+            f2 = _curve_gap(kind, x2, x, y, px, py, dx, dy, alpha, coeffs, degree, j)
+            best = min(best, f2)
     return best
 
 
@@ -238,7 +215,7 @@ def _value(mode, u, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, de
             x, y = _piece_point(coeffs, degree, j, u)
         else:
             x, y = _graph_point(graph, px, py, u)
-        return _distance_to_path(x, y, px, py, dx, dy, alpha, _nearest(x, y, actual, grid), path_speed)
+        return _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, px, py, dx, dy, alpha, coeffs, d1, d2, degree, 0)
     x, y = _path_point(px, py, dx, dy, alpha, u)
     if mode == _GRAPH_BACKWARD:
         ux, uy = graph[_G_UX], graph[_G_UY]
@@ -249,7 +226,7 @@ def _value(mode, u, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, de
     best = math.inf
     for jj in range(lo, hi):
         t0 = _nearest(x, y, desired[jj], grid)
-        best = min(best, _distance_to_piece(x, y, coeffs, d1, d2, degree, jj, t0, piece_speed[jj]))
+        best = min(best, _distance(x, y, t0, piece_speed[jj], _PIECE, 0.0, 0.0, 0.0, 0.0, 0.0, coeffs, d1, d2, degree, jj))
     return best
 
 
@@ -329,13 +306,13 @@ def _interval_error(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, 
     if on_graph:
         for l in range(m + 1):
             x, y = _graph_point(graph, px, py, grid[l])
-            values[l] = _distance_to_path(x, y, px, py, dx, dy, a, _nearest(x, y, actual, grid), path_speed)
+            values[l] = _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, px, py, dx, dy, a, coeffs, d1, d2, degree, 0)
         fwd = _refine(values, steps, _GRAPH_FORWARD, lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph)
     else:
         for j in range(lo, hi):
             for l in range(m + 1):
                 x, y = desired[j, l, 0], desired[j, l, 1]
-                values[l] = _distance_to_path(x, y, px, py, dx, dy, a, _nearest(x, y, actual, grid), path_speed)
+                values[l] = _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, px, py, dx, dy, a, coeffs, d1, d2, degree, 0)
             fwd = max(fwd, _refine(values, steps, _FORWARD, j, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph))
     mode = _GRAPH_BACKWARD if on_graph else _BACKWARD
     for l in range(m + 1):
