@@ -233,15 +233,20 @@ class ChordEvaluator:
     s : (n + 1,) float, mm — sample arc lengths, increasing, s[0] = 0, s[-1] = length
     center : (2,) float, mm — rotary table centre in part coordinates
     samples : int — samples per directed distance before refinement
-    refine_steps : int — golden-section steps refining each sampled maximum (0: samples only,
-        a lower bound used by the redundancy scan)
+    refine_steps : int — parabolic steps refining each sampled maximum (0: samples only,
+        a lower bound)
+    ends : optional (n,) float, mm — separate intervals [s_i, ends_i] instead of consecutive
+        samples (then ``s`` holds the starts)
+    end_points : optional ((n, 2), (n, 2)) — with ``ends``: the intervals' end points in table
+        coordinates, when the caller has them (``take``), instead of recomputing them
 
     The desired pieces are interpolated once, so evaluating many α (the redundancy search)
     costs only the projections.
     """
 
     def __init__(
-        self, contour, s, center=(0.0, 0.0), samples: int = 16, refine_steps: int = _REFINE_STEPS, ends=None
+        self, contour, s, center=(0.0, 0.0), samples: int = 16, refine_steps: int = _REFINE_STEPS, ends=None,
+        end_points=None,
     ):
         self.contour = contour
         self.center = np.asarray(center, dtype=np.float64)
@@ -259,12 +264,15 @@ class ChordEvaluator:
             # each end on the segment of its interval's start when it lies there (an interval
             # ending on a joint must not take the next segment's start: contours given as
             # separate segments, e.g. by postproc.feedrate, need not be connected)
-            segment, _ = contour.locate(self.starts)
-            offsets = np.append(contour.segment_offsets, contour.length)
-            own = self.ends <= offsets[segment + 1] + _JOINT_TOLERANCE_MM
-            end_segment = np.where(own, segment, contour.locate(self.ends)[0])
-            self._p = contour.point(self.starts) - self.center
-            self._q = contour.frame(self.ends, end_segment)[0] - self.center
+            if end_points is not None:  # (p, q) table coordinates, known to the caller
+                self._p, self._q = end_points
+            else:
+                segment, _ = contour.locate(self.starts)
+                offsets = np.append(contour.segment_offsets, contour.length)
+                own = self.ends <= offsets[segment + 1] + _JOINT_TOLERANCE_MM
+                end_segment = np.where(own, segment, contour.locate(self.ends)[0])
+                self._p = contour.point(self.starts) - self.center
+                self._q = contour.frame(self.ends, end_segment)[0] - self.center
         self._pieces = None  # built on first use: chords of lines and arcs never need them
         self._graphs = None
         self._closed_radius = _closed_form_radius(contour, self.starts, self.ends)
@@ -309,11 +317,12 @@ class ChordEvaluator:
         intervals = np.asarray(intervals, dtype=np.intp)
         if self._pieces is None and (intervals.size < 2 or np.all(np.diff(intervals) > 0)):
             # sorted, no repeats: a fresh evaluator of just these intervals
-            new = ChordEvaluator(
+            # with this evaluator's own end points, bit for bit (recomputed, the end of an
+            # interval on a segment joint can differ from the next start in the last bit)
+            return ChordEvaluator(
                 self.contour, self.starts[intervals], self.center, len(self.grid) - 1, self.refine_steps,
-                ends=self.ends[intervals],
+                ends=self.ends[intervals], end_points=(self._p[intervals], self._q[intervals]),
             )
-            return new
         pc = self.pieces
         counts = np.diff(np.append(pc.starts, len(pc.a)))[intervals]
         first = pc.starts[intervals]
