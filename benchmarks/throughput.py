@@ -115,6 +115,37 @@ def gcode_part(path: Path, target_intervals: int) -> None:
     path.write_text("\n".join(lines) + "\n")
 
 
+#: Points per curve and interval of the dense-polyline baseline (sag h²κ/8 and spacing
+#: error below 1e-10 mm for 0.05 mm intervals with curvature up to a few /mm).
+DENSE_POINTS = 2001
+
+
+def dense_polyline_errors(contour, s, alpha, intervals) -> np.ndarray:
+    """Hausdorff distance of dense polylines of the desired piece and the path cut, each
+    vertex measured exactly to the other polyline's segments near its nearest vertices."""
+    from scipy.spatial import cKDTree
+
+    from postproc.chord import relative_path
+
+    points = contour.point(s)
+    tau = np.linspace(0.0, 1.0, DENSE_POINTS)
+    out = np.empty(len(intervals))
+
+    def to_polyline(x, line):
+        _, idx = cKDTree(line).query(x, k=4)
+        a = np.concatenate([np.clip(idx - 1, 0, len(line) - 2), np.clip(idx, 0, len(line) - 2)], axis=1)
+        p0, d = line[a], line[a + 1] - line[a]
+        t = np.clip(np.sum((x[:, None] - p0) * d, -1) / np.maximum(np.sum(d * d, -1), 1e-300), 0.0, 1.0)
+        return np.hypot(*np.moveaxis(p0 + t[..., None] * d - x[:, None], -1, 0)).min(axis=1)
+
+    for i, k in enumerate(intervals):
+        inside = contour.breakpoints[(contour.breakpoints > s[k]) & (contour.breakpoints < s[k + 1])]
+        desired = contour.point(np.sort(np.concatenate([np.linspace(s[k], s[k + 1], DENSE_POINTS), inside])))
+        actual = relative_path(points[k : k + 1], points[k + 1 : k + 2], np.array([alpha[k]]), tau[None, :])[0]
+        out[i] = max(to_polyline(desired, actual).max(), to_polyline(actual, desired).max())
+    return out
+
+
 class Table:
     def __init__(self):
         self.rows: list[tuple[str, str, str]] = []
@@ -179,6 +210,18 @@ def main(intervals: int, baseline_count: int, end_to_end: int) -> None:
         t, _ = timed(Redundant().inverse, points, red.alpha_rad, np.zeros(2), repeat=3)
         table.add(f"redundant inverse kinematics ({name})", n, t)
         if contour is mixed:
+            # baseline for the exact chord error: dense polylines of both curves, every
+            # vertex measured exactly to the other polyline (the tests' reference method)
+            pick = np.linspace(0, n - 1, min(baseline_count, n)).astype(int)
+            t0 = time.perf_counter()
+            dense = dense_polyline_errors(contour, s, polar_alpha, pick)
+            t_dense = time.perf_counter() - t0
+            ours = ChordEvaluator(contour, s).errors(polar_alpha)[pick]
+            rate_ours = n / timed(ChordEvaluator(contour, s).errors, polar_alpha)[0]
+            table.add(
+                f"baseline: dense polylines ({DENSE_POINTS} points), polar", len(pick), t_dense,
+                f"ours ×{rate_ours / (len(pick) / t_dense):.0f} faster; largest difference {np.abs(ours - dense).max():.1e} mm",
+            )
             # baseline: per-interval bounded scalar minimisation of the same exact error
             pick = np.linspace(0, n - 1, min(baseline_count, n)).astype(int)
             base_err = np.empty(len(pick))
