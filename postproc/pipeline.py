@@ -39,12 +39,13 @@ SAMPLING_ROUNDING = 1e-9
 #: (10⁷ intervals ≈ 14 h of cutting at 5 ms).
 DEFAULT_MAX_INTERVALS = 10_000_000
 #: Intervals per block when planning a contour (chord errors, limit checks): the memory
-#: of planning is the plan's own arrays plus O(PLAN_CHUNK) (≈ 40 MB at 250 000 on lines
+#: of planning is the plan's own arrays plus O(PLAN_CHUNK) (≈ 20 MB at 100 000 on lines
 #: and arcs); the numbers do not depend on it. Every block's chord evaluator costs
-#: O(segments of the contour) to set up, so much smaller blocks are slow on contours of
-#: many segments (10⁷ intervals, 260 000 segments in one contour: 100 000 → ~40 s,
-#: 250 000 → 25 s, one block → 30 s and 2.2 GB).
-PLAN_CHUNK = 250_000
+#: O(segments of the contour) to set up, so small blocks are slower on contours of many
+#: segments (10⁷ intervals, 260 000 segments in one contour: ~30 s at 100 000, ~25 s at
+#: 250 000); larger blocks leave more freed memory with the allocator (4 contours of
+#: 2.5·10⁶: peak 691 MiB at 100 000, 749 MiB at 250 000).
+PLAN_CHUNK = 100_000
 #: Rapids run this far above the highest contour (mm).
 DEFAULT_CLEARANCE_MM = 0.5
 
