@@ -131,11 +131,11 @@ def _closed_form_radius(contour, starts: np.ndarray, ends: np.ndarray) -> np.nda
     index, _ = contour.locate(starts)
     offsets = np.append(contour.segment_offsets, contour.length)
     inside = ends <= offsets[index + 1] + _JOINT_TOLERANCE_MM
-    kinds = np.array([seg.kind for seg in contour.segments])[index]
-    radius = np.array([seg.radius if seg.kind == "arc" else np.inf for seg in contour.segments])[index]
+    radius = contour.line_arc_radii[index]
     out = np.full(len(starts), np.nan)
-    out[inside & (kinds == "line")] = np.inf
-    arc = inside & (kinds == "arc") & ((ends - starts) <= np.pi * radius)
+    line = inside & np.isinf(radius)
+    out[line] = np.inf
+    arc = inside & np.isfinite(radius) & ((ends - starts) <= np.pi * radius)
     out[arc] = radius[arc]
     return out
 
@@ -198,14 +198,14 @@ def _node_values(contour, segment: np.ndarray, a: np.ndarray, b: np.ndarray, cen
     segments invert their arc-length map at the piece ends only (each end once)."""
     frac = 0.5 * (_CHEB_NODES + 1.0)
     values = np.empty((len(a), _CHEB_DEGREE + 1, 2))
-    kinds = np.array([seg.kind for seg in contour.segments])[segment]
-    closed = np.flatnonzero((kinds == "line") | (kinds == "arc"))
+    is_closed = contour.closed_form[segment]
+    closed = np.flatnonzero(is_closed)
     offsets = contour.segment_offsets
     if closed.size:
         start = a[closed] - offsets[segment[closed]]
         nodes = start[:, None] + frac[None, :] * (b - a)[closed, None]
         values[closed] = contour.points_along(segment[closed], nodes)
-    other = np.flatnonzero((kinds != "line") & (kinds != "arc"))
+    other = np.flatnonzero(~is_closed)
     for seg_index in np.unique(segment[other]):
         pick = other[segment[other] == seg_index]
         seg = contour.segments[seg_index]

@@ -3,7 +3,8 @@
 * the chord-frame graph of an interval (Newton on x) gives the same chord errors and
   deviations as the projection on the Chebyshev pieces from the nearest sample;
 * the exact minimax step equals the minimum over every crossing of the lines;
-* the compiled coupling is the optimum of a brute-force dynamic programme in numpy.
+* the compiled coupling is the optimum of a brute-force dynamic programme in numpy;
+* the in-place unwrap of the polar angles is numpy's, bit for bit.
 """
 
 import itertools
@@ -100,3 +101,14 @@ def test_compiled_coupling_is_the_numpy_dynamic_programme():
     assert steps.max() <= reach
     picked = [cost[np.flatnonzero(cands[:, k] == got[k])[0], k] for k in range(len(ev))]
     assert sum(picked) == pytest.approx(best, rel=1e-12)
+
+
+def test_lean_unwrap_is_numpys_bit_for_bit():
+    from postproc.kinematics._base import _unwrap
+
+    rng = np.random.default_rng(5)
+    for scale in (0.01, 1.0, 3.0, 10.0):
+        theta = np.angle(np.exp(1j * np.cumsum(rng.normal(scale=scale, size=4000))))
+        theta[rng.integers(0, 4000, 8)] = np.pi  # the ambiguous boundary, both signs
+        theta[rng.integers(0, 4000, 8)] = -np.pi
+        assert np.array_equal(_unwrap(theta.copy()), np.unwrap(theta))

@@ -56,6 +56,17 @@ class Contour:
 
     # -- shape ---------------------------------------------------------------------
     @property
+    def closed_form(self) -> np.ndarray:
+        """(segments,) bool: the segment is a line or an arc (closed-form geometry)."""
+        return self._kinds != _OTHER
+
+    @property
+    def line_arc_radii(self) -> np.ndarray:
+        """(segments,) float: inf for a line, the radius for an arc, NaN otherwise."""
+        radius = np.where(self._kinds == _ARC, self._table[:, 4], np.nan)
+        return np.where(self._kinds == _LINE, np.inf, radius)
+
+    @property
     def length(self) -> float:
         return float(self._offsets[-1])
 

@@ -29,7 +29,23 @@ def polar_angles(points: np.ndarray) -> np.ndarray:
         good = np.flatnonzero(~at_center)
         nearest = good[np.clip(np.searchsorted(good, np.flatnonzero(at_center)), 0, len(good) - 1)]
         theta[at_center] = theta[nearest]
-    return np.unwrap(theta)
+    return _unwrap(theta)
+
+
+def _unwrap(theta: np.ndarray) -> np.ndarray:
+    """``np.unwrap(theta)`` (period 2π) in place with two work arrays instead of numpy's six:
+    the same arithmetic, so the same bits (a 10⁷-sample contour's angles are 80 MB each)."""
+    dd = np.diff(theta)
+    correction = dd + np.pi  # mod(dd − interval_low, period) + interval_low
+    np.mod(correction, 2.0 * np.pi, out=correction)
+    correction -= np.pi
+    np.copyto(correction, np.pi, where=(correction == -np.pi) & (dd > 0))
+    correction -= dd
+    np.copyto(correction, 0.0, where=np.abs(dd) < np.pi)
+    del dd
+    np.cumsum(correction, out=correction)
+    theta[1:] += correction
+    return theta
 
 
 class Kinematics:
