@@ -22,9 +22,8 @@ def polar_angles(points: np.ndarray) -> np.ndarray:
     A point at the table centre (r = 0) has no angle: it takes its neighbour's, so the
     singularity shows as a jump of θ over the intervals around it.
     """
-    r = np.hypot(points[:, 0], points[:, 1])
     theta = np.arctan2(points[:, 1], points[:, 0])
-    at_center = r == 0.0
+    at_center = (points[:, 0] == 0.0) & (points[:, 1] == 0.0)
     if at_center.any() and not at_center.all():
         good = np.flatnonzero(~at_center)
         nearest = good[np.clip(np.searchsorted(good, np.flatnonzero(at_center)), 0, len(good) - 1)]
@@ -32,19 +31,32 @@ def polar_angles(points: np.ndarray) -> np.ndarray:
     return _unwrap(theta)
 
 
+#: Samples unwrapped at a time (the work arrays of ``_unwrap``).
+UNWRAP_BLOCK = 1 << 20
+
+
 def _unwrap(theta: np.ndarray) -> np.ndarray:
-    """``np.unwrap(theta)`` (period 2π) in place with two work arrays instead of numpy's six:
-    the same arithmetic, so the same bits (a 10⁷-sample contour's angles are 80 MB each)."""
-    dd = np.diff(theta)
-    correction = dd + np.pi  # mod(dd − interval_low, period) + interval_low
-    np.mod(correction, 2.0 * np.pi, out=correction)
-    correction -= np.pi
-    np.copyto(correction, np.pi, where=(correction == -np.pi) & (dd > 0))
-    correction -= dd
-    np.copyto(correction, 0.0, where=np.abs(dd) < np.pi)
-    del dd
-    np.cumsum(correction, out=correction)
-    theta[1:] += correction
+    """``np.unwrap(theta)`` (period 2π) in place, in blocks: the same arithmetic, so the same
+    bits — the running sum of the corrections is carried into each block's first element,
+    so the additions happen in numpy's order — with O(UNWRAP_BLOCK) work memory instead of
+    numpy's six whole arrays (80 MB each for a 10⁷-sample contour)."""
+    carry = 0.0
+    previous = float(theta[0]) if len(theta) else 0.0  # the block's predecessor, as given
+    for lo in range(0, len(theta) - 1, UNWRAP_BLOCK):
+        hi = min(lo + UNWRAP_BLOCK, len(theta) - 1)
+        given = theta[lo + 1 : hi + 1].copy()
+        dd = np.diff(given, prepend=previous)  # differences of the angles as given
+        previous = float(given[-1])
+        correction = dd + np.pi  # mod(dd − interval_low, period) + interval_low
+        np.mod(correction, 2.0 * np.pi, out=correction)
+        correction -= np.pi
+        np.copyto(correction, np.pi, where=(correction == -np.pi) & (dd > 0))
+        correction -= dd
+        np.copyto(correction, 0.0, where=np.abs(dd) < np.pi)
+        correction[0] += carry
+        np.cumsum(correction, out=correction)
+        carry = float(correction[-1])
+        theta[lo + 1 : hi + 1] += correction
     return theta
 
 
