@@ -20,6 +20,7 @@ from .chord import ChordEvaluator
 from .errors import LimitError, PostprocError
 from .geometry import Part
 from .kinematics import kinematics_for, resolve_redundancy
+from .kinematics._base import Unwrapping
 
 __all__ = [
     "ContourPlan",
@@ -340,6 +341,36 @@ def fixed_increments_errors(contour, s: np.ndarray, kinematics, center) -> tuple
         if hi > lo:
             errors[lo:hi] = ChordEvaluator(contour, s[lo : hi + 1], center).errors(alpha[lo:hi])
     return table_points, alpha, errors
+
+
+def fixed_increments_errors_only(contour, s: np.ndarray, kinematics, center) -> np.ndarray:
+    """The chord errors of ``fixed_increments_errors`` — the same bits — without holding the
+    contour's points and increments (the HTML report's comparison curves): a lines-and-arcs
+    contour block by block, the polar angle unwrapped as it goes (``Unwrapping``). Other
+    contours, other kinematics, or a sample exactly at the table centre (whose angle is its
+    neighbour's) take ``fixed_increments_errors``. (N,) mm."""
+    center = np.asarray(center, dtype=np.float64)
+    if not closed_form(contour) or kinematics.name not in ("cartesian", "polar"):
+        return fixed_increments_errors(contour, s, kinematics, center)[2]
+    n = len(s) - 1
+    errors = np.empty(n)
+    unwrapping = Unwrapping()
+    for lo, hi in blocks(n, max(2, PLAN_CHUNK)):
+        if hi <= lo:
+            continue
+        evaluator = ChordEvaluator(contour, s[lo : hi + 1], center)
+        if kinematics.name == "cartesian":
+            alpha = np.zeros(hi - lo)
+        else:
+            points = evaluator.points
+            if np.any((points[:, 0] == 0.0) & (points[:, 1] == 0.0)):
+                return fixed_increments_errors(contour, s, kinematics, center)[2]
+            fresh = points if unwrapping.last is None else points[1:]  # sample lo is already in
+            before = unwrapping.last
+            theta = unwrapping.unwrap(np.arctan2(fresh[:, 1], fresh[:, 0]))
+            alpha = -np.diff(theta if before is None else np.concatenate([[before], theta]))
+        errors[lo:hi] = evaluator.errors(alpha)
+    return errors
 
 
 def _plan_contour(contour, s: np.ndarray, machine, kinematics, center: np.ndarray, tolerance: float, phi_start: float):

@@ -220,3 +220,25 @@ def test_format_rows_strips_only_minus_zero_words():
     # -0.0005 is a little above 0.0005 in binary: it rounds away from zero, to -0.001
     assert text == "G1 X0.000 Y0.000\nG1 X0.000 Y-10.000\nG1 X-0.001 Y0.000\nG1 X-0.001 Y0.000\nG1 X0.000 Y-0.010\n"
     assert gcode.format_rows("%d\n", [np.empty(0)]) == ""
+
+
+@pytest.mark.parametrize("kinematics", ["cartesian", "polar"])
+def test_streamed_comparison_errors_are_the_planners(monkeypatch, kinematics):
+    import postproc.kinematics._base as base
+    from postproc.kinematics import Cartesian, Polar
+
+    # three turns around the table centre: the polar angle unwraps across the blocks
+    arcs = tuple(Arc((0.0, 0.0), 1.0 + 0.1 * k, 2.0 * k, 2.0) for k in range(10))
+    joined = []
+    for a, b in zip(arcs, arcs[1:]):
+        joined += [a, Line(a.end, b.start)]
+    contour = Contour(tuple(joined + [arcs[-1]]))
+    s = np.linspace(0.0, contour.length, 4001)
+    fixed = Cartesian() if kinematics == "cartesian" else Polar()
+    center = (0.05, -0.02)
+    whole = pipeline.fixed_increments_errors(contour, s, fixed, center)[2]
+    for plan_chunk, unwrap_block in ((7, 3), (100, 1), (1000, 1 << 20)):
+        monkeypatch.setattr(pipeline, "PLAN_CHUNK", plan_chunk)
+        monkeypatch.setattr(base, "UNWRAP_BLOCK", unwrap_block)
+        assert np.array_equal(pipeline.fixed_increments_errors_only(contour, s, fixed, center), whole)
+        assert np.array_equal(pipeline.fixed_increments_errors(contour, s, fixed, center)[2], whole)

@@ -40,24 +40,44 @@ def _unwrap(theta: np.ndarray) -> np.ndarray:
     bits — the running sum of the corrections is carried into each block's first element,
     so the additions happen in numpy's order — with O(UNWRAP_BLOCK) work memory instead of
     numpy's six whole arrays (80 MB each for a 10⁷-sample contour)."""
-    carry = 0.0
-    previous = float(theta[0]) if len(theta) else 0.0  # the block's predecessor, as given
-    for lo in range(0, len(theta) - 1, UNWRAP_BLOCK):
-        hi = min(lo + UNWRAP_BLOCK, len(theta) - 1)
-        given = theta[lo + 1 : hi + 1].copy()
-        dd = np.diff(given, prepend=previous)  # differences of the angles as given
-        previous = float(given[-1])
-        correction = dd + np.pi  # mod(dd − interval_low, period) + interval_low
-        np.mod(correction, 2.0 * np.pi, out=correction)
-        correction -= np.pi
-        np.copyto(correction, np.pi, where=(correction == -np.pi) & (dd > 0))
-        correction -= dd
-        np.copyto(correction, 0.0, where=np.abs(dd) < np.pi)
-        correction[0] += carry
-        np.cumsum(correction, out=correction)
-        carry = float(correction[-1])
-        theta[lo + 1 : hi + 1] += correction
+    state = Unwrapping()
+    for lo in range(0, len(theta), UNWRAP_BLOCK):
+        state.unwrap(theta[lo : lo + UNWRAP_BLOCK])
     return theta
+
+
+class Unwrapping:
+    """``np.unwrap`` of a sequence given block by block (in order), bit for bit: each call
+    unwraps the next block in place, carrying the last angle as given and the running sum
+    of the corrections. ``last`` is the last unwrapped angle so far."""
+
+    def __init__(self):
+        self.previous: float | None = None  # last angle as given
+        self.carry = 0.0
+        self.last: float | None = None
+
+    def unwrap(self, theta: np.ndarray) -> np.ndarray:
+        if len(theta) == 0:
+            return theta
+        start = 0
+        if self.previous is None:  # the sequence's first angle is its own unwrapped value
+            self.previous, start = float(theta[0]), 1
+        if len(theta) > start:
+            given = theta[start:].copy()
+            dd = np.diff(given, prepend=self.previous)  # differences of the angles as given
+            self.previous = float(given[-1])
+            correction = dd + np.pi  # mod(dd − interval_low, period) + interval_low
+            np.mod(correction, 2.0 * np.pi, out=correction)
+            correction -= np.pi
+            np.copyto(correction, np.pi, where=(correction == -np.pi) & (dd > 0))
+            correction -= dd
+            np.copyto(correction, 0.0, where=np.abs(dd) < np.pi)
+            correction[0] += self.carry
+            np.cumsum(correction, out=correction)
+            self.carry = float(correction[-1])
+            theta[start:] += correction
+        self.last = float(theta[-1])
+        return theta
 
 
 class Kinematics:

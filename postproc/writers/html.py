@@ -98,13 +98,13 @@ def _other_errors_of(plan, cp, kinematics: str, max_alpha: float) -> np.ndarray:
     """Chord errors of ``kinematics`` on the samples of one contour plan, (N,) mm."""
     from ..chord import ChordEvaluator
     from ..kinematics import Cartesian, Polar, resolve_redundancy
-    from ..pipeline import fixed_increments_errors
+    from ..pipeline import fixed_increments_errors_only
 
     center = np.asarray(plan.machine.table_center_mm, dtype=np.float64)
     if kinematics == "redundant":
         return resolve_redundancy(ChordEvaluator(cp.contour, cp.s_mm, center), max_alpha_rad=max_alpha).chord_error_mm
     fixed = Cartesian() if kinematics == "cartesian" else Polar()
-    return fixed_increments_errors(cp.contour, cp.s_mm, fixed, center)[2]
+    return fixed_increments_errors_only(cp.contour, cp.s_mm, fixed, center)
 
 
 def _comparisons(plan, compare: bool, redundant_max_intervals: int) -> tuple[list, list, float]:
