@@ -40,6 +40,10 @@ SCORE_STRIDE = 4
 COARSE_STRIDE = 2
 #: Intervals searched at once (memory grows with block × candidates × samples).
 CHUNK_INTERVALS = 20000
+#: Relative slack of the C-acceleration step |α_{k+1} − α_k| ≤ a_max·T²: enough for the grid's
+#: rounding, well inside the planner's limit check (1e-12 on accelerations differenced from
+#: the joint angles, whose own rounding is ~1e-13 of a step).
+STEP_SLACK = 1e-13
 #: Largest α grid of the acceleration coupling (per interval).
 COUPLING_MAX_GRID = 161
 #: Bisection steps of the ``tolerance`` objective.
@@ -147,7 +151,7 @@ def resolve_redundancy(
         best_error = np.concatenate([r.chord_error_mm for r in parts])
         least = np.concatenate([r.min_error_mm for r in parts])
         limit = min(float(max_alpha_rad), UNLIMITED_ALPHA_RAD)
-        if max_alpha_step_rad is not None and np.any(_steps_from_rest(best_alpha) > max_alpha_step_rad * (1 + 1e-9)):
+        if max_alpha_step_rad is not None and np.any(_steps_from_rest(best_alpha) > max_alpha_step_rad * (1 + STEP_SLACK)):
             best_alpha = couple_increments(evaluator, best_alpha, limit, float(max_alpha_step_rad), max_xy_step_mm)
             best_error = evaluator.errors(best_alpha)
         return RedundancyResult(best_alpha, best_error, least)
@@ -156,7 +160,7 @@ def resolve_redundancy(
     least = best_error.copy()
     if objective == "tolerance":
         best_alpha, best_error = _least_motion(evaluator, best_alpha, best_error, tolerance_mm, max_xy_step_mm)
-    if max_alpha_step_rad is not None and np.any(_steps_from_rest(best_alpha) > max_alpha_step_rad * (1 + 1e-9)):
+    if max_alpha_step_rad is not None and np.any(_steps_from_rest(best_alpha) > max_alpha_step_rad * (1 + STEP_SLACK)):
         best_alpha = couple_increments(evaluator, best_alpha, limit, float(max_alpha_step_rad), max_xy_step_mm)
         best_error = evaluator.errors(best_alpha)
     return RedundancyResult(best_alpha, best_error, least)
@@ -218,7 +222,7 @@ def couple_increments(
     feasible = _kernels.couple(
         evaluator.start_points, evaluator.end_points, evaluator._first, pc.coeffs, pc.d1, pc.d2, pc.degree,
         evaluator._desired, evaluator.grid, evaluator.graphs, _interior(evaluator.grid, SCORE_STRIDE), cands,
-        _xy_limit(max_xy_step_mm), step * (1.0 + 1e-9), out,
+        _xy_limit(max_xy_step_mm), step * (1.0 + STEP_SLACK), out,
     )
     return out if feasible else np.zeros(n)  # infeasible cannot happen: α = 0 throughout is feasible
 

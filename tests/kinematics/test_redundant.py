@@ -192,3 +192,15 @@ def test_xy_velocity_limit_is_a_constraint_of_the_search():
     assert move(limited.alpha_rad).max() <= cap * (1 + 1e-12)
     assert np.all(limited.chord_error_mm <= ev.errors(0.0) + 1e-15)
     assert np.all(limited.chord_error_mm >= free.chord_error_mm * 0.99 - 1e-12)
+
+
+def test_coupled_steps_stay_within_the_limit_check():
+    # the coupling's slack on |α_{k+1} − α_k| must sit inside the planner's limit check: the
+    # watch plate once showed "C acceleration 36000 deg/s^2 exceeds 36000 deg/s^2"
+    from pathlib import Path
+
+    import postproc
+
+    part = postproc.read(Path(__file__).resolve().parents[2] / "samples" / "watch_plate.dxf")
+    plan = postproc.plan(part, postproc.load_machine("redundant"), feedrates=False)
+    assert not [v.describe() for v in plan.violations if v.axis == "C"]
