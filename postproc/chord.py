@@ -113,16 +113,10 @@ class _Pieces:
     degree: np.ndarray  # (P,) int64, where each series may be truncated (tail below rounding)
     speed: np.ndarray  # (P,) float, |dD/dσ| at σ = ½
 
-    def evaluate(self, sigma: np.ndarray, order: int = 0) -> list[np.ndarray]:
-        """Point (and σ-derivatives) at fractions sigma (P, m) → list of (P, m, 2)."""
-        x = 2.0 * np.asarray(sigma) - 1.0
-        basis = np.polynomial.chebyshev.chebvander(x, _CHEB_DEGREE)  # (P, m, 17)
-        out = [np.matmul(basis, self.coeffs)]
-        if order >= 1:
-            out.append(2.0 * np.matmul(basis, self.d1))
-        if order >= 2:
-            out.append(4.0 * np.matmul(basis, self.d2))
-        return out
+    def points_at(self, sigma: np.ndarray) -> np.ndarray:
+        """Every piece's points at the fractions sigma (m,) → (P, m, 2)."""
+        basis = np.polynomial.chebyshev.chebvander(2.0 * np.asarray(sigma) - 1.0, _CHEB_DEGREE)  # (m, 17)
+        return np.matmul(basis, self.coeffs)
 
 
 def _closed_form_radius(contour, starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
@@ -282,8 +276,7 @@ class ChordEvaluator:
         """The analytic pieces of the desired path (built once, on first use)."""
         if self._pieces is None:
             self._pieces = _split_at_breakpoints(self.contour, self.starts, self.ends, self.center)
-            grid = np.broadcast_to(self.grid, (len(self._pieces.a), len(self.grid)))
-            self._desired_samples = self._pieces.evaluate(grid)[0]
+            self._desired_samples = np.ascontiguousarray(self._pieces.points_at(self.grid))
         return self._pieces
 
     @property
