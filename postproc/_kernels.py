@@ -46,7 +46,7 @@ SECOND_PEAK = 0.5
 #: Golden-section steps of the fallback when Newton does not converge.
 GOLDEN_STEPS = 48
 _GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
-_FORWARD, _BACKWARD, _GRAPH_FORWARD, _GRAPH_BACKWARD = 0, 1, 2, 3
+_FORWARD, _BACKWARD, _GRAPH_FORWARD, _GRAPH_BACKWARD, _ANALYTIC_BACKWARD = 0, 1, 2, 3, 4
 
 
 @njit(cache=True, inline="always")
@@ -217,6 +217,8 @@ def _value(mode, u, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, de
             x, y = _graph_point(graph, px, py, u)
         return _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, px, py, dx, dy, alpha, coeffs, d1, d2, degree, 0)
     x, y = _path_point(px, py, dx, dy, alpha, u)
+    if mode == _ANALYTIC_BACKWARD:
+        return _analytic(graph, px, py, x, y)[0]
     if mode == _GRAPH_BACKWARD:
         ux, uy = graph[_G_UX], graph[_G_UY]
         xi, eta = (x - px) * ux + (y - py) * uy, -(x - px) * uy + (y - py) * ux
@@ -290,20 +292,39 @@ def _refine(values, steps, mode, j, lo, hi, px, py, dx, dy, alpha, actual, coeff
 
 
 @njit(cache=True)
-def _interval_error(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graph, steps, actual, values):
-    """(desired→actual, actual→desired) directed distances of one interval at increment a;
-    pieces lo … hi − 1, ``graph`` the interval's graph row (used where valid);
-    actual, values: work arrays (m + 1, 2), (m + 1,)."""
+def _interval_error(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graph, steps, both, actual, values):
+    """Chord error (Hausdorff distance) of one interval at increment a; pieces lo … hi − 1,
+    ``graph`` the interval's row (a series graph or a closed form, used where valid);
+    actual, values: work arrays (m + 1, 2), (m + 1,).
+
+    Where every point of the path cut has one nearest point on the desired piece, varying
+    continuously (``_unique_foot``; unless ``both``), the error is the actual→desired
+    directed distance alone: the foot map τ ↦ σ(τ) is continuous with σ(0) = 0 and
+    σ(1) = 1 (both curves run from p to q), so it is onto, and every desired point D(σ(τ))
+    is within |A(τ) − D(σ(τ))| = dist(A(τ), D) of the path; desired→actual ≤ actual→desired.
+    Otherwise both directions are computed. A closed-form row without that certificate has
+    no pieces to compute them on: NaN, for the caller to evaluate the interval with pieces.
+    """
     m = len(grid) - 1
     c, s = math.cos(a), math.sin(a)
     dx, dy = c * qx - s * qy - px, s * qx + c * qy - py
+    kind = graph[_G_OK]
+    unique = not both and _unique_foot(graph, px, py, qx, qy, a)
+    if kind >= LOCAL_LINE:
+        if not unique:
+            return math.nan
+        for l in range(m + 1):
+            values[l] = _value(_ANALYTIC_BACKWARD, grid[l], lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, 0.0, piece_speed, graph)
+        return _refine(values, steps, _ANALYTIC_BACKWARD, lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, 0.0, piece_speed, graph)
     for l in range(m + 1):
         actual[l, 0], actual[l, 1] = _path_point(px, py, dx, dy, a, grid[l])
     _, _, sx, sy, _, _ = _path(px, py, dx, dy, a, 0.5)
     path_speed = _norm(sx, sy)
-    on_graph = graph[_G_OK] > 0.0
+    on_graph = kind == LOCAL_GRAPH
     fwd = 0.0
-    if on_graph:
+    if unique:
+        pass  # desired→actual ≤ actual→desired
+    elif on_graph:
         for l in range(m + 1):
             x, y = _graph_point(graph, px, py, grid[l])
             values[l] = _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, px, py, dx, dy, a, coeffs, d1, d2, degree, 0)
@@ -318,12 +339,13 @@ def _interval_error(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, 
     for l in range(m + 1):
         values[l] = _value(mode, grid[l], lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph)
     bwd = _refine(values, steps, mode, lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph)
-    return fwd, bwd
+    return max(fwd, bwd)
 
 
 @njit(cache=True)
-def directed(p, q, alpha, first, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs, steps, forward, backward):
-    """Both directed distances of every interval into ``forward`` and ``backward`` (n,).
+def errors(p, q, alpha, first, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs, steps, both, out):
+    """Chord error of every interval into ``out`` (n,); NaN where a closed-form row needs
+    the pieces (``_interval_error``). ``both``: compute both directed distances always.
 
     p, q (n, 2): start and end point; first (n + 1,): pieces of interval i are
     first[i] … first[i + 1] − 1; desired (P, m + 1, 2): piece points at ``grid``;
@@ -333,9 +355,9 @@ def directed(p, q, alpha, first, coeffs, d1, d2, degree, desired, piece_speed, g
     actual = np.empty((m + 1, 2))
     values = np.empty(m + 1)
     for i in range(len(alpha)):
-        forward[i], backward[i] = _interval_error(
+        out[i] = _interval_error(
             p[i, 0], p[i, 1], q[i, 0], q[i, 1], alpha[i], first[i], first[i + 1],
-            coeffs, d1, d2, degree, desired, piece_speed, grid, graphs[i], steps, actual, values,
+            coeffs, d1, d2, degree, desired, piece_speed, grid, graphs[i], steps, both, actual, values,
         )
 
 
@@ -381,10 +403,21 @@ def _deviation(x, y, lo, hi, coeffs, d1, d2, degree, desired, grid):
 # in t = 2x/c − 1 (derivatives in t).
 
 GRAPH_DEGREE = 16
-_G_OK, _G_C, _G_UX, _G_UY, _G_DEG, _G_KAPPA, _G0 = 0, 1, 2, 3, 4, 5, 6
+_G_OK, _G_C, _G_UX, _G_UY, _G_DEG, _G_KAPPA, _G_GMAX, _G0 = 0, 1, 2, 3, 4, 5, 6, 7
 GRAPH_WIDTH = _G0 + 3 * (GRAPH_DEGREE + 1)
+#: Kinds of a row (column _G_OK): none (project on the pieces), a series graph, and the
+#: closed forms of an interval on one line or one arc (no pieces, no series: the row holds
+#: the chord frame, the arc's centre, radius and sense, and the end point q).
+LOCAL_NONE, LOCAL_GRAPH, LOCAL_LINE, LOCAL_ARC = 0.0, 1.0, 2.0, 3.0
+_A_OX, _A_OY, _A_RHO, _A_SENSE, _A_QX, _A_QY = 7, 8, 9, 10, 11, 12
+#: Certificates that the path cut has one nearest point on the desired piece everywhere
+#: (then the Hausdorff distance is the actual→desired directed one, see ``_interval_error``):
+#: the fraction of 1 / sup|G''| a series graph's points may be away, and of the distance
+#: from an arc's centre to its chord.
 #: A point this close to the graph, in units of its radius of curvature, has one foot point.
 GRAPH_REACH = 0.25
+UNIQUE_GRAPH = 0.5
+UNIQUE_ARC = 0.5
 
 
 @njit(cache=True, inline="always")
@@ -459,11 +492,13 @@ def build_graphs(p, q, first, coeffs, d1, d2, degree, nodes, from_values, out):
                 row[dst + k - 1] = val
                 nxt, cur = cur, val
             row[dst] *= 0.5
-        bound = 0.0
+        bound = size_g = 0.0
         for k in range(deg + 1):
             bound += abs(row[_G0 + 2 * k_nodes + k])
-        row[_G_OK], row[_G_C], row[_G_UX], row[_G_UY], row[_G_DEG] = 1.0, c, ux, uy, deg
-        row[_G_KAPPA] = bound * 4.0 / (c * c)
+            size_g += abs(row[_G0 + k])
+        row[_G_OK], row[_G_C], row[_G_UX], row[_G_UY], row[_G_DEG] = LOCAL_GRAPH, c, ux, uy, deg
+        row[_G_KAPPA] = bound * 4.0 / (c * c)  # ≥ sup |G''| (x-units)
+        row[_G_GMAX] = size_g  # ≥ sup |G|
 
 
 @njit(cache=True)
@@ -491,6 +526,62 @@ def _graph_foot(row, xi, eta):
 
 
 @njit(cache=True)
+def _analytic(row, px, py, x, y):
+    """Distance from (x, y) to the line or arc piece of a closed-form row (from p to the
+    row's q), the signed normal deviation (x − foot)·N and N, the piece's left normal at the
+    foot point (the radial projection, or the nearer end where that falls outside) →
+    (distance, e, N_x, N_y)."""
+    qx, qy = row[_A_QX], row[_A_QY]
+    if row[_G_OK] == LOCAL_LINE:
+        ux, uy = row[_G_UX], row[_G_UY]
+        nx, ny = -uy, ux
+        xi = (x - px) * ux + (y - py) * uy
+        if 0.0 < xi < row[_G_C]:
+            e = (x - px) * nx + (y - py) * ny
+            return abs(e), e, nx, ny
+        fx, fy = (px, py) if xi <= 0.0 else (qx, qy)
+        ex, ey = x - fx, y - fy
+        return _norm(ex, ey), ex * nx + ey * ny, nx, ny
+    ox, oy, rho, sense = row[_A_OX], row[_A_OY], row[_A_RHO], row[_A_SENSE]
+    vx, vy = x - ox, y - oy
+    ax, ay, bx, by = px - ox, py - oy, qx - ox, qy - oy
+    r = _norm(vx, vy)
+    if r > 0.0 and sense * (ax * vy - ay * vx) >= 0.0 and sense * (vx * by - vy * bx) >= 0.0:
+        return abs(r - rho), sense * (rho - r), -sense * vx / r, -sense * vy / r
+    dp, dq = _norm(x - px, y - py), _norm(x - qx, y - qy)
+    if dp <= dq:
+        fx, fy, rx, ry, dist = px, py, ax, ay, dp
+    else:
+        fx, fy, rx, ry, dist = qx, qy, bx, by, dq
+    nx, ny = -sense * rx / rho, -sense * ry / rho
+    return dist, (x - fx) * nx + (y - fy) * ny, nx, ny
+
+
+@njit(cache=True)
+def _unique_foot(row, px, py, qx, qy, a):
+    """Whether every point of the path cut at increment a has one nearest point on the
+    interval's desired piece, varying continuously (proved from a bound, not sampled):
+    |A(τ) − L(τ)| ≤ |a| (|p| + |q|) / 4 = B for the chord L (R(θ) − I has norm ≤ |θ|), so
+
+    * a line piece: always (the nearest point on a segment is unique and continuous);
+    * an arc piece turning ≤ π: B ≤ UNIQUE_ARC × the distance h from its centre to the
+      chord keeps every A(τ) at least h/2 from the centre and within π/6 of the piece's
+      angular span, where the nearest point is the radial projection or the nearer end;
+    * a series graph y = G(x): (sup|G| + B) sup|G''| ≤ UNIQUE_GRAPH keeps the squared
+      distance from A(τ) to (x, G(x)) strictly convex in x on [0, c].
+    """
+    kind = row[_G_OK]
+    if kind == LOCAL_LINE:
+        return True
+    bound = 0.25 * abs(a) * (_norm(px, py) + _norm(qx, qy))
+    if kind == LOCAL_ARC:
+        return bound <= UNIQUE_ARC * _norm(0.5 * (px + qx) - row[_A_OX], 0.5 * (py + qy) - row[_A_OY])
+    if kind == LOCAL_GRAPH:
+        return (row[_G_GMAX] + bound) * row[_G_KAPPA] <= UNIQUE_GRAPH
+    return False
+
+
+@njit(cache=True)
 def _interval_deviations(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus, signed, gradient):
     """Signed deviations of A(τ) at ``taus`` and their α-derivatives (one interval) into
     signed, gradient (len(taus),); returns max |signed|. On the interval's graph row
@@ -499,7 +590,8 @@ def _interval_deviations(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desi
     c, s = math.cos(a), math.sin(a)
     dx, dy = c * qx - s * qy - px, s * qx + c * qy - py
     jx, jy = -dy, dx  # J (R(α) q − p)
-    use_graph = graph[_G_OK] > 0.0
+    kind = graph[_G_OK]
+    use_graph = kind == LOCAL_GRAPH
     ux, uy = graph[_G_UX], graph[_G_UY]
     worst = 0.0
     for l in range(len(taus)):
@@ -508,7 +600,10 @@ def _interval_deviations(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desi
         wx, wy = px + tau * dx, py + tau * dy
         x, y = c * wx + s * wy, -s * wx + c * wy  # A(τ) = R(−ατ) w
         found = False
-        if use_graph:
+        if kind >= LOCAL_LINE:
+            _, e, nx, ny = _analytic(graph, px, py, x, y)
+            found = True
+        elif use_graph:
             xi, eta = (x - px) * ux + (y - py) * uy, -(x - px) * uy + (y - py) * ux
             found, fx, fg, fg1 = _graph_foot(graph, xi, eta)
             if found:
@@ -677,7 +772,8 @@ def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desi
     4. the exact error of the winner; a fixed machine whose sampled error (≈ a lower bound
        of its exact error) does not exceed it is evaluated exactly and kept if better, so no
        interval is worse than the cartesian or polar machine.
-    Infeasible everywhere (the XY limit): α = 0, the table still.
+    Infeasible everywhere (the XY limit): α = 0, the table still. NaN error: a closed-form
+    row needed the pieces for an exact error (``_interval_error``); the caller redoes it.
     """
     m = len(grid) - 1
     actual = np.empty((m + 1, 2))
@@ -770,16 +866,17 @@ def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desi
             )
         # 4. exact error of the winner against the fixed machines
         if not math.isfinite(best_score):  # nothing feasible: keep the table still
-            fwd, bwd = _interval_error(px, py, qx, qy, 0.0, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs[i], steps, actual, values)
-            out_alpha[i], out_error[i] = 0.0, max(fwd, bwd)
+            out_alpha[i] = 0.0
+            out_error[i] = _interval_error(px, py, qx, qy, 0.0, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs[i], steps, False, actual, values)
             continue
-        fwd, bwd = _interval_error(px, py, qx, qy, best_alpha, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs[i], steps, actual, values)
-        error = max(fwd, bwd)
+        error = _interval_error(px, py, qx, qy, best_alpha, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs[i], steps, False, actual, values)
         for fixed, s_fixed in ((0.0, score_zero), (polar, score_polar)):
             if fixed != best_alpha and s_fixed <= error * (1.0 + 1e-9) + 1e-15:
-                fwd, bwd = _interval_error(px, py, qx, qy, fixed, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs[i], steps, actual, values)
-                if max(fwd, bwd) < error:
-                    best_alpha, error = fixed, max(fwd, bwd)
+                fixed_error = _interval_error(px, py, qx, qy, fixed, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs[i], steps, False, actual, values)
+                if math.isnan(fixed_error):  # no certificate without pieces: the caller redoes it
+                    error = math.nan
+                elif fixed_error < error:
+                    best_alpha, error = fixed, fixed_error
         out_alpha[i], out_error[i] = best_alpha, error
 
 

@@ -15,8 +15,13 @@ Each directed distance is sampled at ``samples + 1`` points, every sample is pro
 other curve by safeguarded Newton from the nearest sample of that curve (exact to rounding, no
 nearest-of-discrete-points), and the two largest sampled local maxima are refined by parabolic
 interpolation. Intervals that straddle a segment joint are split there into pieces that each
-lie on one segment, so corners are exact. The per-interval loops are compiled
-(``postproc._kernels``, numba); this module prepares the pieces and the closed forms.
+lie on one segment, so corners are exact. Intervals on one line or arc need no pieces: the
+distance to them is closed-form. Where every point of the path cut has one nearest point on
+the desired piece, varying continuously (proved per interval from a bound on the path's
+distance from its chord), the desired→actual distance cannot exceed the actual→desired one,
+and only that one is computed (``postproc._kernels._interval_error`` has the argument).
+The per-interval loops are compiled (``postproc._kernels``, numba); this module prepares
+the pieces and the closed forms.
 
 This replaces the thesis's measure (nearest of discrete points, §4.1.3), which over-estimates
 the error by up to the point spacing.
@@ -144,7 +149,21 @@ def _sagitta(radius: np.ndarray, p: np.ndarray, q: np.ndarray) -> np.ndarray:
     return np.where(np.isinf(radius), 0.0, out)
 
 
-def _split_at_breakpoints(contour, starts: np.ndarray, ends: np.ndarray, center: np.ndarray) -> _Pieces:
+def _split_at_breakpoints(contour, starts: np.ndarray, ends: np.ndarray, center: np.ndarray, which: np.ndarray) -> _Pieces:
+    """The pieces of intervals ``which`` (sorted indices into starts/ends); the others get
+    none (intervals on one line or arc, evaluated in closed form)."""
+    total = len(starts)
+    if which.size == 0:
+        empty = np.empty((0, _CHEB_DEGREE + 1, 2))
+        return _Pieces(np.empty(0, np.intp), np.empty(0), np.empty(0), np.zeros(total, np.intp), empty, empty, empty,
+                       np.empty(0, np.int64), np.empty(0))
+    pieces = _split_all(contour, starts[which], ends[which], center)
+    interval = which[pieces.interval]
+    first = np.searchsorted(interval, np.arange(total), side="left")
+    return _Pieces(interval, pieces.a, pieces.b, first, pieces.coeffs, pieces.d1, pieces.d2, pieces.degree, pieces.speed)
+
+
+def _split_all(contour, starts: np.ndarray, ends: np.ndarray, center: np.ndarray) -> _Pieces:
     n = len(starts)
     breaks = contour.breakpoints
     k = np.searchsorted(starts, breaks, side="right") - 1
@@ -233,6 +252,11 @@ class ChordEvaluator:
         samples (then ``s`` holds the starts)
     end_points : optional ((n, 2), (n, 2)) — with ``ends``: the intervals' end points in table
         coordinates, when the caller has them (``take``), instead of recomputing them
+    analytic : intervals on one line or one arc are measured on the closed form (no
+        Chebyshev pieces); False: on pieces like every other interval (the reference the
+        tests compare the closed forms with)
+    both_directions : compute both directed distances even where the actual→desired one
+        is proved to be the Hausdorff distance (``postproc._kernels._interval_error``)
 
     The desired pieces are interpolated once, so evaluating many α (the redundancy search)
     costs only the projections.
@@ -240,7 +264,7 @@ class ChordEvaluator:
 
     def __init__(
         self, contour, s, center=(0.0, 0.0), samples: int = 16, refine_steps: int = _REFINE_STEPS, ends=None,
-        end_points=None,
+        end_points=None, analytic: bool = True, both_directions: bool = False,
     ):
         self.contour = contour
         self.center = np.asarray(center, dtype=np.float64)
@@ -270,30 +294,71 @@ class ChordEvaluator:
         self._pieces = None  # built on first use: chords of lines and arcs never need them
         self._graphs = None
         self._closed_radius = _closed_form_radius(contour, self.starts, self.ends)
+        self.analytic, self.both_directions = analytic, both_directions
+        self._line_arc = ~np.isnan(self._closed_radius) if analytic else np.zeros(len(self._p), dtype=bool)
 
     @property
     def pieces(self) -> _Pieces:
-        """The analytic pieces of the desired path (built once, on first use)."""
+        """The analytic pieces of the desired path (built once, on first use); none for
+        the intervals on one line or arc (``analytic``)."""
         if self._pieces is None:
-            self._pieces = _split_at_breakpoints(self.contour, self.starts, self.ends, self.center)
+            general = np.flatnonzero(~self._line_arc)
+            self._pieces = _split_at_breakpoints(self.contour, self.starts, self.ends, self.center, general)
             self._desired_samples = np.ascontiguousarray(self._pieces.points_at(self.grid))
         return self._pieces
 
     @property
     def graphs(self) -> np.ndarray:
-        """Per interval, its desired piece as a graph y = G(x) over its chord (rows of
-        ``postproc._kernels.build_graphs``; invalid rows where an interval has several
-        pieces), built on first use. The redundancy search measures deviations on them."""
+        """Per interval, its local form (rows of ``postproc._kernels``): the line or arc it
+        lies on, else its desired piece as a graph y = G(x) over its chord
+        (``build_graphs``; invalid where an interval has several pieces), built on first
+        use. Deviations and exact errors are measured on them."""
         if self._graphs is None:
             from . import _kernels
 
-            pc = self.pieces
-            out = np.empty((len(self), _kernels.GRAPH_WIDTH))
-            _kernels.build_graphs(
-                self._p, self._q, self._first, pc.coeffs, pc.d1, pc.d2, pc.degree, _CHEB_NODES, _CHEB_FROM_VALUES, out
-            )
+            out = np.zeros((len(self), _kernels.GRAPH_WIDTH))
+            if not self._line_arc.all():
+                pc = self.pieces
+                _kernels.build_graphs(
+                    self._p, self._q, self._first, pc.coeffs, pc.d1, pc.d2, pc.degree, _CHEB_NODES, _CHEB_FROM_VALUES, out
+                )
+            self._line_arc_rows(out)
             self._graphs = out
         return self._graphs
+
+    def _line_arc_rows(self, out: np.ndarray) -> None:
+        """The closed-form rows of the intervals on one line or arc into ``out``."""
+        from . import _kernels as k
+
+        idx = np.flatnonzero(self._line_arc)
+        if idx.size == 0:
+            return
+        p, q = self._p[idx], self._q[idx]
+        chord = q - p
+        c = np.hypot(chord[:, 0], chord[:, 1])
+        unit = chord / np.where(c > 0.0, c, 1.0)[:, None]
+        radius = self._closed_radius[idx]
+        arc = np.isfinite(radius)
+        segment, _ = self.contour.locate(self.starts[idx])
+        centre = self.contour.arc_centers[segment]
+        rows = np.zeros((idx.size, k.GRAPH_WIDTH))
+        rows[:, k._G_OK] = np.where(arc, k.LOCAL_ARC, k.LOCAL_LINE)
+        rows[:, k._G_C], rows[:, k._G_UX], rows[:, k._G_UY] = c, unit[:, 0], unit[:, 1]
+        rows[:, k._A_OX] = np.where(arc, centre[:, 0] - self.center[0], 0.0)
+        rows[:, k._A_OY] = np.where(arc, centre[:, 1] - self.center[1], 0.0)
+        rows[:, k._A_RHO] = np.where(arc, radius, 0.0)
+        rows[:, k._A_SENSE] = np.where(arc, centre[:, 2], 0.0)
+        rows[:, k._A_QX], rows[:, k._A_QY] = q[:, 0], q[:, 1]
+        out[idx] = rows
+
+    def _general(self, intervals) -> "ChordEvaluator":
+        """An evaluator of these intervals (sorted) on Chebyshev pieces throughout."""
+        intervals = np.asarray(intervals, dtype=np.intp)
+        return ChordEvaluator(
+            self.contour, self.starts[intervals], self.center, len(self.grid) - 1, self.refine_steps,
+            ends=self.ends[intervals], end_points=(self._p[intervals], self._q[intervals]), analytic=False,
+            both_directions=self.both_directions,
+        )
 
     @property
     def _desired(self) -> np.ndarray:
@@ -315,6 +380,7 @@ class ChordEvaluator:
             return ChordEvaluator(
                 self.contour, self.starts[intervals], self.center, len(self.grid) - 1, self.refine_steps,
                 ends=self.ends[intervals], end_points=(self._p[intervals], self._q[intervals]),
+                analytic=self.analytic, both_directions=self.both_directions,
             )
         pc = self.pieces
         counts = np.diff(np.append(pc.starts, len(pc.a)))[intervals]
@@ -326,6 +392,7 @@ class ChordEvaluator:
         new._graphs = None if self._graphs is None else self._graphs[intervals]
         new.starts, new.ends = self.starts[intervals], self.ends[intervals]
         new._closed_radius = self._closed_radius[intervals]
+        new.analytic, new.both_directions, new._line_arc = self.analytic, self.both_directions, self._line_arc[intervals]
         new._p, new._q = self._p[intervals], self._q[intervals]
         new._pieces = _Pieces(
             np.repeat(np.arange(len(intervals)), counts),
@@ -358,21 +425,35 @@ class ChordEvaluator:
         at the middle of every interval, from its pieces, (n, 2), (n, 2), (n,). The middle is
         the arc-length middle on lines and arcs and the parameter middle of the piece there
         on other segments (a model's reference point, not an exact quantity)."""
-        pc = self.pieces
+        n = len(self)
+        point, tangent, kappa = np.empty((n, 2)), np.empty((n, 2)), np.empty(n)
         mid = 0.5 * (self.starts + self.ends)
-        last = np.append(pc.starts[1:], len(pc.a)) - 1
-        piece = np.clip(np.searchsorted(pc.b, mid, side="left"), pc.starts, last)
+        closed = np.flatnonzero(self._line_arc)
+        if closed.size:  # the closed forms, at the arc-length middle
+            segment, _ = self.contour.locate(self.starts[closed])
+            local = mid[closed] - self.contour.segment_offsets[segment]
+            pt, tangent[closed], kappa[closed] = self.contour.frame_on(segment, local)
+            point[closed] = pt - self.center
+        rest = np.flatnonzero(~self._line_arc)
+        if rest.size == 0:
+            return point, tangent, kappa
+        pc = self.pieces
+        mid = mid[rest]
+        first = pc.starts[rest]
+        last = np.append(pc.starts[1:], len(pc.a))[rest] - 1
+        piece = np.clip(np.searchsorted(pc.b, mid, side="left"), first, last)
         width = pc.b[piece] - pc.a[piece]
         sigma = np.clip(np.where(width > 0.0, (mid - pc.a[piece]) / np.where(width > 0.0, width, 1.0), 0.5), 0.0, 1.0)
         basis = np.polynomial.chebyshev.chebvander(2.0 * sigma - 1.0, _CHEB_DEGREE)
-        point = np.einsum("nk,nkd->nd", basis, pc.coeffs[piece])
+        point[rest] = np.einsum("nk,nkd->nd", basis, pc.coeffs[piece])
         d1 = np.einsum("nk,nkd->nd", basis, pc.d1[piece])
         d2 = np.einsum("nk,nkd->nd", basis, pc.d2[piece])
         speed = np.hypot(d1[:, 0], d1[:, 1])
         safe = np.where(speed > 0.0, speed, 1.0)
         cross = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]  # curvature is the same in x = 2σ − 1
-        kappa = np.where(speed > 0.0, cross / safe**3, 0.0)
-        return point, d1 / safe[:, None], kappa
+        kappa[rest] = np.where(speed > 0.0, cross / safe**3, 0.0)
+        tangent[rest] = d1 / safe[:, None]
+        return point, tangent, kappa
 
     @property
     def start_points(self) -> np.ndarray:
@@ -422,26 +503,25 @@ class ChordEvaluator:
             if rest.size:
                 out[rest] = self.take(rest).errors(alpha[rest])
             return out
-        if n <= EVALUATION_CHUNK:
-            return np.maximum(*self.directed(alpha))
-        out = np.empty(n)
-        for lo in range(0, n, EVALUATION_CHUNK):
-            block = np.arange(lo, min(lo + EVALUATION_CHUNK, n))
-            out[block] = np.maximum(*self.take(block).directed(alpha[block]))
-        return out
-
-    def directed(self, alpha) -> tuple[np.ndarray, np.ndarray]:
-        """(desired→actual, actual→desired) directed distances per interval, (n,) each."""
+        if n > EVALUATION_CHUNK:
+            out = np.empty(n)
+            for lo in range(0, n, EVALUATION_CHUNK):
+                block = np.arange(lo, min(lo + EVALUATION_CHUNK, n))
+                out[block] = self.take(block).errors(alpha[block])
+            return out
         from . import _kernels
 
-        alpha = np.ascontiguousarray(np.broadcast_to(np.asarray(alpha, dtype=np.float64), (len(self),)))
+        alpha = np.ascontiguousarray(alpha)
         pc = self.pieces
-        forward, backward = np.empty(len(self)), np.empty(len(self))
-        _kernels.directed(
+        out = np.empty(n)
+        _kernels.errors(
             self._p, self._q, alpha, self._first, pc.coeffs, pc.d1, pc.d2, pc.degree,
-            self._desired, pc.speed, self.grid, self.graphs, self.refine_steps, forward, backward,
+            self._desired, pc.speed, self.grid, self.graphs, self.refine_steps, self.both_directions, out,
         )
-        return forward, backward
+        redo = np.flatnonzero(np.isnan(out))  # closed forms without the certificate: on pieces
+        if redo.size:
+            out[redo] = self._general(redo).errors(alpha[redo])
+        return out
 
     @property
     def _first(self) -> np.ndarray:

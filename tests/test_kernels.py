@@ -2,6 +2,9 @@
 
 * the chord-frame graph of an interval (Newton on x) gives the same chord errors and
   deviations as the projection on the Chebyshev pieces from the nearest sample;
+* the closed forms of intervals on one line or arc give those of the pieces;
+* where the foot point is proved unique, the one directed distance computed is the
+  Hausdorff distance of both;
 * the exact minimax step equals the minimum over every crossing of the lines;
 * the compiled coupling is the optimum of a brute-force dynamic programme in numpy;
 * the in-place unwrap of the polar angles is numpy's, bit for bit.
@@ -28,9 +31,9 @@ CHAIN = Contour(
 )
 
 
-def evaluator(contour, step=0.05):
+def evaluator(contour, step=0.05, **options):
     n = max(1, math.ceil(contour.length / step - 1e-9))
-    return ChordEvaluator(contour, np.linspace(0.0, contour.length, n + 1))
+    return ChordEvaluator(contour, np.linspace(0.0, contour.length, n + 1), **options)
 
 
 def without_graphs(ev):
@@ -41,7 +44,7 @@ def without_graphs(ev):
 
 @pytest.mark.parametrize("contour", [SPIRAL, CHAIN], ids=["log spiral", "line-arc-spline"])
 def test_graph_and_piece_projections_agree(contour):
-    graph, pieces = evaluator(contour), without_graphs(evaluator(contour))
+    graph, pieces = evaluator(contour, analytic=False), without_graphs(evaluator(contour, analytic=False))
     assert graph.graphs[:, 0].mean() > 0.8  # most intervals are graphs over their chord
     n = len(graph)
     rng = np.random.default_rng(3)
@@ -53,10 +56,83 @@ def test_graph_and_piece_projections_agree(contour):
         np.testing.assert_allclose(g1, g0, rtol=0, atol=1e-12)
 
 
+#: Lines and arcs both ways round, tangent and with corners, 1–6 mm from the table centre.
+LINES_ARCS = Contour(
+    (
+        Line((3.0, 0.0), (3.0, 1.0)),
+        Arc((2.0, 1.0), 1.0, 0.0, 1.3),
+        Arc((2.0 + 1.5 * math.cos(1.3), 1.0 + 1.5 * math.sin(1.3)), 0.5, 1.3 + math.pi, -2.0),
+        Line((2.0 + 1.5 * math.cos(1.3) + 0.5 * math.cos(1.3 + math.pi - 2.0), 1.0 + 1.5 * math.sin(1.3) + 0.5 * math.sin(1.3 + math.pi - 2.0)), (-1.0, 4.0)),
+        Line((-1.0, 4.0), (-2.0, 1.0)),
+        Arc((-2.0, 0.0), 1.0, math.pi / 2, 2.5),
+    )
+)
+
+
+@pytest.mark.parametrize("center", [(0.0, 0.0), (2.0, 1.0)], ids=["off-centre arcs", "an arc about the table centre"])
+def test_closed_forms_agree_with_the_pieces(center):
+    s = np.linspace(0.0, LINES_ARCS.length, 181)
+    closed = ChordEvaluator(LINES_ARCS, s, center)
+    pieces = ChordEvaluator(LINES_ARCS, s, center, analytic=False, both_directions=True)
+    without_graphs(pieces)
+    assert closed._line_arc.mean() > 0.9 and set(closed.graphs[:, 0]) == {0.0, _kernels.LOCAL_LINE, _kernels.LOCAL_ARC}
+    n = len(closed)
+    rng = np.random.default_rng(11)
+    polar = -np.diff(polar_angles(closed.points))
+    # small increments, the polar ones, and large ones (no certificate: redone on pieces)
+    for alpha in (np.zeros(n), polar, rng.uniform(-0.02, 0.02, n), rng.uniform(-1.0, 1.0, n)):
+        np.testing.assert_allclose(closed.errors(alpha), pieces.errors(alpha), rtol=0, atol=1e-12)
+        # the pieces' foot points stop at DEVIATION_DONE: ~1e-11 of a deviation far away
+        (e1, g1), (e0, g0) = closed.deviations(alpha, 1), pieces.deviations(alpha, 1)
+        np.testing.assert_allclose(e1, e0, rtol=1e-10, atol=1e-12)
+        np.testing.assert_allclose(g1, g0, rtol=1e-10, atol=1e-12)
+
+
+def test_certified_intervals_need_one_direction():
+    """Where the foot point on the desired piece is unique (``_unique_foot``), desired→actual
+    ≤ actual→desired: the error computed one way equals the one computed both ways."""
+    rng = np.random.default_rng(12)
+    for contour in (SPIRAL, CHAIN, LINES_ARCS):
+        one = evaluator(contour, analytic=False)
+        both = evaluator(contour, analytic=False, both_directions=True)
+        n = len(one)
+        polar = -np.diff(polar_angles(one.points))
+        for alpha in (polar, rng.uniform(-0.05, 0.05, n), 3.0 * polar):
+            certified = np.array([
+                _kernels._unique_foot(one.graphs[i], *one.start_points[i], *one.end_points[i], alpha[i]) for i in range(n)
+            ])
+            assert certified.mean() > 0.5
+            np.testing.assert_allclose(one.errors(alpha), both.errors(alpha), rtol=1e-12, atol=1e-15)
+
+
+def test_arc_certificate_fails_where_the_path_swings_past_the_centre():
+    arc = Contour((Arc((0.0, 0.0), 0.5, 0.0, 1.0),))
+    ev = ChordEvaluator(arc, np.linspace(0.0, 0.5, 3), (-4.0, 0.0))  # the arc 4 mm from the table centre
+    row, p, q = ev.graphs[0], ev.start_points[0], ev.end_points[0]
+    assert _kernels._unique_foot(row, *p, *q, 0.001)
+    # B = |α| (|p| + |q|) / 4 against h / 2 = ρ cos(¼) / 2 = 0.242 mm
+    assert _kernels._unique_foot(row, *p, *q, 0.1)  # B = 0.224
+    assert not _kernels._unique_foot(row, *p, *q, 0.12)  # B = 0.268
+    assert np.isnan(_kernels_error(ev, 0.12))
+    reference = ChordEvaluator(arc, np.linspace(0.0, 0.5, 3), (-4.0, 0.0), analytic=False)
+    assert ev.errors(np.full(2, 0.12))[0] == reference.errors(np.full(2, 0.12))[0]
+
+
+def _kernels_error(ev, a):
+    pc = ev.pieces
+    out = np.empty(len(ev))
+    _kernels.errors(ev._p, ev._q, np.full(len(ev), a), ev._first, pc.coeffs, pc.d1, pc.d2, pc.degree, ev._desired,
+                    pc.speed, ev.grid, ev.graphs, ev.refine_steps, False, out)
+    return out[0]
+
+
 def test_no_graph_where_an_interval_has_several_pieces_or_a_cusp():
     corner = Contour((Line((0.0, 0.0), (1.0, 0.0)), Line((1.0, 0.0), (1.0, 1.0))))
-    ev = ChordEvaluator(corner, np.array([0.0, 0.97, 1.03, 2.0]))
+    ev = ChordEvaluator(corner, np.array([0.0, 0.97, 1.03, 2.0]), analytic=False)
     assert ev.graphs[:, 0].tolist() == [1.0, 0.0, 1.0]
+    ev = ChordEvaluator(corner, np.array([0.0, 0.97, 1.03, 2.0]))  # lines in closed form, the corner on pieces
+    assert ev.graphs[:, 0].tolist() == [_kernels.LOCAL_LINE, 0.0, _kernels.LOCAL_LINE]
+    assert ev._first.tolist() == [0, 0, 2, 2]
     involute = parametric(lambda u: np.cos(u) + u * np.sin(u), lambda u: np.sin(u) - u * np.cos(u), 0.0, 1.0).contours[0]
     assert evaluator(involute).graphs[0, 0] == 0.0  # s = u²/2: a cusp at u = 0
 

@@ -67,6 +67,14 @@ class Contour:
         return np.where(self._kinds == _LINE, np.inf, radius)
 
     @property
+    def arc_centers(self) -> np.ndarray:
+        """(segments, 3) float: an arc's centre (x, y) and sense (+1 counter-clockwise, −1
+        clockwise); NaN for other segments."""
+        out = np.column_stack([self._table[:, 0:2], self._table[:, 6]])
+        out[self._kinds != _ARC] = np.nan
+        return out
+
+    @property
     def length(self) -> float:
         return float(self._offsets[-1])
 
