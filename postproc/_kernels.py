@@ -46,7 +46,7 @@ SECOND_PEAK = 0.5
 #: Golden-section steps of the fallback when Newton does not converge.
 GOLDEN_STEPS = 48
 _GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
-_FORWARD, _BACKWARD, _GRAPH_FORWARD, _GRAPH_BACKWARD, _ANALYTIC_BACKWARD = 0, 1, 2, 3, 4
+_FORWARD, _BACKWARD, _GRAPH_FORWARD, _GRAPH_BACKWARD, _ANALYTIC_FORWARD, _ANALYTIC_BACKWARD = 0, 1, 2, 3, 4, 5
 
 
 @njit(cache=True, inline="always")
@@ -210,15 +210,17 @@ def _value(mode, u, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, de
     """Forward: distance from desired piece j at σ = u (on the graph: at x = u·c) to the
     path; backward: distance from A(τ = u) to the nearest of pieces lo … hi − 1 (to the
     graph, where its foot point is within reach)."""
-    if mode == _FORWARD or mode == _GRAPH_FORWARD:
+    if mode == _FORWARD or mode == _GRAPH_FORWARD or mode == _ANALYTIC_FORWARD:
         if mode == _FORWARD:
             x, y = _piece_point(coeffs, degree, j, u)
-        else:
+        elif mode == _GRAPH_FORWARD:
             x, y = _graph_point(graph, px, py, u)
+        else:  # j: the row's first (0) or second (1) closed-form piece
+            x, y = _closed_point(graph, _P1 + j * PIECE_WIDTH, u)
         return _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, px, py, dx, dy, alpha, coeffs, d1, d2, degree, 0)
     x, y = _path_point(px, py, dx, dy, alpha, u)
     if mode == _ANALYTIC_BACKWARD:
-        return _analytic(graph, px, py, x, y)[0]
+        return _analytic(graph, x, y)[0]
     if mode == _GRAPH_BACKWARD:
         ux, uy = graph[_G_UX], graph[_G_UY]
         xi, eta = (x - px) * ux + (y - py) * uy, -(x - px) * uy + (y - py) * ux
@@ -302,17 +304,14 @@ def _interval_error(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, 
     directed distance alone: the foot map τ ↦ σ(τ) is continuous with σ(0) = 0 and
     σ(1) = 1 (both curves run from p to q), so it is onto, and every desired point D(σ(τ))
     is within |A(τ) − D(σ(τ))| = dist(A(τ), D) of the path; desired→actual ≤ actual→desired.
-    Otherwise both directions are computed. A closed-form row without that certificate has
-    no pieces to compute them on: NaN, for the caller to evaluate the interval with pieces.
+    Otherwise both directions are computed (on the closed forms where the row has them).
     """
     m = len(grid) - 1
     c, s = math.cos(a), math.sin(a)
     dx, dy = c * qx - s * qy - px, s * qx + c * qy - py
     kind = graph[_G_OK]
     unique = not both and _unique_foot(graph, px, py, qx, qy, a)
-    if kind >= LOCAL_LINE:
-        if not unique:
-            return math.nan
+    if kind >= LOCAL_LINE and unique:
         for l in range(m + 1):
             values[l] = _value(_ANALYTIC_BACKWARD, grid[l], lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, 0.0, piece_speed, graph)
         return _refine(values, steps, _ANALYTIC_BACKWARD, lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, 0.0, piece_speed, graph)
@@ -324,6 +323,13 @@ def _interval_error(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, 
     fwd = 0.0
     if unique:
         pass  # desired→actual ≤ actual→desired
+    elif kind >= LOCAL_LINE:  # the closed-form pieces' points projected on the path
+        for j in range(2 if kind == LOCAL_PAIR else 1):
+            o = _P1 + j * PIECE_WIDTH
+            for l in range(m + 1):
+                x, y = _closed_point(graph, o, grid[l])
+                values[l] = _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, px, py, dx, dy, a, coeffs, d1, d2, degree, 0)
+            fwd = max(fwd, _refine(values, steps, _ANALYTIC_FORWARD, j, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph))
     elif on_graph:
         for l in range(m + 1):
             x, y = _graph_point(graph, px, py, grid[l])
@@ -335,7 +341,7 @@ def _interval_error(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, 
                 x, y = desired[j, l, 0], desired[j, l, 1]
                 values[l] = _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, px, py, dx, dy, a, coeffs, d1, d2, degree, 0)
             fwd = max(fwd, _refine(values, steps, _FORWARD, j, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph))
-    mode = _GRAPH_BACKWARD if on_graph else _BACKWARD
+    mode = _ANALYTIC_BACKWARD if kind >= LOCAL_LINE else _GRAPH_BACKWARD if on_graph else _BACKWARD
     for l in range(m + 1):
         values[l] = _value(mode, grid[l], lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph)
     bwd = _refine(values, steps, mode, lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph)
@@ -344,8 +350,8 @@ def _interval_error(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, 
 
 @njit(cache=True)
 def errors(p, q, alpha, first, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs, steps, both, out):
-    """Chord error of every interval into ``out`` (n,); NaN where a closed-form row needs
-    the pieces (``_interval_error``). ``both``: compute both directed distances always.
+    """Chord error of every interval into ``out`` (n,). ``both``: compute both directed
+    distances always (``_interval_error``).
 
     p, q (n, 2): start and end point; first (n + 1,): pieces of interval i are
     first[i] … first[i + 1] − 1; desired (P, m + 1, 2): piece points at ``grid``;
@@ -408,8 +414,13 @@ GRAPH_WIDTH = _G0 + 3 * (GRAPH_DEGREE + 1)
 #: Kinds of a row (column _G_OK): none (project on the pieces), a series graph, and the
 #: closed forms of an interval on one line or one arc (no pieces, no series: the row holds
 #: the chord frame, the arc's centre, radius and sense, and the end point q).
-LOCAL_NONE, LOCAL_GRAPH, LOCAL_LINE, LOCAL_ARC = 0.0, 1.0, 2.0, 3.0
-_A_OX, _A_OY, _A_RHO, _A_SENSE, _A_QX, _A_QY = 7, 8, 9, 10, 11, 12
+LOCAL_NONE, LOCAL_GRAPH, LOCAL_LINE, LOCAL_ARC, LOCAL_PAIR = 0.0, 1.0, 2.0, 3.0, 4.0
+#: A closed-form row holds one piece (LINE, ARC: from p to q) or two (PAIR: across one
+#: joint of lines and arcs), each as PIECE_WIDTH values from _P1 and _P2: kind (LINE or
+#: ARC), start a, end b, unit direction and length of b − a, centre, radius, sense (±1).
+PIECE_WIDTH = 12
+_P1, _P2 = _G0, _G0 + PIECE_WIDTH
+_K, _AX, _AY, _BX, _BY, _UX, _UY, _LEN, _OX, _OY, _RHO, _SENSE = range(PIECE_WIDTH)
 #: Certificates that the path cut has one nearest point on the desired piece everywhere
 #: (then the Hausdorff distance is the actual→desired directed one, see ``_interval_error``):
 #: the fraction of 1 / sup|G''| a series graph's points may be away, and of the distance
@@ -525,36 +536,64 @@ def _graph_foot(row, xi, eta):
     return False, x, g, g1
 
 
-@njit(cache=True)
-def _analytic(row, px, py, x, y):
-    """Distance from (x, y) to the line or arc piece of a closed-form row (from p to the
-    row's q), the signed normal deviation (x − foot)·N and N, the piece's left normal at the
-    foot point (the radial projection, or the nearer end where that falls outside) →
+@njit(cache=True, inline="always")
+def _closed_piece(row, o, x, y):
+    """Distance from (x, y) to the line or arc piece at row[o:], the signed normal deviation
+    (x − foot)·N and N, the piece's left normal at the foot point (the radial or
+    perpendicular projection, or the nearer end where that falls outside the piece) →
     (distance, e, N_x, N_y)."""
-    qx, qy = row[_A_QX], row[_A_QY]
-    if row[_G_OK] == LOCAL_LINE:
-        ux, uy = row[_G_UX], row[_G_UY]
+    ax, ay, bx, by = row[o + _AX], row[o + _AY], row[o + _BX], row[o + _BY]
+    if row[o + _K] == LOCAL_LINE:
+        ux, uy = row[o + _UX], row[o + _UY]
         nx, ny = -uy, ux
-        xi = (x - px) * ux + (y - py) * uy
-        if 0.0 < xi < row[_G_C]:
-            e = (x - px) * nx + (y - py) * ny
+        xi = (x - ax) * ux + (y - ay) * uy
+        if 0.0 < xi < row[o + _LEN]:
+            e = (x - ax) * nx + (y - ay) * ny
             return abs(e), e, nx, ny
-        fx, fy = (px, py) if xi <= 0.0 else (qx, qy)
+        fx, fy = (ax, ay) if xi <= 0.0 else (bx, by)
         ex, ey = x - fx, y - fy
         return _norm(ex, ey), ex * nx + ey * ny, nx, ny
-    ox, oy, rho, sense = row[_A_OX], row[_A_OY], row[_A_RHO], row[_A_SENSE]
+    ox, oy, rho, sense = row[o + _OX], row[o + _OY], row[o + _RHO], row[o + _SENSE]
     vx, vy = x - ox, y - oy
-    ax, ay, bx, by = px - ox, py - oy, qx - ox, qy - oy
+    rax, ray, rbx, rby = ax - ox, ay - oy, bx - ox, by - oy
     r = _norm(vx, vy)
-    if r > 0.0 and sense * (ax * vy - ay * vx) >= 0.0 and sense * (vx * by - vy * bx) >= 0.0:
+    if r > 0.0 and sense * (rax * vy - ray * vx) >= 0.0 and sense * (vx * rby - vy * rbx) >= 0.0:
         return abs(r - rho), sense * (rho - r), -sense * vx / r, -sense * vy / r
-    dp, dq = _norm(x - px, y - py), _norm(x - qx, y - qy)
-    if dp <= dq:
-        fx, fy, rx, ry, dist = px, py, ax, ay, dp
+    da, db = _norm(x - ax, y - ay), _norm(x - bx, y - by)
+    if da <= db:
+        fx, fy, rx, ry, dist = ax, ay, rax, ray, da
     else:
-        fx, fy, rx, ry, dist = qx, qy, bx, by, dq
+        fx, fy, rx, ry, dist = bx, by, rbx, rby, db
     nx, ny = -sense * rx / rho, -sense * ry / rho
     return dist, (x - fx) * nx + (y - fy) * ny, nx, ny
+
+
+@njit(cache=True, inline="always")
+def _analytic(row, x, y):
+    """``_closed_piece`` of a closed-form row: of its piece, or of the nearer of its two
+    (points equidistant from both take the mean deviation and normal, as ``_deviation``)."""
+    dist, e, nx, ny = _closed_piece(row, _P1, x, y)
+    if row[_G_OK] != LOCAL_PAIR:
+        return dist, e, nx, ny
+    dist2, e2, nx2, ny2 = _closed_piece(row, _P2, x, y)
+    if dist2 < dist:
+        return dist2, e2, nx2, ny2
+    if dist2 == dist:
+        return dist, 0.5 * (e + e2), 0.5 * (nx + nx2), 0.5 * (ny + ny2)
+    return dist, e, nx, ny
+
+
+@njit(cache=True)
+def _closed_point(row, o, u):
+    """The point at fraction u of the arc length of the piece at row[o:]."""
+    ax, ay, bx, by = row[o + _AX], row[o + _AY], row[o + _BX], row[o + _BY]
+    if row[o + _K] == LOCAL_LINE:
+        return ax + u * (bx - ax), ay + u * (by - ay)
+    ox, oy, rho = row[o + _OX], row[o + _OY], row[o + _RHO]
+    rax, ray, rbx, rby = ax - ox, ay - oy, bx - ox, by - oy
+    sweep = math.atan2(rax * rby - ray * rbx, rax * rbx + ray * rby)  # the piece turns less than π
+    angle = math.atan2(ray, rax) + u * sweep
+    return ox + rho * math.cos(angle), oy + rho * math.sin(angle)
 
 
 @njit(cache=True)
@@ -567,6 +606,7 @@ def _unique_foot(row, px, py, qx, qy, a):
     * an arc piece turning ≤ π: B ≤ UNIQUE_ARC × the distance h from its centre to the
       chord keeps every A(τ) at least h/2 from the centre and within π/6 of the piece's
       angular span, where the nearest point is the radial projection or the nearer end;
+    * two pieces across a joint (a corner, perhaps): not certified;
     * a series graph y = G(x): (sup|G| + B) sup|G''| ≤ UNIQUE_GRAPH keeps the squared
       distance from A(τ) to (x, G(x)) strictly convex in x on [0, c].
     """
@@ -575,13 +615,13 @@ def _unique_foot(row, px, py, qx, qy, a):
         return True
     bound = 0.25 * abs(a) * (_norm(px, py) + _norm(qx, qy))
     if kind == LOCAL_ARC:
-        return bound <= UNIQUE_ARC * _norm(0.5 * (px + qx) - row[_A_OX], 0.5 * (py + qy) - row[_A_OY])
+        return bound <= UNIQUE_ARC * _norm(0.5 * (px + qx) - row[_P1 + _OX], 0.5 * (py + qy) - row[_P1 + _OY])
     if kind == LOCAL_GRAPH:
         return (row[_G_GMAX] + bound) * row[_G_KAPPA] <= UNIQUE_GRAPH
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # called in the search's inner loops
 def _interval_deviations(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus, signed, gradient):
     """Signed deviations of A(τ) at ``taus`` and their α-derivatives (one interval) into
     signed, gradient (len(taus),); returns max |signed|. On the interval's graph row
@@ -594,14 +634,24 @@ def _interval_deviations(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desi
     use_graph = kind == LOCAL_GRAPH
     ux, uy = graph[_G_UX], graph[_G_UY]
     worst = 0.0
-    for l in range(len(taus)):
+    # R(−ατ) at uniformly spaced taus by one rotation per step (rounding ~1e-16 per step)
+    n_tau = len(taus)
+    step = taus[1] - taus[0] if n_tau > 1 else 0.0
+    uniform = a != 0.0 and n_tau > 2 and abs(taus[n_tau - 1] - taus[0] - (n_tau - 1) * step) <= 1e-14
+    c, s = (math.cos(a * taus[0]), math.sin(a * taus[0])) if a != 0.0 else (1.0, 0.0)
+    c_step, s_step = (math.cos(a * step), math.sin(a * step)) if uniform else (1.0, 0.0)
+    for l in range(n_tau):
         tau = taus[l]
-        c, s = (1.0, 0.0) if a == 0.0 else (math.cos(a * tau), math.sin(a * tau))
+        if l > 0 and a != 0.0:
+            if uniform:
+                c, s = c * c_step - s * s_step, s * c_step + c * s_step
+            else:
+                c, s = math.cos(a * tau), math.sin(a * tau)
         wx, wy = px + tau * dx, py + tau * dy
         x, y = c * wx + s * wy, -s * wx + c * wy  # A(τ) = R(−ατ) w
         found = False
         if kind >= LOCAL_LINE:
-            _, e, nx, ny = _analytic(graph, px, py, x, y)
+            _, e, nx, ny = _analytic(graph, x, y)
             found = True
         elif use_graph:
             xi, eta = (x - px) * ux + (y - py) * uy, -(x - px) * uy + (y - py) * ux
@@ -772,8 +822,7 @@ def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desi
     4. the exact error of the winner; a fixed machine whose sampled error (≈ a lower bound
        of its exact error) does not exceed it is evaluated exactly and kept if better, so no
        interval is worse than the cartesian or polar machine.
-    Infeasible everywhere (the XY limit): α = 0, the table still. NaN error: a closed-form
-    row needed the pieces for an exact error (``_interval_error``); the caller redoes it.
+    Infeasible everywhere (the XY limit): α = 0, the table still.
     """
     m = len(grid) - 1
     actual = np.empty((m + 1, 2))
@@ -788,6 +837,14 @@ def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desi
     h = np.empty(g_scan)
     cand = np.empty(MAX_CANDIDATES)
     score = np.empty(MAX_CANDIDATES)
+    # the log-spaced scan points are the same for every interval: ±, sorted, 0 in the middle
+    logs = np.empty(2 * SCAN_LOG + 1)
+    for l in range(SCAN_LOG):
+        w = limit * 10.0 ** (-LOG_DECADES * (1.0 - l / (SCAN_LOG - 1)))
+        logs[SCAN_LOG + 1 + l] = w
+        logs[SCAN_LOG - 1 - l] = -w
+    logs[SCAN_LOG] = 0.0
+    linear = np.empty(SCAN_LINEAR + 1)
     for i in range(len(scale)):
         px, py, qx, qy = p[i, 0], p[i, 1], q[i, 0], q[i, 1]
         lo, hi = first[i], first[i + 1]
@@ -797,15 +854,27 @@ def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desi
         polar = min(max(-dtheta, -limit), limit)
         # 1. the scan
         span = min(SCAN_SPAN * scale[i], limit)
+        inserted = False  # the linear points with the polar increment, sorted
+        l_out = 0
         for l in range(SCAN_LINEAR):
-            scan[l] = span * (2.0 * l / (SCAN_LINEAR - 1) - 1.0)
-        for l in range(SCAN_LOG):
-            w = limit * 10.0 ** (-LOG_DECADES * (1.0 - l / (SCAN_LOG - 1)))
-            scan[SCAN_LINEAR + 2 * l] = w
-            scan[SCAN_LINEAR + 2 * l + 1] = -w
-        scan[g_scan - 2] = 0.0
-        scan[g_scan - 1] = polar
-        scan.sort()
+            a_l = span * (2.0 * l / (SCAN_LINEAR - 1) - 1.0)
+            if not inserted and polar <= a_l:
+                linear[l_out] = polar
+                l_out += 1
+                inserted = True
+            linear[l_out] = a_l
+            l_out += 1
+        if not inserted:
+            linear[l_out] = polar
+        # merged with the log points (what sorting the union gives)
+        i_a = i_b = 0
+        for l in range(g_scan):
+            if i_b >= SCAN_LINEAR + 1 or (i_a < 2 * SCAN_LOG + 1 and logs[i_a] <= linear[i_b]):
+                scan[l] = logs[i_a]
+                i_a += 1
+            else:
+                scan[l] = linear[i_b]
+                i_b += 1
         for l in range(g_scan):
             h[l] = _model(px, py, qx, qy, mx, my, tx, ty, k, scan[l])
         count = 0
@@ -873,9 +942,7 @@ def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desi
         for fixed, s_fixed in ((0.0, score_zero), (polar, score_polar)):
             if fixed != best_alpha and s_fixed <= error * (1.0 + 1e-9) + 1e-15:
                 fixed_error = _interval_error(px, py, qx, qy, fixed, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs[i], steps, False, actual, values)
-                if math.isnan(fixed_error):  # no certificate without pieces: the caller redoes it
-                    error = math.nan
-                elif fixed_error < error:
+                if fixed_error < error:
                     best_alpha, error = fixed, fixed_error
         out_alpha[i], out_error[i] = best_alpha, error
 

@@ -229,6 +229,74 @@ def _node_values(contour, segment: np.ndarray, a: np.ndarray, b: np.ndarray, cen
     return values - center
 
 
+def _pair_joint(contour, starts: np.ndarray, ends: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per interval, its start segment, and whether it runs across exactly one joint
+    between two lines or arcs, each part of an arc turning ≤ π."""
+    segment, _ = contour.locate(starts)
+    offsets = np.append(contour.segment_offsets, contour.length)
+    last = len(contour.segments) - 1
+    nxt = np.minimum(segment + 1, last)
+    joint = offsets[segment + 1]
+    radius = contour.line_arc_radii
+    with np.errstate(invalid="ignore"):
+        pair = (
+            (segment < last) & (starts < joint - _JOINT_TOLERANCE_MM) & (ends > joint + _JOINT_TOLERANCE_MM)
+            & (ends <= offsets[np.minimum(segment + 2, last + 1)] + _JOINT_TOLERANCE_MM)
+            & contour.closed_form[segment] & contour.closed_form[nxt]
+            & ~(joint - starts > np.pi * radius[segment]) & ~(ends - joint > np.pi * radius[nxt])
+        )
+    return segment, pair
+
+
+def _on_lines_and_arcs(contour, starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
+    """Intervals measured on closed forms: on one line or arc (turning ≤ π), or across one
+    joint of two (``_pair_joint``)."""
+    return ~np.isnan(_closed_form_radius(contour, starts, ends)) | _pair_joint(contour, starts, ends)[1]
+
+
+def _closed_form_rows(contour, starts, ends, p, q, center) -> np.ndarray:
+    """Rows (``postproc._kernels``: LOCAL_LINE, LOCAL_ARC or LOCAL_PAIR) of intervals on
+    lines and arcs (``_on_lines_and_arcs``), table coordinates."""
+    from . import _kernels as k
+
+    n = len(starts)
+    segment, pair = _pair_joint(contour, starts, ends)
+    rows = np.zeros((n, k.GRAPH_WIDTH))
+    chord = q - p
+    c = np.hypot(chord[:, 0], chord[:, 1])
+    rows[:, k._G_C] = c
+    rows[:, k._G_UX:k._G_UY + 1] = chord / np.where(c > 0.0, c, 1.0)[:, None]
+    lengths = np.diff(np.append(contour.segment_offsets, contour.length))
+    first_end = np.where(pair[:, None], contour.frame_on(segment, lengths[segment])[0] - center, q)
+    second = np.minimum(segment + 1, len(contour.segments) - 1)
+    second_start = contour.frame_on(second, np.zeros(n))[0] - center
+    _fill_piece(rows, k._P1, contour, segment, p, first_end, center)
+    _fill_piece(rows, k._P2, contour, second, second_start, q, center)
+    arc = contour.line_arc_radii[segment] < np.inf
+    rows[:, k._G_OK] = np.where(pair, k.LOCAL_PAIR, np.where(arc, k.LOCAL_ARC, k.LOCAL_LINE))
+    rows[~pair, k._P2:k._P2 + k.PIECE_WIDTH] = 0.0
+    return rows
+
+
+def _fill_piece(rows, o, contour, segment, a, b, center) -> None:
+    """One closed-form piece descriptor per row at columns o … (``postproc._kernels``)."""
+    from . import _kernels as k
+
+    radius = contour.line_arc_radii[segment]
+    arc = radius < np.inf
+    centre = contour.arc_centers[segment]
+    chord = b - a
+    length = np.hypot(chord[:, 0], chord[:, 1])
+    rows[:, o + k._K] = np.where(arc, k.LOCAL_ARC, k.LOCAL_LINE)
+    rows[:, o + k._AX:o + k._AY + 1], rows[:, o + k._BX:o + k._BY + 1] = a, b
+    rows[:, o + k._UX:o + k._UY + 1] = chord / np.where(length > 0.0, length, 1.0)[:, None]
+    rows[:, o + k._LEN] = length
+    rows[:, o + k._OX] = np.where(arc, centre[:, 0] - center[0], 0.0)
+    rows[:, o + k._OY] = np.where(arc, centre[:, 1] - center[1], 0.0)
+    rows[:, o + k._RHO] = np.where(arc, radius, 0.0)
+    rows[:, o + k._SENSE] = np.where(arc, centre[:, 2], 0.0)
+
+
 def _truncated_degree(coeffs: np.ndarray) -> np.ndarray:
     """Per piece, the degree beyond which the Chebyshev tail is below rounding of the
     piece's size (Σ_{k>deg} |c_k| ≤ 2⁻⁴⁶ (|c_0| + |c_1|), ≈ 1e-14 of it, where the
@@ -295,7 +363,7 @@ class ChordEvaluator:
         self._graphs = None
         self._closed_radius = _closed_form_radius(contour, self.starts, self.ends)
         self.analytic, self.both_directions = analytic, both_directions
-        self._line_arc = ~np.isnan(self._closed_radius) if analytic else np.zeros(len(self._p), dtype=bool)
+        self._line_arc = _on_lines_and_arcs(contour, self.starts, self.ends) if analytic else np.zeros(len(self._p), dtype=bool)
 
     @property
     def pieces(self) -> _Pieces:
@@ -327,38 +395,10 @@ class ChordEvaluator:
         return self._graphs
 
     def _line_arc_rows(self, out: np.ndarray) -> None:
-        """The closed-form rows of the intervals on one line or arc into ``out``."""
-        from . import _kernels as k
-
+        """The closed-form rows of the intervals on lines and arcs into ``out``."""
         idx = np.flatnonzero(self._line_arc)
-        if idx.size == 0:
-            return
-        p, q = self._p[idx], self._q[idx]
-        chord = q - p
-        c = np.hypot(chord[:, 0], chord[:, 1])
-        unit = chord / np.where(c > 0.0, c, 1.0)[:, None]
-        radius = self._closed_radius[idx]
-        arc = np.isfinite(radius)
-        segment, _ = self.contour.locate(self.starts[idx])
-        centre = self.contour.arc_centers[segment]
-        rows = np.zeros((idx.size, k.GRAPH_WIDTH))
-        rows[:, k._G_OK] = np.where(arc, k.LOCAL_ARC, k.LOCAL_LINE)
-        rows[:, k._G_C], rows[:, k._G_UX], rows[:, k._G_UY] = c, unit[:, 0], unit[:, 1]
-        rows[:, k._A_OX] = np.where(arc, centre[:, 0] - self.center[0], 0.0)
-        rows[:, k._A_OY] = np.where(arc, centre[:, 1] - self.center[1], 0.0)
-        rows[:, k._A_RHO] = np.where(arc, radius, 0.0)
-        rows[:, k._A_SENSE] = np.where(arc, centre[:, 2], 0.0)
-        rows[:, k._A_QX], rows[:, k._A_QY] = q[:, 0], q[:, 1]
-        out[idx] = rows
-
-    def _general(self, intervals) -> "ChordEvaluator":
-        """An evaluator of these intervals (sorted) on Chebyshev pieces throughout."""
-        intervals = np.asarray(intervals, dtype=np.intp)
-        return ChordEvaluator(
-            self.contour, self.starts[intervals], self.center, len(self.grid) - 1, self.refine_steps,
-            ends=self.ends[intervals], end_points=(self._p[intervals], self._q[intervals]), analytic=False,
-            both_directions=self.both_directions,
-        )
+        if idx.size:
+            out[idx] = _closed_form_rows(self.contour, self.starts[idx], self.ends[idx], self._p[idx], self._q[idx], self.center)
 
     @property
     def _desired(self) -> np.ndarray:
@@ -430,7 +470,7 @@ class ChordEvaluator:
         mid = 0.5 * (self.starts + self.ends)
         closed = np.flatnonzero(self._line_arc)
         if closed.size:  # the closed forms, at the arc-length middle
-            segment, _ = self.contour.locate(self.starts[closed])
+            segment, _ = self.contour.locate(mid[closed])
             local = mid[closed] - self.contour.segment_offsets[segment]
             pt, tangent[closed], kappa[closed] = self.contour.frame_on(segment, local)
             point[closed] = pt - self.center
@@ -518,9 +558,6 @@ class ChordEvaluator:
             self._p, self._q, alpha, self._first, pc.coeffs, pc.d1, pc.d2, pc.degree,
             self._desired, pc.speed, self.grid, self.graphs, self.refine_steps, self.both_directions, out,
         )
-        redo = np.flatnonzero(np.isnan(out))  # closed forms without the certificate: on pieces
-        if redo.size:
-            out[redo] = self._general(redo).errors(alpha[redo])
         return out
 
     @property

@@ -75,7 +75,7 @@ def test_closed_forms_agree_with_the_pieces(center):
     closed = ChordEvaluator(LINES_ARCS, s, center)
     pieces = ChordEvaluator(LINES_ARCS, s, center, analytic=False, both_directions=True)
     without_graphs(pieces)
-    assert closed._line_arc.mean() > 0.9 and set(closed.graphs[:, 0]) == {0.0, _kernels.LOCAL_LINE, _kernels.LOCAL_ARC}
+    assert closed._line_arc.all() and set(closed.graphs[:, 0]) == {_kernels.LOCAL_LINE, _kernels.LOCAL_ARC, _kernels.LOCAL_PAIR}
     n = len(closed)
     rng = np.random.default_rng(11)
     polar = -np.diff(polar_angles(closed.points))
@@ -109,30 +109,28 @@ def test_arc_certificate_fails_where_the_path_swings_past_the_centre():
     arc = Contour((Arc((0.0, 0.0), 0.5, 0.0, 1.0),))
     ev = ChordEvaluator(arc, np.linspace(0.0, 0.5, 3), (-4.0, 0.0))  # the arc 4 mm from the table centre
     row, p, q = ev.graphs[0], ev.start_points[0], ev.end_points[0]
-    assert _kernels._unique_foot(row, *p, *q, 0.001)
     # B = |α| (|p| + |q|) / 4 against h / 2 = ρ cos(¼) / 2 = 0.242 mm
     assert _kernels._unique_foot(row, *p, *q, 0.1)  # B = 0.224
-    assert not _kernels._unique_foot(row, *p, *q, 0.12)  # B = 0.268
-    assert np.isnan(_kernels_error(ev, 0.12))
-    reference = ChordEvaluator(arc, np.linspace(0.0, 0.5, 3), (-4.0, 0.0), analytic=False)
-    assert ev.errors(np.full(2, 0.12))[0] == reference.errors(np.full(2, 0.12))[0]
+    assert not _kernels._unique_foot(row, *p, *q, 0.12)  # B = 0.268: both directions, on the closed forms
+    reference = ChordEvaluator(arc, np.linspace(0.0, 0.5, 3), (-4.0, 0.0), analytic=False, both_directions=True)
+    for a in (0.1, 0.12, 0.5):
+        np.testing.assert_allclose(ev.errors(np.full(2, a)), reference.errors(np.full(2, a)), rtol=1e-12)
 
 
-def _kernels_error(ev, a):
-    pc = ev.pieces
-    out = np.empty(len(ev))
-    _kernels.errors(ev._p, ev._q, np.full(len(ev), a), ev._first, pc.coeffs, pc.d1, pc.d2, pc.degree, ev._desired,
-                    pc.speed, ev.grid, ev.graphs, ev.refine_steps, False, out)
-    return out[0]
+def test_intervals_across_a_joint_of_lines_and_arcs_are_closed_forms():
+    ev = ChordEvaluator(LINES_ARCS, np.linspace(0.0, LINES_ARCS.length, 181))
+    kinds = ev.graphs[:, 0]
+    assert np.sum(kinds == _kernels.LOCAL_PAIR) == len(LINES_ARCS.segments) - 1  # one per joint
+    assert len(ev.pieces.a) == 0  # nothing left for the pieces
 
 
 def test_no_graph_where_an_interval_has_several_pieces_or_a_cusp():
     corner = Contour((Line((0.0, 0.0), (1.0, 0.0)), Line((1.0, 0.0), (1.0, 1.0))))
     ev = ChordEvaluator(corner, np.array([0.0, 0.97, 1.03, 2.0]), analytic=False)
     assert ev.graphs[:, 0].tolist() == [1.0, 0.0, 1.0]
-    ev = ChordEvaluator(corner, np.array([0.0, 0.97, 1.03, 2.0]))  # lines in closed form, the corner on pieces
-    assert ev.graphs[:, 0].tolist() == [_kernels.LOCAL_LINE, 0.0, _kernels.LOCAL_LINE]
-    assert ev._first.tolist() == [0, 0, 2, 2]
+    ev = ChordEvaluator(corner, np.array([0.0, 0.97, 1.03, 2.0]))  # closed forms, the corner too
+    assert ev.graphs[:, 0].tolist() == [_kernels.LOCAL_LINE, _kernels.LOCAL_PAIR, _kernels.LOCAL_LINE]
+    assert ev._first.tolist() == [0, 0, 0, 0]
     involute = parametric(lambda u: np.cos(u) + u * np.sin(u), lambda u: np.sin(u) - u * np.cos(u), 0.0, 1.0).contours[0]
     assert evaluator(involute).graphs[0, 0] == 0.0  # s = u²/2: a cusp at u = 0
 

@@ -182,9 +182,6 @@ def _search(evaluator: ChordEvaluator, limit: float, max_xy_step_mm: float | Non
         float(limit),
         _xy_limit(max_xy_step_mm), evaluator.refine_steps, alpha, error,
     )
-    redo = np.flatnonzero(np.isnan(error))  # closed forms whose exact error needs the pieces
-    if redo.size:
-        alpha[redo], error[redo] = _search(evaluator._general(redo), limit, max_xy_step_mm)
     return alpha, error
 
 
