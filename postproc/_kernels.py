@@ -706,11 +706,16 @@ FINE_WIDTH = 0.1
 MAX_CANDIDATES = 24
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _model(px, py, qx, qy, mx, my, tx, ty, kappa, a):
     """Bracketing model: offset of A(½; a) from the desired curve's osculating parabola at
     the interval's middle, η − κξ²/2 in the (tangent, normal) frame there (mm)."""
-    c2, s2 = math.cos(0.5 * a), math.sin(0.5 * a)
+    return _model_at(px, py, qx, qy, mx, my, tx, ty, kappa, math.cos(0.5 * a), math.sin(0.5 * a))
+
+
+@njit(cache=True, inline="always")
+def _model_at(px, py, qx, qy, mx, my, tx, ty, kappa, c2, s2):
+    """``_model`` given cos(a/2), sin(a/2)."""
     c, s = c2 * c2 - s2 * s2, 2.0 * s2 * c2
     wx, wy = 0.5 * (px + c * qx - s * qy), 0.5 * (py + s * qx + c * qy)
     ax, ay = c2 * wx + s2 * wy - mx, -s2 * wx + c2 * wy - my
@@ -844,8 +849,13 @@ def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desi
         logs[SCAN_LOG + 1 + l] = w
         logs[SCAN_LOG - 1 - l] = -w
     logs[SCAN_LOG] = 0.0
-    linear = np.empty(SCAN_LINEAR + 1)
+    logs_c, logs_s = np.cos(0.5 * logs), np.sin(0.5 * logs)  # the model's half angles
+    linear, linear_c, linear_s = np.empty(SCAN_LINEAR + 1), np.empty(SCAN_LINEAR + 1), np.empty(SCAN_LINEAR + 1)
+    scan_c, scan_s = np.empty(g_scan), np.empty(g_scan)
     for i in range(len(scale)):
+        if graphs[i, _G_OK] == LOCAL_LINE:  # the chord is the line: α = 0 cuts it exactly
+            out_alpha[i], out_error[i] = 0.0, 0.0
+            continue
         px, py, qx, qy = p[i, 0], p[i, 1], q[i, 0], q[i, 1]
         lo, hi = first[i], first[i + 1]
         mx, my, tx, ty, k = mid[i, 0], mid[i, 1], tangent[i, 0], tangent[i, 1], kappa[i]
@@ -856,27 +866,31 @@ def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desi
         span = min(SCAN_SPAN * scale[i], limit)
         inserted = False  # the linear points with the polar increment, sorted
         l_out = 0
+        # half angles of the linear points by one rotation per point (rounding ~1e-16 each)
+        c_half, s_half = math.cos(-0.5 * span), math.sin(-0.5 * span)
+        c_turn, s_turn = math.cos(span / (SCAN_LINEAR - 1)), math.sin(span / (SCAN_LINEAR - 1))
         for l in range(SCAN_LINEAR):
             a_l = span * (2.0 * l / (SCAN_LINEAR - 1) - 1.0)
             if not inserted and polar <= a_l:
-                linear[l_out] = polar
+                linear[l_out], linear_c[l_out], linear_s[l_out] = polar, math.cos(0.5 * polar), math.sin(0.5 * polar)
                 l_out += 1
                 inserted = True
-            linear[l_out] = a_l
+            linear[l_out], linear_c[l_out], linear_s[l_out] = a_l, c_half, s_half
+            c_half, s_half = c_half * c_turn - s_half * s_turn, s_half * c_turn + c_half * s_turn
             l_out += 1
         if not inserted:
-            linear[l_out] = polar
+            linear[l_out], linear_c[l_out], linear_s[l_out] = polar, math.cos(0.5 * polar), math.sin(0.5 * polar)
         # merged with the log points (what sorting the union gives)
         i_a = i_b = 0
         for l in range(g_scan):
             if i_b >= SCAN_LINEAR + 1 or (i_a < 2 * SCAN_LOG + 1 and logs[i_a] <= linear[i_b]):
-                scan[l] = logs[i_a]
+                scan[l], scan_c[l], scan_s[l] = logs[i_a], logs_c[i_a], logs_s[i_a]
                 i_a += 1
             else:
-                scan[l] = linear[i_b]
+                scan[l], scan_c[l], scan_s[l] = linear[i_b], linear_c[i_b], linear_s[i_b]
                 i_b += 1
         for l in range(g_scan):
-            h[l] = _model(px, py, qx, qy, mx, my, tx, ty, k, scan[l])
+            h[l] = _model_at(px, py, qx, qy, mx, my, tx, ty, k, scan_c[l], scan_s[l])
         count = 0
         cand[count], cand[count + 1] = 0.0, polar
         count = 2
