@@ -315,10 +315,12 @@ def _interval_error(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, 
         for l in range(m + 1):
             values[l] = _value(_ANALYTIC_BACKWARD, grid[l], lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, 0.0, piece_speed, graph)
         return _refine(values, steps, _ANALYTIC_BACKWARD, lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, 0.0, piece_speed, graph)
-    for l in range(m + 1):
-        actual[l, 0], actual[l, 1] = _path_point(px, py, dx, dy, a, grid[l])
-    _, _, sx, sy, _, _ = _path(px, py, dx, dy, a, 0.5)
-    path_speed = _norm(sx, sy)
+    path_speed = 0.0
+    if not unique:  # the path's samples and speed start the forward projections
+        for l in range(m + 1):
+            actual[l, 0], actual[l, 1] = _path_point(px, py, dx, dy, a, grid[l])
+        _, _, sx, sy, _, _ = _path(px, py, dx, dy, a, 0.5)
+        path_speed = _norm(sx, sy)
     on_graph = kind == LOCAL_GRAPH
     fwd = 0.0
     if unique:
@@ -597,10 +599,26 @@ def _closed_point(row, o, u):
 
 
 @njit(cache=True)
+def chord_offset_bound(px, py, qx, qy, a):
+    """B ≥ max over τ of |A(τ) − L(τ)|, the path cut's distance from the chord's point at
+    the same time (``_unique_foot`` derives it)."""
+    a = abs(a)
+    size = _norm(px, py) + _norm(qx, qy)
+    return min(0.25 * a * size, a * _norm(qx - px, qy - py) / 4.0 + a * a * size * (2.0 / 27.0) + a * a * a * size * (9.0 / 512.0))
+
+
+@njit(cache=True)
 def _unique_foot(row, px, py, qx, qy, a):
     """Whether every point of the path cut at increment a has one nearest point on the
-    interval's desired piece, varying continuously (proved from a bound, not sampled):
-    |A(τ) − L(τ)| ≤ |a| (|p| + |q|) / 4 = B for the chord L (R(θ) − I has norm ≤ |θ|), so
+    interval's desired piece, varying continuously (proved from a bound, not sampled).
+    With the chord L(τ) = p + τ(q − p) and c = |q − p|,
+
+        A(τ) − L(τ) = (1 − τ)(R(−aτ) − I) p + τ (R(a(1 − τ)) − I) q
+                    = aτ(1 − τ) J (q − p) + (1 − τ) E(−aτ) p + τ E(a(1 − τ)) q,
+
+    R(θ) − I = θJ + E(θ), |R(θ) − I| ≤ |θ| and |E(θ)| ≤ θ²/2 + |θ|³/6; the maxima over τ of
+    τ(1 − τ), τ²(1 − τ) and τ³(1 − τ) are 1/4, 4/27 and 27/256, so |A(τ) − L(τ)| ≤ B =
+    min(|a|(|p| + |q|)/4, |a|c/4 + (2/27)a²(|p| + |q|) + (9/512)|a|³(|p| + |q|)), and
 
     * a line piece: always (the nearest point on a segment is unique and continuous);
     * an arc piece turning ≤ π: B ≤ UNIQUE_ARC × the distance h from its centre to the
@@ -613,7 +631,7 @@ def _unique_foot(row, px, py, qx, qy, a):
     kind = row[_G_OK]
     if kind == LOCAL_LINE:
         return True
-    bound = 0.25 * abs(a) * (_norm(px, py) + _norm(qx, qy))
+    bound = chord_offset_bound(px, py, qx, qy, a)
     if kind == LOCAL_ARC:
         return bound <= UNIQUE_ARC * _norm(0.5 * (px + qx) - row[_P1 + _OX], 0.5 * (py + qy) - row[_P1 + _OY])
     if kind == LOCAL_GRAPH:

@@ -105,15 +105,34 @@ def test_certified_intervals_need_one_direction():
             np.testing.assert_allclose(one.errors(alpha), both.errors(alpha), rtol=1e-12, atol=1e-15)
 
 
+def test_chord_offset_bound_holds():
+    """B of ``_unique_foot`` against the largest |A(τ) − L(τ)| on a dense τ grid."""
+    from postproc.chord import relative_path
+
+    rng = np.random.default_rng(13)
+    tau = np.linspace(0.0, 1.0, 4001)
+    tight = 0
+    for _ in range(400):
+        p = rng.normal(size=2) * 10.0 ** rng.uniform(-1, 1.3)
+        q = p + rng.normal(size=2) * 10.0 ** rng.uniform(-3, 0)
+        a = rng.normal() * 10.0 ** rng.uniform(-5, 0.5)
+        offset = relative_path(p[None], q[None], np.array([a]), tau[None])[0] - (p + tau[:, None] * (q - p))
+        largest = np.hypot(offset[:, 0], offset[:, 1]).max()
+        bound = _kernels.chord_offset_bound(p[0], p[1], q[0], q[1], a)
+        assert largest <= bound * (1 + 1e-12) + 1e-15
+        tight += largest > 0.5 * bound
+    assert tight > 100  # and not loose by more than 2× in most cases
+
+
 def test_arc_certificate_fails_where_the_path_swings_past_the_centre():
     arc = Contour((Arc((0.0, 0.0), 0.5, 0.0, 1.0),))
     ev = ChordEvaluator(arc, np.linspace(0.0, 0.5, 3), (-4.0, 0.0))  # the arc 4 mm from the table centre
     row, p, q = ev.graphs[0], ev.start_points[0], ev.end_points[0]
-    # B = |α| (|p| + |q|) / 4 against h / 2 = ρ cos(¼) / 2 = 0.242 mm
-    assert _kernels._unique_foot(row, *p, *q, 0.1)  # B = 0.224
-    assert not _kernels._unique_foot(row, *p, *q, 0.12)  # B = 0.268: both directions, on the closed forms
+    # B ≈ |α| c / 4 + (2/27) α² (|p| + |q|) against h / 2 = ρ cos(¼) / 2 = 0.242 mm
+    assert _kernels._unique_foot(row, *p, *q, 0.5)  # B = 0.216
+    assert not _kernels._unique_foot(row, *p, *q, 0.6)  # B = 0.310: both directions, on the closed forms
     reference = ChordEvaluator(arc, np.linspace(0.0, 0.5, 3), (-4.0, 0.0), analytic=False, both_directions=True)
-    for a in (0.1, 0.12, 0.5):
+    for a in (0.1, 0.5, 0.6, 1.5):
         np.testing.assert_allclose(ev.errors(np.full(2, a)), reference.errors(np.full(2, a)), rtol=1e-12)
 
 
