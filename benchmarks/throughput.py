@@ -157,9 +157,24 @@ class Table:
         return rate
 
 
-def timed(f, *args, repeat: int = 1, **kwargs):
+def forget(*contours) -> None:
+    """Drop the arc-length inversions curves remember, so a timed stage starts cold."""
+    for contour in contours:
+        for segment in contour.segments:
+            segment.__dict__.pop("_inverse_memory", None)
+
+
+def cold_evaluator(contour, s) -> ChordEvaluator:
+    """An evaluator built from scratch (its samples' inversions are remembered, as in a run)."""
+    forget(contour)
+    return ChordEvaluator(contour, s)
+
+
+def timed(f, *args, repeat: int = 1, cold=(), **kwargs):
+    """Best wall time of ``repeat`` calls; ``cold`` contours forget their inversions first."""
     best, out = math.inf, None
     for _ in range(repeat):
+        forget(*cold)
         t0 = time.perf_counter()
         out = f(*args, **kwargs)
         best = min(best, time.perf_counter() - t0)
@@ -189,7 +204,7 @@ def main(intervals: int, baseline_count: int, end_to_end: int) -> None:
         t, s = timed(sample_contour, contour, FEED, PERIOD_S, repeat=3)
         n = len(s) - 1
         table.add(f"sampling ({name})", n, t)
-        t, ev = timed(ChordEvaluator, contour, s)
+        t, ev = timed(ChordEvaluator, contour, s, cold=(contour,))
         t_pieces, _ = timed(lambda: ev.pieces)
         table.add(f"chord setup: samples + pieces ({name})", n, t + t_pieces)
         points = ev.points
@@ -198,13 +213,13 @@ def main(intervals: int, baseline_count: int, end_to_end: int) -> None:
             machine = Cartesian() if kin == "cartesian" else Polar()
             t, _ = timed(machine.inverse, points, alpha, np.zeros(2), repeat=3)
             table.add(f"{kin} inverse kinematics ({name})", n, t)
-            fresh = ChordEvaluator(contour, s)
+            fresh = cold_evaluator(contour, s)
             t, e = timed(fresh.errors, alpha)
             table.add(f"{kin} chord error, setup included ({name})", n, t, f"max {e.max():.3e} mm")
-        fresh = ChordEvaluator(contour, s)
+        fresh = cold_evaluator(contour, s)
         t, red = timed(resolve_redundancy, fresh, max_alpha_rad=C_VELOCITY)
         table.add(f"redundant min-error, C velocity limit ({name})", n, t, f"max {red.chord_error_mm.max():.3e}, mean {red.chord_error_mm.mean():.3e} mm")
-        fresh = ChordEvaluator(contour, s)
+        fresh = cold_evaluator(contour, s)
         t, cpl = timed(resolve_redundancy, fresh, max_alpha_rad=C_VELOCITY, max_alpha_step_rad=C_STEP)
         table.add(f"redundant, + C acceleration coupling ({name})", n, t, f"mean {cpl.chord_error_mm.mean():.3e} mm")
         t, _ = timed(Redundant().inverse, points, red.alpha_rad, np.zeros(2), repeat=3)
@@ -216,8 +231,8 @@ def main(intervals: int, baseline_count: int, end_to_end: int) -> None:
             t0 = time.perf_counter()
             dense = dense_polyline_errors(contour, s, polar_alpha, pick)
             t_dense = time.perf_counter() - t0
-            ours = ChordEvaluator(contour, s).errors(polar_alpha)[pick]
-            rate_ours = n / timed(ChordEvaluator(contour, s).errors, polar_alpha)[0]
+            ours = cold_evaluator(contour, s).errors(polar_alpha)[pick]
+            rate_ours = n / timed(cold_evaluator(contour, s).errors, polar_alpha)[0]
             table.add(
                 f"baseline: dense polylines ({DENSE_POINTS} points), polar", len(pick), t_dense,
                 f"ours ×{rate_ours / (len(pick) / t_dense):.0f} faster; largest difference {np.abs(ours - dense).max():.1e} mm",
@@ -232,7 +247,7 @@ def main(intervals: int, baseline_count: int, end_to_end: int) -> None:
                 base_err[i] = res.fun
             t_base = time.perf_counter() - t0
             ours = red.chord_error_mm[pick]
-            rate_ours = n / timed(resolve_redundancy, ChordEvaluator(contour, s), max_alpha_rad=C_VELOCITY)[0]
+            rate_ours = n / timed(resolve_redundancy, cold_evaluator(contour, s), max_alpha_rad=C_VELOCITY)[0]
             worse = ours > base_err * (1 + 1e-9) + 1e-15
             table.add(
                 "baseline: per-interval minimize_scalar", len(pick), t_base,
@@ -242,22 +257,22 @@ def main(intervals: int, baseline_count: int, end_to_end: int) -> None:
     # lines and arcs sampled segment by segment (as --feed auto and the feed analysis do):
     # no interval straddles a joint, so every cartesian chord error is Sun's closed form
     s = sample_segments(la, [FEED] * len(la.segments), PERIOD_S)
-    t, e = timed(lambda: ChordEvaluator(la, s).errors(0.0))
+    t, e = timed(lambda: ChordEvaluator(la, s).errors(0.0), cold=(la,))
     table.add("cartesian chord error, lines and arcs per segment (closed form)", len(s) - 1, t, f"max {e.max():.3e} mm")
-    t, e = timed(lambda: ChordEvaluator(la, s).errors(Polar().increments(la.point(s))))
+    t, e = timed(lambda: ChordEvaluator(la, s).errors(Polar().increments(la.point(s))), cold=(la,))
     table.add("polar chord error, lines and arcs per segment", len(s) - 1, t, f"max {e.max():.3e} mm")
     # thesis involute about the table centre: the redundant machine cuts it exactly
     inv = thesis_contour(intervals)
     s = sample_contour(inv, FEED, PERIOD_S)
-    t, red = timed(resolve_redundancy, ChordEvaluator(inv, s), max_alpha_rad=C_VELOCITY)
+    t, red = timed(resolve_redundancy, cold_evaluator(inv, s), max_alpha_rad=C_VELOCITY)
     table.add("redundant min-error, thesis involute", len(s) - 1, t, f"max {red.chord_error_mm.max():.2e} mm")
-    t, e = timed(ChordEvaluator(inv, s).errors, -np.diff(polar_angles(inv.point(s))))
+    t, e = timed(cold_evaluator(inv, s).errors, -np.diff(polar_angles(inv.point(s))))
     table.add("polar chord error, thesis involute", len(s) - 1, t, f"max {e.max():.2e} mm")
 
     # allowable feed per segment (all three kinematics, bundled redundant machine)
     machine = postproc.load_machine("redundant")
     part = Part((la,), source="lines and arcs")
-    t, feeds = timed(allowable_feeds, part, machine)
+    t, feeds = timed(allowable_feeds, part, machine, cold=(la,))
     table.add("allowable feed, 3 kinematics (segments/s)", len(la.segments), t)
 
     # end to end: the command line on a generated G-code part, start-up included

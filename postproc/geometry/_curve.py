@@ -21,6 +21,8 @@ ARC_LENGTH_TOLERANCE_MM = 1e-13
 #: Target error of the inverse map S(u(s)) − s (mm).
 INVERSION_TOLERANCE_MM = 1e-13
 _MAX_BISECTIONS = 30
+#: Most inverted arc lengths a curve remembers (16 bytes each).
+INVERSE_MEMORY = 1 << 20
 _MAX_INVERSION_STEPS = 60
 
 _GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(16)
@@ -92,10 +94,33 @@ class ArcLengthCurve:
         return self._s_breaks[piece] + self._integrate(self._u_breaks[piece], u)
 
     def parameter_at(self, s) -> np.ndarray:
-        """u(s): the parameter at arc lengths ``s`` (any shape, clipped to [0, length])."""
+        """u(s): the parameter at arc lengths ``s`` (any shape, clipped to [0, length]).
+
+        Remembers the arc lengths it inverted (up to INVERSE_MEMORY of them), so asking
+        again for the same ones (a chord-error piece's ends are the samples) costs a lookup
+        and gives the same u, bit for bit."""
         s = np.clip(np.asarray(s, dtype=np.float64), 0.0, self._length)
         shape = s.shape
         s = s.reshape(-1)
+        known_s, known_u = getattr(self, "_inverse_memory", (np.empty(0), np.empty(0)))
+        u = np.empty(s.size)
+        hit = np.zeros(s.size, dtype=bool)
+        if known_s.size:
+            at = np.minimum(np.searchsorted(known_s, s), known_s.size - 1)
+            hit = known_s[at] == s
+            u[hit] = known_u[at[hit]]
+        miss = np.flatnonzero(~hit)
+        if miss.size:
+            u[miss] = self._invert(s[miss])
+            if known_s.size + miss.size > INVERSE_MEMORY:
+                known_s, known_u = np.empty(0), np.empty(0)
+            keep_s = np.concatenate([known_s, s[miss]])
+            order = np.argsort(keep_s, kind="stable")
+            self._inverse_memory = (keep_s[order], np.concatenate([known_u, u[miss]])[order])
+        return u.reshape(shape)
+
+    def _invert(self, s: np.ndarray) -> np.ndarray:
+        """u(s) for arc lengths s (n,) in [0, length]: safeguarded Newton on S(u) − s."""
         piece = np.clip(np.searchsorted(self._s_breaks, s, side="right") - 1, 0, len(self._u_breaks) - 2)
         lo_u, hi_u = self._u_breaks[piece], self._u_breaks[piece + 1]
         lo_s, hi_s = self._s_breaks[piece], self._s_breaks[piece + 1]
@@ -120,7 +145,7 @@ class ArcLengthCurve:
                 newton = uu - residual / speed
             inside = np.isfinite(newton) & (newton > lo) & (newton < hi)
             u[active] = np.where(inside, newton, 0.5 * (lo + hi))
-        return u.reshape(shape)
+        return u
 
     # -- evaluation by arc length --------------------------------------------------
     def point(self, s) -> np.ndarray:

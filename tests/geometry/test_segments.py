@@ -178,3 +178,20 @@ def test_contour_mixed_with_spline_matches_segments():
 def test_unit_square_is_closed(unit_square):
     assert unit_square.closed
     assert unit_square.length == 4.0
+
+
+def test_remembered_inversions_are_the_same_bits(monkeypatch):
+    import postproc.geometry._curve as curve_module
+
+    curve = Parametric(lambda u: 2 * (np.cos(u) + u * np.sin(u)), lambda u: 2 * (np.sin(u) - u * np.cos(u)), 0.0, 1.5)
+    fresh = Parametric(lambda u: 2 * (np.cos(u) + u * np.sin(u)), lambda u: 2 * (np.sin(u) - u * np.cos(u)), 0.0, 1.5)
+    s = np.random.default_rng(4).uniform(0.0, 2.25, 500)
+    first = curve.parameter_at(s)
+    mixed = np.concatenate([s[::3], np.linspace(0.0, 2.25, 7)])  # remembered and new ones
+    assert np.array_equal(curve.parameter_at(mixed), fresh._invert(mixed))
+    assert np.array_equal(curve.parameter_at(s[::-1]), first[::-1])
+    np.testing.assert_allclose(first**2, s, atol=1e-12)
+    monkeypatch.setattr(curve_module, "INVERSE_MEMORY", 10)  # a full memory starts over
+    new = s[:50] * (1 - 1e-9)
+    assert np.array_equal(curve.parameter_at(new), fresh._invert(new))
+    assert curve._inverse_memory[0].size == 50
