@@ -429,6 +429,8 @@ _K, _AX, _AY, _BX, _BY, _UX, _UY, _LEN, _OX, _OY, _RHO, _SENSE = range(PIECE_WID
 #: from an arc's centre to its chord.
 #: A point this close to the graph, in units of its radius of curvature, has one foot point.
 GRAPH_REACH = 0.25
+#: The search's deviations stop the foot-point iteration after a step below this (× c).
+MODEL_FOOT_STEP = 1e-4
 UNIQUE_GRAPH = 0.5
 UNIQUE_ARC = 0.5
 
@@ -515,8 +517,12 @@ def build_graphs(p, q, first, coeffs, d1, d2, degree, nodes, from_values, out):
 
 
 @njit(cache=True)
-def _graph_foot(row, xi, eta):
-    """Foot point of chord-frame (xi, eta) on the graph → (ok, x, G, G')."""
+def _graph_foot(row, xi, eta, model=False):
+    """Foot point of chord-frame (xi, eta) on the graph → (ok, x, G, G').
+
+    ``model`` (the search's deviations): stop after a Newton step below MODEL_FOOT_STEP × c,
+    with G and G' there from their Taylor series: the foot is then within ~κ·step² of
+    the true one, and the distance, stationary in x, within ~κ²·d³·G'⁴ of it."""
     c, deg = row[_G_C], int(row[_G_DEG])
     k1 = GRAPH_DEGREE + 1
     x = min(max(xi, 0.0), c)
@@ -531,7 +537,10 @@ def _graph_foot(row, xi, eta):
             return False, x, g, g1
         step = ((x - xi) + r * g1) / (1.0 + g1 * g1 + r * g2)
         x_new = min(max(x - step, 0.0), c)
-        moved, x = abs(x_new - x), x_new
+        delta = x_new - x
+        moved, x = abs(delta), x_new
+        if model and moved <= MODEL_FOOT_STEP * c:
+            return True, x, g + delta * (g1 + 0.5 * delta * g2), g1 + delta * g2
         if moved <= DEVIATION_DONE * c:
             t = 2.0 * x / c - 1.0
             return True, x, _series(row, _G0, deg, t), _series(row, _G0 + k1, deg, t) * (2.0 / c)
@@ -673,7 +682,7 @@ def _interval_deviations(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desi
             found = True
         elif use_graph:
             xi, eta = (x - px) * ux + (y - py) * uy, -(x - px) * uy + (y - py) * ux
-            found, fx, fg, fg1 = _graph_foot(graph, xi, eta)
+            found, fx, fg, fg1 = _graph_foot(graph, xi, eta, True)
             if found:
                 norm = math.sqrt(1.0 + fg1 * fg1)
                 ncx, ncy = -fg1 / norm, 1.0 / norm  # chord frame
