@@ -49,13 +49,13 @@ _GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
 _FORWARD, _BACKWARD, _GRAPH_FORWARD, _GRAPH_BACKWARD, _ANALYTIC_FORWARD, _ANALYTIC_BACKWARD = 0, 1, 2, 3, 4, 5
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _norm(x, y):
     """|(x, y)| (coordinates are mm of a part: no overflow, so no need for hypot's care)."""
     return math.sqrt(x * x + y * y)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _path(px, py, dx, dy, alpha, t):
     """A(t) and its first two t-derivatives."""
     wx, wy = px + t * dx, py + t * dy
@@ -67,7 +67,7 @@ def _path(px, py, dx, dy, alpha, t):
     return (c * wx + s * wy, -s * wx + c * wy, c * ux + s * uy, -s * ux + c * uy, c * vx + s * vy, -s * vx + c * vy)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _path_point(px, py, dx, dy, alpha, t):
     wx, wy = px + t * dx, py + t * dy
     if alpha == 0.0:
@@ -86,7 +86,7 @@ def _clenshaw(c, j, deg, x):
     return c[j, 0, 0] + x * bx1 - bx2, c[j, 0, 1] + x * by1 - by2
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _piece(coeffs, d1, d2, degree, j, sigma):
     """Desired piece j at σ and its first two σ-derivatives."""
     x = 2.0 * sigma - 1.0
@@ -97,12 +97,12 @@ def _piece(coeffs, d1, d2, degree, j, sigma):
     return ax, ay, 2.0 * bx, 2.0 * by, 4.0 * cx, 4.0 * cy
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _piece_point(coeffs, degree, j, sigma):
     return _clenshaw(coeffs, j, degree[j], 2.0 * sigma - 1.0)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _newton(t, ex, ey, t1x, t1y, t2x, t2y):
     """One safeguarded Newton step on g(t) = (C(t) − x)·C'(t), clipped to [0, 1]."""
     g = ex * t1x + ey * t1y
@@ -120,7 +120,7 @@ def _newton(t, ex, ey, t1x, t1y, t2x, t2y):
 _PATH, _PIECE = 0, 1
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _curve(kind, t, px, py, dx, dy, alpha, coeffs, d1, d2, degree, j):
     """The path A(t) (``_PATH``) or desired piece j at σ = t (``_PIECE``), with its first two
     derivatives."""
@@ -129,7 +129,7 @@ def _curve(kind, t, px, py, dx, dy, alpha, coeffs, d1, d2, degree, j):
     return _piece(coeffs, d1, d2, degree, j, t)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _curve_gap(kind, t, x, y, px, py, dx, dy, alpha, coeffs, degree, j):
     """|curve(t) − (x, y)|."""
     if kind == _PATH:
@@ -244,6 +244,23 @@ def _graph_point(graph, px, py, u):
 
 
 @njit(cache=True)
+def _backward_distance(mode, graph, px, py, dx, dy, alpha, u):
+    """dist(A(u), desired piece) on the closed form or the graph (the hot cases of
+    ``_value``, without its call); −1 for any other mode or a foot out of reach."""
+    if mode == _ANALYTIC_BACKWARD:
+        x, y = _path_point(px, py, dx, dy, alpha, u)
+        return _analytic(graph, x, y)[0]
+    if mode == _GRAPH_BACKWARD:
+        x, y = _path_point(px, py, dx, dy, alpha, u)
+        ux, uy = graph[_G_UX], graph[_G_UY]
+        xi, eta = (x - px) * ux + (y - py) * uy, -(x - px) * uy + (y - py) * ux
+        found, fx, fg, _ = _graph_foot(graph, xi, eta)
+        if found:
+            return _norm(xi - fx, eta - fg)
+    return -1.0
+
+
+@njit(cache=True)
 def _refine(values, steps, mode, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph):
     """Max over [0, 1] from samples ``values`` at ``grid``: the two largest sampled local
     maxima refined by successive parabolic interpolation inside their bracket."""
@@ -275,7 +292,9 @@ def _refine(values, steps, mode, j, lo, hi, px, py, dx, dy, alpha, actual, coeff
             xv = x1 - num / den if den != 0.0 else math.nan
             if not (math.isfinite(xv) and x0 < xv < x2 and abs(xv - x1) > 1e-12 * (x2 - x0)):
                 xv = x1 + 0.381966 * (x2 - x1) if (x2 - x1) > (x1 - x0) else x1 - 0.381966 * (x1 - x0)
-            fv = _value(mode, xv, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph)
+            fv = _backward_distance(mode, graph, px, py, dx, dy, alpha, xv)
+            if fv < 0.0:  # not a backward mode, or the foot out of the graph's reach
+                fv = _value(mode, xv, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph)
             moved = abs(xv - x1)
             if xv > x1:
                 if fv >= f1:
@@ -313,7 +332,7 @@ def _interval_error(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, 
     unique = not both and _unique_foot(graph, px, py, qx, qy, a)
     if kind >= LOCAL_LINE and unique:
         for l in range(m + 1):
-            values[l] = _value(_ANALYTIC_BACKWARD, grid[l], lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, 0.0, piece_speed, graph)
+            values[l] = _backward_distance(_ANALYTIC_BACKWARD, graph, px, py, dx, dy, a, grid[l])
         return _refine(values, steps, _ANALYTIC_BACKWARD, lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, 0.0, piece_speed, graph)
     path_speed = 0.0
     if not unique:  # the path's samples and speed start the forward projections
@@ -345,7 +364,9 @@ def _interval_error(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, 
             fwd = max(fwd, _refine(values, steps, _FORWARD, j, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph))
     mode = _ANALYTIC_BACKWARD if kind >= LOCAL_LINE else _GRAPH_BACKWARD if on_graph else _BACKWARD
     for l in range(m + 1):
-        values[l] = _value(mode, grid[l], lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph)
+        values[l] = _backward_distance(mode, graph, px, py, dx, dy, a, grid[l])
+        if values[l] < 0.0:
+            values[l] = _value(mode, grid[l], lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph)
     bwd = _refine(values, steps, mode, lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph)
     return max(fwd, bwd)
 
@@ -429,8 +450,8 @@ _K, _AX, _AY, _BX, _BY, _UX, _UY, _LEN, _OX, _OY, _RHO, _SENSE = range(PIECE_WID
 #: from an arc's centre to its chord.
 #: A point this close to the graph, in units of its radius of curvature, has one foot point.
 GRAPH_REACH = 0.25
-#: The search's deviations stop the foot-point iteration after a step below this (× c).
-MODEL_FOOT_STEP = 1e-4
+#: The graph's foot-point iteration stops after a step below this (× c; ``_graph_foot``).
+FOOT_STEP = 1e-4
 UNIQUE_GRAPH = 0.5
 UNIQUE_ARC = 0.5
 
@@ -517,12 +538,14 @@ def build_graphs(p, q, first, coeffs, d1, d2, degree, nodes, from_values, out):
 
 
 @njit(cache=True)
-def _graph_foot(row, xi, eta, model=False):
+def _graph_foot(row, xi, eta):
     """Foot point of chord-frame (xi, eta) on the graph → (ok, x, G, G').
 
-    ``model`` (the search's deviations): stop after a Newton step below MODEL_FOOT_STEP × c,
-    with G and G' there from their Taylor series: the foot is then within ~κ·step² of
-    the true one, and the distance, stationary in x, within ~κ²·d³·G'⁴ of it."""
+    Newton on x stops after a step below FOOT_STEP × c, with G and G' there from their
+    Taylor series (error ~ step³ G'''). The foot is then within δ ~ κ·step² of the true
+    one, and the distance d, stationary in x, within ~δ²/(2d) of it; since the steps
+    themselves are ~d·|G'|, that is below both 1e-20 mm²/d and κ²d³G'⁴: ~1e-15 mm at
+    worst."""
     c, deg = row[_G_C], int(row[_G_DEG])
     k1 = GRAPH_DEGREE + 1
     x = min(max(xi, 0.0), c)
@@ -538,12 +561,9 @@ def _graph_foot(row, xi, eta, model=False):
         step = ((x - xi) + r * g1) / (1.0 + g1 * g1 + r * g2)
         x_new = min(max(x - step, 0.0), c)
         delta = x_new - x
-        moved, x = abs(delta), x_new
-        if model and moved <= MODEL_FOOT_STEP * c:
+        x = x_new
+        if abs(delta) <= FOOT_STEP * c:
             return True, x, g + delta * (g1 + 0.5 * delta * g2), g1 + delta * g2
-        if moved <= DEVIATION_DONE * c:
-            t = 2.0 * x / c - 1.0
-            return True, x, _series(row, _G0, deg, t), _series(row, _G0 + k1, deg, t) * (2.0 / c)
     return False, x, g, g1
 
 
@@ -648,7 +668,7 @@ def _unique_foot(row, px, py, qx, qy, a):
     return False
 
 
-@njit(cache=True, inline="always")  # called in the search's inner loops
+@njit(cache=True)  # called in the search's inner loops
 def _interval_deviations(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus, signed, gradient):
     """Signed deviations of A(τ) at ``taus`` and their α-derivatives (one interval) into
     signed, gradient (len(taus),); returns max |signed|. On the interval's graph row
@@ -682,7 +702,7 @@ def _interval_deviations(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desi
             found = True
         elif use_graph:
             xi, eta = (x - px) * ux + (y - py) * uy, -(x - px) * uy + (y - py) * ux
-            found, fx, fg, fg1 = _graph_foot(graph, xi, eta, True)
+            found, fx, fg, fg1 = _graph_foot(graph, xi, eta)
             if found:
                 norm = math.sqrt(1.0 + fg1 * fg1)
                 ncx, ncy = -fg1 / norm, 1.0 / norm  # chord frame
@@ -695,6 +715,11 @@ def _interval_deviations(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desi
         gradient[l] = tau * (1.0 - tau) * (gx * nx + gy * ny)
         worst = max(worst, abs(e))
     return worst
+
+
+#: The same, inlined into the polishing loop (numba's IR inlining costs compile time, so
+#: only where it is called most).
+_interval_deviations_inline = njit(cache=True, inline="always")(_interval_deviations.py_func)
 
 
 @njit(cache=True)
@@ -733,14 +758,14 @@ FINE_WIDTH = 0.1
 MAX_CANDIDATES = 24
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _model(px, py, qx, qy, mx, my, tx, ty, kappa, a):
     """Bracketing model: offset of A(½; a) from the desired curve's osculating parabola at
     the interval's middle, η − κξ²/2 in the (tangent, normal) frame there (mm)."""
     return _model_at(px, py, qx, qy, mx, my, tx, ty, kappa, math.cos(0.5 * a), math.sin(0.5 * a))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _model_at(px, py, qx, qy, mx, my, tx, ty, kappa, c2, s2):
     """``_model`` given cos(a/2), sin(a/2)."""
     c, s = c2 * c2 - s2 * s2, 2.0 * s2 * c2
@@ -823,7 +848,7 @@ def _polish(alpha, width, limit, max_xy, px, py, qx, qy, lo, hi, coeffs, d1, d2,
         if trial == alpha or not _xy_ok(px, py, qx, qy, trial, max_xy):
             width *= 0.25
             continue
-        s_trial = _interval_deviations(px, py, qx, qy, trial, lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus, e_trial, g_trial)
+        s_trial = _interval_deviations_inline(px, py, qx, qy, trial, lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus, e_trial, g_trial)
         if s_trial < s_alpha:
             moved = abs(trial - alpha)
             alpha, s_alpha = trial, s_trial
