@@ -11,7 +11,11 @@ iteration stops as soon as it has converged:
   point of the curve: an upper bound converging to the distance); where Newton cannot
   converge (a cusp, a vanishing derivative) golden section on the distance finishes;
 * the two largest sampled local maxima of each directed distance are refined by
-  successive parabolic interpolation.
+  successive parabolic interpolation;
+* an interval on one line or arc, or across one joint of two, is measured on the closed
+  forms (no pieces, no projections onto them);
+* where the foot point on the desired piece is proved unique (``_unique_foot``) only the
+  actual→desired distance is computed: it is the Hausdorff distance (``_interval_error``).
 
 Desired pieces are Chebyshev interpolants in the piece fraction σ ∈ [0, 1] (x = 2σ − 1),
 coefficients (P, D + 1, 2) with their derivative series; ``degree`` (P,) is where each
@@ -414,6 +418,8 @@ def _deviation(x, y, lo, hi, coeffs, d1, d2, degree, desired, grid):
             nx, ny = ex / dist, ey / dist
         else:
             nx, ny = 0.0, 0.0
+        if t == 0.0 or t == 1.0:  # the foot is an end of the piece
+            dist, _, nx, ny = _beyond_end(ex, ey, nx, ny)
         if dist < best:
             best, total, nx_sum, ny_sum, count = dist, ex * nx + ey * ny, nx, ny, 1
         elif dist == best:
@@ -582,21 +588,30 @@ def _closed_piece(row, o, x, y):
             e = (x - ax) * nx + (y - ay) * ny
             return abs(e), e, nx, ny
         fx, fy = (ax, ay) if xi <= 0.0 else (bx, by)
-        ex, ey = x - fx, y - fy
-        return _norm(ex, ey), ex * nx + ey * ny, nx, ny
+        return _beyond_end(x - fx, y - fy, nx, ny)
     ox, oy, rho, sense = row[o + _OX], row[o + _OY], row[o + _RHO], row[o + _SENSE]
     vx, vy = x - ox, y - oy
     rax, ray, rbx, rby = ax - ox, ay - oy, bx - ox, by - oy
     r = _norm(vx, vy)
     if r > 0.0 and sense * (rax * vy - ray * vx) >= 0.0 and sense * (vx * rby - vy * rbx) >= 0.0:
         return abs(r - rho), sense * (rho - r), -sense * vx / r, -sense * vy / r
-    da, db = _norm(x - ax, y - ay), _norm(x - bx, y - by)
-    if da <= db:
-        fx, fy, rx, ry, dist = ax, ay, rax, ray, da
+    if _norm(x - ax, y - ay) <= _norm(x - bx, y - by):
+        fx, fy, rx, ry = ax, ay, rax, ray
     else:
-        fx, fy, rx, ry, dist = bx, by, rbx, rby, db
-    nx, ny = -sense * rx / rho, -sense * ry / rho
-    return dist, (x - fx) * nx + (y - fy) * ny, nx, ny
+        fx, fy, rx, ry = bx, by, rbx, rby
+    return _beyond_end(x - fx, y - fy, -sense * rx / rho, -sense * ry / rho)
+
+
+@njit(cache=True)
+def _beyond_end(ex, ey, nx, ny):
+    """A point whose foot is a piece's end, offset (ex, ey) from it, N the normal there →
+    (distance, e, n): e is the distance signed as the offset's side of N, and n its
+    direction, so e = offset · n and the deviation stays a signed distance."""
+    dist = _norm(ex, ey)
+    if not dist > 0.0:
+        return 0.0, 0.0, nx, ny
+    side = 1.0 if ex * nx + ey * ny >= 0.0 else -1.0
+    return dist, side * dist, side * ex / dist, side * ey / dist
 
 
 @njit(cache=True, inline="always")
@@ -668,12 +683,36 @@ def _unique_foot(row, px, py, qx, qy, a):
     return False
 
 
-@njit(cache=True)  # called in the search's inner loops
+#: Joint vertices measured per interval by the search's deviations (beyond the sample times).
+JOINT_TERMS = 2
+
+
+@njit(cache=True)
+def _path_foot(x, y, px, py, qx, qy, dx, dy, alpha):
+    """Nearest point of the path A on [0, 1] to (x, y) by safeguarded Newton from the foot
+    on the chord p q → (distance, τ, A(τ)); the path stays near its chord, so that start
+    is global."""
+    cx, cy = qx - px, qy - py
+    length2 = cx * cx + cy * cy
+    t = ((x - px) * cx + (y - py) * cy) / length2 if length2 > 0.0 else 0.0
+    t = min(max(t, 0.0), 1.0)
+    for _ in range(PROJECTION_STEPS):
+        cx, cy, c1x, c1y, c2x, c2y = _path(px, py, dx, dy, alpha, t)
+        t_new = _newton(t, cx - x, cy - y, c1x, c1y, c2x, c2y)
+        moved, t = abs(t_new - t), t_new
+        if moved <= PROJECTION_DONE:
+            break
+    fx, fy = _path_point(px, py, dx, dy, alpha, t)
+    return _norm(x - fx, y - fy), t, fx, fy
+
+
+@njit(cache=True)
 def _interval_deviations(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus, signed, gradient):
     """Signed deviations of A(τ) at ``taus`` and their α-derivatives (one interval) into
-    signed, gradient (len(taus),); returns max |signed|. On the interval's graph row
-    ``graph`` where it is valid and the point within its reach, else by projection on the
-    pieces from the nearest sample."""
+    signed, gradient (len(taus) + JOINT_TERMS,): after the taus' come the distances of the
+    interval's joints from the path (0 where it has none); returns max |signed|. On the
+    interval's row ``graph`` where it is valid and the point within its reach, else by
+    projection on the pieces from the nearest sample."""
     c, s = math.cos(a), math.sin(a)
     dx, dy = c * qx - s * qy - px, s * qx + c * qy - py
     jx, jy = -dy, dx  # J (R(α) q − p)
@@ -706,7 +745,10 @@ def _interval_deviations(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desi
             if found:
                 norm = math.sqrt(1.0 + fg1 * fg1)
                 ncx, ncy = -fg1 / norm, 1.0 / norm  # chord frame
-                e = (xi - fx) * ncx + (eta - fg) * ncy
+                if 0.0 < fx < graph[_G_C]:
+                    e = (xi - fx) * ncx + (eta - fg) * ncy
+                else:  # the foot is an end of the piece
+                    _, e, ncx, ncy = _beyond_end(xi - fx, eta - fg, ncx, ncy)
                 nx, ny = ncx * ux - ncy * uy, ncx * uy + ncy * ux
         if not found:
             e, nx, ny = _deviation(x, y, lo, hi, coeffs, d1, d2, degree, desired, grid)
@@ -714,6 +756,28 @@ def _interval_deviations(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desi
         signed[l] = e
         gradient[l] = tau * (1.0 - tau) * (gx * nx + gy * ny)
         worst = max(worst, abs(e))
+    # a joint's vertex: its distance to the path and that distance's α-derivative (the
+    # foot is stationary): where the desired path has a corner, the samples above (the
+    # other direction) miss the vertex
+    for l in range(n_tau, len(signed)):
+        signed[l], gradient[l] = 0.0, 0.0
+    terms = 0
+    if kind == LOCAL_PAIR:
+        terms = 1
+    elif kind == LOCAL_NONE:
+        terms = min(hi - lo - 1, len(signed) - n_tau)
+    for t_i in range(terms):
+        if kind == LOCAL_PAIR:
+            vx, vy = graph[_P1 + _BX], graph[_P1 + _BY]
+        else:
+            vx, vy = desired[lo + 1 + t_i, 0, 0], desired[lo + 1 + t_i, 0, 1]
+        dist, tau, fx, fy = _path_foot(vx, vy, px, py, qx, qy, dx, dy, a)
+        if dist > 0.0:
+            cc, ss = math.cos(a * tau), math.sin(a * tau)
+            gx, gy = cc * jx + ss * jy, -ss * jx + cc * jy
+            signed[n_tau + t_i] = dist
+            gradient[n_tau + t_i] = -tau * (1.0 - tau) * ((vx - fx) * gx + (vy - fy) * gy) / dist
+            worst = max(worst, dist)
     return worst
 
 
@@ -727,11 +791,13 @@ def deviations(p, q, alpha, first, coeffs, d1, d2, degree, desired, grid, graphs
     """Signed normal deviation of A(τ) from the desired path at ``taus`` and its exact
     α-derivative, into ``signed`` and ``gradient`` (n, len(taus)); see
     ``ChordEvaluator.deviations``."""
+    e, g = np.empty(len(taus) + JOINT_TERMS), np.empty(len(taus) + JOINT_TERMS)
     for i in range(len(alpha)):
         _interval_deviations(
             p[i, 0], p[i, 1], q[i, 0], q[i, 1], alpha[i], first[i], first[i + 1],
-            coeffs, d1, d2, degree, desired, grid, graphs[i], taus, signed[i], gradient[i],
+            coeffs, d1, d2, degree, desired, grid, graphs[i], taus, e, g,
         )
+        signed[i, :], gradient[i, :] = e[: len(taus)], g[: len(taus)]
 
 
 # -- redundancy search (postproc.kinematics.redundant) -------------------------------------
@@ -884,11 +950,12 @@ def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desi
     m = len(grid) - 1
     actual = np.empty((m + 1, 2))
     values = np.empty(m + 1)
-    e, g = np.empty(len(taus)), np.empty(len(taus))
-    e_score, g_score = np.empty(len(score_taus)), np.empty(len(score_taus))
-    e_trial, g_trial = np.empty(len(taus)), np.empty(len(taus))
-    e_coarse, g_coarse = np.empty(len(coarse_taus)), np.empty(len(coarse_taus))
-    e_coarse_trial, g_coarse_trial = np.empty(len(coarse_taus)), np.empty(len(coarse_taus))
+    k = JOINT_TERMS
+    e, g = np.empty(len(taus) + k), np.empty(len(taus) + k)
+    e_score, g_score = np.empty(len(score_taus) + k), np.empty(len(score_taus) + k)
+    e_trial, g_trial = np.empty(len(taus) + k), np.empty(len(taus) + k)
+    e_coarse, g_coarse = np.empty(len(coarse_taus) + k), np.empty(len(coarse_taus) + k)
+    e_coarse_trial, g_coarse_trial = np.empty(len(coarse_taus) + k), np.empty(len(coarse_taus) + k)
     g_scan = SCAN_LINEAR + 2 * SCAN_LOG + 2
     scan = np.empty(g_scan)
     h = np.empty(g_scan)
@@ -1027,7 +1094,7 @@ def _score(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, grid, gra
 @njit(cache=True)
 def scores(p, q, first, coeffs, d1, d2, degree, desired, grid, graphs, taus, cands, max_xy, out):
     """``_score`` of every candidate cands[j, k] of every interval k into out (G, n)."""
-    e, g = np.empty(len(taus)), np.empty(len(taus))
+    e, g = np.empty(len(taus) + JOINT_TERMS), np.empty(len(taus) + JOINT_TERMS)
     for k in range(cands.shape[1]):
         for j in range(cands.shape[0]):
             out[j, k] = _score(p[k, 0], p[k, 1], q[k, 0], q[k, 1], cands[j, k], first[k], first[k + 1],
@@ -1042,7 +1109,7 @@ def couple(p, q, first, coeffs, d1, d2, degree, desired, grid, graphs, taus, can
     n_cand, n = cands.shape
     total, new_total, cost = np.empty(n_cand), np.empty(n_cand), np.empty(n_cand)
     back = np.empty((n, n_cand), dtype=np.int16)
-    e, g = np.empty(len(taus)), np.empty(len(taus))
+    e, g = np.empty(len(taus) + JOINT_TERMS), np.empty(len(taus) + JOINT_TERMS)
     for k in range(n):
         for j in range(n_cand):
             cost[j] = _score(p[k, 0], p[k, 1], q[k, 0], q[k, 1], cands[j, k], first[k], first[k + 1],

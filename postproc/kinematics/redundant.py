@@ -8,7 +8,10 @@ are independent and α_k is chosen per interval to minimise the chord error (DES
   scanned on a grid spanning the scales that matter (the polar increment Δθ_k and the
   rotation that bends a chord to the piece's curvature), always including the cartesian
   (α = 0) and polar (α = −Δθ_k) candidates, within the C-velocity limit |α| ≤ ω_max·T;
-* refinement: golden-section search on the brackets of the two best grid minima.
+  the roots of a cheap model on that grid mark the basins;
+* refinement: exact minimax steps on the linearised normal deviations polish the two
+  best candidates, then the exact chord error of the winner (compiled:
+  ``postproc._kernels.search``). An interval on a line takes α = 0 (its chord is exact).
 
 The result is never worse than the cartesian or polar machine on any interval (both are
 candidates) as long as they are feasible.

@@ -204,3 +204,70 @@ def test_coupled_steps_stay_within_the_limit_check():
     part = postproc.read(Path(__file__).resolve().parents[2] / "samples" / "watch_plate.dxf")
     plan = postproc.plan(part, postproc.load_machine("redundant"), feedrates=False)
     assert not [v.describe() for v in plan.violations if v.axis == "C"]
+
+
+def test_lines_and_arcs_across_joints_within_one_percent_of_brute_force():
+    """Intervals on one arc and across joints (a tangent one and corners) are searched on
+    the closed forms; the reference scans the exact error on the Chebyshev pieces, both
+    directed distances computed (an independent evaluation)."""
+    from postproc import _kernels
+
+    corner = Contour(
+        (
+            Line((2.0, -1.0), (2.0, 0.0)),
+            Arc((1.0, 0.0), 1.0, 0.0, 1.2),
+            Line((1.0 + math.cos(1.2), math.sin(1.2)), (0.2, 1.6)),
+            Arc((0.2, 1.1), 0.5, math.pi / 2, 1.5),
+        )
+    )
+    center = (0.4, -0.3)
+    ev = evaluator(corner, step=0.07, center=center)
+    kinds = ev.graphs[:, 0]
+    pick = np.concatenate([np.flatnonzero(kinds == _kernels.LOCAL_PAIR), np.flatnonzero(kinds == _kernels.LOCAL_ARC)[::9]])
+    assert np.sum(kinds == _kernels.LOCAL_PAIR) == 3
+    result = resolve_redundancy(ev, max_alpha_rad=ALPHA_MAX)
+    reference = ChordEvaluator(corner, ev.s, center, analytic=False, both_directions=True)
+    np.testing.assert_allclose(reference.errors(result.alpha_rad), result.chord_error_mm, rtol=0, atol=1e-12)
+    _, optimum = brute_force_optimum(reference, pick)
+    got = result.chord_error_mm[pick]
+    assert np.all(got <= np.maximum(optimum * 1.01, optimum + 1e-9)), (got, optimum)
+
+
+def random_corner_contour(rng) -> Contour:
+    """Six lines and arcs (r 0.3–1.5 mm) with corners of up to ±0.6 rad between them."""
+    segments, point, heading = [], np.array([rng.uniform(1, 3), rng.uniform(-1, 1)]), rng.uniform(0, 2 * math.pi)
+    for _ in range(6):
+        if rng.random() < 0.5:
+            end = point + rng.uniform(0.2, 0.8) * np.array([math.cos(heading), math.sin(heading)])
+            segments.append(Line(point, end))
+            point = end
+        else:
+            radius, sweep = rng.uniform(0.3, 1.5), rng.uniform(-1, 1)
+            normal = heading + math.copysign(math.pi / 2, sweep)
+            centre = point + radius * np.array([math.cos(normal), math.sin(normal)])
+            arc = Arc(centre, radius, math.atan2(point[1] - centre[1], point[0] - centre[0]), sweep)
+            segments.append(arc)
+            point, heading = arc.end, heading + sweep
+        heading += rng.uniform(-0.6, 0.6)
+    return Contour(tuple(segments))
+
+
+def test_corners_within_one_and_a_half_percent_of_brute_force():
+    """Across a corner the exact error has a kink in α that the sampled deviations (with
+    the vertex's distance) resolve to about 1 %: the worst seen on these contours is 1.3 %."""
+    from postproc import _kernels
+
+    rng = np.random.default_rng(2)
+    worst = 0.0
+    for _ in range(6):
+        contour = random_corner_contour(rng)
+        center = (rng.uniform(-1, 1), rng.uniform(-1, 1))
+        ev = evaluator(contour, step=0.07, center=center)
+        pick = np.flatnonzero(ev.graphs[:, 0] == _kernels.LOCAL_PAIR)
+        result = resolve_redundancy(ev, max_alpha_rad=ALPHA_MAX)
+        polar = ev.errors(np.clip(-np.diff(polar_angles(ev.points)), -ALPHA_MAX, ALPHA_MAX))
+        assert np.all(result.chord_error_mm <= np.minimum(ev.errors(0.0), polar) + 1e-15)
+        reference = ChordEvaluator(contour, ev.s, center, analytic=False, both_directions=True)
+        _, optimum = brute_force_optimum(reference, pick)
+        worst = max(worst, np.max(result.chord_error_mm[pick] / optimum))
+    assert worst <= 1.015
