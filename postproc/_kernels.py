@@ -397,7 +397,8 @@ def errors(p, q, alpha, first, coeffs, d1, d2, degree, desired, piece_speed, gri
 @njit(cache=True)
 def _deviation(x, y, lo, hi, coeffs, d1, d2, degree, desired, grid):
     """Signed normal deviation of (x, y) from the nearest of pieces lo … hi − 1 (its foot
-    point by Newton from the nearest sample) and that piece's unit normal there; points
+    point by Newton from the nearest sample) and that piece's unit normal there (at an end
+    of a piece: the signed distance and its direction, ``_beyond_end``); points
     equidistant from several pieces (a joint) take the mean deviation and normal."""
     best, total, nx_sum, ny_sum, count = math.inf, 0.0, 0.0, 0.0, 0
     for j in range(lo, hi):

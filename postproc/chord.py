@@ -511,8 +511,10 @@ class ChordEvaluator:
         times τ_i = grid[::stride], and its derivative in α (first order, exact: the
         distance to a curve changes along its normal), (n, m) each.
 
-        e_i = (A(τ_i) − D(σ_i)) · N_i with σ_i the foot point and N_i the desired normal there;
-        ∂A/∂α = τ(1 − τ) R(−ατ) J (R(α) p_{k+1} − p_k).
+        e_i = (A(τ_i) − D(σ_i)) · N_i with σ_i the foot point and N_i the desired normal there
+        (where the foot is an end of the piece, N_i points to A(τ_i), signed as the normal's
+        side: e_i stays a signed distance); ∂A/∂α = τ(1 − τ) R(−ατ) J (R(α) p_{k+1} − p_k).
+        The search also measures each joint's distance from the path (not returned here).
         The redundancy search minimises max_i |e_i + g_i δα| to polish an α.
         """
         from . import _kernels
