@@ -62,6 +62,8 @@ class ArcLengthCurve:
         self._u_breaks = np.append(lo, hi[-1])
         self._s_breaks = np.concatenate([[0.0], np.cumsum(lengths)])
         self._length = float(self._s_breaks[-1])
+        with np.errstate(divide="ignore"):
+            self._du_ds_breaks = 1.0 / self._speed(self._u_breaks)  # inf at a cusp
 
     def _speed(self, u) -> np.ndarray:
         return np.hypot(*np.moveaxis(self._velocity(u), -1, 0))
@@ -126,7 +128,7 @@ class ArcLengthCurve:
         lo_s, hi_s = self._s_breaks[piece], self._s_breaks[piece + 1]
         start_u = lo_u.copy()
         width = np.where(hi_s > lo_s, hi_s - lo_s, 1.0)
-        u = lo_u + (hi_u - lo_u) * (s - lo_s) / width
+        u = _hermite_start(s, lo_s, width, lo_u, hi_u, self._du_ds_breaks[piece], self._du_ds_breaks[piece + 1])
         active = np.arange(s.size)
         for _ in range(_MAX_INVERSION_STEPS):
             uu = u[active]
@@ -197,3 +199,16 @@ class ArcLengthCurve:
     @property
     def end(self) -> np.ndarray:
         return self._derivatives(np.asarray(self._u_breaks[-1]), 0)[0]
+
+
+def _hermite_start(s, lo_s, width, lo_u, hi_u, slope_lo, slope_hi) -> np.ndarray:
+    """Newton's start for u(s) inside a piece: the cubic Hermite interpolant of u(s) through
+    the piece's ends with slopes du/ds = 1/|C'| there (linear where a slope is not finite,
+    as at a cusp), clipped to the piece."""
+    t = (s - lo_s) / width
+    linear = lo_u + (hi_u - lo_u) * t
+    with np.errstate(invalid="ignore"):
+        h10, h01, h11 = t * (1.0 - t) ** 2, t * t * (3.0 - 2.0 * t), t * t * (t - 1.0)
+        cubic = lo_u + h01 * (hi_u - lo_u) + width * (h10 * slope_lo + h11 * slope_hi)
+    ok = np.isfinite(slope_lo) & np.isfinite(slope_hi) & np.isfinite(cubic)
+    return np.clip(np.where(ok, cubic, linear), lo_u, hi_u)
