@@ -451,6 +451,9 @@ LOCAL_NONE, LOCAL_GRAPH, LOCAL_LINE, LOCAL_ARC, LOCAL_PAIR = 0.0, 1.0, 2.0, 3.0,
 PIECE_WIDTH = 12
 _P1, _P2 = _G0, _G0 + PIECE_WIDTH
 _K, _AX, _AY, _BX, _BY, _UX, _UY, _LEN, _OX, _OY, _RHO, _SENSE = range(PIECE_WIDTH)
+#: Rows of intervals with several pieces (PAIR, NONE): the largest turn of the tangent at
+#: a joint between them (rad; 0 where tangent-continuous or a single piece).
+_G_TURN = 4
 #: Certificates that the path cut has one nearest point on the desired piece everywhere
 #: (then the Hausdorff distance is the actual→desired directed one, see ``_interval_error``):
 #: the fraction of 1 / sup|G''| a series graph's points may be away, and of the distance
@@ -757,18 +760,23 @@ def _interval_deviations(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desi
         signed[l] = e
         gradient[l] = tau * (1.0 - tau) * (gx * nx + gy * ny)
         worst = max(worst, abs(e))
-    # a joint's vertex: its distance to the path and that distance's α-derivative (the
-    # foot is stationary): where the desired path has a corner, the samples above (the
-    # other direction) miss the vertex
-    for l in range(n_tau, len(signed)):
-        signed[l], gradient[l] = 0.0, 0.0
-    terms = 0
-    if kind == LOCAL_PAIR:
-        terms = 1
-    elif kind == LOCAL_NONE:
-        terms = min(hi - lo - 1, len(signed) - n_tau)
+    signed[n_tau:] = 0.0
+    gradient[n_tau:] = 0.0
+    if kind == LOCAL_PAIR or (kind == LOCAL_NONE and hi - lo > 1):
+        worst = max(worst, _joint_terms(px, py, qx, qy, dx, dy, a, lo, hi, desired, graph, signed, gradient, n_tau))
+    return worst
+
+
+@njit(cache=True)
+def _joint_terms(px, py, qx, qy, dx, dy, a, lo, hi, desired, graph, signed, gradient, n_tau):
+    """Each joint vertex's distance to the path and its α-derivative (the foot is
+    stationary) into signed, gradient from n_tau on: where the desired path has a corner,
+    the samples of the other direction miss the vertex. Returns the largest."""
+    jx, jy = -dy, dx
+    worst = 0.0
+    terms = 1 if graph[_G_OK] == LOCAL_PAIR else min(hi - lo - 1, len(signed) - n_tau)
     for t_i in range(terms):
-        if kind == LOCAL_PAIR:
+        if graph[_G_OK] == LOCAL_PAIR:
             vx, vy = graph[_P1 + _BX], graph[_P1 + _BY]
         else:
             vx, vy = desired[lo + 1 + t_i, 0, 0], desired[lo + 1 + t_i, 0, 1]
@@ -819,6 +827,11 @@ POLISH_STEPS = 12
 POLISH_GAIN = 1e-4
 #: After a step that failed, polishing stops if the model had promised less than this fraction.
 POLISH_STALL = 1e-2
+#: Sample times of the last polish of an interval across a corner (equally spaced, inside),
+#: and the turn at a joint (rad) that makes it a corner: a smaller kink moves the vertex
+#: by ≈ c·turn/4 < 1e-9 mm, and tangents from the pieces' series are exact to ~1e-10.
+CORNER_TAUS = 63
+CORNER_TURN = 1e-7
 #: Trust region of the final polish on the fine sample times (fraction of max(|α|, scale)).
 FINE_WIDTH = 0.1
 #: Most candidates per interval (0, polar, model roots).
@@ -942,7 +955,7 @@ def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desi
     2. score the roots and the cartesian (0) and polar (−Δθ) candidates by the normal
        deviations at ``score_taus``;
     3. polish the best POLISHED (``_polish``) on the deviations at ``coarse_taus``, then the
-       better of them on those at ``taus``;
+       better of them on those at ``taus`` (and across a joint on CORNER_TAUS);
     4. the exact error of the winner; a fixed machine whose sampled error (≈ a lower bound
        of its exact error) does not exceed it is evaluated exactly and kept if better, so no
        interval is worse than the cartesian or polar machine.
@@ -952,6 +965,9 @@ def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desi
     actual = np.empty((m + 1, 2))
     values = np.empty(m + 1)
     k = JOINT_TERMS
+    corner_taus = np.linspace(0.0, 1.0, CORNER_TAUS + 2)[1:-1]
+    e_corner, g_corner = np.empty(CORNER_TAUS + k), np.empty(CORNER_TAUS + k)
+    e_corner_trial, g_corner_trial = np.empty(CORNER_TAUS + k), np.empty(CORNER_TAUS + k)
     e, g = np.empty(len(taus) + k), np.empty(len(taus) + k)
     e_score, g_score = np.empty(len(score_taus) + k), np.empty(len(score_taus) + k)
     e_trial, g_trial = np.empty(len(taus) + k), np.empty(len(taus) + k)
@@ -1067,6 +1083,13 @@ def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desi
                 best_alpha, FINE_WIDTH * max(abs(best_alpha), scale[i]), limit, max_xy, px, py, qx, qy, lo, hi,
                 coeffs, d1, d2, degree, desired, grid, graphs[i], taus, e, g, e_trial, g_trial,
             )
+            if graphs[i, _G_TURN] > CORNER_TURN:
+                # across a joint the exact error has a kink in α that falls between the
+                # fine sample times: once more on CORNER_TAUS of them, in a tenth of the region
+                best_alpha, best_score = _polish(
+                    best_alpha, 0.1 * FINE_WIDTH * max(abs(best_alpha), scale[i]), limit, max_xy, px, py, qx, qy, lo, hi,
+                    coeffs, d1, d2, degree, desired, grid, graphs[i], corner_taus, e_corner, g_corner, e_corner_trial, g_corner_trial,
+                )
         # 4. exact error of the winner against the fixed machines
         if not math.isfinite(best_score):  # nothing feasible: keep the table still
             out_alpha[i] = 0.0

@@ -272,10 +272,35 @@ def _closed_form_rows(contour, starts, ends, p, q, center) -> np.ndarray:
     second_start = contour.frame_on(second, np.zeros(n))[0] - center
     _fill_piece(rows, k._P1, contour, segment, p, first_end, center)
     _fill_piece(rows, k._P2, contour, second, second_start, q, center)
+    rows[:, k._G_TURN] = np.where(pair, _turn(contour.frame_on(segment, lengths[segment])[1], contour.frame_on(second, np.zeros(n))[1]), 0.0)
     arc = contour.line_arc_radii[segment] < np.inf
     rows[:, k._G_OK] = np.where(pair, k.LOCAL_PAIR, np.where(arc, k.LOCAL_ARC, k.LOCAL_LINE))
     rows[~pair, k._P2:k._P2 + k.PIECE_WIDTH] = 0.0
     return rows
+
+
+def _turn(t1: np.ndarray, t2: np.ndarray) -> np.ndarray:
+    """Angle between unit tangents (n, 2), rad."""
+    return np.abs(np.arctan2(t1[:, 0] * t2[:, 1] - t1[:, 1] * t2[:, 0], np.sum(t1 * t2, axis=1)))
+
+
+def _joint_turns(contour, pieces, n: int) -> np.ndarray:
+    """Per interval, the largest turn of the tangent where one of its pieces starts on a
+    new segment (a joint; spline knots are taken as smooth), (n,) rad."""
+    out = np.zeros(n)
+    if len(pieces.a) < 2:
+        return out
+    segment, _ = contour.locate(0.5 * (pieces.a + pieces.b))
+    joint = np.flatnonzero((pieces.interval[1:] == pieces.interval[:-1]) & (segment[1:] != segment[:-1])) + 1
+    if joint.size:  # the pieces' own derivative series at σ = 1 and σ = 0 (T_k(±1) = (±1)^k)
+        before = pieces.d1[joint - 1].sum(axis=1)
+        after = np.einsum("k,pkd->pd", (-1.0) ** np.arange(_CHEB_DEGREE + 1), pieces.d1[joint])
+        with np.errstate(invalid="ignore", divide="ignore"):
+            before = before / np.hypot(before[:, 0], before[:, 1])[:, None]
+            after = after / np.hypot(after[:, 0], after[:, 1])[:, None]
+            turn = np.nan_to_num(_turn(before, after), nan=np.pi)  # a vanishing tangent: a corner
+        np.maximum.at(out, pieces.interval[joint], turn)
+    return out
 
 
 def _fill_piece(rows, o, contour, segment, a, b, center) -> None:
@@ -390,6 +415,8 @@ class ChordEvaluator:
                 _kernels.build_graphs(
                     self._p, self._q, self._first, pc.coeffs, pc.d1, pc.d2, pc.degree, _CHEB_NODES, _CHEB_FROM_VALUES, out
                 )
+                several = np.diff(self._first) > 1  # no graph: the row's turn at its joints
+                out[several, _kernels._G_TURN] = _joint_turns(self.contour, pc, len(self))[several]
             self._line_arc_rows(out)
             self._graphs = out
         return self._graphs

@@ -252,9 +252,10 @@ def random_corner_contour(rng) -> Contour:
     return Contour(tuple(segments))
 
 
-def test_corners_within_one_and_a_half_percent_of_brute_force():
-    """Across a corner the exact error has a kink in α that the sampled deviations (with
-    the vertex's distance) resolve to about 1 %: the worst seen on these contours is 1.3 %."""
+def test_corners_within_one_percent_of_brute_force():
+    """Across a corner the exact error has a kink in α. The vertex's distance joins the
+    sampled deviations, a point beyond a piece's end deviates by its distance, and the last
+    polish samples densely; without the last two the worst here was 32 % and 1.3 % off."""
     from postproc import _kernels
 
     rng = np.random.default_rng(2)
@@ -270,4 +271,4 @@ def test_corners_within_one_and_a_half_percent_of_brute_force():
         reference = ChordEvaluator(contour, ev.s, center, analytic=False, both_directions=True)
         _, optimum = brute_force_optimum(reference, pick)
         worst = max(worst, np.max(result.chord_error_mm[pick] / optimum))
-    assert worst <= 1.015
+    assert worst <= 1.01
