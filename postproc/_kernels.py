@@ -1083,7 +1083,7 @@ def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desi
                 best_alpha, FINE_WIDTH * max(abs(best_alpha), scale[i]), limit, max_xy, px, py, qx, qy, lo, hi,
                 coeffs, d1, d2, degree, desired, grid, graphs[i], taus, e, g, e_trial, g_trial,
             )
-            if graphs[i, _G_TURN] > CORNER_TURN:
+            if (graphs[i, _G_OK] == LOCAL_PAIR or graphs[i, _G_OK] == LOCAL_NONE) and graphs[i, _G_TURN] > CORNER_TURN:
                 # across a joint the exact error has a kink in α that falls between the
                 # fine sample times: once more on CORNER_TAUS of them, in a tenth of the region
                 best_alpha, best_score = _polish(
