@@ -222,15 +222,10 @@ def _value(mode, u, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, de
         else:  # j: the row's first (0) or second (1) closed-form piece
             x, y = _closed_point(graph, _P1 + j * PIECE_WIDTH, u)
         return _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, px, py, dx, dy, alpha, coeffs, d1, d2, degree, 0)
+    on_row = _backward_distance(mode, graph, px, py, dx, dy, alpha, u)
+    if on_row >= 0.0:
+        return on_row
     x, y = _path_point(px, py, dx, dy, alpha, u)
-    if mode == _ANALYTIC_BACKWARD:
-        return _analytic(graph, x, y)[0]
-    if mode == _GRAPH_BACKWARD:
-        ux, uy = graph[_G_UX], graph[_G_UY]
-        xi, eta = (x - px) * ux + (y - py) * uy, -(x - px) * uy + (y - py) * ux
-        found, fx, fg, _ = _graph_foot(graph, xi, eta)
-        if found:
-            return _norm(xi - fx, eta - fg)
     best = math.inf
     for jj in range(lo, hi):
         t0 = _nearest(x, y, desired[jj], grid)
@@ -435,12 +430,15 @@ def _deviation(x, y, lo, hi, coeffs, d1, d2, degree, desired, grid):
 # degree GRAPH_DEGREE through X(σ_k) = x_k (Lobatto nodes, X inverted by Newton). A point
 # within the curve's radius of curvature has one foot point on it, found by Newton on x
 # from its own abscissa, so no nearest-sample search is needed. Row layout (one per
-# interval): ok, c, u_x, u_y, degree, bound on |G''|, then G, G', G'' as Chebyshev series
-# in t = 2x/c − 1 (derivatives in t).
+# interval): kind, c, u_x, u_y, degree, bound on |G''|, bound on |G|, then G, G', G'' as
+# Chebyshev series in t = 2x/c − 1 (derivatives in t), and last the joints' turn.
 
 GRAPH_DEGREE = 16
 _G_OK, _G_C, _G_UX, _G_UY, _G_DEG, _G_KAPPA, _G_GMAX, _G0 = 0, 1, 2, 3, 4, 5, 6, 7
-GRAPH_WIDTH = _G0 + 3 * (GRAPH_DEGREE + 1)
+#: Last column, every kind: the largest turn of the tangent (rad) at a joint between the
+#: interval's pieces (0 where tangent-continuous or a single piece).
+_G_TURN = _G0 + 3 * (GRAPH_DEGREE + 1)
+GRAPH_WIDTH = _G_TURN + 1
 #: Kinds of a row (column _G_OK): none (project on the pieces), a series graph, and the
 #: closed forms of an interval on one line or one arc (no pieces, no series: the row holds
 #: the chord frame, the arc's centre, radius and sense, and the end point q).
@@ -451,9 +449,6 @@ LOCAL_NONE, LOCAL_GRAPH, LOCAL_LINE, LOCAL_ARC, LOCAL_PAIR = 0.0, 1.0, 2.0, 3.0,
 PIECE_WIDTH = 12
 _P1, _P2 = _G0, _G0 + PIECE_WIDTH
 _K, _AX, _AY, _BX, _BY, _UX, _UY, _LEN, _OX, _OY, _RHO, _SENSE = range(PIECE_WIDTH)
-#: Rows of intervals with several pieces (PAIR, NONE): the largest turn of the tangent at
-#: a joint between them (rad; 0 where tangent-continuous or a single piece).
-_G_TURN = 4
 #: Certificates that the path cut has one nearest point on the desired piece everywhere
 #: (then the Hausdorff distance is the actual→desired directed one, see ``_interval_error``):
 #: the fraction of 1 / sup|G''| a series graph's points may be away, and of the distance
@@ -1083,7 +1078,7 @@ def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desi
                 best_alpha, FINE_WIDTH * max(abs(best_alpha), scale[i]), limit, max_xy, px, py, qx, qy, lo, hi,
                 coeffs, d1, d2, degree, desired, grid, graphs[i], taus, e, g, e_trial, g_trial,
             )
-            if (graphs[i, _G_OK] == LOCAL_PAIR or graphs[i, _G_OK] == LOCAL_NONE) and graphs[i, _G_TURN] > CORNER_TURN:
+            if graphs[i, _G_TURN] > CORNER_TURN:
                 # across a joint the exact error has a kink in α that falls between the
                 # fine sample times: once more on CORNER_TAUS of them, in a tenth of the region
                 best_alpha, best_score = _polish(

@@ -248,10 +248,10 @@ def _pair_joint(contour, starts: np.ndarray, ends: np.ndarray) -> tuple[np.ndarr
     return segment, pair
 
 
-def _on_lines_and_arcs(contour, starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
-    """Intervals measured on closed forms: on one line or arc (turning ≤ π), or across one
-    joint of two (``_pair_joint``)."""
-    return ~np.isnan(_closed_form_radius(contour, starts, ends)) | _pair_joint(contour, starts, ends)[1]
+def _on_lines_and_arcs(contour, starts: np.ndarray, ends: np.ndarray, closed_radius: np.ndarray) -> np.ndarray:
+    """Intervals measured on closed forms: on one line or arc (turning ≤ π: a finite
+    ``_closed_form_radius``), or across one joint of two (``_pair_joint``)."""
+    return ~np.isnan(closed_radius) | _pair_joint(contour, starts, ends)[1]
 
 
 def _closed_form_rows(contour, starts, ends, p, q, center) -> np.ndarray:
@@ -388,7 +388,9 @@ class ChordEvaluator:
         self._graphs = None
         self._closed_radius = _closed_form_radius(contour, self.starts, self.ends)
         self.analytic, self.both_directions = analytic, both_directions
-        self._line_arc = _on_lines_and_arcs(contour, self.starts, self.ends) if analytic else np.zeros(len(self._p), dtype=bool)
+        self._line_arc = (
+            _on_lines_and_arcs(contour, self.starts, self.ends, self._closed_radius) if analytic else np.zeros(len(self._p), dtype=bool)
+        )
 
     @property
     def pieces(self) -> _Pieces:
