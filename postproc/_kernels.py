@@ -822,6 +822,10 @@ POLISH_STEPS = 12
 POLISH_GAIN = 1e-4
 #: After a step that failed, polishing stops if the model had promised less than this fraction.
 POLISH_STALL = 1e-2
+#: Polishing stops once the sampled error is below this (mm): a femtometre, six orders
+#: below the 1e-9 mm the search is held to (curves the machine cuts exactly, such as the
+#: involute about the table centre, would otherwise take every step on rounding).
+POLISH_FLOOR_MM = 1e-12
 #: Sample times of the last polish of an interval across a corner (equally spaced, inside),
 #: and the turn at a joint (rad) that makes it a corner: a smaller kink moves the vertex
 #: by ≈ c·turn/4 < 1e-9 mm, and tangents from the pieces' series are exact to ~1e-10.
@@ -913,6 +917,8 @@ def _polish(alpha, width, limit, max_xy, px, py, qx, qy, lo, hi, coeffs, d1, d2,
     g_trial: work arrays (len(taus),)."""
     s_alpha = _interval_deviations(px, py, qx, qy, alpha, lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus, e, g)
     for _ in range(POLISH_STEPS):
+        if s_alpha <= POLISH_FLOOR_MM:
+            break
         step = _minimax(e, g, width)
         promised = 0.0
         for l in range(len(e)):
@@ -1073,6 +1079,8 @@ def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desi
             )
             if s_alpha < best_score:
                 best_alpha, best_score = alpha, s_alpha
+            if best_score <= POLISH_FLOOR_MM:
+                break  # no other basin can do better than the floor
         if math.isfinite(best_score):  # the winner once more on the fine sample times
             best_alpha, best_score = _polish(
                 best_alpha, FINE_WIDTH * max(abs(best_alpha), scale[i]), limit, max_xy, px, py, qx, qy, lo, hi,
