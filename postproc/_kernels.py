@@ -33,8 +33,10 @@ from numba import njit
 #: Newton iterations of one projection, and the step (curve fraction) that counts as converged.
 PROJECTION_STEPS = 6
 PROJECTION_CONVERGED = 1e-10
-#: Stop iterating once a step is below this (the distance then is exact to rounding).
-PROJECTION_DONE = 1e-13
+#: Stop iterating once a step is below this: Newton converging quadratically, the next
+#: step would be below rounding, and the distance, stationary in t, is exact to rounding
+#: (a tolerance at 1e-13 sat below the steps' own rounding and took every iteration).
+PROJECTION_DONE = 1e-11
 #: The deviations' foot-point iteration stops after a step below this (converging
 #: quadratically, the next would be below rounding).
 DEVIATION_DONE = 1e-8
@@ -455,6 +457,10 @@ _K, _AX, _AY, _BX, _BY, _UX, _UY, _LEN, _OX, _OY, _RHO, _SENSE = range(PIECE_WID
 #: from an arc's centre to its chord.
 #: A point this close to the graph, in units of its radius of curvature, has one foot point.
 GRAPH_REACH = 0.25
+#: A graph node's Newton inversion x(σ) = x_k stops after a step below this (σ units): the
+#: next step would be ~ (x''/x')·NODE_STEP² ≈ 1e-18, while rounding keeps the steps near
+#: 1e-14 (|p|·2⁻⁵³ / c): a tolerance at 1e-15 took every one of the 12 iterations.
+NODE_STEP = 1e-9
 #: The graph's foot-point iteration stops after a step below this (× c; ``_graph_foot``).
 FOOT_STEP = 1e-4
 UNIQUE_GRAPH = 0.5
@@ -501,8 +507,8 @@ def build_graphs(p, q, first, coeffs, d1, d2, degree, nodes, from_values, out):
                     break
                 step = ((dx - px) * ux + (dy - py) * uy - xk) / slope
                 sigma = min(max(sigma - step, 0.0), 1.0)
-                if abs(step) <= 1e-15:
-                    break
+                if abs(step) <= NODE_STEP:
+                    break  # Newton is quadratic: the next step would be ~1e-18
             if not ok:
                 break
             dx, dy = _piece_point(coeffs, degree, j, sigma)
@@ -812,8 +818,11 @@ SCAN_LINEAR = 33
 SCAN_SPAN = 8.0
 SCAN_LOG = 24
 LOG_DECADES = 6.0
-#: Regula-falsi (Illinois) steps refining a root of the model.
+#: Regula-falsi (Illinois) steps refining a root of the model, and the relative bracket
+#: width that ends them: a root is only where a polish starts, and the model's roots lie
+#: ~1 % from the optima anyway (a tolerance at 1e-15 took every step on rounding).
 ROOT_STEPS = 40
+ROOT_DONE = 1e-6
 #: Candidates polished per interval, and the most polishing steps of each.
 POLISHED = 2
 POLISH_STEPS = 12
@@ -1045,7 +1054,7 @@ def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desi
                         a_lo, f_lo, f_hi = x, fx, 0.5 * f_hi
                     else:
                         a_hi, f_hi, f_lo = x, fx, 0.5 * f_lo
-                    if a_hi - a_lo <= 1e-15 * max(abs(a_lo), abs(a_hi), 1e-300):
+                    if a_hi - a_lo <= ROOT_DONE * max(abs(a_lo), abs(a_hi), 1e-300):
                         break
                 cand[count] = min(max(0.5 * (a_lo + a_hi), -limit), limit)
                 count += 1
