@@ -158,8 +158,10 @@ class Table:
 
 
 def forget(*contours) -> None:
-    """Drop the arc-length inversions curves remember, so a timed stage starts cold."""
+    """Drop the arc-length inversions curves remember (and the contour's knot table), so a
+    timed stage starts cold."""
     for contour in contours:
+        contour.__dict__.pop("_knot_table", None)
         for segment in contour.segments:
             segment.__dict__.pop("_inverse_memory", None)
 

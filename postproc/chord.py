@@ -219,11 +219,17 @@ def _node_values(contour, segment: np.ndarray, a: np.ndarray, b: np.ndarray, cen
         nodes = start[:, None] + frac[None, :] * (b - a)[closed, None]
         values[closed] = contour.points_along(segment[closed], nodes)
     other = np.flatnonzero(~is_closed)
+    knot_s, knot_segment, knot_u = contour.knots if other.size else (np.empty(0),) * 3
     for seg_index in np.unique(segment[other]):
         pick = other[segment[other] == seg_index]
         seg = contour.segments[seg_index]
         ends, where = np.unique(np.concatenate([a[pick], b[pick]]), return_inverse=True)
-        u_ends = seg.parameter_at(ends - offsets[seg_index])
+        # an end at a knot (a piece boundary) has its parameter: the knot; the others invert
+        mine = knot_segment == seg_index
+        at_knot = np.isin(ends, knot_s[mine])
+        u_ends = np.empty(len(ends))
+        u_ends[at_knot] = knot_u[mine][np.searchsorted(knot_s[mine], ends[at_knot])]
+        u_ends[~at_knot] = seg.parameter_at(ends[~at_knot] - offsets[seg_index])
         ua, ub = u_ends[where[: len(pick)]], u_ends[where[len(pick) :]]
         values[pick] = seg.point_at_parameter(ua[:, None] + frac[None, :] * (ub - ua)[:, None])
     return values - center
@@ -266,16 +272,20 @@ def _closed_form_rows(contour, starts, ends, p, q, center) -> np.ndarray:
     c = np.hypot(chord[:, 0], chord[:, 1])
     rows[:, k._G_C] = c
     rows[:, k._G_UX:k._G_UY + 1] = chord / np.where(c > 0.0, c, 1.0)[:, None]
-    lengths = np.diff(np.append(contour.segment_offsets, contour.length))
-    first_end = np.where(pair[:, None], contour.frame_on(segment, lengths[segment])[0] - center, q)
-    second = np.minimum(segment + 1, len(contour.segments) - 1)
-    second_start = contour.frame_on(second, np.zeros(n))[0] - center
-    _fill_piece(rows, k._P1, contour, segment, p, first_end, center)
-    _fill_piece(rows, k._P2, contour, second, second_start, q, center)
-    rows[:, k._G_TURN] = np.where(pair, _turn(contour.frame_on(segment, lengths[segment])[1], contour.frame_on(second, np.zeros(n))[1]), 0.0)
-    arc = contour.line_arc_radii[segment] < np.inf
-    rows[:, k._G_OK] = np.where(pair, k.LOCAL_PAIR, np.where(arc, k.LOCAL_ARC, k.LOCAL_LINE))
-    rows[~pair, k._P2:k._P2 + k.PIECE_WIDTH] = 0.0
+    _fill_piece(rows, k._P1, contour, segment, p, q, center)
+    rows[:, k._G_OK] = np.where(contour.line_arc_radii[segment] < np.inf, k.LOCAL_ARC, k.LOCAL_LINE)
+    two = np.flatnonzero(pair)
+    if two.size:  # the joint: the first piece ends there, the second starts there
+        first, second = segment[two], segment[two] + 1
+        lengths = np.diff(np.append(contour.segment_offsets, contour.length))
+        joint, before, _ = contour.frame_on(first, lengths[first])
+        start, after, _ = contour.frame_on(second, np.zeros(two.size))
+        part = rows[two]
+        _fill_piece(part, k._P1, contour, first, p[two], joint - center, center)
+        _fill_piece(part, k._P2, contour, second, start - center, q[two], center)
+        part[:, k._G_TURN] = _turn(before, after)
+        part[:, k._G_OK] = k.LOCAL_PAIR
+        rows[two] = part
     return rows
 
 

@@ -98,12 +98,24 @@ class Contour:
     @property
     def breakpoints(self) -> np.ndarray:
         """Contour arc lengths where the path is not analytic: joints and spline knots."""
-        parts = [self._offsets[1:-1]]
-        for offset, seg in zip(self._offsets[:-1], self.segments):
-            inner = seg.breakpoints
-            if inner.size:
-                parts.append(offset + inner)
-        return np.unique(np.concatenate(parts))
+        return np.unique(np.concatenate([self._offsets[1:-1], self.knots[0]]))
+
+    @property
+    def knots(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The interior knots of the contour's curves: contour arc length, segment index and
+        the segment's parameter there, (k,) each, sorted (``ArcLengthCurve.knots_along``);
+        read from the curves' tables once."""
+        table = self.__dict__.get("_knot_table")
+        if table is None:
+            s, index, u = [np.empty(0)], [np.empty(0, np.intp)], [np.empty(0)]
+            for i in np.flatnonzero(self._kinds == _OTHER):
+                local, at = self.segments[i].knots_along()
+                s.append(self._offsets[i] + local)
+                index.append(np.full(len(at), i, dtype=np.intp))
+                u.append(at)
+            table = (np.concatenate(s), np.concatenate(index), np.concatenate(u))
+            object.__setattr__(self, "_knot_table", table)
+        return table
 
     def locate(self, s) -> tuple[np.ndarray, np.ndarray]:
         """Segment index and local arc length for contour arc lengths ``s`` (any shape)."""

@@ -122,7 +122,16 @@ class ArcLengthCurve:
         return u.reshape(shape)
 
     def _invert(self, s: np.ndarray) -> np.ndarray:
-        """u(s) for arc lengths s (n,) in [0, length]: safeguarded Newton on S(u) − s."""
+        """u(s) for arc lengths s (n,) in [0, length]: read where s is a breakpoint of the
+        arc-length table (the ends, knots), else safeguarded Newton on S(u) − s."""
+        at = np.minimum(np.searchsorted(self._s_breaks, s), len(self._s_breaks) - 1)
+        tabled = self._s_breaks[at] == s
+        if tabled.any():
+            u = self._u_breaks[at]
+            rest = np.flatnonzero(~tabled)
+            if rest.size:
+                u[rest] = self._invert(s[rest])
+            return u
         piece = np.clip(np.searchsorted(self._s_breaks, s, side="right") - 1, 0, len(self._u_breaks) - 2)
         lo_u, hi_u = self._u_breaks[piece], self._u_breaks[piece + 1]
         lo_s, hi_s = self._s_breaks[piece], self._s_breaks[piece + 1]
@@ -177,8 +186,20 @@ class ArcLengthCurve:
     @property
     def breakpoints(self) -> np.ndarray:
         """Arc lengths inside the curve where it may not be analytic (interior knots)."""
+        return self.knots_along()[0]
+
+    def knots_along(self) -> tuple[np.ndarray, np.ndarray]:
+        """The interior knots: their arc lengths and parameters, (k,) each, both exact (a
+        knot is a breakpoint of the arc-length table, so its length is read, not inverted)."""
         inner = self._analytic_breaks()
-        return self.arc_length_at(inner) if inner.size else np.empty(0)
+        if not inner.size:
+            return np.empty(0), np.empty(0)
+        at = np.minimum(np.searchsorted(self._u_breaks, inner), len(self._u_breaks) - 1)
+        tabled = self._u_breaks[at] == inner
+        s = np.where(tabled, self._s_breaks[at], np.nan)
+        if not tabled.all():
+            s[~tabled] = self.arc_length_at(inner[~tabled])
+        return s, inner
 
     def _analytic_breaks(self) -> np.ndarray:
         return np.empty(0)
