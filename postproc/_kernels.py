@@ -373,6 +373,29 @@ def _interval_error(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, 
 
 
 @njit(cache=True)
+def _error_from_samples(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graph, steps, actual, values, samples):
+    """``_interval_error`` at increment a where the signed distances of A(τ) from the desired
+    piece at the interior grid times are known (``samples``: ``_interval_deviations`` at
+    ``grid[1:-1]``, the search's last polish): only the ends and the refinement of the
+    maxima are computed. −1 where that is not the error: a row without a graph or closed
+    form, a pair, or no one-direction certificate (``_unique_foot``)."""
+    kind = graph[_G_OK]
+    if kind == LOCAL_NONE or kind == LOCAL_PAIR or not _unique_foot(graph, px, py, qx, qy, a):
+        return -1.0
+    m = len(grid) - 1
+    c, s = math.cos(a), math.sin(a)
+    dx, dy = c * qx - s * qy - px, s * qx + c * qy - py
+    mode = _ANALYTIC_BACKWARD if kind >= LOCAL_LINE else _GRAPH_BACKWARD
+    for l in (0, m):
+        values[l] = _backward_distance(mode, graph, px, py, dx, dy, a, grid[l])
+        if values[l] < 0.0:
+            return -1.0
+    for l in range(1, m):
+        values[l] = abs(samples[l - 1])
+    return _refine(values, steps, mode, lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, 0.0, piece_speed, graph)
+
+
+@njit(cache=True)
 def errors(p, q, alpha, first, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs, steps, both, out):
     """Chord error of every interval into ``out`` (n,). ``both``: compute both directed
     distances always (``_interval_error``).
@@ -474,6 +497,23 @@ def _series(row, offset, deg, t):
         b0 = row[offset + k] + 2.0 * t * b1 - b2
         b2, b1 = b1, b0
     return row[offset] + t * b1 - b2
+
+
+@njit(cache=True)
+def truncated_degrees(coeffs, out):
+    """Per piece (coeffs (P, D + 1, 2)), the least degree ≥ 1 whose tail beyond it,
+    Σ_{k>deg} |c_k|, is at most 2⁻⁴⁶ (|c_0| + |c_1|), into out (P,) (``postproc.chord``)."""
+    top = coeffs.shape[1] - 1
+    for j in range(coeffs.shape[0]):
+        size = abs(coeffs[j, 0, 0]) + abs(coeffs[j, 0, 1]) + abs(coeffs[j, 1, 0]) + abs(coeffs[j, 1, 1])
+        bound = size * 2.0**-46
+        deg, tail = top, 0.0
+        for k in range(top, -1, -1):
+            tail += abs(coeffs[j, k, 0]) + abs(coeffs[j, k, 1])
+            if tail > bound:
+                deg = k
+                break
+        out[j] = max(deg, 1)
 
 
 @njit(cache=True)
@@ -923,8 +963,9 @@ def _polish(alpha, width, limit, max_xy, px, py, qx, qy, lo, hi, coeffs, d1, d2,
     """Minimax steps on the linearised deviations at ``taus`` from ``alpha``, in a trust
     region ``width`` that shrinks when a step does not lower the sampled error, until the
     linear model promises less than POLISH_GAIN of it → (α, sampled error); e, g, e_trial,
-    g_trial: work arrays (len(taus),)."""
+    g_trial: work arrays (len(taus),); e ends holding the deviations at the α returned."""
     s_alpha = _interval_deviations(px, py, qx, qy, alpha, lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus, e, g)
+    swapped = False
     for _ in range(POLISH_STEPS):
         if s_alpha <= POLISH_FLOOR_MM:
             break
@@ -943,6 +984,7 @@ def _polish(alpha, width, limit, max_xy, px, py, qx, qy, lo, hi, coeffs, d1, d2,
             moved = abs(trial - alpha)
             alpha, s_alpha = trial, s_trial
             e, e_trial, g, g_trial = e_trial, e, g_trial, g
+            swapped = not swapped
             width = max(2.0 * moved, 0.25 * width)
             if moved <= 1e-13 * max(abs(alpha), 1e-300):
                 break
@@ -952,6 +994,8 @@ def _polish(alpha, width, limit, max_xy, px, py, qx, qy, lo, hi, coeffs, d1, d2,
             width = 0.5 * abs(trial - alpha)
         if width <= 1e-15 * max(abs(alpha), 1e-300):
             break
+    if swapped:  # the caller's e is this e_trial
+        e_trial[:] = e
     return alpha, s_alpha
 
 
@@ -1090,12 +1134,15 @@ def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desi
                 best_alpha, best_score = alpha, s_alpha
             if best_score <= POLISH_FLOOR_MM:
                 break  # no other basin can do better than the floor
+        fine = False  # e holds the deviations at best_alpha on the fine sample times
         if math.isfinite(best_score):  # the winner once more on the fine sample times
+            fine = True
             best_alpha, best_score = _polish(
                 best_alpha, FINE_WIDTH * max(abs(best_alpha), scale[i]), limit, max_xy, px, py, qx, qy, lo, hi,
                 coeffs, d1, d2, degree, desired, grid, graphs[i], taus, e, g, e_trial, g_trial,
             )
             if graphs[i, _G_TURN] > CORNER_TURN:
+                fine = False
                 # across a joint the exact error has a kink in α that falls between the
                 # fine sample times: once more on CORNER_TAUS of them, in a tenth of the region
                 best_alpha, best_score = _polish(
@@ -1107,7 +1154,11 @@ def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desi
             out_alpha[i] = 0.0
             out_error[i] = _interval_error(px, py, qx, qy, 0.0, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs[i], steps, False, actual, values)
             continue
-        error = _interval_error(px, py, qx, qy, best_alpha, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs[i], steps, False, actual, values)
+        error = -1.0
+        if fine and len(taus) == m - 1:
+            error = _error_from_samples(px, py, qx, qy, best_alpha, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs[i], steps, actual, values, e)
+        if error < 0.0:
+            error = _interval_error(px, py, qx, qy, best_alpha, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs[i], steps, False, actual, values)
         for fixed, s_fixed in ((0.0, score_zero), (polar, score_polar)):
             if fixed != best_alpha and s_fixed <= error * (1.0 + 1e-9) + 1e-15:
                 fixed_error = _interval_error(px, py, qx, qy, fixed, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs[i], steps, False, actual, values)

@@ -183,8 +183,9 @@ def _split_all(contour, starts: np.ndarray, ends: np.ndarray, center: np.ndarray
     # split pieces that turn a lot (small arcs at a high feed) into equal parts; the turn is
     # that of the polygon through the Chebyshev nodes (close to the piece's own turn)
     edges = np.diff(values, axis=1)
-    heading = np.arctan2(edges[..., 1], edges[..., 0])
-    turn = np.sum(np.abs(np.angle(np.exp(1j * np.diff(heading, axis=1)))), axis=1)
+    e0, e1 = edges[:, :-1], edges[:, 1:]
+    cross = e0[..., 0] * e1[..., 1] - e0[..., 1] * e1[..., 0]
+    turn = np.abs(np.arctan2(cross, np.sum(e0 * e1, axis=-1))).sum(axis=1)
     parts = np.clip(np.ceil(turn / _MAX_PIECE_TURN_RAD), 1, 64).astype(int)
     if np.any(parts > 1):
         rep = np.repeat(np.arange(len(a)), parts)
@@ -335,11 +336,12 @@ def _fill_piece(rows, o, contour, segment, a, b, center) -> None:
 def _truncated_degree(coeffs: np.ndarray) -> np.ndarray:
     """Per piece, the degree beyond which the Chebyshev tail is below rounding of the
     piece's size (Σ_{k>deg} |c_k| ≤ 2⁻⁴⁶ (|c_0| + |c_1|), ≈ 1e-14 of it, where the
-    interpolated values' own rounding already is), (P,) int64."""
-    size = np.abs(coeffs[:, :2, :]).sum(axis=(1, 2))
-    tail = np.cumsum(np.abs(coeffs[:, ::-1, :]).sum(axis=2), axis=1)[:, ::-1]  # tail[k] = Σ_{j≥k} |c_j|
-    keep = tail > np.ldexp(size, -46)[:, None]
-    return np.maximum(keep.shape[1] - 1 - np.argmax(keep[:, ::-1], axis=1), 1).astype(np.int64)
+    interpolated values' own rounding already is), (P,) int64 (``postproc._kernels``)."""
+    from . import _kernels
+
+    out = np.empty(len(coeffs), dtype=np.int64)
+    _kernels.truncated_degrees(np.ascontiguousarray(coeffs), out)
+    return out
 
 
 class ChordEvaluator:

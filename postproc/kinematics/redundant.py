@@ -97,7 +97,7 @@ def _natural_scale(evaluator: ChordEvaluator, kappa: np.ndarray | None = None) -
     """Per interval, the α scale of interest: max(|Δθ|, Δs²|κ| / (2 r)) (rad); κ at the
     interval's middle (``ChordEvaluator.middle_frame``) unless given."""
     p, q = evaluator.start_points, evaluator.end_points
-    dtheta = np.abs(np.angle(np.exp(1j * (np.arctan2(q[:, 1], q[:, 0]) - np.arctan2(p[:, 1], p[:, 0])))))
+    dtheta = np.abs(np.arctan2(p[:, 0] * q[:, 1] - p[:, 1] * q[:, 0], np.sum(p * q, axis=1)))  # angle p → q
     ds = evaluator.ends - evaluator.starts
     kappa = np.abs(evaluator.middle_frame()[2] if kappa is None else kappa)
     r = np.maximum(np.hypot(p[:, 0], p[:, 1]), ds)
