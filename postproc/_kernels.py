@@ -500,6 +500,27 @@ def _series(row, offset, deg, t):
 
 
 @njit(cache=True)
+def piece_frames(coeffs, d1, d2, piece, sigma, out):
+    """Point, unit tangent and signed curvature of pieces ``piece`` (n,) at σ = ``sigma``
+    (n,) into out (n, 5): x, y, tx, ty, κ (``postproc.chord.ChordEvaluator.middle_frame``);
+    tangent (0, 0) and κ = 0 where the derivative vanishes. The full series (not truncated at
+    ``degree``: the derivatives' tails are not negligible at the same degree)."""
+    top = coeffs.shape[1] - 1
+    for i in range(len(piece)):
+        x = 2.0 * sigma[i] - 1.0
+        ax, ay = _clenshaw(coeffs, piece[i], top, x)
+        bx, by = _clenshaw(d1, piece[i], top, x)
+        cx, cy = _clenshaw(d2, piece[i], top, x)  # curvature is the same in x = 2σ − 1
+        speed = _norm(bx, by)
+        out[i, 0], out[i, 1] = ax, ay
+        if speed > 0.0:
+            out[i, 2], out[i, 3] = bx / speed, by / speed
+            out[i, 4] = (bx * cy - by * cx) / (speed * speed * speed)
+        else:
+            out[i, 2] = out[i, 3] = out[i, 4] = 0.0
+
+
+@njit(cache=True)
 def truncated_degrees(coeffs, out):
     """Per piece (coeffs (P, D + 1, 2)), the least degree ≥ 1 whose tail beyond it,
     Σ_{k>deg} |c_k|, is at most 2⁻⁴⁶ (|c_0| + |c_1|), into out (P,) (``postproc.chord``)."""

@@ -525,15 +525,11 @@ class ChordEvaluator:
         piece = np.clip(np.searchsorted(pc.b, mid, side="left"), first, last)
         width = pc.b[piece] - pc.a[piece]
         sigma = np.clip(np.where(width > 0.0, (mid - pc.a[piece]) / np.where(width > 0.0, width, 1.0), 0.5), 0.0, 1.0)
-        basis = np.polynomial.chebyshev.chebvander(2.0 * sigma - 1.0, _CHEB_DEGREE)
-        point[rest] = np.einsum("nk,nkd->nd", basis, pc.coeffs[piece])
-        d1 = np.einsum("nk,nkd->nd", basis, pc.d1[piece])
-        d2 = np.einsum("nk,nkd->nd", basis, pc.d2[piece])
-        speed = np.hypot(d1[:, 0], d1[:, 1])
-        safe = np.where(speed > 0.0, speed, 1.0)
-        cross = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]  # curvature is the same in x = 2σ − 1
-        kappa[rest] = np.where(speed > 0.0, cross / safe**3, 0.0)
-        tangent[rest] = d1 / safe[:, None]
+        from . import _kernels
+
+        out = np.empty((rest.size, 5))
+        _kernels.piece_frames(pc.coeffs, pc.d1, pc.d2, piece.astype(np.int64), np.ascontiguousarray(sigma), out)
+        point[rest], tangent[rest], kappa[rest] = out[:, 0:2], out[:, 2:4], out[:, 4]
         return point, tangent, kappa
 
     @property
