@@ -13,8 +13,9 @@ ratio measured in this run, with the error each method reaches.
 
     python benchmarks/throughput.py [--intervals 20000] [--baseline 100] [--end-to-end 100000]
 
-Kernels are compiled (numba) before timing; the first run after installing also prints the
-compile time.
+Kernels are compiled (numba) before timing, on small contours with every segment kind; the
+first run after installing also prints the compile time. Chord-error and min-error stages
+take the best of 3 runs, each on an evaluator built from scratch (the machine is shared).
 """
 
 from __future__ import annotations
@@ -172,6 +173,18 @@ def cold_evaluator(contour, s) -> ChordEvaluator:
     return ChordEvaluator(contour, s)
 
 
+def timed_cold(contour, s, method, *args, repeat: int = 3, **kwargs):
+    """Best wall time of ``repeat`` calls of ``method(evaluator, *args)``, each on an evaluator
+    built from scratch (untimed, ``cold_evaluator``) → (seconds, the last result)."""
+    best, out = math.inf, None
+    for _ in range(repeat):
+        ev = cold_evaluator(contour, s)
+        t0 = time.perf_counter()
+        out = method(ev, *args, **kwargs)
+        best = min(best, time.perf_counter() - t0)
+    return best, out
+
+
 def timed(f, *args, repeat: int = 1, cold=(), **kwargs):
     """Best wall time of ``repeat`` calls; ``cold`` contours forget their inversions first."""
     best, out = math.inf, None
@@ -186,11 +199,12 @@ def timed(f, *args, repeat: int = 1, cold=(), **kwargs):
 def warm_up() -> float:
     """Compile (or load from the cache) every kernel; returns the seconds it took."""
     t0 = time.perf_counter()
-    small = synthetic_contour(40)
-    ev = ChordEvaluator(small, sample_contour(small, FEED, PERIOD_S))
-    ev.errors(0.01)
-    ev.deviations(0.01)
-    resolve_redundancy(ev, max_alpha_rad=C_VELOCITY, max_alpha_step_rad=C_STEP)
+    # splines (with knots), lines, arcs and a parametric curve: every kernel and row kind
+    for small in (synthetic_contour(400), thesis_contour(40)):
+        ev = ChordEvaluator(small, sample_contour(small, FEED, PERIOD_S))
+        ev.errors(0.01)
+        ev.deviations(0.01)
+        resolve_redundancy(ev, max_alpha_rad=C_VELOCITY, max_alpha_step_rad=C_STEP)
     return time.perf_counter() - t0
 
 
@@ -215,11 +229,9 @@ def main(intervals: int, baseline_count: int, end_to_end: int) -> None:
             machine = Cartesian() if kin == "cartesian" else Polar()
             t, _ = timed(machine.inverse, points, alpha, np.zeros(2), repeat=3)
             table.add(f"{kin} inverse kinematics ({name})", n, t)
-            fresh = cold_evaluator(contour, s)
-            t, e = timed(fresh.errors, alpha)
+            t, e = timed_cold(contour, s, ChordEvaluator.errors, alpha)
             table.add(f"{kin} chord error, setup included ({name})", n, t, f"max {e.max():.3e} mm")
-        fresh = cold_evaluator(contour, s)
-        t, red = timed(resolve_redundancy, fresh, max_alpha_rad=C_VELOCITY)
+        t, red = timed_cold(contour, s, resolve_redundancy, max_alpha_rad=C_VELOCITY)
         table.add(f"redundant min-error, C velocity limit ({name})", n, t, f"max {red.chord_error_mm.max():.3e}, mean {red.chord_error_mm.mean():.3e} mm")
         fresh = cold_evaluator(contour, s)
         t, cpl = timed(resolve_redundancy, fresh, max_alpha_rad=C_VELOCITY, max_alpha_step_rad=C_STEP)
@@ -234,7 +246,7 @@ def main(intervals: int, baseline_count: int, end_to_end: int) -> None:
             dense = dense_polyline_errors(contour, s, polar_alpha, pick)
             t_dense = time.perf_counter() - t0
             ours = cold_evaluator(contour, s).errors(polar_alpha)[pick]
-            rate_ours = n / timed(cold_evaluator(contour, s).errors, polar_alpha)[0]
+            rate_ours = n / timed_cold(contour, s, ChordEvaluator.errors, polar_alpha)[0]
             table.add(
                 f"baseline: dense polylines ({DENSE_POINTS} points), polar", len(pick), t_dense,
                 f"ours ×{rate_ours / (len(pick) / t_dense):.0f} faster; largest difference {np.abs(ours - dense).max():.1e} mm",
@@ -249,7 +261,7 @@ def main(intervals: int, baseline_count: int, end_to_end: int) -> None:
                 base_err[i] = res.fun
             t_base = time.perf_counter() - t0
             ours = red.chord_error_mm[pick]
-            rate_ours = n / timed(resolve_redundancy, cold_evaluator(contour, s), max_alpha_rad=C_VELOCITY)[0]
+            rate_ours = n / timed_cold(contour, s, resolve_redundancy, max_alpha_rad=C_VELOCITY)[0]
             worse = ours > base_err * (1 + 1e-9) + 1e-15
             table.add(
                 "baseline: per-interval minimize_scalar", len(pick), t_base,
@@ -266,9 +278,9 @@ def main(intervals: int, baseline_count: int, end_to_end: int) -> None:
     # thesis involute about the table centre: the redundant machine cuts it exactly
     inv = thesis_contour(intervals)
     s = sample_contour(inv, FEED, PERIOD_S)
-    t, red = timed(resolve_redundancy, cold_evaluator(inv, s), max_alpha_rad=C_VELOCITY)
+    t, red = timed_cold(inv, s, resolve_redundancy, max_alpha_rad=C_VELOCITY)
     table.add("redundant min-error, thesis involute", len(s) - 1, t, f"max {red.chord_error_mm.max():.2e} mm")
-    t, e = timed(cold_evaluator(inv, s).errors, -np.diff(polar_angles(inv.point(s))))
+    t, e = timed_cold(inv, s, ChordEvaluator.errors, -np.diff(polar_angles(inv.point(s))))
     table.add("polar chord error, thesis involute", len(s) - 1, t, f"max {e.max():.2e} mm")
 
     # allowable feed per segment (all three kinematics, bundled redundant machine)
