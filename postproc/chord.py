@@ -220,19 +220,30 @@ def _node_values(contour, segment: np.ndarray, a: np.ndarray, b: np.ndarray, cen
         nodes = start[:, None] + frac[None, :] * (b - a)[closed, None]
         values[closed] = contour.points_along(segment[closed], nodes)
     other = np.flatnonzero(~is_closed)
-    knot_s, knot_segment, knot_u = contour.knots if other.size else (np.empty(0),) * 3
-    for seg_index in np.unique(segment[other]):
-        pick = other[segment[other] == seg_index]
-        seg = contour.segments[seg_index]
-        ends, where = np.unique(np.concatenate([a[pick], b[pick]]), return_inverse=True)
-        # an end at a knot (a piece boundary) has its parameter: the knot; the others invert
-        mine = knot_segment == seg_index
-        at_knot = np.isin(ends, knot_s[mine])
-        u_ends = np.empty(len(ends))
-        u_ends[at_knot] = knot_u[mine][np.searchsorted(knot_s[mine], ends[at_knot])]
-        u_ends[~at_knot] = seg.parameter_at(ends[~at_knot] - offsets[seg_index])
-        ua, ub = u_ends[where[: len(pick)]], u_ends[where[len(pick) :]]
-        values[pick] = seg.point_at_parameter(ua[:, None] + frac[None, :] * (ub - ua)[:, None])
+    if not other.size:
+        return values - center
+    # an end at a knot (a piece boundary) has its parameter: the knot; the others invert
+    knot_s, knot_segment, knot_u = contour.knots
+    ends = np.concatenate([a[other], b[other]])
+    on_segment = np.concatenate([segment[other], segment[other]])
+    u_ends = np.full(len(ends), np.nan)
+    if knot_s.size:
+        at = np.minimum(np.searchsorted(knot_s, ends), knot_s.size - 1)
+        hit = (knot_s[at] == ends) & (knot_segment[at] == on_segment)
+        u_ends[hit] = knot_u[at[hit]]
+    order = np.argsort(on_segment, kind="stable")
+    groups = np.split(order, np.flatnonzero(np.diff(on_segment[order])) + 1)
+    for group in groups:  # the rest, per segment (each distinct end once)
+        seg_index = on_segment[group[0]]
+        rest = group[np.isnan(u_ends[group])]
+        if rest.size:
+            local, where = np.unique(ends[rest], return_inverse=True)
+            u_ends[rest] = contour.segments[seg_index].parameter_at(local - offsets[seg_index])[where]
+    ua, ub = u_ends[: len(other)], u_ends[len(other) :]
+    for group in groups:  # the nodes of each segment's pieces in one call
+        pick = group[group < len(other)]
+        seg = contour.segments[on_segment[group[0]]]
+        values[other[pick]] = seg.point_at_parameter(ua[pick, None] + frac[None, :] * (ub - ua)[pick, None])
     return values - center
 
 

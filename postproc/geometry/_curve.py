@@ -122,10 +122,12 @@ class ArcLengthCurve:
         return u.reshape(shape)
 
     def _invert(self, s: np.ndarray) -> np.ndarray:
-        """u(s) for arc lengths s (n,) in [0, length]: read where s is a breakpoint of the
-        arc-length table (the ends, knots), else safeguarded Newton on S(u) − s."""
-        at = np.minimum(np.searchsorted(self._s_breaks, s), len(self._s_breaks) - 1)
-        tabled = self._s_breaks[at] == s
+        """u(s) for arc lengths s (n,) in [0, length]: read where s is within the inversion
+        tolerance of a breakpoint of the arc-length table (the ends, knots: |S(u) − s| is
+        then within it too), else safeguarded Newton on S(u) − s."""
+        at = np.clip(np.searchsorted(self._s_breaks, s), 1, len(self._s_breaks) - 1)
+        at = np.where(s - self._s_breaks[at - 1] < self._s_breaks[at] - s, at - 1, at)  # the nearest
+        tabled = np.abs(self._s_breaks[at] - s) <= INVERSION_TOLERANCE_MM
         if tabled.any():
             u = self._u_breaks[at]
             rest = np.flatnonzero(~tabled)
