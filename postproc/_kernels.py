@@ -14,6 +14,9 @@ iteration stops as soon as it has converged:
   successive parabolic interpolation;
 * an interval on one line or arc, or across one joint of two, is measured on the closed
   forms (no pieces, no projections onto them);
+* an interval on one smooth piece is measured on its series graph over the chord, and one
+  across a smooth joint or a spline knot on two graphs, each over its piece's own chord
+  (``build_graphs``);
 * where the foot point on the desired piece is proved unique (``_unique_foot``) only the
   actual→desired distance is computed: it is the Hausdorff distance (``_interval_error``).
 
@@ -52,7 +55,7 @@ SECOND_PEAK = 0.5
 #: Golden-section steps of the fallback when Newton does not converge.
 GOLDEN_STEPS = 48
 _GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
-_FORWARD, _BACKWARD, _GRAPH_FORWARD, _GRAPH_BACKWARD, _ANALYTIC_FORWARD, _ANALYTIC_BACKWARD = 0, 1, 2, 3, 4, 5
+_FORWARD, _BACKWARD, _GRAPH_FORWARD, _GRAPH_BACKWARD, _ANALYTIC_FORWARD, _ANALYTIC_BACKWARD, _GRAPHS_BACKWARD = 0, 1, 2, 3, 4, 5, 6
 
 
 @njit(cache=True)
@@ -255,9 +258,14 @@ def _backward_distance(mode, graph, px, py, dx, dy, alpha, u):
         x, y = _path_point(px, py, dx, dy, alpha, u)
         ux, uy = graph[_G_UX], graph[_G_UY]
         xi, eta = (x - px) * ux + (y - py) * uy, -(x - px) * uy + (y - py) * ux
-        found, fx, fg, _ = _graph_foot(graph, xi, eta)
+        found, fx, fg, _ = _graph_foot(graph, 0, xi, eta)
         if found:
             return _norm(xi - fx, eta - fg)
+    if mode == _GRAPHS_BACKWARD:
+        x, y = _path_point(px, py, dx, dy, alpha, u)
+        found, e, _, _ = _graphs_deviation(graph, px, py, x, y)
+        if found:
+            return abs(e)
     return -1.0
 
 
@@ -331,7 +339,7 @@ def _interval_error(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, 
     dx, dy = c * qx - s * qy - px, s * qx + c * qy - py
     kind = graph[_G_OK]
     unique = not both and _unique_foot(graph, px, py, qx, qy, a)
-    if kind >= LOCAL_LINE and unique:
+    if _closed_row(kind) and unique:
         for l in range(m + 1):
             values[l] = _backward_distance(_ANALYTIC_BACKWARD, graph, px, py, dx, dy, a, grid[l])
         return _refine(values, steps, _ANALYTIC_BACKWARD, lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, 0.0, piece_speed, graph)
@@ -345,7 +353,7 @@ def _interval_error(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, 
     fwd = 0.0
     if unique:
         pass  # desired→actual ≤ actual→desired
-    elif kind >= LOCAL_LINE:  # the closed-form pieces' points projected on the path
+    elif _closed_row(kind):  # the closed-form pieces' points projected on the path
         for j in range(2 if kind == LOCAL_PAIR else 1):
             o = _P1 + j * PIECE_WIDTH
             for l in range(m + 1):
@@ -363,7 +371,7 @@ def _interval_error(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, 
                 x, y = desired[j, l, 0], desired[j, l, 1]
                 values[l] = _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, px, py, dx, dy, a, coeffs, d1, d2, degree, 0)
             fwd = max(fwd, _refine(values, steps, _FORWARD, j, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph))
-    mode = _ANALYTIC_BACKWARD if kind >= LOCAL_LINE else _GRAPH_BACKWARD if on_graph else _BACKWARD
+    mode = _ANALYTIC_BACKWARD if _closed_row(kind) else _GRAPH_BACKWARD if on_graph else _GRAPHS_BACKWARD if kind == LOCAL_GRAPHS else _BACKWARD
     for l in range(m + 1):
         values[l] = _backward_distance(mode, graph, px, py, dx, dy, a, grid[l])
         if values[l] < 0.0:
@@ -380,12 +388,12 @@ def _error_from_samples(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desir
     maxima are computed. −1 where that is not the error: a row without a graph or closed
     form, a pair, or no one-direction certificate (``_unique_foot``)."""
     kind = graph[_G_OK]
-    if kind == LOCAL_NONE or kind == LOCAL_PAIR or not _unique_foot(graph, px, py, qx, qy, a):
+    if not (kind == LOCAL_GRAPH or kind == LOCAL_LINE or kind == LOCAL_ARC) or not _unique_foot(graph, px, py, qx, qy, a):
         return -1.0
     m = len(grid) - 1
     c, s = math.cos(a), math.sin(a)
     dx, dy = c * qx - s * qy - px, s * qx + c * qy - py
-    mode = _ANALYTIC_BACKWARD if kind >= LOCAL_LINE else _GRAPH_BACKWARD
+    mode = _ANALYTIC_BACKWARD if _closed_row(kind) else _GRAPH_BACKWARD
     for l in (0, m):
         values[l] = _backward_distance(mode, graph, px, py, dx, dy, a, grid[l])
         if values[l] < 0.0:
@@ -468,6 +476,16 @@ GRAPH_WIDTH = _G_TURN + 1
 #: closed forms of an interval on one line or one arc (no pieces, no series: the row holds
 #: the chord frame, the arc's centre, radius and sense, and the end point q).
 LOCAL_NONE, LOCAL_GRAPH, LOCAL_LINE, LOCAL_ARC, LOCAL_PAIR = 0.0, 1.0, 2.0, 3.0, 4.0
+#: Two series graphs (an interval across one smooth joint or spline knot: two pieces, each
+#: a graph over its own chord): the first piece's block as a LOCAL_GRAPH row's, over the
+#: chord from p to the joint; the second piece's the same layout from column _B2 on, over
+#: the chord from the joint point (in the block's kind and turn slots, _J_X, _J_Y) to q.
+#: Such rows need the wide table (GRAPHS_WIDTH columns); a joint turning the tangent by
+#: more than CORNER_TURN keeps LOCAL_NONE (its vertex is measured on the pieces).
+LOCAL_GRAPHS = 5.0
+_B2 = GRAPH_WIDTH
+_J_X, _J_Y = _B2 + _G_OK, _B2 + _G_TURN
+GRAPHS_WIDTH = 2 * GRAPH_WIDTH
 #: A closed-form row holds one piece (LINE, ARC: from p to q) or two (PAIR: across one
 #: joint of lines and arcs), each as PIECE_WIDTH values from _P1 and _P2: kind (LINE or
 #: ARC), start a, end b, unit direction and length of b − a, centre, radius, sense (±1).
@@ -488,6 +506,15 @@ NODE_STEP = 1e-9
 FOOT_STEP = 1e-4
 UNIQUE_GRAPH = 0.5
 UNIQUE_ARC = 0.5
+#: A joint turning the tangent by more than this (rad) is a corner (see the search's corner
+#: polish, and LOCAL_GRAPHS rows).
+CORNER_TURN = 1e-7
+
+
+@njit(cache=True, inline="always")
+def _closed_row(kind):
+    """The row holds closed-form pieces (LINE, ARC or PAIR)."""
+    return LOCAL_LINE <= kind <= LOCAL_PAIR
 
 
 @njit(cache=True, inline="always")
@@ -538,97 +565,118 @@ def truncated_degrees(coeffs, out):
 
 
 @njit(cache=True)
-def build_graphs(p, q, first, coeffs, d1, d2, degree, nodes, from_values, out):
-    """The graph row (see above) of every interval into out (n, GRAPH_WIDTH); ok = 0 where
-    the interval has several pieces or its piece is not a graph over the chord."""
+def _build_graph(px, py, qx, qy, j, coeffs, d1, degree, nodes, from_values, values, row, o):
+    """Piece j as a series graph over the chord from (px, py) to (qx, qy), into the block
+    of ``row`` from column o (the LOCAL_GRAPH layout, kind slot untouched) → whether it is
+    one (the piece is a graph over that chord and its series converges)."""
     k_nodes = len(nodes)
-    values = np.empty(k_nodes)
-    for i in range(len(first) - 1):
-        row = out[i]
-        row[:] = 0.0
-        if first[i + 1] - first[i] != 1:
-            continue
-        j = first[i]
-        px, py = p[i, 0], p[i, 1]
-        cx, cy = q[i, 0] - px, q[i, 1] - py
-        c = _norm(cx, cy)
-        if not c > 0.0:
-            continue
-        ux, uy = cx / c, cy / c
-        ok = True
-        for k in range(k_nodes):
-            xk = 0.5 * c * (1.0 + nodes[k])
-            sigma = xk / c
-            for _ in range(12):
-                dx, dy = _piece_point(coeffs, degree, j, sigma)
-                t1x, t1y = _clenshaw(d1, j, max(degree[j] - 1, 0), 2.0 * sigma - 1.0)
-                slope = 2.0 * (t1x * ux + t1y * uy)  # dX/dσ (the series is in x = 2σ − 1)
-                if not slope > 0.0:
-                    ok = False
-                    break
-                step = ((dx - px) * ux + (dy - py) * uy - xk) / slope
-                sigma = min(max(sigma - step, 0.0), 1.0)
-                if abs(step) <= NODE_STEP:
-                    break  # Newton is quadratic: the next step would be ~1e-18
-            if not ok:
-                break
+    cx, cy = qx - px, qy - py
+    c = _norm(cx, cy)
+    if not c > 0.0:
+        return False
+    ux, uy = cx / c, cy / c
+    for k in range(k_nodes):
+        xk = 0.5 * c * (1.0 + nodes[k])
+        sigma = xk / c
+        for _ in range(12):
             dx, dy = _piece_point(coeffs, degree, j, sigma)
-            values[k] = -(dx - px) * uy + (dy - py) * ux
-        if not ok:
-            continue
-        size = abs(px) + abs(py) + c
-        for k in range(k_nodes):
-            acc = 0.0
-            for l in range(k_nodes):
-                acc += from_values[k, l] * values[l]
-            row[_G0 + k] = acc
-        deg = k_nodes - 1
-        if abs(row[_G0 + deg]) + abs(row[_G0 + deg - 1]) > size * 2.0**-40:
-            continue  # the series has not converged (a cusp, as where the involute starts): no graph
-        tail = 0.0
-        while deg > 1:
-            tail += abs(row[_G0 + deg])
-            if tail > size * 2.0**-44:
-                break
-            deg -= 1
-        # derivative series: c'_{k-1} = c'_{k+1} + 2k c_k, c'_0 halved
-        for order in range(2):
-            src, dst = _G0 + order * k_nodes, _G0 + (order + 1) * k_nodes
-            nxt = cur = 0.0
-            for k in range(k_nodes - 1, 0, -1):
-                val = nxt + 2.0 * k * row[src + k]
-                row[dst + k - 1] = val
-                nxt, cur = cur, val
-            row[dst] *= 0.5
-        bound = size_g = 0.0
-        for k in range(deg + 1):
-            bound += abs(row[_G0 + 2 * k_nodes + k])
-            size_g += abs(row[_G0 + k])
-        row[_G_OK], row[_G_C], row[_G_UX], row[_G_UY], row[_G_DEG] = LOCAL_GRAPH, c, ux, uy, deg
-        row[_G_KAPPA] = bound * 4.0 / (c * c)  # ≥ sup |G''| (x-units)
-        row[_G_GMAX] = size_g  # ≥ sup |G|
+            t1x, t1y = _clenshaw(d1, j, max(degree[j] - 1, 0), 2.0 * sigma - 1.0)
+            slope = 2.0 * (t1x * ux + t1y * uy)  # dX/dσ (the series is in x = 2σ − 1)
+            if not slope > 0.0:
+                return False
+            step = ((dx - px) * ux + (dy - py) * uy - xk) / slope
+            sigma = min(max(sigma - step, 0.0), 1.0)
+            if abs(step) <= NODE_STEP:
+                break  # Newton is quadratic: the next step would be ~1e-18
+        dx, dy = _piece_point(coeffs, degree, j, sigma)
+        values[k] = -(dx - px) * uy + (dy - py) * ux
+    size = abs(px) + abs(py) + c
+    g0 = o + _G0
+    for k in range(k_nodes):
+        acc = 0.0
+        for l in range(k_nodes):
+            acc += from_values[k, l] * values[l]
+        row[g0 + k] = acc
+    deg = k_nodes - 1
+    if abs(row[g0 + deg]) + abs(row[g0 + deg - 1]) > size * 2.0**-40:
+        return False  # the series has not converged (a cusp, as where the involute starts)
+    tail = 0.0
+    while deg > 1:
+        tail += abs(row[g0 + deg])
+        if tail > size * 2.0**-44:
+            break
+        deg -= 1
+    # derivative series: c'_{k-1} = c'_{k+1} + 2k c_k, c'_0 halved
+    for order in range(2):
+        src, dst = g0 + order * k_nodes, g0 + (order + 1) * k_nodes
+        nxt = cur = 0.0
+        for k in range(k_nodes - 1, 0, -1):
+            val = nxt + 2.0 * k * row[src + k]
+            row[dst + k - 1] = val
+            nxt, cur = cur, val
+        row[dst] *= 0.5
+    bound = size_g = 0.0
+    for k in range(deg + 1):
+        bound += abs(row[g0 + 2 * k_nodes + k])
+        size_g += abs(row[g0 + k])
+    row[o + _G_C], row[o + _G_UX], row[o + _G_UY], row[o + _G_DEG] = c, ux, uy, deg
+    row[o + _G_KAPPA] = bound * 4.0 / (c * c)  # ≥ sup |G''| (x-units)
+    row[o + _G_GMAX] = size_g  # ≥ sup |G|
+    return True
 
 
 @njit(cache=True)
-def _graph_foot(row, xi, eta):
+def build_graphs(p, q, first, coeffs, d1, d2, degree, nodes, from_values, out):
+    """The graph row (see above) of every interval into out (n, GRAPH_WIDTH or
+    GRAPHS_WIDTH): LOCAL_GRAPH where the interval has one piece and it is a graph over the
+    chord; with the wide table, LOCAL_GRAPHS where it has two across a smooth joint and
+    each is a graph over its own chord; LOCAL_NONE (0) otherwise."""
+    values = np.empty(len(nodes))
+    wide = out.shape[1] >= GRAPHS_WIDTH
+    for i in range(len(first) - 1):
+        row = out[i]
+        row[:] = 0.0
+        lo, count = first[i], first[i + 1] - first[i]
+        px, py, qx, qy = p[i, 0], p[i, 1], q[i, 0], q[i, 1]
+        if count == 1:
+            if _build_graph(px, py, qx, qy, lo, coeffs, d1, degree, nodes, from_values, values, row, 0):
+                row[_G_OK] = LOCAL_GRAPH
+        elif count == 2 and wide:
+            t1x, t1y = _clenshaw(d1, lo, degree[lo], 1.0)  # the tangents at the joint
+            t2x, t2y = _clenshaw(d1, lo + 1, degree[lo + 1], -1.0)
+            turn = abs(math.atan2(t1x * t2y - t1y * t2x, t1x * t2x + t1y * t2y))
+            if not turn <= CORNER_TURN:
+                continue
+            jx, jy = _piece_point(coeffs, degree, lo, 1.0)
+            kx, ky = _piece_point(coeffs, degree, lo + 1, 0.0)
+            if _build_graph(px, py, jx, jy, lo, coeffs, d1, degree, nodes, from_values, values, row, 0) and \
+                    _build_graph(kx, ky, qx, qy, lo + 1, coeffs, d1, degree, nodes, from_values, values, row, _B2):
+                row[_G_OK], row[_J_X], row[_J_Y] = LOCAL_GRAPHS, kx, ky
+            else:
+                row[:] = 0.0
+
+
+@njit(cache=True)
+def _graph_foot(row, o, xi, eta):
     """Foot point of chord-frame (xi, eta) on the graph → (ok, x, G, G').
 
     Newton on x stops after a step below FOOT_STEP × c, with G and G' there from their
     Taylor series (error ~ step³ G'''). The foot is then within δ ~ κ·step² of the true
     one, and the distance d, stationary in x, within ~δ²/(2d) of it; since the steps
     themselves are ~d·|G'|, that is below both 1e-20 mm²/d and κ²d³G'⁴: ~1e-15 mm at
-    worst."""
-    c, deg = row[_G_C], int(row[_G_DEG])
+    worst. The graph is the block of ``row`` from column o."""
+    c, deg = row[o + _G_C], int(row[o + _G_DEG])
     k1 = GRAPH_DEGREE + 1
+    g0, kappa = o + _G0, row[o + _G_KAPPA]
     x = min(max(xi, 0.0), c)
     g = g1 = 0.0
     for _ in range(PROJECTION_STEPS + 2):
         t = 2.0 * x / c - 1.0
-        g = _series(row, _G0, deg, t)
-        g1 = _series(row, _G0 + k1, deg, t) * (2.0 / c)
-        g2 = _series(row, _G0 + 2 * k1, deg, t) * (4.0 / (c * c))
+        g = _series(row, g0, deg, t)
+        g1 = _series(row, g0 + k1, deg, t) * (2.0 / c)
+        g2 = _series(row, g0 + 2 * k1, deg, t) * (4.0 / (c * c))
         r = g - eta
-        if abs(r) * row[_G_KAPPA] > GRAPH_REACH:
+        if abs(r) * kappa > GRAPH_REACH:
             return False, x, g, g1
         step = ((x - xi) + r * g1) / (1.0 + g1 * g1 + r * g2)
         x_new = min(max(x - step, 0.0), c)
@@ -637,6 +685,41 @@ def _graph_foot(row, xi, eta):
         if abs(delta) <= FOOT_STEP * c:
             return True, x, g + delta * (g1 + 0.5 * delta * g2), g1 + delta * g2
     return False, x, g, g1
+
+
+@njit(cache=True, inline="always")
+def _graph_deviation(row, o, sx, sy, x, y):
+    """Signed normal deviation of (x, y) from the graph block of ``row`` at column o, over
+    the chord from (sx, sy), and the graph's normal there, table coordinates → (found, e,
+    N_x, N_y); at an end of the graph the signed distance (``_beyond_end``); not found
+    where the point is out of the graph's reach (``_graph_foot``)."""
+    ux, uy = row[o + _G_UX], row[o + _G_UY]
+    xi, eta = (x - sx) * ux + (y - sy) * uy, -(x - sx) * uy + (y - sy) * ux
+    found, fx, fg, fg1 = _graph_foot(row, o, xi, eta)
+    if not found:
+        return False, 0.0, 0.0, 0.0
+    norm = math.sqrt(1.0 + fg1 * fg1)
+    ncx, ncy = -fg1 / norm, 1.0 / norm  # chord frame
+    if 0.0 < fx < row[o + _G_C]:
+        e = (xi - fx) * ncx + (eta - fg) * ncy
+    else:  # the foot is an end of the piece
+        _, e, ncx, ncy = _beyond_end(xi - fx, eta - fg, ncx, ncy)
+    return True, e, ncx * ux - ncy * uy, ncx * uy + ncy * ux
+
+
+@njit(cache=True)
+def _graphs_deviation(row, px, py, x, y):
+    """``_graph_deviation`` on the nearer of a LOCAL_GRAPHS row's two graphs (found only
+    where both are: a point out of either's reach is left to the pieces)."""
+    found, e, nx, ny = _graph_deviation(row, 0, px, py, x, y)
+    if not found:
+        return found, e, nx, ny
+    found2, e2, nx2, ny2 = _graph_deviation(row, _B2, row[_J_X], row[_J_Y], x, y)
+    if not found2:
+        return False, e, nx, ny
+    if abs(e2) < abs(e):
+        return True, e2, nx2, ny2
+    return True, e, nx, ny
 
 
 @njit(cache=True, inline="always")
@@ -783,8 +866,6 @@ def _interval_deviations(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desi
     dx, dy = c * qx - s * qy - px, s * qx + c * qy - py
     jx, jy = -dy, dx  # J (R(α) q − p)
     kind = graph[_G_OK]
-    use_graph = kind == LOCAL_GRAPH
-    ux, uy = graph[_G_UX], graph[_G_UY]
     worst = 0.0
     # R(−ατ) at uniformly spaced taus by one rotation per step (rounding ~1e-16 per step)
     n_tau = len(taus)
@@ -802,20 +883,13 @@ def _interval_deviations(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desi
         wx, wy = px + tau * dx, py + tau * dy
         x, y = c * wx + s * wy, -s * wx + c * wy  # A(τ) = R(−ατ) w
         found = False
-        if kind >= LOCAL_LINE:
+        if _closed_row(kind):
             _, e, nx, ny = _analytic(graph, x, y)
             found = True
-        elif use_graph:
-            xi, eta = (x - px) * ux + (y - py) * uy, -(x - px) * uy + (y - py) * ux
-            found, fx, fg, fg1 = _graph_foot(graph, xi, eta)
-            if found:
-                norm = math.sqrt(1.0 + fg1 * fg1)
-                ncx, ncy = -fg1 / norm, 1.0 / norm  # chord frame
-                if 0.0 < fx < graph[_G_C]:
-                    e = (xi - fx) * ncx + (eta - fg) * ncy
-                else:  # the foot is an end of the piece
-                    _, e, ncx, ncy = _beyond_end(xi - fx, eta - fg, ncx, ncy)
-                nx, ny = ncx * ux - ncy * uy, ncx * uy + ncy * ux
+        elif kind == LOCAL_GRAPH:
+            found, e, nx, ny = _graph_deviation(graph, 0, px, py, x, y)
+        elif kind == LOCAL_GRAPHS:
+            found, e, nx, ny = _graphs_deviation(graph, px, py, x, y)
         if not found:
             e, nx, ny = _deviation(x, y, lo, hi, coeffs, d1, d2, degree, desired, grid)
         gx, gy = c * jx + s * jy, -s * jx + c * jy
@@ -824,7 +898,7 @@ def _interval_deviations(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desi
         worst = max(worst, abs(e))
     signed[n_tau:] = 0.0
     gradient[n_tau:] = 0.0
-    if kind == LOCAL_PAIR or (kind == LOCAL_NONE and hi - lo > 1):
+    if kind == LOCAL_PAIR or ((kind == LOCAL_NONE or kind == LOCAL_GRAPHS) and hi - lo > 1):
         worst = max(worst, _joint_terms(px, py, qx, qy, dx, dy, a, lo, hi, desired, graph, signed, gradient, n_tau))
     return worst
 
@@ -901,11 +975,10 @@ POLISH_STALL = 1e-2
 #: below the 1e-9 mm the search is held to (curves the machine cuts exactly, such as the
 #: involute about the table centre, would otherwise take every step on rounding).
 POLISH_FLOOR_MM = 1e-12
-#: Sample times of the last polish of an interval across a corner (equally spaced, inside),
-#: and the turn at a joint (rad) that makes it a corner: a smaller kink moves the vertex
-#: by ≈ c·turn/4 < 1e-9 mm, and tangents from the pieces' series are exact to ~1e-10.
+#: Sample times of the last polish of an interval across a corner (equally spaced, inside);
+#: a joint is a corner above CORNER_TURN: a smaller kink moves the vertex by
+#: ≈ c·turn/4 < 1e-9 mm, and tangents from the pieces' series are exact to ~1e-10.
 CORNER_TAUS = 63
-CORNER_TURN = 1e-7
 #: Trust region of the final polish on the fine sample times (fraction of max(|α|, scale)).
 FINE_WIDTH = 0.1
 #: Most candidates per interval (0, polar, model roots).

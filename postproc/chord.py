@@ -369,8 +369,9 @@ class ChordEvaluator:
     end_points : optional ((n, 2), (n, 2)) — with ``ends``: the intervals' end points in table
         coordinates, when the caller has them (``take``), instead of recomputing them
     analytic : intervals on one line or one arc are measured on the closed form (no
-        Chebyshev pieces); False: on pieces like every other interval (the reference the
-        tests compare the closed forms with)
+        Chebyshev pieces), and intervals across one smooth joint on two series graphs;
+        False: on pieces like every other interval (the reference the tests compare the
+        closed forms and the two-graph rows with)
     both_directions : compute both directed distances even where the actual→desired one
         is proved to be the Hausdorff distance (``postproc._kernels._interval_error``)
 
@@ -428,15 +429,20 @@ class ChordEvaluator:
     @property
     def graphs(self) -> np.ndarray:
         """Per interval, its local form (rows of ``postproc._kernels``): the line or arc it
-        lies on, else its desired piece as a graph y = G(x) over its chord
-        (``build_graphs``; invalid where an interval has several pieces), built on first
+        lies on, else its desired piece as a graph y = G(x) over its chord, or its two
+        pieces across a smooth joint or knot as two graphs (``build_graphs``; the wide
+        table, with ``analytic``), else none (more pieces, or a corner), built on first
         use. Deviations and exact errors are measured on them."""
         if self._graphs is None:
             from . import _kernels
 
-            out = np.zeros((len(self), _kernels.GRAPH_WIDTH))
+            width = _kernels.GRAPH_WIDTH
             if not self._line_arc.all():
                 pc = self.pieces
+                if self.analytic and np.any(np.diff(self._first) == 2):  # two-graph rows
+                    width = _kernels.GRAPHS_WIDTH
+            out = np.zeros((len(self), width))
+            if not self._line_arc.all():
                 _kernels.build_graphs(
                     self._p, self._q, self._first, pc.coeffs, pc.d1, pc.d2, pc.degree, _CHEB_NODES, _CHEB_FROM_VALUES, out
                 )
@@ -448,9 +454,11 @@ class ChordEvaluator:
 
     def _line_arc_rows(self, out: np.ndarray) -> None:
         """The closed-form rows of the intervals on lines and arcs into ``out``."""
+        from . import _kernels
+
         idx = np.flatnonzero(self._line_arc)
         if idx.size:
-            out[idx] = _closed_form_rows(self.contour, self.starts[idx], self.ends[idx], self._p[idx], self._q[idx], self.center)
+            out[idx, : _kernels.GRAPH_WIDTH] = _closed_form_rows(self.contour, self.starts[idx], self.ends[idx], self._p[idx], self._q[idx], self.center)
 
     @property
     def _desired(self) -> np.ndarray:

@@ -1,7 +1,8 @@
 """The compiled kernels' shortcuts against the slow ways they replace.
 
 * the chord-frame graph of an interval (Newton on x) gives the same chord errors and
-  deviations as the projection on the Chebyshev pieces from the nearest sample;
+  deviations as the projection on the Chebyshev pieces from the nearest sample, and so
+  do the two graphs of an interval across a smooth joint or a spline knot;
 * the closed forms of intervals on one line or arc give those of the pieces;
 * where the foot point is proved unique, the one directed distance computed is the
   Hausdorff distance of both;
@@ -152,6 +153,42 @@ def test_no_graph_where_an_interval_has_several_pieces_or_a_cusp():
     assert ev._first.tolist() == [0, 0, 0, 0]
     involute = parametric(lambda u: np.cos(u) + u * np.sin(u), lambda u: np.sin(u) - u * np.cos(u), 0.0, 1.0).contours[0]
     assert evaluator(involute).graphs[0, 0] == 0.0  # s = u²/2: a cusp at u = 0
+
+
+#: Two cubic splines with interior knots, joined tangent-continuously (the second's first
+#: control leg continues the first's last), then a line at a corner.
+_FIRST = np.array([[3.0, 0.0], [3.2, 0.5], [3.1, 1.1], [2.7, 1.6], [2.2, 1.9], [1.7, 2.0]])
+_SECOND = np.array([_FIRST[-1], 2 * _FIRST[-1] - _FIRST[-2], [1.0, 2.4], [0.6, 2.0], [0.4, 1.5]])
+SMOOTH_JOINTS = Contour(
+    (
+        Spline(_FIRST, [0, 0, 0, 0, 0.3, 0.6, 1, 1, 1, 1], 3),
+        Spline(_SECOND, [0, 0, 0, 0, 0.5, 1, 1, 1, 1], 3),
+        Line(_SECOND[-1], (1.5, 1.0)),
+    )
+)
+
+
+def test_two_graph_rows_agree_with_the_pieces():
+    """Intervals across a spline knot or a smooth joint are two series graphs; across the
+    corner they stay on the pieces; errors and deviations are those of the pieces."""
+    n = 240
+    s = np.linspace(0.0, SMOOTH_JOINTS.length, n + 1)
+    fast, slow = ChordEvaluator(SMOOTH_JOINTS, s), ChordEvaluator(SMOOTH_JOINTS, s, analytic=False, both_directions=True)
+    kinds = fast.graphs[:, 0]
+    two = np.diff(fast._first) == 2
+    corner = SMOOTH_JOINTS.segment_offsets[2]
+    at_corner = (fast.starts < corner) & (fast.ends > corner)
+    assert two.sum() == 5 and at_corner.sum() == 1  # three knots, one smooth joint, one corner
+    assert np.all(kinds[two & ~at_corner] == _kernels.LOCAL_GRAPHS)
+    assert np.all(kinds[at_corner] == _kernels.LOCAL_NONE)
+    assert np.all(slow.graphs[two, 0] == _kernels.LOCAL_NONE)
+    rng = np.random.default_rng(5)
+    polar = -np.diff(polar_angles(fast.points))
+    for alpha in (np.zeros(n), polar, rng.uniform(-0.02, 0.02, n), rng.uniform(-0.3, 0.3, n)):
+        np.testing.assert_allclose(fast.errors(alpha), slow.errors(alpha), rtol=0, atol=1e-12)
+        (e1, g1), (e0, g0) = fast.deviations(alpha, 1), slow.deviations(alpha, 1)
+        np.testing.assert_allclose(e1, e0, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(g1, g0, rtol=1e-9, atol=1e-12)
 
 
 def test_minimax_step_is_the_exact_minimum():
