@@ -548,6 +548,41 @@ def piece_frames(coeffs, d1, d2, piece, sigma, out):
 
 
 @njit(cache=True)
+def spline_points(knots, coefs, knot_start, coef_start, count, degree, segment, u, out):
+    """Points of B-spline segments by de Boor's algorithm: piece i of ``segment`` (P,) at
+    the parameters u[i] (P, K) into out (P, K, 2). Segment s has count[s] homogeneous
+    coefficients coefs[coef_start[s]:] (x·w, y·w, w; w = 1 for a polynomial spline) and its
+    knots from knots[knot_start[s]:], degree[s]; it is evaluated on
+    [t[degree], t[count]] (u clipped there), at the right end from its last span."""
+    work = np.empty((int(degree.max()) + 1 if len(degree) else 1, 3))
+    for i in range(len(segment)):
+        sg = segment[i]
+        t0, c0, n, p = knot_start[sg], coef_start[sg], count[sg], degree[sg]
+        lo, hi = knots[t0 + p], knots[t0 + n]
+        for k in range(u.shape[1]):
+            x = min(max(u[i, k], lo), hi)
+            a, b = p, n - 1  # the span j: t[j] ≤ x < t[j + 1], the last one at x = hi
+            while a < b:
+                mid = (a + b + 1) // 2
+                if knots[t0 + mid] <= x:
+                    a = mid
+                else:
+                    b = mid - 1
+            j = a
+            for r in range(p + 1):
+                for d in range(3):
+                    work[r, d] = coefs[c0 + j - p + r, d]
+            for r in range(1, p + 1):
+                for m in range(p, r - 1, -1):
+                    left = knots[t0 + j - p + m]
+                    alpha = (x - left) / (knots[t0 + j + 1 + m - r] - left)
+                    for d in range(3):
+                        work[m, d] = (1.0 - alpha) * work[m - 1, d] + alpha * work[m, d]
+            out[i, k, 0] = work[p, 0] / work[p, 2]
+            out[i, k, 1] = work[p, 1] / work[p, 2]
+
+
+@njit(cache=True)
 def truncated_degrees(coeffs, out):
     """Per piece (coeffs (P, D + 1, 2)), the least degree ≥ 1 whose tail beyond it,
     Σ_{k>deg} |c_k|, is at most 2⁻⁴⁶ (|c_0| + |c_1|), into out (P,) (``postproc.chord``)."""

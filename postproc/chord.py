@@ -223,6 +223,7 @@ def _node_values(contour, segment: np.ndarray, a: np.ndarray, b: np.ndarray, cen
     if not other.size:
         return values - center
     # an end at a knot (a piece boundary) has its parameter: the knot; the others invert
+    # (an end at a sample is remembered by its curve)
     knot_s, knot_segment, knot_u = contour.knots
     ends = np.concatenate([a[other], b[other]])
     on_segment = np.concatenate([segment[other], segment[other]])
@@ -231,6 +232,11 @@ def _node_values(contour, segment: np.ndarray, a: np.ndarray, b: np.ndarray, cen
         at = np.minimum(np.searchsorted(knot_s, ends), knot_s.size - 1)
         hit = (knot_s[at] == ends) & (knot_segment[at] == on_segment)
         u_ends[hit] = knot_u[at[hit]]
+    # an end at a joint (the segment's start or end) has the end of its parameter range
+    bounds = np.append(offsets, contour.length)
+    u_range = contour.parameter_ranges
+    at_start, at_end = ends == bounds[on_segment], ends == bounds[on_segment + 1]
+    u_ends[at_start], u_ends[at_end] = u_range[on_segment[at_start], 0], u_range[on_segment[at_end], 1]
     order = np.argsort(on_segment, kind="stable")
     groups = np.split(order, np.flatnonzero(np.diff(on_segment[order])) + 1)
     for group in groups:  # the rest, per segment (each distinct end once)
@@ -240,10 +246,24 @@ def _node_values(contour, segment: np.ndarray, a: np.ndarray, b: np.ndarray, cen
             local, where = np.unique(ends[rest], return_inverse=True)
             u_ends[rest] = contour.segments[seg_index].parameter_at(local - offsets[seg_index])[where]
     ua, ub = u_ends[: len(other)], u_ends[len(other) :]
-    for group in groups:  # the nodes of each segment's pieces in one call
+    nodes = ua[:, None] + frac[None, :] * (ub - ua)[:, None]
+    table = contour.spline_table
+    spline = table["is_spline"][segment[other]]
+    if spline.any():  # B-splines: every piece in one compiled call
+        from . import _kernels
+
+        pick = np.flatnonzero(spline)
+        out = np.empty((pick.size, _CHEB_DEGREE + 1, 2))
+        _kernels.spline_points(
+            table["knots"], table["coefs"], table["knot_start"], table["coef_start"], table["count"], table["degree"],
+            segment[other[pick]].astype(np.int64), np.ascontiguousarray(nodes[pick]), out,
+        )
+        values[other[pick]] = out
+    for group in groups:  # other curves: each segment's pieces in one call
         pick = group[group < len(other)]
-        seg = contour.segments[on_segment[group[0]]]
-        values[other[pick]] = seg.point_at_parameter(ua[pick, None] + frac[None, :] * (ub - ua)[pick, None])
+        if pick.size and not spline[pick[0]]:
+            seg = contour.segments[on_segment[group[0]]]
+            values[other[pick]] = seg.point_at_parameter(nodes[pick])
     return values - center
 
 

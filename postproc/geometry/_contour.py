@@ -117,6 +117,44 @@ class Contour:
             object.__setattr__(self, "_knot_table", table)
         return table
 
+    @property
+    def parameter_ranges(self) -> np.ndarray:
+        """(n_segments, 2) float: each curve's parameter range (NaN for lines and arcs,
+        which are parameterised by arc length)."""
+        table = self.__dict__.get("_parameter_ranges")
+        if table is None:
+            table = np.full((len(self.segments), 2), np.nan)
+            for i in np.flatnonzero(self._kinds == _OTHER):
+                table[i] = self.segments[i].u_range
+            object.__setattr__(self, "_parameter_ranges", table)
+        return table
+
+    @property
+    def spline_table(self) -> dict:
+        """The contour's B-spline segments packed for ``postproc._kernels.spline_points``
+        (built once): per segment (n_segments,) whether it is one, where its knots and
+        homogeneous coefficients start in the flat arrays, their count and its degree."""
+        table = self.__dict__.get("_spline_table")
+        if table is None:
+            n = len(self.segments)
+            is_spline = np.array([seg.kind == "spline" for seg in self.segments], dtype=bool)
+            knot_start, coef_start = np.zeros(n, np.int64), np.zeros(n, np.int64)
+            count, degree = np.zeros(n, np.int64), np.zeros(n, np.int64)
+            knots, coefs, k_at, c_at = [np.empty(0)], [np.empty((0, 3))], 0, 0
+            for i in np.flatnonzero(is_spline):
+                seg = self.segments[i]
+                w = np.ones(len(seg.control_points)) if seg.weights is None else seg.weights
+                knot_start[i], coef_start[i], count[i], degree[i] = k_at, c_at, len(w), seg.degree
+                knots.append(seg.knots)
+                coefs.append(np.column_stack([seg.control_points * w[:, None], w]))
+                k_at, c_at = k_at + len(seg.knots), c_at + len(w)
+            table = {
+                "is_spline": is_spline, "knots": np.concatenate(knots), "coefs": np.ascontiguousarray(np.concatenate(coefs)),
+                "knot_start": knot_start, "coef_start": coef_start, "count": count, "degree": degree,
+            }
+            object.__setattr__(self, "_spline_table", table)
+        return table
+
     def locate(self, s) -> tuple[np.ndarray, np.ndarray]:
         """Segment index and local arc length for contour arc lengths ``s`` (any shape)."""
         s = np.clip(np.asarray(s, dtype=np.float64), 0.0, self.length)
