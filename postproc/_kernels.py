@@ -995,11 +995,6 @@ ROOT_STEPS = 40
 ROOT_DONE = 1e-6
 #: Candidates polished per interval, and the most polishing steps of each.
 POLISHED = 2
-#: A further candidate is not polished when its sampled error is this many times the
-#: polished best's. Measured on 55 000 intervals (two synthetic contours, a log spiral):
-#: the second polish changed the winner on 4, each time from a start within 1.01× of the
-#: winner's and to the same optimum (< 1e-9 relative); 24 % of them start ≥ 10× above.
-POLISH_HOPELESS = 10.0
 POLISH_STEPS = 12
 #: Polishing stops when the linear model promises to lower the sampled error by less than
 #: this fraction.
@@ -1256,7 +1251,7 @@ def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desi
             for c_i in range(count):
                 if math.isfinite(score[c_i]) and (pick < 0 or score[c_i] < score[pick]):
                     pick = c_i
-            if pick < 0 or score[pick] >= POLISH_HOPELESS * best_score:
+            if pick < 0:
                 break
             alpha = cand[pick]
             score[pick] = math.inf  # taken
