@@ -273,6 +273,15 @@ def _backward_distance(mode, graph, px, py, dx, dy, alpha, u):
 def _refine(values, steps, mode, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph):
     """Max over [0, 1] from samples ``values`` at ``grid``: the two largest sampled local
     maxima refined by successive parabolic interpolation inside their bracket."""
+    return _refine_at(values, grid, steps, mode, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph)
+
+
+@njit(cache=True)
+def _refine_at(values, times, steps, mode, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph):
+    """``_refine`` of samples at ``times`` (increasing, any spacing; ``grid`` stays the
+    pieces' sample grid)."""
+    grid_pieces = grid
+    grid = times
     m = len(grid) - 1
     first = 0
     for l in range(1, m + 1):
@@ -303,7 +312,7 @@ def _refine(values, steps, mode, j, lo, hi, px, py, dx, dy, alpha, actual, coeff
                 xv = x1 + 0.381966 * (x2 - x1) if (x2 - x1) > (x1 - x0) else x1 - 0.381966 * (x1 - x0)
             fv = _backward_distance(mode, graph, px, py, dx, dy, alpha, xv)
             if fv < 0.0:  # not a backward mode, or the foot out of the graph's reach
-                fv = _value(mode, xv, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph)
+                fv = _value(mode, xv, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, degree, desired, grid_pieces, path_speed, piece_speed, graph)
             moved = abs(xv - x1)
             if xv > x1:
                 if fv >= f1:
@@ -339,6 +348,8 @@ def _interval_error(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, 
     dx, dy = c * qx - s * qy - px, s * qx + c * qy - py
     kind = graph[_G_OK]
     unique = not both and _unique_foot(graph, px, py, qx, qy, a)
+    if unique and (kind == LOCAL_PAIR or kind == LOCAL_GRAPHS):
+        return _joint_backward(px, py, qx, qy, dx, dy, a, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graph, steps, actual)
     if _closed_row(kind) and unique:
         for l in range(m + 1):
             values[l] = _backward_distance(_ANALYTIC_BACKWARD, graph, px, py, dx, dy, a, grid[l])
@@ -378,6 +389,60 @@ def _interval_error(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, 
             values[l] = _value(mode, grid[l], lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph)
     bwd = _refine(values, steps, mode, lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph)
     return max(fwd, bwd)
+
+
+@njit(cache=True)
+def _joint_tangent(row):
+    """The desired path's unit tangent at the joint of a LOCAL_PAIR or LOCAL_GRAPHS row
+    (the first piece's, at its end)."""
+    if row[_G_OK] == LOCAL_PAIR:
+        if row[_P1 + _K] == LOCAL_LINE:
+            return row[_P1 + _UX], row[_P1 + _UY]
+        rx, ry = row[_P1 + _BX] - row[_P1 + _OX], row[_P1 + _BY] - row[_P1 + _OY]
+        sense, r = row[_P1 + _SENSE], _norm(rx, ry)
+        return -sense * ry / r, sense * rx / r
+    c, deg = row[_G_C], int(row[_G_DEG])
+    slope = 0.0  # G'(c): the derivative series at t = 1
+    for kk in range(deg + 1):
+        slope += row[_G0 + GRAPH_DEGREE + 1 + kk]
+    slope *= 2.0 / c
+    ux, uy, norm = row[_G_UX], row[_G_UY], math.sqrt(1.0 + slope * slope)
+    return (ux - slope * uy) / norm, (uy + slope * ux) / norm
+
+
+@njit(cache=True)
+def _joint_backward(px, py, qx, qy, dx, dy, a, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graph, steps, actual):
+    """The actual→desired distance of a certified interval across a joint (the Hausdorff
+    distance, ``_joint_certified``), sampled and refined on each side of τ*, the path time
+    whose foot point is the joint ((A(τ*) − J)·T_J = 0, Newton): on either side the foot
+    stays on one piece and the distance is smooth, while across τ* its curvature jumps
+    and a short piece near an end of the interval makes a peak too narrow for the
+    interval's own sample times; a maximum at τ* itself is a sample."""
+    m = len(grid) - 1
+    jx, jy = _joint_point(graph)
+    tx, ty = _joint_tangent(graph)
+    t = _path_foot(jx, jy, px, py, qx, qy, dx, dy, a)[1]
+    for _ in range(PROJECTION_STEPS):
+        ax, ay, vx, vy, _, _ = _path(px, py, dx, dy, a, t)
+        slope = vx * tx + vy * ty
+        if not slope > 0.0:
+            break
+        step = ((ax - jx) * tx + (ay - jy) * ty) / slope
+        t = min(max(t - step, 0.0), 1.0)
+        if abs(step) <= PROJECTION_DONE:
+            break
+    mode = _ANALYTIC_BACKWARD if graph[_G_OK] == LOCAL_PAIR else _GRAPHS_BACKWARD
+    times = np.empty(m + 1)
+    values = np.empty(m + 1)
+    best = 0.0
+    for side in range(2):
+        for l in range(m + 1):
+            times[l] = t * grid[l] if side == 0 else t + (1.0 - t) * grid[l]
+            values[l] = _backward_distance(mode, graph, px, py, dx, dy, a, times[l])
+            if values[l] < 0.0:
+                values[l] = _value(mode, times[l], lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, 0.0, piece_speed, graph)
+        best = max(best, _refine_at(values, times, steps, mode, lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, 0.0, piece_speed, graph))
+    return best
 
 
 @njit(cache=True)
@@ -482,10 +547,13 @@ LOCAL_NONE, LOCAL_GRAPH, LOCAL_LINE, LOCAL_ARC, LOCAL_PAIR = 0.0, 1.0, 2.0, 3.0,
 #: the chord from the joint point (in the block's kind and turn slots, _J_X, _J_Y) to q.
 #: Such rows need the wide table (GRAPHS_WIDTH columns); a joint turning the tangent by
 #: more than CORNER_TURN keeps LOCAL_NONE (its vertex is measured on the pieces).
+#: Its last column, _KINK, bounds the true turn of the tangent at the joint (rad; 0 at a
+#: spline knot of multiplicity below the degree, inf where unknown), for the certificate.
 LOCAL_GRAPHS = 5.0
 _B2 = GRAPH_WIDTH
 _J_X, _J_Y = _B2 + _G_OK, _B2 + _G_TURN
-GRAPHS_WIDTH = 2 * GRAPH_WIDTH
+_KINK = 2 * GRAPH_WIDTH
+GRAPHS_WIDTH = 2 * GRAPH_WIDTH + 1
 #: A closed-form row holds one piece (LINE, ARC: from p to q) or two (PAIR: across one
 #: joint of lines and arcs), each as PIECE_WIDTH values from _P1 and _P2: kind (LINE or
 #: ARC), start a, end b, unit direction and length of b − a, centre, radius, sense (±1).
@@ -852,9 +920,9 @@ def _unique_foot(row, px, py, qx, qy, a):
     * an arc piece turning ≤ π: B ≤ UNIQUE_ARC × the distance h from its centre to the
       chord keeps every A(τ) at least h/2 from the centre and within π/6 of the piece's
       angular span, where the nearest point is the radial projection or the nearer end;
-    * two pieces across a joint (a corner, perhaps): not certified;
     * a series graph y = G(x): (sup|G| + B) sup|G''| ≤ UNIQUE_GRAPH keeps the squared
-      distance from A(τ) to (x, G(x)) strictly convex in x on [0, c].
+      distance from A(τ) to (x, G(x)) strictly convex in x on [0, c];
+    * two pieces across a joint (LOCAL_PAIR, LOCAL_GRAPHS): ``_joint_certified``.
     """
     kind = row[_G_OK]
     if kind == LOCAL_LINE:
@@ -864,7 +932,92 @@ def _unique_foot(row, px, py, qx, qy, a):
         return bound <= UNIQUE_ARC * _norm(0.5 * (px + qx) - row[_P1 + _OX], 0.5 * (py + qy) - row[_P1 + _OY])
     if kind == LOCAL_GRAPH:
         return (row[_G_GMAX] + bound) * row[_G_KAPPA] <= UNIQUE_GRAPH
+    if kind == LOCAL_PAIR or kind == LOCAL_GRAPHS:
+        return _joint_certified(row, px, py, qx, qy, bound)
     return False
+
+
+#: Largest angle (rad) of the desired path's tangent from the chord for the two-piece
+#: certificate (cos ψ ≥ 0.54: the path is a graph over the chord with bounded slope).
+JOINT_SLOPE_ANGLE = 1.0
+
+
+@njit(cache=True)
+def _joint_point(row):
+    """The joint of a LOCAL_PAIR or LOCAL_GRAPHS row (table coordinates)."""
+    if row[_G_OK] == LOCAL_PAIR:
+        return row[_P1 + _BX], row[_P1 + _BY]
+    return row[_J_X], row[_J_Y]
+
+
+@njit(cache=True)
+def _joint_certified(row, px, py, qx, qy, bound):
+    """``_unique_foot`` of an interval across one joint (a LOCAL_PAIR or LOCAL_GRAPHS row),
+    B = ``bound``. In the frame of the chord p → q (length c), the desired path is a graph
+    y = G(x) on [0, c] when no tangent turns ψ_max < π/2 from the chord: each piece's
+    tangent lies within φ_b of its own chord (half an arc's sweep; atan sup|G_b'| for a
+    series graph), which lies within β_b of the main chord, so ψ_max = max_b (β_b + φ_b).
+    Then |G| ≤ M = d_J + max_b M_b (d_J: the joint's distance from the chord line, M_b: the
+    piece's from its own chord), |G''| = κ / cos³ψ ≤ K = max_b K_b / cos³ψ_max on each
+    piece, and G' jumps at the joint by |Δ| ≤ θ / cos²ψ_max for a joint turning the
+    tangent by θ. For a path point (ξ, η), |η| ≤ B, the squared distance
+    f(x) = (x − ξ)² + (G − η)² has f'' ≥ 2μ, μ = 1 − (M + B)K > 0, on each piece:
+
+    * θ = 0: f' is continuous and increasing, the foot unique: the Hausdorff distance is
+      the actual→desired one, as for one graph;
+    * θ > 0: f' may jump down by 2(M + B)|Δ| at the joint, and a point then has two feet
+      straddling it; the desired points between them are within
+      √(d² + 2(M + B)²Δ²/μ) ≤ d + (M + B)|Δ|√(2/μ) of it (f rises on the left foot's side
+      at most until the jump, by at most that), so desired→actual exceeds actual→desired
+      by at most that: certified where μ ≥ ½ and 2(M + B)|Δ| ≤ 2⁻⁴⁴ (|p| + |q|), the
+      series graphs' own truncation level.
+
+    The actual→desired distance is then sampled on each side of the joint's foot time
+    (``_joint_backward``).
+    """
+    cx, cy = qx - px, qy - py
+    c = _norm(cx, cy)
+    if not c > 0.0:
+        return False
+    ux, uy = cx / c, cy / c
+    pair = row[_G_OK] == LOCAL_PAIR
+    jx, jy = _joint_point(row)
+    kink = row[_G_TURN] + 1e-15 if pair else row[_KINK]  # a pair's tangents: closed forms
+    if not kink <= 1e-3:
+        return False
+    psi = m = k = 0.0
+    for b in range(2):
+        if pair:
+            o = _P1 + b * PIECE_WIDTH
+            sx, sy, ex, ey = row[o + _AX], row[o + _AY], row[o + _BX], row[o + _BY]
+            m_b = k_b = phi_b = 0.0
+            if row[o + _K] == LOCAL_ARC:  # a minor arc (a pair's parts turn ≤ π)
+                rho, half = row[o + _RHO], 0.5 * row[o + _LEN]
+                if not half < rho:
+                    return False
+                phi_b = math.asin(half / rho)
+                m_b = half * half / (rho + math.sqrt(rho * rho - half * half))
+                k_b = 1.0 / rho
+        else:
+            o = 0 if b == 0 else _B2
+            sx, sy = (px, py) if b == 0 else (row[_J_X], row[_J_Y])
+            c_b = row[o + _G_C]
+            ex, ey = sx + c_b * row[o + _G_UX], sy + c_b * row[o + _G_UY]
+            slope = 0.0  # ≥ sup |G_b'| (the derivative series, x-units)
+            for kk in range(int(row[o + _G_DEG]) + 1):
+                slope += abs(row[o + _G0 + GRAPH_DEGREE + 1 + kk])
+            phi_b = math.atan(slope * 2.0 / c_b)
+            m_b, k_b = row[o + _G_GMAX], row[o + _G_KAPPA]
+        vx, vy = ex - sx, ey - sy
+        beta = abs(math.atan2(ux * vy - uy * vx, ux * vx + uy * vy))
+        psi, m, k = max(psi, beta + phi_b), max(m, m_b), max(k, k_b)
+    if not psi <= JOINT_SLOPE_ANGLE:
+        return False
+    cos_psi = math.cos(psi)
+    reach = abs(-(jx - px) * uy + (jy - py) * ux) + m + bound  # M + B
+    if not reach * k / (cos_psi * cos_psi * cos_psi) <= UNIQUE_GRAPH:
+        return False
+    return 2.0 * reach * kink / (cos_psi * cos_psi) <= 2.0**-44 * (_norm(px, py) + _norm(qx, qy))
 
 
 #: Joint vertices measured per interval by the search's deviations (beyond the sample times).

@@ -345,6 +345,30 @@ def _joint_turns(contour, pieces, n: int) -> np.ndarray:
     return out
 
 
+def _joint_kinks(contour, pieces, second: np.ndarray) -> np.ndarray:
+    """A bound on the true turn of the tangent (rad) where pieces ``second`` start, each
+    after the piece before it (the two-graph certificate, ``postproc._kernels``): 0 inside
+    a segment (a split of an analytic piece, or a B-spline knot of multiplicity below the
+    degree: C¹), inf at another knot and at a joint of two segments (the pieces' series
+    give tangents to ~1e-7 rad at worst there, measured; exact ones cost a curve
+    evaluation per segment)."""
+    at = pieces.a[second]
+    first_segment = contour.locate(0.5 * (pieces.a[second - 1] + pieces.b[second - 1]))[0]
+    second_segment = contour.locate(0.5 * (at + pieces.b[second]))[0]
+    out = np.zeros(len(second))
+    knot_s, knot_segment, knot_u = contour.knots
+    inside = np.flatnonzero(first_segment == second_segment)
+    if knot_s.size and inside.size:
+        k = np.minimum(np.searchsorted(knot_s, at[inside]), knot_s.size - 1)
+        hit = (knot_s[k] == at[inside]) & (knot_segment[k] == first_segment[inside])
+        for knot in np.unique(k[hit]):  # each knot's continuity once
+            seg = contour.segments[knot_segment[knot]]
+            smooth = seg.kind == "spline" and np.count_nonzero(seg.knots == knot_u[knot]) <= seg.degree - 1
+            out[inside[hit & (k == knot)]] = 0.0 if smooth else np.inf
+    out[first_segment != second_segment] = np.inf  # a joint of two segments: not bounded here
+    return out
+
+
 def _fill_piece(rows, o, contour, segment, a, b, center) -> None:
     """One closed-form piece descriptor per row at columns o … (``postproc._kernels``)."""
     from . import _kernels as k
@@ -468,6 +492,9 @@ class ChordEvaluator:
                 )
                 several = np.diff(self._first) > 1  # no graph: the row's turn at its joints
                 out[several, _kernels._G_TURN] = _joint_turns(self.contour, pc, len(self))[several]
+                two = np.flatnonzero(out[:, _kernels._G_OK] == _kernels.LOCAL_GRAPHS)
+                if two.size:
+                    out[two, _kernels._KINK] = _joint_kinks(self.contour, pc, self._first[two] + 1)
             self._line_arc_rows(out)
             self._graphs = out
         return self._graphs

@@ -191,6 +191,53 @@ def test_two_graph_rows_agree_with_the_pieces():
         np.testing.assert_allclose(g1, g0, rtol=1e-9, atol=1e-12)
 
 
+def _noisy_lines_arcs(seed):
+    """Tangent chains of lines and arcs with a few corners, 2–8 mm from the centre."""
+    rng = np.random.default_rng(seed)
+    segments, point, heading = [], np.array([4.0, 0.0]), math.pi / 2
+    for _ in range(14):
+        if rng.random() < 0.5:
+            end = point + rng.uniform(0.05, 0.4) * np.array([math.cos(heading), math.sin(heading)])
+            segments.append(Line(point, end))
+        else:
+            radius, sweep = rng.uniform(0.3, 2.0), rng.uniform(-1.0, 1.0)
+            normal = heading + math.copysign(math.pi / 2, sweep)
+            center = point + radius * np.array([math.cos(normal), math.sin(normal)])
+            start = math.atan2(point[1] - center[1], point[0] - center[0])
+            segments.append(Arc(center, radius, start, sweep))
+            end, heading = segments[-1].end, heading + sweep
+        if rng.random() < 0.2:
+            heading += rng.uniform(-0.5, 0.5)  # a corner
+        point = np.asarray(end, dtype=float)
+    return Contour(tuple(segments))
+
+
+@pytest.mark.parametrize("contour", [SMOOTH_JOINTS, LINES_ARCS, _noisy_lines_arcs(1), _noisy_lines_arcs(2)],
+                         ids=["spline knots", "lines and arcs", "chain 1", "chain 2"])
+def test_certified_joints_need_one_direction(contour):
+    """Across a tangent-continuous joint (two closed forms, or two graphs at a C¹ spline
+    knot) the one-direction error (``_joint_certified``, sampled on each side of the
+    joint's foot time) is the Hausdorff distance of both directions; corners are not
+    certified; the search's own errors are the same."""
+    from postproc.kinematics import resolve_redundancy
+
+    n = 160
+    s = np.linspace(0.0, contour.length, n + 1)
+    one, both = ChordEvaluator(contour, s), ChordEvaluator(contour, s, both_directions=True)
+    kinds, turn = one.graphs[:, 0], one.graphs[:, _kernels._G_TURN]
+    joint = (kinds == _kernels.LOCAL_PAIR) | (kinds == _kernels.LOCAL_GRAPHS)
+    rng = np.random.default_rng(4)
+    searched = resolve_redundancy(one).alpha_rad
+    certified_any = 0
+    for alpha in (np.zeros(n), -np.diff(polar_angles(one.points)), rng.uniform(-0.03, 0.03, n), searched):
+        certified = np.array([_kernels._unique_foot(one.graphs[i], *one.start_points[i], *one.end_points[i], alpha[i]) for i in range(n)])
+        assert not np.any(certified & joint & (turn > 1e-6))  # corners: both directions
+        certified_any += np.sum(certified & joint)
+        np.testing.assert_allclose(one.errors(alpha), both.errors(alpha), rtol=1e-12, atol=1e-13)
+    assert certified_any > 0
+    np.testing.assert_allclose(resolve_redundancy(one).chord_error_mm, both.errors(searched), rtol=1e-12, atol=1e-13)
+
+
 def test_compiled_de_boor_is_scipys_bspline():
     """Spline pieces' nodes come from a compiled de Boor evaluation of all B-spline
     segments at once: the same points as each segment's scipy BSpline, rational or not,
