@@ -1154,10 +1154,12 @@ POLISH_STEPS = 12
 POLISH_GAIN = 1e-4
 #: After a step that failed, polishing stops if the model had promised less than this fraction.
 POLISH_STALL = 1e-2
-#: Polishing stops once the sampled error is below this (mm): a femtometre, six orders
-#: below the 1e-9 mm the search is held to (curves the machine cuts exactly, such as the
-#: involute about the table centre, would otherwise take every step on rounding).
-POLISH_FLOOR_MM = 1e-12
+#: Polishing stops once the sampled error is below this (mm): ten femtometres, five orders
+#: below atomic size and the 1e-9 mm the search is held to. Curves the machine cuts exactly,
+#: such as the involute about the table centre, would otherwise take every step on
+#: rounding (at 1e-12 the involute's search took 6.5 µs per interval, at 1e-11 5.4 µs; on
+#: a log spiral 27 of 23 000 intervals end up to 1.1 % higher, all near 1e-11 mm).
+POLISH_FLOOR_MM = 1e-11
 #: Sample times of the last polish of an interval across a corner (equally spaced, inside);
 #: a joint is a corner above CORNER_TURN: a smaller kink moves the vertex by
 #: ≈ c·turn/4 < 1e-9 mm, and tangents from the pieces' series are exact to ~1e-10.
