@@ -328,30 +328,33 @@ def _turn(t1: np.ndarray, t2: np.ndarray) -> np.ndarray:
 
 def _joint_turns(contour, pieces, n: int) -> np.ndarray:
     """Per interval, the largest turn of the tangent where one of its pieces starts on a
-    new segment (a joint; spline knots are taken as smooth), (n,) rad."""
+    new segment (a joint; spline knots are taken as smooth), (n,) rad, from the segments'
+    exact end tangents (``Contour.end_tangents``; the pieces' series give them only to
+    ~1e-7 rad at worst)."""
     out = np.zeros(n)
     if len(pieces.a) < 2:
         return out
     segment, _ = contour.locate(0.5 * (pieces.a + pieces.b))
     joint = np.flatnonzero((pieces.interval[1:] == pieces.interval[:-1]) & (segment[1:] != segment[:-1])) + 1
-    if joint.size:  # the pieces' own derivative series at σ = 1 and σ = 0 (T_k(±1) = (±1)^k)
-        before = pieces.d1[joint - 1].sum(axis=1)
-        after = np.einsum("k,pkd->pd", (-1.0) ** np.arange(_CHEB_DEGREE + 1), pieces.d1[joint])
-        with np.errstate(invalid="ignore", divide="ignore"):
-            before = before / np.hypot(before[:, 0], before[:, 1])[:, None]
-            after = after / np.hypot(after[:, 0], after[:, 1])[:, None]
-            turn = np.nan_to_num(_turn(before, after), nan=np.pi)  # a vanishing tangent: a corner
-        np.maximum.at(out, pieces.interval[joint], turn)
+    if joint.size:
+        np.maximum.at(out, pieces.interval[joint], _segment_turns(contour, segment[joint - 1], segment[joint]))
     return out
+
+
+def _segment_turns(contour, first: np.ndarray, second: np.ndarray) -> np.ndarray:
+    """Turn of the tangent (rad) from the end of segments ``first`` to the start of
+    ``second``; π where a tangent vanishes (a corner)."""
+    tangents = contour.end_tangents
+    with np.errstate(invalid="ignore"):
+        return np.nan_to_num(_turn(tangents[first, 1], tangents[second, 0]), nan=np.pi)
 
 
 def _joint_kinks(contour, pieces, second: np.ndarray) -> np.ndarray:
     """A bound on the true turn of the tangent (rad) where pieces ``second`` start, each
     after the piece before it (the two-graph certificate, ``postproc._kernels``): 0 inside
     a segment (a split of an analytic piece, or a B-spline knot of multiplicity below the
-    degree: C¹), inf at another knot and at a joint of two segments (the pieces' series
-    give tangents to ~1e-7 rad at worst there, measured; exact ones cost a curve
-    evaluation per segment)."""
+    degree: C¹), inf at another knot; at a joint of two segments the turn between their
+    exact end tangents, plus rounding."""
     at = pieces.a[second]
     first_segment = contour.locate(0.5 * (pieces.a[second - 1] + pieces.b[second - 1]))[0]
     second_segment = contour.locate(0.5 * (at + pieces.b[second]))[0]
@@ -365,7 +368,8 @@ def _joint_kinks(contour, pieces, second: np.ndarray) -> np.ndarray:
             seg = contour.segments[knot_segment[knot]]
             smooth = seg.kind == "spline" and np.count_nonzero(seg.knots == knot_u[knot]) <= seg.degree - 1
             out[inside[hit & (k == knot)]] = 0.0 if smooth else np.inf
-    out[first_segment != second_segment] = np.inf  # a joint of two segments: not bounded here
+    joint = np.flatnonzero(first_segment != second_segment)  # exact tangents, plus rounding
+    out[joint] = _segment_turns(contour, first_segment[joint], second_segment[joint]) + 1e-15
     return out
 
 

@@ -118,6 +118,25 @@ class Contour:
         return table
 
     @property
+    def end_tangents(self) -> np.ndarray:
+        """(n_segments, 2, 2) float: each segment's unit tangent at its start and at its end
+        (closed forms for lines and arcs, the curve's own derivative for the others; NaN
+        where it vanishes), built once."""
+        table = self.__dict__.get("_end_tangents")
+        if table is None:
+            n = len(self.segments)
+            table = np.empty((n, 2, 2))
+            closed = np.flatnonzero(self._kinds != _OTHER)
+            if closed.size:
+                lengths = np.diff(self._offsets)
+                table[closed, 0] = self.frame_on(closed, np.zeros(closed.size))[1]
+                table[closed, 1] = self.frame_on(closed, lengths[closed])[1]
+            for i in np.flatnonzero(self._kinds == _OTHER):
+                table[i] = self.segments[i].end_tangents
+            object.__setattr__(self, "_end_tangents", table)
+        return table
+
+    @property
     def parameter_ranges(self) -> np.ndarray:
         """(n_segments, 2) float: each curve's parameter range (NaN for lines and arcs,
         which are parameterised by arc length)."""

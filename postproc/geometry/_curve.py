@@ -62,8 +62,11 @@ class ArcLengthCurve:
         self._u_breaks = np.append(lo, hi[-1])
         self._s_breaks = np.concatenate([[0.0], np.cumsum(lengths)])
         self._length = float(self._s_breaks[-1])
-        with np.errstate(divide="ignore"):
-            self._du_ds_breaks = 1.0 / self._speed(self._u_breaks)  # inf at a cusp
+        velocity = self._velocity(self._u_breaks)
+        speed = np.hypot(velocity[:, 0], velocity[:, 1])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            self._du_ds_breaks = 1.0 / speed  # inf at a cusp
+            self._end_tangents = velocity[[0, -1]] / speed[[0, -1], None]  # NaN at a cusp
 
     def _speed(self, u) -> np.ndarray:
         return np.hypot(*np.moveaxis(self._velocity(u), -1, 0))
@@ -184,6 +187,12 @@ class ArcLengthCurve:
         """Points at curve parameters ``u`` (no arc-length inversion), ``u.shape + (2,)``."""
         lo, hi = self.u_range
         return self._derivatives(np.clip(np.asarray(u, dtype=np.float64), lo, hi), 0)[0]
+
+    @property
+    def end_tangents(self) -> np.ndarray:
+        """Unit tangents at the start and the end, (2, 2), from the curve's own derivative
+        (one-sided at the ends; NaN where it vanishes)."""
+        return self._end_tangents
 
     @property
     def breakpoints(self) -> np.ndarray:

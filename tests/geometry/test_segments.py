@@ -195,3 +195,20 @@ def test_remembered_inversions_are_the_same_bits(monkeypatch):
     new = s[:50] * (1 - 1e-9)
     assert np.array_equal(curve.parameter_at(new), fresh._invert(new))
     assert curve._inverse_memory[0].size == 50
+
+
+def test_end_tangents_are_the_control_legs_and_the_arc_tangents():
+    """A clamped B-spline, rational or not, leaves along P1 − P0 and arrives along
+    Pn − Pn−1; an arc's end tangents are perpendicular to its radii (Contour.end_tangents)."""
+    points = np.array([[0.0, 0.0], [0.3, 0.4], [1.0, 0.9], [1.6, 0.7], [2.0, 0.0]])
+    knots = [0, 0, 0, 0, 0.4, 1, 1, 1, 1]
+    for weights in (None, [1.0, 2.5, 0.7, 1.3, 0.9]):
+        spline = Spline(points, knots, 3, weights)
+        legs = np.array([points[1] - points[0], points[-1] - points[-2]])
+        np.testing.assert_allclose(spline.end_tangents, legs / np.hypot(legs[:, 0], legs[:, 1])[:, None], rtol=0, atol=1e-14)
+    arc = Arc((0.0, 0.0), 2.0, 0.3, -1.1)  # clockwise
+    contour = Contour((Line((-1.0, 0.0), (0.0, 0.0)), Spline(points, knots, 3), arc))
+    table = contour.end_tangents
+    np.testing.assert_allclose(table[0], [[1.0, 0.0], [1.0, 0.0]], atol=1e-15)
+    for k, angle in ((0, 0.3), (1, 0.3 - 1.1)):
+        np.testing.assert_allclose(table[2, k], [math.sin(angle), -math.cos(angle)], atol=1e-14)
