@@ -279,10 +279,8 @@ def _refine(values, steps, mode, j, lo, hi, px, py, dx, dy, alpha, actual, coeff
 @njit(cache=True)
 def _refine_at(values, times, steps, mode, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph):
     """``_refine`` of samples at ``times`` (increasing, any spacing; ``grid`` stays the
-    pieces' sample grid)."""
-    grid_pieces = grid
-    grid = times
-    m = len(grid) - 1
+    pieces' sample grid, which ``_value`` needs)."""
+    m = len(times) - 1
     first = 0
     for l in range(1, m + 1):
         if values[l] > values[first]:
@@ -301,7 +299,7 @@ def _refine_at(values, times, steps, mode, j, lo, hi, px, py, dx, dy, alpha, act
         if jl < 0:
             continue
         jl = min(max(jl, 1), m - 1)
-        x0, x1, x2 = grid[jl - 1], grid[jl], grid[jl + 1]
+        x0, x1, x2 = times[jl - 1], times[jl], times[jl + 1]
         f0, f1, f2 = values[jl - 1], values[jl], values[jl + 1]
         for _ in range(steps):
             a, b = (x1 - x0) * (f1 - f2), (x1 - x2) * (f1 - f0)
@@ -312,7 +310,7 @@ def _refine_at(values, times, steps, mode, j, lo, hi, px, py, dx, dy, alpha, act
                 xv = x1 + 0.381966 * (x2 - x1) if (x2 - x1) > (x1 - x0) else x1 - 0.381966 * (x1 - x0)
             fv = _backward_distance(mode, graph, px, py, dx, dy, alpha, xv)
             if fv < 0.0:  # not a backward mode, or the foot out of the graph's reach
-                fv = _value(mode, xv, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, degree, desired, grid_pieces, path_speed, piece_speed, graph)
+                fv = _value(mode, xv, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph)
             moved = abs(xv - x1)
             if xv > x1:
                 if fv >= f1:

@@ -117,6 +117,7 @@ class _Pieces:
     d2: np.ndarray
     degree: np.ndarray  # (P,) int64, where each series may be truncated (tail below rounding)
     speed: np.ndarray  # (P,) float, |dD/dσ| at σ = ½
+    segment: np.ndarray  # (P,) int, the contour segment each piece lies on
 
     def points_at(self, sigma: np.ndarray) -> np.ndarray:
         """Every piece's points at the fractions sigma (m,) → (P, m, 2)."""
@@ -156,11 +157,11 @@ def _split_at_breakpoints(contour, starts: np.ndarray, ends: np.ndarray, center:
     if which.size == 0:
         empty = np.empty((0, _CHEB_DEGREE + 1, 2))
         return _Pieces(np.empty(0, np.intp), np.empty(0), np.empty(0), np.zeros(total, np.intp), empty, empty, empty,
-                       np.empty(0, np.int64), np.empty(0))
+                       np.empty(0, np.int64), np.empty(0), np.empty(0, np.intp))
     pieces = _split_all(contour, starts[which], ends[which], center)
     interval = which[pieces.interval]
     first = np.searchsorted(interval, np.arange(total), side="left")
-    return _Pieces(interval, pieces.a, pieces.b, first, pieces.coeffs, pieces.d1, pieces.d2, pieces.degree, pieces.speed)
+    return _Pieces(interval, pieces.a, pieces.b, first, pieces.coeffs, pieces.d1, pieces.d2, pieces.degree, pieces.speed, pieces.segment)
 
 
 def _split_all(contour, starts: np.ndarray, ends: np.ndarray, center: np.ndarray) -> _Pieces:
@@ -202,7 +203,7 @@ def _split_all(contour, starts: np.ndarray, ends: np.ndarray, center: np.ndarray
     d2 = np.matmul(_CHEB_DERIVATIVE, d1)
     mid_speed = 2.0 * np.einsum("k,pkd->pd", _CHEB_AT_ZERO, d1)
     speed = np.hypot(mid_speed[:, 0], mid_speed[:, 1])
-    return _Pieces(interval, a, b, starts, coeffs, d1, d2, _truncated_degree(coeffs), speed)
+    return _Pieces(interval, a, b, starts, coeffs, d1, d2, _truncated_degree(coeffs), speed, segment)
 
 
 def _node_values(contour, segment: np.ndarray, a: np.ndarray, b: np.ndarray, center: np.ndarray) -> np.ndarray:
@@ -334,7 +335,7 @@ def _joint_turns(contour, pieces, n: int) -> np.ndarray:
     out = np.zeros(n)
     if len(pieces.a) < 2:
         return out
-    segment, _ = contour.locate(0.5 * (pieces.a + pieces.b))
+    segment = pieces.segment
     joint = np.flatnonzero((pieces.interval[1:] == pieces.interval[:-1]) & (segment[1:] != segment[:-1])) + 1
     if joint.size:
         np.maximum.at(out, pieces.interval[joint], _segment_turns(contour, segment[joint - 1], segment[joint]))
@@ -356,8 +357,7 @@ def _joint_kinks(contour, pieces, second: np.ndarray) -> np.ndarray:
     degree: C¹), inf at another knot; at a joint of two segments the turn between their
     exact end tangents, plus rounding."""
     at = pieces.a[second]
-    first_segment = contour.locate(0.5 * (pieces.a[second - 1] + pieces.b[second - 1]))[0]
-    second_segment = contour.locate(0.5 * (at + pieces.b[second]))[0]
+    first_segment, second_segment = pieces.segment[second - 1], pieces.segment[second]
     out = np.zeros(len(second))
     knot_s, knot_segment, knot_u = contour.knots
     inside = np.flatnonzero(first_segment == second_segment)
@@ -555,6 +555,7 @@ class ChordEvaluator:
             pc.d2[piece],
             pc.degree[piece],
             pc.speed[piece],
+            pc.segment[piece],
         )
         new._desired_samples = self._desired[piece]
         return new
