@@ -100,9 +100,25 @@ def _piece(coeffs, d1, d2, degree, j, sigma):
     """Desired piece j at σ and its first two σ-derivatives."""
     x = 2.0 * sigma - 1.0
     deg = degree[j]
-    ax, ay = _clenshaw(coeffs, j, deg, x)
-    bx, by = _clenshaw(d1, j, max(deg - 1, 0), x)
-    cx, cy = _clenshaw(d2, j, max(deg - 2, 0), x)
+    # ``_clenshaw`` of the three series (degrees deg, deg − 1, deg − 2: the same operations,
+    # so the same bits) in one loop, where their recurrences overlap
+    u = 2.0 * x
+    ax1 = ay1 = ax2 = ay2 = bx1 = by1 = bx2 = by2 = cx1 = cy1 = cx2 = cy2 = 0.0
+    for k in range(deg, 0, -1):
+        ax0 = coeffs[j, k, 0] + u * ax1 - ax2
+        ay0 = coeffs[j, k, 1] + u * ay1 - ay2
+        ax2, ay2, ax1, ay1 = ax1, ay1, ax0, ay0
+        if k < deg:
+            bx0 = d1[j, k, 0] + u * bx1 - bx2
+            by0 = d1[j, k, 1] + u * by1 - by2
+            bx2, by2, bx1, by1 = bx1, by1, bx0, by0
+            if k < deg - 1:
+                cx0 = d2[j, k, 0] + u * cx1 - cx2
+                cy0 = d2[j, k, 1] + u * cy1 - cy2
+                cx2, cy2, cx1, cy1 = cx1, cy1, cx0, cy0
+    ax, ay = coeffs[j, 0, 0] + x * ax1 - ax2, coeffs[j, 0, 1] + x * ay1 - ay2
+    bx, by = d1[j, 0, 0] + x * bx1 - bx2, d1[j, 0, 1] + x * by1 - by2
+    cx, cy = d2[j, 0, 0] + x * cx1 - cx2, d2[j, 0, 1] + x * cy1 - cy2
     return ax, ay, 2.0 * bx, 2.0 * by, 4.0 * cx, 4.0 * cy
 
 
@@ -329,10 +345,10 @@ def _refine_at(values, times, steps, mode, j, lo, hi, px, py, dx, dy, alpha, act
 
 
 @njit(cache=True)
-def _interval_error(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graph, steps, both, actual, values):
+def _interval_error(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graph, steps, both, actual, values, times):
     """Chord error (Hausdorff distance) of one interval at increment a; pieces lo … hi − 1,
     ``graph`` the interval's row (a series graph or a closed form, used where valid);
-    actual, values: work arrays (m + 1, 2), (m + 1,).
+    actual, values, times: work arrays (m + 1, 2), (m + 1,), (m + 1,).
 
     Where every point of the path cut has one nearest point on the desired piece, varying
     continuously (``_unique_foot``; unless ``both``), the error is the actual→desired
@@ -347,7 +363,7 @@ def _interval_error(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, 
     kind = graph[_G_OK]
     unique = not both and _unique_foot(graph, px, py, qx, qy, a)
     if unique and (kind == LOCAL_PAIR or kind == LOCAL_GRAPHS):
-        return _joint_backward(px, py, qx, qy, dx, dy, a, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graph, steps, actual)
+        return _joint_backward(px, py, qx, qy, dx, dy, a, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graph, steps, actual, values, times)
     if _closed_row(kind) and unique:
         for l in range(m + 1):
             values[l] = _backward_distance(_ANALYTIC_BACKWARD, graph, px, py, dx, dy, a, grid[l])
@@ -409,13 +425,14 @@ def _joint_tangent(row):
 
 
 @njit(cache=True)
-def _joint_backward(px, py, qx, qy, dx, dy, a, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graph, steps, actual):
+def _joint_backward(px, py, qx, qy, dx, dy, a, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graph, steps, actual, values, times):
     """The actual→desired distance of a certified interval across a joint (the Hausdorff
     distance, ``_joint_certified``), sampled and refined on each side of τ*, the path time
     whose foot point is the joint ((A(τ*) − J)·T_J = 0, Newton): on either side the foot
     stays on one piece and the distance is smooth, while across τ* its curvature jumps
     and a short piece near an end of the interval makes a peak too narrow for the
-    interval's own sample times; a maximum at τ* itself is a sample."""
+    interval's own sample times; a maximum at τ* itself is a sample. values, times: work
+    arrays (m + 1,)."""
     m = len(grid) - 1
     jx, jy = _joint_point(graph)
     tx, ty = _joint_tangent(graph)
@@ -430,8 +447,6 @@ def _joint_backward(px, py, qx, qy, dx, dy, a, lo, hi, coeffs, d1, d2, degree, d
         if abs(step) <= PROJECTION_DONE:
             break
     mode = _ANALYTIC_BACKWARD if graph[_G_OK] == LOCAL_PAIR else _GRAPHS_BACKWARD
-    times = np.empty(m + 1)
-    values = np.empty(m + 1)
     best = 0.0
     for side in range(2):
         for l in range(m + 1):
@@ -477,11 +492,11 @@ def errors(p, q, alpha, first, coeffs, d1, d2, degree, desired, piece_speed, gri
     """
     m = len(grid) - 1
     actual = np.empty((m + 1, 2))
-    values = np.empty(m + 1)
+    values, times = np.empty(m + 1), np.empty(m + 1)
     for i in range(len(alpha)):
         out[i] = _interval_error(
             p[i, 0], p[i, 1], q[i, 0], q[i, 1], alpha[i], first[i], first[i + 1],
-            coeffs, d1, d2, degree, desired, piece_speed, grid, graphs[i], steps, both, actual, values,
+            coeffs, d1, d2, degree, desired, piece_speed, grid, graphs[i], steps, both, actual, values, times,
         )
 
 
@@ -590,6 +605,21 @@ def _series(row, offset, deg, t):
         b0 = row[offset + k] + 2.0 * t * b1 - b2
         b2, b1 = b1, b0
     return row[offset] + t * b1 - b2
+
+
+@njit(cache=True, inline="always")
+def _series3(row, offset, stride, deg, t):
+    """``_series`` of the three series at offset, offset + stride, offset + 2·stride (the
+    same operations, so the same bits), in one loop: their recurrences overlap."""
+    u = 2.0 * t
+    a1 = a2 = b1 = b2 = c1 = c2 = 0.0
+    for k in range(deg, 0, -1):
+        a0 = row[offset + k] + u * a1 - a2
+        b0 = row[offset + stride + k] + u * b1 - b2
+        c0 = row[offset + 2 * stride + k] + u * c1 - c2
+        a2, a1, b2, b1, c2, c1 = a1, a0, b1, b0, c1, c0
+    return (row[offset] + t * a1 - a2, row[offset + stride] + t * b1 - b2,
+            row[offset + 2 * stride] + t * c1 - c2)
 
 
 @njit(cache=True)
@@ -773,9 +803,9 @@ def _graph_foot(row, o, xi, eta):
     g = g1 = 0.0
     for _ in range(PROJECTION_STEPS + 2):
         t = 2.0 * x / c - 1.0
-        g = _series(row, g0, deg, t)
-        g1 = _series(row, g0 + k1, deg, t) * (2.0 / c)
-        g2 = _series(row, g0 + 2 * k1, deg, t) * (4.0 / (c * c))
+        g, g1, g2 = _series3(row, g0, k1, deg, t)
+        g1 *= 2.0 / c
+        g2 *= 4.0 / (c * c)
         r = g - eta
         if abs(r) * kappa > GRAPH_REACH:
             return False, x, g, g1
@@ -810,13 +840,29 @@ def _graph_deviation(row, o, sx, sy, x, y):
 
 @njit(cache=True)
 def _graphs_deviation(row, px, py, x, y):
-    """``_graph_deviation`` on the nearer of a LOCAL_GRAPHS row's two graphs (found only
-    where both are: a point out of either's reach is left to the pieces)."""
-    found, e, nx, ny = _graph_deviation(row, 0, px, py, x, y)
-    if not found:
-        return found, e, nx, ny
-    found2, e2, nx2, ny2 = _graph_deviation(row, _B2, row[_J_X], row[_J_Y], x, y)
-    if not found2:
+    """``_graph_deviation`` on the nearer of a LOCAL_GRAPHS row's two graphs → (found, e,
+    N_x, N_y); not found where a graph that could be the nearer is out of reach (left to
+    the pieces).
+
+    Each graph lies over its own chord, so (x, y) is at least ``past`` from the first
+    (how far its projection on the first chord lies beyond that chord's end) and at least
+    ``behind`` from the second (how far before the second chord's start): the graph on the
+    point's side is measured first, and the other only where it could be strictly nearer
+    (every sample but those near the joint skips it)."""
+    jx, jy = row[_J_X], row[_J_Y]
+    past = (x - px) * row[_G_UX] + (y - py) * row[_G_UY] - row[_G_C]
+    behind = -((x - jx) * row[_B2 + _G_UX] + (y - jy) * row[_B2 + _G_UY])
+    if past > behind:  # the second graph's side
+        found2, e2, nx2, ny2 = _graph_deviation(row, _B2, jx, jy, x, y)
+        if not found2 or abs(e2) <= past:
+            return found2, e2, nx2, ny2
+        found, e, nx, ny = _graph_deviation(row, 0, px, py, x, y)
+    else:
+        found, e, nx, ny = _graph_deviation(row, 0, px, py, x, y)
+        if not found or abs(e) <= behind:
+            return found, e, nx, ny
+        found2, e2, nx2, ny2 = _graph_deviation(row, _B2, jx, jy, x, y)
+    if not (found and found2):
         return False, e, nx, ny
     if abs(e2) < abs(e):
         return True, e2, nx2, ny2
@@ -1241,12 +1287,15 @@ def _minimax(e, g, width):
 
 
 @njit(cache=True)
-def _polish(alpha, width, limit, max_xy, px, py, qx, qy, lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus, e, g, e_trial, g_trial):
+def _polish(alpha, s_alpha, width, limit, max_xy, px, py, qx, qy, lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus, e, g, e_trial, g_trial):
     """Minimax steps on the linearised deviations at ``taus`` from ``alpha``, in a trust
     region ``width`` that shrinks when a step does not lower the sampled error, until the
     linear model promises less than POLISH_GAIN of it → (α, sampled error); e, g, e_trial,
-    g_trial: work arrays (len(taus),); e ends holding the deviations at the α returned."""
-    s_alpha = _interval_deviations(px, py, qx, qy, alpha, lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus, e, g)
+    g_trial: work arrays (len(taus) + JOINT_TERMS,); e and g end holding the deviations at
+    the α returned. s_alpha ≥ 0: e and g already hold them at ``alpha`` (s_alpha their
+    largest |e|), else they are computed."""
+    if s_alpha < 0.0:
+        s_alpha = _interval_deviations(px, py, qx, qy, alpha, lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus, e, g)
     swapped = False
     for _ in range(POLISH_STEPS):
         if s_alpha <= POLISH_FLOOR_MM:
@@ -1276,22 +1325,45 @@ def _polish(alpha, width, limit, max_xy, px, py, qx, qy, lo, hi, coeffs, d1, d2,
             width = 0.5 * abs(trial - alpha)
         if width <= 1e-15 * max(abs(alpha), 1e-300):
             break
-    if swapped:  # the caller's e is this e_trial
-        e_trial[:] = e
+    if swapped:  # the caller's e and g are this e_trial and g_trial
+        for l in range(len(e)):
+            e_trial[l], g_trial[l] = e[l], g[l]
     return alpha, s_alpha
 
 
 @njit(cache=True)
-def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs, score_taus,
-           coarse_taus, taus, limit, max_xy, steps, out_alpha, out_error):
+def _interleaved(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus_even, e_odd, g_odd, n_odd,
+                 e_even, g_even, e, g):
+    """``_interval_deviations`` at times t_0 < t_1 < … whose odd ones (t_1, t_3, …: n_odd of
+    them) are known at the same increment (e_odd, g_odd): the even ones (``taus_even``) are
+    computed into the work arrays e_even, g_even (at least n_even + JOINT_TERMS long), and
+    both merged into e, g with the joint terms → max |e|."""
+    n_even = len(taus_even)
+    worst = _interval_deviations(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus_even, e_even, g_even)
+    for l in range(n_even):
+        e[2 * l], g[2 * l] = e_even[l], g_even[l]
+    for l in range(n_odd):
+        e[2 * l + 1], g[2 * l + 1] = e_odd[l], g_odd[l]
+        worst = max(worst, abs(e_odd[l]))
+    n = n_even + n_odd
+    for t in range(JOINT_TERMS):  # the joint terms
+        e[n + t], g[n + t] = e_even[n_even + t], g_even[n_even + t]
+    return worst
+
+
+@njit(cache=True)
+def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs, taus,
+           limit, max_xy, steps, out_alpha, out_error):
     """Min-error table increment of every interval, |α| ≤ limit, gantry move ≤ max_xy.
 
     1. bracket: the sign changes (and touching minima) of the bracketing model on a
        multi-scale scan mark the basins; each root is refined by regula falsi;
     2. score the roots and the cartesian (0) and polar (−Δθ) candidates by the normal
-       deviations at ``score_taus``;
-    3. polish the best POLISHED (``_polish``) on the deviations at ``coarse_taus``, then the
-       better of them on those at ``taus`` (and across a joint on CORNER_TAUS);
+       deviations at every fourth of the sample times ``taus`` (τ₄, τ₈, …);
+    3. polish the best POLISHED (``_polish``) on the deviations at every second (τ₂, τ₄,
+       …), then the better of them on those at ``taus`` (and across a joint on
+       CORNER_TAUS); each level starts from the deviations the one before left at its
+       times, and computes only the others;
     4. the exact error of the winner; a fixed machine whose sampled error (≈ a lower bound
        of its exact error) does not exceed it is evaluated exactly and kept if better, so no
        interval is worse than the cartesian or polar machine.
@@ -1299,16 +1371,21 @@ def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desi
     """
     m = len(grid) - 1
     actual = np.empty((m + 1, 2))
-    values = np.empty(m + 1)
-    k = JOINT_TERMS
+    values, times = np.empty(m + 1), np.empty(m + 1)
+    nj = JOINT_TERMS
+    # the sample times of the three levels, and of what each adds to the one before
+    coarse_taus, fine_rest = np.ascontiguousarray(taus[1::2]), np.ascontiguousarray(taus[0::2])
+    score_taus, coarse_rest = np.ascontiguousarray(coarse_taus[1::2]), np.ascontiguousarray(coarse_taus[0::2])
     corner_taus = np.linspace(0.0, 1.0, CORNER_TAUS + 2)[1:-1]
-    e_corner, g_corner = np.empty(CORNER_TAUS + k), np.empty(CORNER_TAUS + k)
-    e_corner_trial, g_corner_trial = np.empty(CORNER_TAUS + k), np.empty(CORNER_TAUS + k)
-    e, g = np.empty(len(taus) + k), np.empty(len(taus) + k)
-    e_score, g_score = np.empty(len(score_taus) + k), np.empty(len(score_taus) + k)
-    e_trial, g_trial = np.empty(len(taus) + k), np.empty(len(taus) + k)
-    e_coarse, g_coarse = np.empty(len(coarse_taus) + k), np.empty(len(coarse_taus) + k)
-    e_coarse_trial, g_coarse_trial = np.empty(len(coarse_taus) + k), np.empty(len(coarse_taus) + k)
+    e_corner, g_corner = np.empty(CORNER_TAUS + nj), np.empty(CORNER_TAUS + nj)
+    e_corner_trial, g_corner_trial = np.empty(CORNER_TAUS + nj), np.empty(CORNER_TAUS + nj)
+    e, g = np.empty(len(taus) + nj), np.empty(len(taus) + nj)
+    e_trial, g_trial = np.empty(len(taus) + nj), np.empty(len(taus) + nj)
+    e_rest, g_rest = np.empty(len(fine_rest) + nj), np.empty(len(fine_rest) + nj)
+    e_score, g_score = np.empty((MAX_CANDIDATES, len(score_taus) + nj)), np.empty((MAX_CANDIDATES, len(score_taus) + nj))
+    e_coarse, g_coarse = np.empty(len(coarse_taus) + nj), np.empty(len(coarse_taus) + nj)
+    e_coarse_trial, g_coarse_trial = np.empty(len(coarse_taus) + nj), np.empty(len(coarse_taus) + nj)
+    e_best, g_best = np.empty(len(coarse_taus) + nj), np.empty(len(coarse_taus) + nj)  # at best_alpha
     g_scan = SCAN_LINEAR + 2 * SCAN_LOG + 2
     scan = np.empty(g_scan)
     h = np.empty(g_scan)
@@ -1392,7 +1469,8 @@ def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desi
         for c_i in range(count):
             if _xy_ok(px, py, qx, qy, cand[c_i], max_xy):
                 score[c_i] = _interval_deviations(
-                    px, py, qx, qy, cand[c_i], lo, hi, coeffs, d1, d2, degree, desired, grid, graphs[i], score_taus, e_score, g_score
+                    px, py, qx, qy, cand[c_i], lo, hi, coeffs, d1, d2, degree, desired, grid, graphs[i], score_taus,
+                    e_score[c_i], g_score[c_i],
                 )
             else:
                 score[c_i] = math.inf
@@ -1408,19 +1486,29 @@ def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desi
                 break
             alpha = cand[pick]
             score[pick] = math.inf  # taken
+            s_alpha = _interleaved(
+                px, py, qx, qy, alpha, lo, hi, coeffs, d1, d2, degree, desired, grid, graphs[i], coarse_rest,
+                e_score[pick], g_score[pick], len(score_taus), e_rest, g_rest, e_coarse, g_coarse,
+            )
             alpha, s_alpha = _polish(
-                alpha, 0.5 * max(abs(alpha), scale[i]), limit, max_xy, px, py, qx, qy, lo, hi,
+                alpha, s_alpha, 0.5 * max(abs(alpha), scale[i]), limit, max_xy, px, py, qx, qy, lo, hi,
                 coeffs, d1, d2, degree, desired, grid, graphs[i], coarse_taus, e_coarse, g_coarse, e_coarse_trial, g_coarse_trial,
             )
             if s_alpha < best_score:
                 best_alpha, best_score = alpha, s_alpha
+                for l in range(len(e_best)):
+                    e_best[l], g_best[l] = e_coarse[l], g_coarse[l]
             if best_score <= POLISH_FLOOR_MM:
                 break  # no other basin can do better than the floor
         fine = False  # e holds the deviations at best_alpha on the fine sample times
         if math.isfinite(best_score):  # the winner once more on the fine sample times
             fine = True
+            best_score = _interleaved(
+                px, py, qx, qy, best_alpha, lo, hi, coeffs, d1, d2, degree, desired, grid, graphs[i], fine_rest,
+                e_best, g_best, len(coarse_taus), e_rest, g_rest, e, g,
+            )
             best_alpha, best_score = _polish(
-                best_alpha, FINE_WIDTH * max(abs(best_alpha), scale[i]), limit, max_xy, px, py, qx, qy, lo, hi,
+                best_alpha, best_score, FINE_WIDTH * max(abs(best_alpha), scale[i]), limit, max_xy, px, py, qx, qy, lo, hi,
                 coeffs, d1, d2, degree, desired, grid, graphs[i], taus, e, g, e_trial, g_trial,
             )
             if graphs[i, _G_TURN] > CORNER_TURN:
@@ -1428,22 +1516,22 @@ def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desi
                 # across a joint the exact error has a kink in α that falls between the
                 # fine sample times: once more on CORNER_TAUS of them, in a tenth of the region
                 best_alpha, best_score = _polish(
-                    best_alpha, 0.1 * FINE_WIDTH * max(abs(best_alpha), scale[i]), limit, max_xy, px, py, qx, qy, lo, hi,
+                    best_alpha, -1.0, 0.1 * FINE_WIDTH * max(abs(best_alpha), scale[i]), limit, max_xy, px, py, qx, qy, lo, hi,
                     coeffs, d1, d2, degree, desired, grid, graphs[i], corner_taus, e_corner, g_corner, e_corner_trial, g_corner_trial,
                 )
         # 4. exact error of the winner against the fixed machines
         if not math.isfinite(best_score):  # nothing feasible: keep the table still
             out_alpha[i] = 0.0
-            out_error[i] = _interval_error(px, py, qx, qy, 0.0, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs[i], steps, False, actual, values)
+            out_error[i] = _interval_error(px, py, qx, qy, 0.0, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs[i], steps, False, actual, values, times)
             continue
         error = -1.0
         if fine and len(taus) == m - 1:
             error = _error_from_samples(px, py, qx, qy, best_alpha, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs[i], steps, actual, values, e)
         if error < 0.0:
-            error = _interval_error(px, py, qx, qy, best_alpha, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs[i], steps, False, actual, values)
+            error = _interval_error(px, py, qx, qy, best_alpha, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs[i], steps, False, actual, values, times)
         for fixed, s_fixed in ((0.0, score_zero), (polar, score_polar)):
             if fixed != best_alpha and s_fixed <= error * (1.0 + 1e-9) + 1e-15:
-                fixed_error = _interval_error(px, py, qx, qy, fixed, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs[i], steps, False, actual, values)
+                fixed_error = _interval_error(px, py, qx, qy, fixed, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs[i], steps, False, actual, values, times)
                 if fixed_error < error:
                     best_alpha, error = fixed, fixed_error
         out_alpha[i], out_error[i] = best_alpha, error

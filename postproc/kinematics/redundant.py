@@ -36,11 +36,9 @@ OBJECTIVES = ("min-error", "tolerance")
 #: limit: beyond half a turn the path only loops around the centre, and the multi-scale
 #: scan, which spans decades below the limit, must reach the useful increments.
 UNLIMITED_ALPHA_RAD = math.pi
-#: The search scores its candidates on the deviations at every SCORE_STRIDE-th interior
-#: sample time, polishes them on every COARSE_STRIDE-th and the winner on every one (the
-#: ends have none).
+#: The coupling scores its candidates on the deviations at every SCORE_STRIDE-th interior
+#: sample time (the ends have none), as the search does its first ones.
 SCORE_STRIDE = 4
-COARSE_STRIDE = 2
 #: Intervals searched at once (memory grows with block × candidates × samples).
 CHUNK_INTERVALS = 20000
 #: Relative slack of the C-acceleration step |α_{k+1} − α_k| ≤ a_max·T²: enough for the grid's
@@ -181,8 +179,7 @@ def _search(evaluator: ChordEvaluator, limit: float, max_xy_step_mm: float | Non
     _kernels.search(
         evaluator.start_points, evaluator.end_points, point, tangent, kappa, _natural_scale(evaluator, kappa), evaluator._first,
         pc.coeffs, pc.d1, pc.d2, pc.degree, evaluator._desired, pc.speed, evaluator.grid, evaluator.graphs,
-        _interior(evaluator.grid, SCORE_STRIDE), _interior(evaluator.grid, COARSE_STRIDE), _interior(evaluator.grid, 1),
-        float(limit),
+        _interior(evaluator.grid, 1), float(limit),
         _xy_limit(max_xy_step_mm), evaluator.refine_steps, alpha, error,
     )
     return alpha, error
