@@ -33,6 +33,12 @@ import math
 import numpy as np
 from numba import njit
 
+#: The kernels that allocate nothing are compiled without numba's runtime (NRT): with it,
+#: every call that passes arrays pays atomic reference counts on them, measured at ~90 of
+#: the ~150 ns a call of ``_interval_deviations`` on one sample time took. The entry
+#: points, which allocate their work arrays, keep it.
+_bare = njit(cache=True, _nrt=False)
+
 #: Newton iterations of one projection, and the step (curve fraction) that counts as converged.
 PROJECTION_STEPS = 6
 PROJECTION_CONVERGED = 1e-10
@@ -58,13 +64,13 @@ _GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
 _FORWARD, _BACKWARD, _GRAPH_FORWARD, _GRAPH_BACKWARD, _ANALYTIC_FORWARD, _ANALYTIC_BACKWARD, _GRAPHS_BACKWARD = 0, 1, 2, 3, 4, 5, 6
 
 
-@njit(cache=True)
+@_bare
 def _norm(x, y):
     """|(x, y)| (coordinates are mm of a part: no overflow, so no need for hypot's care)."""
     return math.sqrt(x * x + y * y)
 
 
-@njit(cache=True)
+@_bare
 def _path(px, py, dx, dy, alpha, t):
     """A(t) and its first two t-derivatives."""
     wx, wy = px + t * dx, py + t * dy
@@ -76,7 +82,7 @@ def _path(px, py, dx, dy, alpha, t):
     return (c * wx + s * wy, -s * wx + c * wy, c * ux + s * uy, -s * ux + c * uy, c * vx + s * vy, -s * vx + c * vy)
 
 
-@njit(cache=True)
+@_bare
 def _path_point(px, py, dx, dy, alpha, t):
     wx, wy = px + t * dx, py + t * dy
     if alpha == 0.0:
@@ -85,7 +91,7 @@ def _path_point(px, py, dx, dy, alpha, t):
     return c * wx + s * wy, -s * wx + c * wy
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, _nrt=False, inline="always")
 def _clenshaw(c, j, deg, x):
     bx1 = by1 = bx2 = by2 = 0.0
     for k in range(deg, 0, -1):
@@ -95,7 +101,7 @@ def _clenshaw(c, j, deg, x):
     return c[j, 0, 0] + x * bx1 - bx2, c[j, 0, 1] + x * by1 - by2
 
 
-@njit(cache=True)
+@_bare
 def _piece(coeffs, d1, d2, degree, j, sigma):
     """Desired piece j at σ and its first two σ-derivatives."""
     x = 2.0 * sigma - 1.0
@@ -122,12 +128,12 @@ def _piece(coeffs, d1, d2, degree, j, sigma):
     return ax, ay, 2.0 * bx, 2.0 * by, 4.0 * cx, 4.0 * cy
 
 
-@njit(cache=True)
+@_bare
 def _piece_point(coeffs, degree, j, sigma):
     return _clenshaw(coeffs, j, degree[j], 2.0 * sigma - 1.0)
 
 
-@njit(cache=True)
+@_bare
 def _newton(t, ex, ey, t1x, t1y, t2x, t2y):
     """One safeguarded Newton step on g(t) = (C(t) − x)·C'(t), clipped to [0, 1]."""
     g = ex * t1x + ey * t1y
@@ -145,7 +151,7 @@ def _newton(t, ex, ey, t1x, t1y, t2x, t2y):
 _PATH, _PIECE = 0, 1
 
 
-@njit(cache=True)
+@_bare
 def _curve(kind, t, px, py, dx, dy, alpha, coeffs, d1, d2, degree, j):
     """The path A(t) (``_PATH``) or desired piece j at σ = t (``_PIECE``), with its first two
     derivatives."""
@@ -154,7 +160,7 @@ def _curve(kind, t, px, py, dx, dy, alpha, coeffs, d1, d2, degree, j):
     return _piece(coeffs, d1, d2, degree, j, t)
 
 
-@njit(cache=True)
+@_bare
 def _curve_gap(kind, t, x, y, px, py, dx, dy, alpha, coeffs, degree, j):
     """|curve(t) − (x, y)|."""
     if kind == _PATH:
@@ -164,7 +170,7 @@ def _curve_gap(kind, t, x, y, px, py, dx, dy, alpha, coeffs, degree, j):
     return _norm(cx - x, cy - y)
 
 
-@njit(cache=True)
+@_bare
 def _distance(x, y, t, typical, kind, px, py, dx, dy, alpha, coeffs, d1, d2, degree, j):
     """Distance from (x, y) to the path or piece ``kind`` by safeguarded Newton from t; where
     it does not converge (still moving, or parked where the derivative nearly vanishes:
@@ -203,7 +209,7 @@ def _distance(x, y, t, typical, kind, px, py, dx, dy, alpha, coeffs, d1, d2, deg
     return best
 
 
-@njit(cache=True)
+@_bare
 def _nearest(x, y, pts, grid):
     """Start of a projection of (x, y) on a curve sampled as pts (m + 1, 2) at ``grid``:
     the nearest sample, moved to the foot point on the nearer of the two polygon edges at
@@ -230,7 +236,7 @@ def _nearest(x, y, pts, grid):
     return guess
 
 
-@njit(cache=True)
+@_bare
 def _value(mode, u, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph):
     """Forward: distance from desired piece j at σ = u (on the graph: at x = u·c) to the
     path; backward: distance from A(τ = u) to the nearest of pieces lo … hi − 1 (to the
@@ -254,7 +260,7 @@ def _value(mode, u, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, de
     return best
 
 
-@njit(cache=True)
+@_bare
 def _graph_point(graph, px, py, u):
     """The graph's point at x = u·c, table coordinates."""
     c, ux, uy = graph[_G_C], graph[_G_UX], graph[_G_UY]
@@ -263,7 +269,7 @@ def _graph_point(graph, px, py, u):
     return px + x * ux - g * uy, py + x * uy + g * ux
 
 
-@njit(cache=True)
+@_bare
 def _backward_distance(mode, graph, px, py, dx, dy, alpha, u):
     """dist(A(u), desired piece) on the closed form or the graph (the hot cases of
     ``_value``, without its call); −1 for any other mode or a foot out of reach."""
@@ -285,14 +291,14 @@ def _backward_distance(mode, graph, px, py, dx, dy, alpha, u):
     return -1.0
 
 
-@njit(cache=True)
+@_bare
 def _refine(values, steps, mode, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph):
     """Max over [0, 1] from samples ``values`` at ``grid``: the two largest sampled local
     maxima refined by successive parabolic interpolation inside their bracket."""
     return _refine_at(values, grid, steps, mode, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph)
 
 
-@njit(cache=True)
+@_bare
 def _refine_at(values, times, steps, mode, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph):
     """``_refine`` of samples at ``times`` (increasing, any spacing; ``grid`` stays the
     pieces' sample grid, which ``_value`` needs)."""
@@ -344,7 +350,7 @@ def _refine_at(values, times, steps, mode, j, lo, hi, px, py, dx, dy, alpha, act
     return best
 
 
-@njit(cache=True)
+@_bare
 def _interval_error(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graph, steps, both, actual, values, times):
     """Chord error (Hausdorff distance) of one interval at increment a; pieces lo … hi − 1,
     ``graph`` the interval's row (a series graph or a closed form, used where valid);
@@ -405,7 +411,7 @@ def _interval_error(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, 
     return max(fwd, bwd)
 
 
-@njit(cache=True)
+@_bare
 def _joint_tangent(row):
     """The desired path's unit tangent at the joint of a LOCAL_PAIR or LOCAL_GRAPHS row
     (the first piece's, at its end)."""
@@ -424,7 +430,7 @@ def _joint_tangent(row):
     return (ux - slope * uy) / norm, (uy + slope * ux) / norm
 
 
-@njit(cache=True)
+@_bare
 def _joint_backward(px, py, qx, qy, dx, dy, a, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graph, steps, actual, values, times):
     """The actual→desired distance of a certified interval across a joint (the Hausdorff
     distance, ``_joint_certified``), sampled and refined on each side of τ*, the path time
@@ -458,7 +464,7 @@ def _joint_backward(px, py, qx, qy, dx, dy, a, lo, hi, coeffs, d1, d2, degree, d
     return best
 
 
-@njit(cache=True)
+@_bare
 def _error_from_samples(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graph, steps, actual, values, samples):
     """``_interval_error`` at increment a where the signed distances of A(τ) from the desired
     piece at the interior grid times are known (``samples``: ``_interval_deviations`` at
@@ -500,7 +506,7 @@ def errors(p, q, alpha, first, coeffs, d1, d2, degree, desired, piece_speed, gri
         )
 
 
-@njit(cache=True)
+@_bare
 def _deviation(x, y, lo, hi, coeffs, d1, d2, degree, desired, grid):
     """Signed normal deviation of (x, y) from the nearest of pieces lo … hi − 1 (its foot
     point by Newton from the nearest sample) and that piece's unit normal there (at an end
@@ -592,13 +598,13 @@ UNIQUE_ARC = 0.5
 CORNER_TURN = 1e-7
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, _nrt=False, inline="always")
 def _closed_row(kind):
     """The row holds closed-form pieces (LINE, ARC or PAIR)."""
     return LOCAL_LINE <= kind <= LOCAL_PAIR
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, _nrt=False, inline="always")
 def _series(row, offset, deg, t):
     b1 = b2 = 0.0
     for k in range(deg, 0, -1):
@@ -607,7 +613,7 @@ def _series(row, offset, deg, t):
     return row[offset] + t * b1 - b2
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, _nrt=False, inline="always")
 def _series3(row, offset, stride, deg, t):
     """``_series`` of the three series at offset, offset + stride, offset + 2·stride (the
     same operations, so the same bits), in one loop: their recurrences overlap."""
@@ -622,7 +628,7 @@ def _series3(row, offset, stride, deg, t):
             row[offset + 2 * stride] + t * c1 - c2)
 
 
-@njit(cache=True)
+@_bare
 def piece_frames(coeffs, d1, d2, piece, sigma, out):
     """Point, unit tangent and signed curvature of pieces ``piece`` (n,) at σ = ``sigma``
     (n,) into out (n, 5): x, y, tx, ty, κ (``postproc.chord.ChordEvaluator.middle_frame``);
@@ -678,7 +684,7 @@ def spline_points(knots, coefs, knot_start, coef_start, count, degree, segment, 
             out[i, k, 1] = work[p, 1] / work[p, 2]
 
 
-@njit(cache=True)
+@_bare
 def truncated_degrees(coeffs, out):
     """Per piece (coeffs (P, D + 1, 2)), the least degree ≥ 1 whose tail beyond it,
     Σ_{k>deg} |c_k|, is at most 2⁻⁴⁶ (|c_0| + |c_1|), into out (P,) (``postproc.chord``)."""
@@ -695,7 +701,7 @@ def truncated_degrees(coeffs, out):
         out[j] = max(deg, 1)
 
 
-@njit(cache=True)
+@_bare
 def _build_graph(px, py, qx, qy, j, coeffs, d1, degree, nodes, from_values, values, row, o):
     """Piece j as a series graph over the chord from (px, py) to (qx, qy), into the block
     of ``row`` from column o (the LOCAL_GRAPH layout, kind slot untouched) → whether it is
@@ -787,7 +793,7 @@ def build_graphs(p, q, first, coeffs, d1, d2, degree, nodes, from_values, out):
                 row[:] = 0.0
 
 
-@njit(cache=True)
+@_bare
 def _graph_foot(row, o, xi, eta):
     """Foot point of chord-frame (xi, eta) on the graph → (ok, x, G, G').
 
@@ -818,7 +824,7 @@ def _graph_foot(row, o, xi, eta):
     return False, x, g, g1
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, _nrt=False, inline="always")
 def _graph_deviation(row, o, sx, sy, x, y):
     """Signed normal deviation of (x, y) from the graph block of ``row`` at column o, over
     the chord from (sx, sy), and the graph's normal there, table coordinates → (found, e,
@@ -838,7 +844,7 @@ def _graph_deviation(row, o, sx, sy, x, y):
     return True, e, ncx * ux - ncy * uy, ncx * uy + ncy * ux
 
 
-@njit(cache=True)
+@_bare
 def _graphs_deviation(row, px, py, x, y):
     """``_graph_deviation`` on the nearer of a LOCAL_GRAPHS row's two graphs → (found, e,
     N_x, N_y); not found where a graph that could be the nearer is out of reach (left to
@@ -869,7 +875,7 @@ def _graphs_deviation(row, px, py, x, y):
     return True, e, nx, ny
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, _nrt=False, inline="always")
 def _closed_piece(row, o, x, y):
     """Distance from (x, y) to the line or arc piece at row[o:], the signed normal deviation
     (x − foot)·N and N, the piece's left normal at the foot point (the radial or
@@ -898,7 +904,7 @@ def _closed_piece(row, o, x, y):
     return _beyond_end(x - fx, y - fy, -sense * rx / rho, -sense * ry / rho)
 
 
-@njit(cache=True)
+@_bare
 def _beyond_end(ex, ey, nx, ny):
     """A point whose foot is a piece's end, offset (ex, ey) from it, N the normal there →
     (distance, e, n): e is the distance signed as the offset's side of N, and n its
@@ -910,7 +916,7 @@ def _beyond_end(ex, ey, nx, ny):
     return dist, side * dist, side * ex / dist, side * ey / dist
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, _nrt=False, inline="always")
 def _analytic(row, x, y):
     """``_closed_piece`` of a closed-form row: of its piece, or of the nearer of its two
     (points equidistant from both take the mean deviation and normal, as ``_deviation``)."""
@@ -925,7 +931,7 @@ def _analytic(row, x, y):
     return dist, e, nx, ny
 
 
-@njit(cache=True)
+@_bare
 def _closed_point(row, o, u):
     """The point at fraction u of the arc length of the piece at row[o:]."""
     ax, ay, bx, by = row[o + _AX], row[o + _AY], row[o + _BX], row[o + _BY]
@@ -938,7 +944,7 @@ def _closed_point(row, o, u):
     return ox + rho * math.cos(angle), oy + rho * math.sin(angle)
 
 
-@njit(cache=True)
+@_bare
 def chord_offset_bound(px, py, qx, qy, a):
     """B ≥ max over τ of |A(τ) − L(τ)|, the path cut's distance from the chord's point at
     the same time (``_unique_foot`` derives it)."""
@@ -947,7 +953,7 @@ def chord_offset_bound(px, py, qx, qy, a):
     return min(0.25 * a * size, a * _norm(qx - px, qy - py) / 4.0 + a * a * size * (2.0 / 27.0) + a * a * a * size * (9.0 / 512.0))
 
 
-@njit(cache=True)
+@_bare
 def _unique_foot(row, px, py, qx, qy, a):
     """Whether every point of the path cut at increment a has one nearest point on the
     interval's desired piece, varying continuously (proved from a bound, not sampled).
@@ -986,7 +992,7 @@ def _unique_foot(row, px, py, qx, qy, a):
 JOINT_SLOPE_ANGLE = 1.0
 
 
-@njit(cache=True)
+@_bare
 def _joint_point(row):
     """The joint of a LOCAL_PAIR or LOCAL_GRAPHS row (table coordinates)."""
     if row[_G_OK] == LOCAL_PAIR:
@@ -994,7 +1000,7 @@ def _joint_point(row):
     return row[_J_X], row[_J_Y]
 
 
-@njit(cache=True)
+@_bare
 def _joint_certified(row, px, py, qx, qy, bound):
     """``_unique_foot`` of an interval across one joint (a LOCAL_PAIR or LOCAL_GRAPHS row),
     B = ``bound``. In the frame of the chord p → q (length c), the desired path is a graph
@@ -1068,7 +1074,7 @@ def _joint_certified(row, px, py, qx, qy, bound):
 JOINT_TERMS = 2
 
 
-@njit(cache=True)
+@_bare
 def _path_foot(x, y, px, py, qx, qy, dx, dy, alpha):
     """Nearest point of the path A on [0, 1] to (x, y) by safeguarded Newton from the foot
     on the chord p q → (distance, τ, A(τ)); the path stays near its chord, so that start
@@ -1087,7 +1093,7 @@ def _path_foot(x, y, px, py, qx, qy, dx, dy, alpha):
     return _norm(x - fx, y - fy), t, fx, fy
 
 
-@njit(cache=True)
+@_bare
 def _interval_deviations(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus, signed, gradient):
     """Signed deviations of A(τ) at ``taus`` and their α-derivatives (one interval) into
     signed, gradient (len(taus) + JOINT_TERMS,): after the taus' come the distances of the
@@ -1135,7 +1141,7 @@ def _interval_deviations(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desi
     return worst
 
 
-@njit(cache=True)
+@_bare
 def _joint_terms(px, py, qx, qy, dx, dy, a, lo, hi, desired, graph, signed, gradient, n_tau):
     """Each joint vertex's distance to the path and its α-derivative (the foot is
     stationary) into signed, gradient from n_tau on: where the desired path has a corner,
@@ -1160,7 +1166,7 @@ def _joint_terms(px, py, qx, qy, dx, dy, a, lo, hi, desired, graph, signed, grad
 
 #: The same, inlined into the polishing loop (numba's IR inlining costs compile time, so
 #: only where it is called most).
-_interval_deviations_inline = njit(cache=True, inline="always")(_interval_deviations.py_func)
+_interval_deviations_inline = njit(cache=True, _nrt=False, inline="always")(_interval_deviations.py_func)
 
 
 @njit(cache=True)
@@ -1214,14 +1220,14 @@ FINE_WIDTH = 0.1
 MAX_CANDIDATES = 24
 
 
-@njit(cache=True)
+@_bare
 def _model(px, py, qx, qy, mx, my, tx, ty, kappa, a):
     """Bracketing model: offset of A(½; a) from the desired curve's osculating parabola at
     the interval's middle, η − κξ²/2 in the (tangent, normal) frame there (mm)."""
     return _model_at(px, py, qx, qy, mx, my, tx, ty, kappa, math.cos(0.5 * a), math.sin(0.5 * a))
 
 
-@njit(cache=True)
+@_bare
 def _model_at(px, py, qx, qy, mx, my, tx, ty, kappa, c2, s2):
     """``_model`` given cos(a/2), sin(a/2)."""
     c, s = c2 * c2 - s2 * s2, 2.0 * s2 * c2
@@ -1232,7 +1238,7 @@ def _model_at(px, py, qx, qy, mx, my, tx, ty, kappa, c2, s2):
     return eta - 0.5 * kappa * xi * xi
 
 
-@njit(cache=True)
+@_bare
 def _xy_ok(px, py, qx, qy, a, max_xy):
     if not math.isfinite(max_xy):
         return True
@@ -1240,7 +1246,7 @@ def _xy_ok(px, py, qx, qy, a, max_xy):
     return _norm(c * qx - s * qy - px, s * qx + c * qy - py) <= max_xy * (1.0 + 1e-12)
 
 
-@njit(cache=True)
+@_bare
 def _active(e, g, delta):
     """The signed line s·(e_l + g_l δ) that attains F(δ) = max_l |e_l + g_l δ| → (F, a, b):
     F(δ) = a + b δ near δ."""
@@ -1254,7 +1260,7 @@ def _active(e, g, delta):
     return best, a, b
 
 
-@njit(cache=True)
+@_bare
 def _minimax(e, g, width):
     """argmin over |δ| ≤ width of F(δ) = max_l |e_l + g_l δ|, exactly: F is convex and
     piecewise linear, so the crossing of the lines active at the two ends of a bracket
@@ -1286,7 +1292,7 @@ def _minimax(e, g, width):
     return best
 
 
-@njit(cache=True)
+@_bare
 def _polish(alpha, s_alpha, width, limit, max_xy, px, py, qx, qy, lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus, e, g, e_trial, g_trial):
     """Minimax steps on the linearised deviations at ``taus`` from ``alpha``, in a trust
     region ``width`` that shrinks when a step does not lower the sampled error, until the
@@ -1331,7 +1337,7 @@ def _polish(alpha, s_alpha, width, limit, max_xy, px, py, qx, qy, lo, hi, coeffs
     return alpha, s_alpha
 
 
-@njit(cache=True)
+@_bare
 def _interleaved(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus_even, e_odd, g_odd, n_odd,
                  e_even, g_even, e, g):
     """``_interval_deviations`` at times t_0 < t_1 < … whose odd ones (t_1, t_3, …: n_odd of
@@ -1539,7 +1545,7 @@ def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desi
 
 # -- C-acceleration coupling ------------------------------------------------------------
 
-@njit(cache=True)
+@_bare
 def _score(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus, max_xy, e, g):
     """The coupling's cost of increment a: max |normal deviation| at ``taus``; inf where the
     gantry's move breaks the XY limit (except a = 0, the table still, always allowed)."""
