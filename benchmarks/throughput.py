@@ -13,7 +13,8 @@ ratio measured in this run, with the error each method reaches.
 
     python benchmarks/throughput.py [--intervals 20000] [--baseline 100] [--end-to-end 100000]
 
-Kernels are compiled (numba) before timing, on small contours with every segment kind; the
+The process (and the end-to-end subprocesses) runs pinned to one CPU, as the targets are
+stated. Kernels are compiled (numba) before timing, on small contours with every segment kind; the
 first run after installing also prints the compile time. Chord-error and min-error stages
 take the best of 3 runs, each on an evaluator built from scratch (the machine is shared).
 """
@@ -32,7 +33,11 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
+# one core, as the targets are stated: pinned before numpy loads, so its BLAS threads see one
+if hasattr(os, "sched_setaffinity"):
+    os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
+
+import numpy as np  # noqa: E402
 from scipy.optimize import minimize_scalar
 
 import postproc
@@ -210,7 +215,8 @@ def warm_up() -> float:
 
 def main(intervals: int, baseline_count: int, end_to_end: int) -> None:
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=ROOT).stdout.strip()
-    print(f"postproc {postproc.__version__} @ {commit or '?'}, {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, numpy {np.__version__}")
+    pinned = f", pinned to CPU {min(os.sched_getaffinity(0))}" if hasattr(os, "sched_getaffinity") and len(os.sched_getaffinity(0)) == 1 else ""
+    print(f"postproc {postproc.__version__} @ {commit or '?'}, {platform.machine()}, {os.cpu_count()} cores{pinned}, Python {platform.python_version()}, numpy {np.__version__}")
     print(f"kernels compiled or loaded in {warm_up():.2f} s")
     table = Table()
     mixed = synthetic_contour(intervals)
