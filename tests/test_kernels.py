@@ -7,6 +7,7 @@
 * where the foot point is proved unique, the one directed distance computed is the
   Hausdorff distance of both;
 * the exact minimax step equals the minimum over every crossing of the lines;
+* the fused series sums are the separate ones, bit for bit;
 * the compiled coupling is the optimum of a brute-force dynamic programme in numpy;
 * the in-place unwrap of the polar angles is numpy's, bit for bit.
 """
@@ -189,6 +190,52 @@ def test_two_graph_rows_agree_with_the_pieces():
         (e1, g1), (e0, g0) = fast.deviations(alpha, 1), slow.deviations(alpha, 1)
         np.testing.assert_allclose(e1, e0, rtol=0, atol=1e-12)
         np.testing.assert_allclose(g1, g0, rtol=1e-9, atol=1e-12)
+
+
+def test_fused_series_are_the_separate_ones_bit_for_bit():
+    """The piece and the graph series are summed in one Clenshaw loop each (three series
+    whose recurrences overlap): the same bits as one loop per series, at every degree."""
+    ev = evaluator(CHAIN, step=0.3)
+    pc, k = ev.pieces, _kernels
+    rng = np.random.default_rng(3)
+    for j in range(len(pc.degree)):
+        for deg in range(0, 17):
+            degree = np.full(len(pc.degree), deg, dtype=np.int64)
+            for sigma in (0.0, 1.0, *rng.uniform(0.0, 1.0, 3)):
+                x = 2.0 * sigma - 1.0
+                a, b, c = (k._clenshaw(pc.coeffs, j, deg, x), k._clenshaw(pc.d1, j, max(deg - 1, 0), x),
+                           k._clenshaw(pc.d2, j, max(deg - 2, 0), x))
+                assert k._piece(pc.coeffs, pc.d1, pc.d2, degree, j, sigma) == (a[0], a[1], 2 * b[0], 2 * b[1], 4 * c[0], 4 * c[1])
+    rows = ev.graphs[ev.graphs[:, 0] == k.LOCAL_GRAPH]
+    assert len(rows)
+    for row in rows:
+        for deg in range(0, k.GRAPH_DEGREE + 1):
+            for t in (-1.0, 1.0, *rng.uniform(-1.0, 1.0, 3)):
+                separate = tuple(k._series(row, k._G0 + i * (k.GRAPH_DEGREE + 1), deg, t) for i in range(3))
+                assert k._series3(row, k._G0, k.GRAPH_DEGREE + 1, deg, t) == separate
+
+
+def test_two_graph_deviation_is_the_nearer_pieces():
+    """A two-graph row measures the graph on the point's side first and the other only where
+    it could be nearer: around every joint, at offsets up to 0.02 mm (where the nearer
+    piece is often the other side's), its deviation is the projection on the pieces'."""
+    n = 240
+    fast = ChordEvaluator(SMOOTH_JOINTS, np.linspace(0.0, SMOOTH_JOINTS.length, n + 1))
+    rows = np.flatnonzero(fast.graphs[:, 0] == _kernels.LOCAL_GRAPHS)
+    pc, k = fast.pieces, _kernels
+    checked = 0
+    for i in rows:
+        row, (px, py) = fast.graphs[i], fast.start_points[i]
+        jx, jy, ux, uy = row[k._J_X], row[k._J_Y], row[k._G_UX], row[k._G_UY]
+        reach = min(row[k._G_C], row[k._B2 + k._G_C])
+        for t, d in itertools.product(np.linspace(-0.5, 0.5, 41) * reach, (-0.02, -0.005, -1e-4, 1e-4, 0.005, 0.02)):
+            x, y = jx + t * ux - d * uy, jy + t * uy + d * ux
+            found, e, _, _ = k._graphs_deviation(row, px, py, x, y)
+            if found:
+                ref, _, _ = k._deviation(x, y, fast._first[i], fast._first[i + 1], pc.coeffs, pc.d1, pc.d2, pc.degree, fast._desired, fast.grid)
+                assert abs(e - ref) <= 1e-12, (i, t, d, e, ref)
+                checked += 1
+    assert checked >= 0.9 * len(rows) * 41 * 6
 
 
 def _noisy_lines_arcs(seed):
