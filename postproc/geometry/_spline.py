@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import GeometryError
-from ._curve import ArcLengthCurve
+from ._curve import _GL_NODES, _GL_WEIGHTS, _MAX_INVERSION_STEPS, INVERSION_TOLERANCE_MM, ArcLengthCurve
 
 __all__ = ["Spline"]
 
@@ -63,6 +63,8 @@ class Spline(ArcLengthCurve):
         from scipy.interpolate import BSpline  # lazy: keeps `postproc --help` fast
 
         self._bspline = BSpline(knots, coefficients, degree, extrapolate=False)
+        # homogeneous coefficients (x·w, y·w, w) for the compiled arc-length inversion
+        self._homogeneous = np.ascontiguousarray(coefficients if weights is not None else np.column_stack([points, np.ones(n)]))
         inner = knots[degree : n + 1]
         self._build_arc_length(inner)
 
@@ -96,6 +98,19 @@ class Spline(ArcLengthCurve):
             out.append(d1)
         if order >= 2:
             out.append((a[2] - 2.0 * d1 * w[1] - point * w[2]) / w[0])
+        return out
+
+    def _invert(self, s: np.ndarray) -> np.ndarray:
+        """``ArcLengthCurve._invert``, compiled (``postproc._kernels.spline_parameters``: the
+        same steps one arc length at a time, with de Boor's speed): ~5× faster, and
+        independent of how the arc lengths are batched."""
+        from .. import _kernels  # lazy: numba loads when a spline is first sampled
+
+        out = np.empty(s.size)
+        _kernels.spline_parameters(
+            self.knots, self._homogeneous, self.degree, self._u_breaks, self._s_breaks, self._du_ds_breaks,
+            _GL_NODES, _GL_WEIGHTS, INVERSION_TOLERANCE_MM, _MAX_INVERSION_STEPS, np.ascontiguousarray(s, dtype=np.float64), out,
+        )
         return out
 
     def _analytic_breaks(self) -> np.ndarray:

@@ -197,6 +197,30 @@ def test_remembered_inversions_are_the_same_bits(monkeypatch):
     assert curve._inverse_memory[0].size == 50
 
 
+@pytest.mark.parametrize("degree, knots, rational", [
+    (3, [0, 0, 0, 0, 0.2, 0.5, 0.5, 1, 1, 1, 1], False),
+    (3, [0, 0, 0, 0, 0.2, 0.5, 0.5, 1, 1, 1, 1], True),
+    (1, [0, 0, 0.1, 0.3, 0.3, 0.3, 0.9, 1], False),
+    (5, [0] * 6 + [0.5, 0.7] + [1] * 6, True),
+    (2, [0, 0.1, 0.2, 0.35, 0.5, 0.6, 0.8, 0.9, 1.0, 1.1], False),  # unclamped
+], ids=["cubic", "cubic NURBS", "linear, triple knot", "quintic NURBS", "unclamped quadratic"])
+def test_compiled_spline_inversion_is_the_numpy_one(degree, knots, rational):
+    """A spline's arc-length inversion is compiled (de Boor's speed, one arc length at a
+    time); the numpy algorithm on scipy's BSpline, which every other curve uses, is the
+    reference: the same u to rounding, S(u) − s within the inversion tolerance, at the
+    ends, at the knots and between."""
+    from postproc.geometry._curve import INVERSION_TOLERANCE_MM, ArcLengthCurve
+
+    rng = np.random.default_rng(degree)
+    n = len(knots) - degree - 1
+    spline = Spline(rng.uniform(0.0, 3.0, (n, 2)), knots, degree, rng.uniform(0.5, 2.0, n) if rational else None)
+    s = np.concatenate([[0.0, spline.length], spline._s_breaks[1:-1], rng.uniform(0.0, spline.length, 400)])
+    u = spline._invert(s)
+    np.testing.assert_allclose(u, ArcLengthCurve._invert(spline, s), rtol=0, atol=1e-14)
+    np.testing.assert_allclose(spline.arc_length_at(u), s, rtol=0, atol=1.5 * INVERSION_TOLERANCE_MM)
+    assert np.array_equal(spline._invert(s[::-1]), u[::-1])  # each arc length on its own
+
+
 def test_end_tangents_are_the_control_legs_and_the_arc_tangents():
     """A clamped B-spline, rational or not, leaves along P1 − P0 and arrives along
     Pn − Pn−1; an arc's end tangents are perpendicular to its radii (Contour.end_tangents)."""
