@@ -528,8 +528,8 @@ def machine_cases() -> None:
     for field, good_value in (("max_velocity_mm_s", "300"), ("max_acceleration_mm_s2", "9810")):
         for value, got in (("-300", "-300"), ("0", "0"), ("-.inf", "-inf"), (".inf", "inf"), (".nan", "nan"),
                            ("1e400", "'1e400'")):
-            bad(MACHINE.replace(f"X: {{travel_mm: [-25, 25], max_velocity_mm_s: 300, max_acceleration_mm_s2: 9810}}",
-                                f"X: {{travel_mm: [-25, 25], max_velocity_mm_s: 300, max_acceleration_mm_s2: 9810}}"
+            bad(MACHINE.replace("X: {travel_mm: [-25, 25], max_velocity_mm_s: 300, max_acceleration_mm_s2: 9810}",
+                                "X: {travel_mm: [-25, 25], max_velocity_mm_s: 300, max_acceleration_mm_s2: 9810}"
                                 .replace(f"{field}: {good_value}", f"{field}: {value}")),
                 9, rf"^axes\.X\.{field}: must be a finite number > 0; got {got}$")
     bad(replace("sampling_period_ms", "-5"), 3, r"^sampling_period_ms: must be a finite number > 0; got -5$")

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import math
 import random
-import re
 import shutil
 import subprocess
 import warnings
@@ -17,7 +16,6 @@ from pathlib import Path
 import ezdxf
 import numpy as np
 import pytest
-from ezdxf.math import BSpline
 from scipy.special import ellipe, ellipeinc
 
 from postproc.errors import ReaderError

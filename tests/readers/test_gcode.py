@@ -10,7 +10,6 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from scipy.interpolate import BSpline
 
 from postproc.errors import PostprocError, ReaderError
 from postproc.readers.gcode import read_gcode
