@@ -1647,37 +1647,63 @@ def scores(p, q, first, coeffs, d1, d2, degree, desired, grid, graphs, taus, can
 
 
 @njit(cache=True)
-def couple(p, q, first, coeffs, d1, d2, degree, desired, grid, graphs, taus, cands, max_xy, reach, out):
-    """Increments with |α_{k+1} − α_k| ≤ reach from rest to rest minimising Σ ``_score``,
-    by dynamic programming (Viterbi) over the candidates cands (G, n) into out (n,);
-    returns False if no sequence is feasible. Memory: the back pointers, n × G int16."""
-    n_cand, n = cands.shape
+def couple(p, q, first, coeffs, d1, d2, degree, desired, grid, graphs, taus, levels, preferred, max_xy, reach, out):
+    """Increments with |α_{k+1} − α_k| ≤ reach from rest to rest minimising Σ ``_score``, by
+    dynamic programming (Viterbi) into out (n,); returns False if no sequence is feasible.
+    Each interval k's candidates are the increasing ``levels`` (L,), the same for every
+    interval, then ``preferred[k]``. The levels reachable from a level form a window that
+    slides as the level rises, so the best predecessor among them is a sliding minimum
+    (a deque of increasing totals: O(L) per interval, not O(L²)), with the first of equal
+    totals kept, as a scan in index order picks it. Memory: back pointers, n × (L + 1) int16."""
+    n_level, n = len(levels), len(preferred)
+    n_cand = n_level + 1
     total, new_total, cost = np.empty(n_cand), np.empty(n_cand), np.empty(n_cand)
     back = np.empty((n, n_cand), dtype=np.int16)
+    window = np.empty(n_level, dtype=np.int64)  # the deque
     e, g = np.empty(len(taus) + JOINT_TERMS), np.empty(len(taus) + JOINT_TERMS)
     for k in range(n):
         for j in range(n_cand):
-            cost[j] = _score(p[k, 0], p[k, 1], q[k, 0], q[k, 1], cands[j, k], first[k], first[k + 1],
+            a = levels[j] if j < n_level else preferred[k]
+            cost[j] = _score(p[k, 0], p[k, 1], q[k, 0], q[k, 1], a, first[k], first[k + 1],
                              coeffs, d1, d2, degree, desired, grid, graphs[k], taus, max_xy, e, g)
         if k == 0:
             for j in range(n_cand):
-                total[j] = cost[j] if abs(cands[j, 0]) <= reach else math.inf
+                a = levels[j] if j < n_level else preferred[0]
+                total[j] = cost[j] if abs(a) <= reach else math.inf
             continue
-        for j in range(n_cand):
-            best, arg = math.inf, 0
-            for i in range(n_cand):
-                if abs(cands[j, k] - cands[i, k - 1]) <= reach and total[i] < best:
-                    best, arg = total[i], i
+        before = preferred[k - 1]
+        head, tail, nxt = 0, 0, 0
+        for j in range(n_level):
+            level = levels[j]
+            while nxt < n_level and abs(level - levels[nxt]) <= reach:  # entering the window
+                while tail > head and total[window[tail - 1]] > total[nxt]:
+                    tail -= 1
+                window[tail] = nxt
+                tail += 1
+                nxt += 1
+            while abs(level - levels[window[head]]) > reach:  # left behind (j itself stays)
+                head += 1
+            best, arg = total[window[head]], window[head]
+            if abs(level - before) <= reach and total[n_level] < best:
+                best, arg = total[n_level], n_level
             new_total[j] = best + cost[j]
             back[k, j] = arg
+        best, arg = math.inf, 0  # the preferred increment: every candidate before it
+        for i in range(n_cand):
+            a = levels[i] if i < n_level else before
+            if abs(preferred[k] - a) <= reach and total[i] < best:
+                best, arg = total[i], i
+        new_total[n_level] = best + cost[n_level]
+        back[k, n_level] = arg
         total, new_total = new_total, total
     j, best = 0, math.inf
     for i in range(n_cand):
-        if abs(cands[i, n - 1]) <= reach and total[i] < best:
+        a = levels[i] if i < n_level else preferred[n - 1]
+        if abs(a) <= reach and total[i] < best:
             best, j = total[i], i
     if not math.isfinite(best):
         return False
     for k in range(n - 1, -1, -1):
-        out[k] = cands[j, k]
+        out[k] = levels[j] if j < n_level else preferred[k]
         j = back[k, j]
     return True

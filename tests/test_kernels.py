@@ -335,13 +335,16 @@ def test_minimax_step_is_the_exact_minimum():
 
 
 def test_compiled_coupling_is_the_numpy_dynamic_programme():
-    from postproc.kinematics.redundant import _coupling_candidates, _sampled_grid, couple_increments
+    """The compiled coupling's sliding-minimum Viterbi against the O(G²) programme in numpy,
+    on a grid whose windows hold several levels (and the preferred increments between)."""
+    from postproc.kinematics.redundant import _coupling_levels, _sampled_grid, couple_increments
 
     ev = evaluator(SPIRAL, step=0.1)
     limit, step = 0.03, 0.012
     preferred = np.linspace(-0.02, 0.025, len(ev))
     got = couple_increments(ev, preferred, limit, step)
-    cands = _coupling_candidates(preferred, limit, step)
+    levels = _coupling_levels(limit, step)
+    cands = np.vstack([np.broadcast_to(levels[:, None], (len(levels), len(ev))), preferred[None, :]])
     cost = _sampled_grid(ev, cands)
     reach = step * (1 + 1e-9)
     total = np.where(np.abs(cands[:, 0]) <= reach, cost[:, 0], np.inf)

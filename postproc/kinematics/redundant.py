@@ -211,28 +211,28 @@ def couple_increments(
     over per-interval candidates: a grid of spacing step/2 over [−limit, limit] (0 included,
     so the cartesian α = 0 path is always feasible) plus each interval's unconstrained
     optimum. A candidate's cost is its largest normal deviation at the sample times
-    τ = ¼, ½, ¾ (``_sampled_grid``); O(n·G²) time, O(n·G) int16 memory, G ≈ 4·limit/step.
+    τ = ¼, ½, ¾ (``_sampled_grid``); O(n·G) time (the grid's predecessors of a grid value
+    are a window: a sliding minimum), O(n·G) int16 memory, G ≈ 4·limit/step.
     """
     from .. import _kernels
 
     n = len(evaluator)
-    cands = _coupling_candidates(preferred, limit, step)
     pc = evaluator.pieces
     out = np.empty(n)
     feasible = _kernels.couple(
         evaluator.start_points, evaluator.end_points, evaluator._first, pc.coeffs, pc.d1, pc.d2, pc.degree,
-        evaluator._desired, evaluator.grid, evaluator.graphs, _interior(evaluator.grid, SCORE_STRIDE), cands,
+        evaluator._desired, evaluator.grid, evaluator.graphs, _interior(evaluator.grid, SCORE_STRIDE),
+        _coupling_levels(limit, step), np.ascontiguousarray(preferred, dtype=np.float64),
         _xy_limit(max_xy_step_mm), step * (1.0 + STEP_SLACK), out,
     )
     return out if feasible else np.zeros(n)  # infeasible cannot happen: α = 0 throughout is feasible
 
 
-def _coupling_candidates(preferred: np.ndarray, limit: float, step: float) -> np.ndarray:
-    """(G, n): the grid of spacing step/2 over [−limit, limit] with 0, then ``preferred``."""
+def _coupling_levels(limit: float, step: float) -> np.ndarray:
+    """The coupling's grid of increments, the same for every interval: spacing step/2 over
+    [−limit, limit] (at most COUPLING_MAX_GRID points) with 0, increasing."""
     count = min(COUPLING_MAX_GRID, 2 * int(math.ceil(limit / (0.5 * step))) + 1)
-    grid = np.sort(np.concatenate([np.linspace(-limit, limit, count), [0.0]]))
-    n = len(preferred)
-    return np.ascontiguousarray(np.vstack([np.broadcast_to(grid[:, None], (len(grid), n)), preferred[None, :]]))
+    return np.sort(np.concatenate([np.linspace(-limit, limit, count), [0.0]]))
 
 
 def _xy_limit(max_xy_step_mm: float | None) -> float:
