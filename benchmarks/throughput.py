@@ -121,6 +121,24 @@ def gcode_part(path: Path, target_intervals: int) -> None:
     path.write_text("\n".join(lines) + "\n")
 
 
+#: ``python -m postproc.cli`` that reports its own peak RSS on exit (VmHWM: a child's
+#: ru_maxrss counts the parent's memory it was forked from, so RUSAGE_CHILDREN reported
+#: this process's peak, not postproc's).
+_PEAK_REPORTING_CLI = """
+import atexit, runpy, sys
+def _peak():
+    try:
+        with open("/proc/self/status") as status:
+            for line in status:
+                if line.startswith("VmHWM:"):
+                    sys.stderr.write("peak-rss-kB " + line.split()[1] + "\\n")
+    except OSError:
+        pass
+atexit.register(_peak)
+sys.argv[0] = "postproc"
+runpy.run_module("postproc.cli", run_name="__main__", alter_sys=True)
+"""
+
 #: Points per curve and interval of the dense-polyline baseline (sag h²κ/8 and spacing
 #: error below 1e-10 mm for 0.05 mm intervals with curvature up to a few /mm).
 DENSE_POINTS = 2001
@@ -296,16 +314,19 @@ def main(intervals: int, baseline_count: int, end_to_end: int) -> None:
     table.add("allowable feed, 3 kinematics (segments/s)", len(la.segments), t)
 
     # end to end: the command line on a generated G-code part, start-up included
+    peaks = []
     with tempfile.TemporaryDirectory() as tmp:
         source = Path(tmp) / "bench.ngc"
         gcode_part(source, end_to_end)
         for machine_name, flags in (("cartesian", ["--no-feedrates"]), ("cartesian", []), ("redundant", ["--no-feedrates"])):
-            cmd = [sys.executable, "-m", "postproc.cli", str(source), "--machine", machine_name, "-o", str(Path(tmp) / "out"), "--quiet", "--json", *flags]
+            cmd = [sys.executable, "-c", _PEAK_REPORTING_CLI, str(source), "--machine", machine_name, "-o", str(Path(tmp) / "out"),
+                   "--quiet", "--json", *flags]
             t0 = time.perf_counter()
             done = subprocess.run(cmd, capture_output=True, text=True)
             wall = time.perf_counter() - t0
             if done.returncode not in (0, 1):
                 print(done.stderr)
+            peaks += [int(line.split()[1]) / 1024 for line in done.stderr.splitlines() if line.startswith("peak-rss-kB ")]
             summary = json.loads(done.stdout) if done.stdout.strip() else {}
             count = sum(f.get("intervals") or 0 for f in summary.get("files", []))
             note = f"{count} intervals: {wall:.2f} s wall, exit {done.returncode}"
@@ -315,8 +336,8 @@ def main(intervals: int, baseline_count: int, end_to_end: int) -> None:
         subprocess.run([sys.executable, "-m", "postproc.cli", "--help"], capture_output=True)
         print(f"postproc --help: {time.perf_counter() - t0:.2f} s")
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    child = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
-    print(f"peak RSS: this process {rss:.0f} MB, largest postproc subprocess {child:.0f} MB")
+    child = f"{max(peaks):.0f} MB" if peaks else "? (no /proc)"
+    print(f"peak RSS: this process {rss:.0f} MB, largest postproc subprocess {child}")
 
 
 if __name__ == "__main__":
