@@ -28,6 +28,7 @@ __all__ = [
     "Violation",
     "blocks",
     "closed_form",
+    "samplewise",
     "fixed_increments_errors",
     "interval_count",
     "plan",
@@ -302,12 +303,19 @@ def _check_limits(machine, index: int, joints: np.ndarray, period_s: float) -> l
 
 
 def closed_form(contour) -> bool:
-    """True when every segment is a line or an arc: then its points (and the chord errors
-    of its intervals) are exact per sample, whatever the number of samples evaluated at
-    once. A spline's arc-length inversion iterates over all samples of a call together,
-    so its points depend (to rounding) on which samples share a call: such contours are
-    evaluated whole, as one call."""
+    """True when every segment is a line or an arc: its points are closed forms, cheaper
+    to recompute than to keep."""
     return all(seg.kind in ("line", "arc") for seg in contour.segments)
+
+
+def samplewise(contour) -> bool:
+    """True when every segment is a line, an arc or a B-spline: then its points (and the
+    chord errors of its intervals) are the same bits whatever the samples evaluated with
+    them (closed forms; a spline's arc-length inversion is compiled, one arc length at a
+    time), so it can be evaluated in blocks. A parametric curve's inversion (numpy)
+    iterates over all the samples of a call together, so its points depend (to rounding)
+    on which samples share a call: such contours are evaluated whole, as one call."""
+    return all(seg.kind in ("line", "arc", "spline") for seg in contour.segments)
 
 
 def fixed_increments_errors(contour, s: np.ndarray, kinematics, center) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -318,14 +326,14 @@ def fixed_increments_errors(contour, s: np.ndarray, kinematics, center) -> tuple
     center : (2,) float, mm, the table centre
     Returns table_points (N+1, 2) mm, alpha (N,) rad, errors (N,) mm.
 
-    A contour of lines and arcs (``closed_form``) is evaluated in ``blocks`` of
+    A contour of lines, arcs and splines (``samplewise``) is evaluated in ``blocks`` of
     ``PLAN_CHUNK`` intervals, each interval's error depending only on its own samples and
     increment: the same numbers as one evaluator over the contour, with O(PLAN_CHUNK) work
     memory. Other contours are one evaluator (as before). The increments are one pass over
     the contour (the polar angle is unwrapped along it).
     """
     center = np.asarray(center, dtype=np.float64)
-    if not closed_form(contour):
+    if not samplewise(contour):
         evaluator = ChordEvaluator(contour, s, center)
         alpha = kinematics.increments(evaluator.points)
         return evaluator.points, alpha, evaluator.errors(alpha)
@@ -345,12 +353,12 @@ def fixed_increments_errors(contour, s: np.ndarray, kinematics, center) -> tuple
 
 def fixed_increments_errors_only(contour, s: np.ndarray, kinematics, center) -> np.ndarray:
     """The chord errors of ``fixed_increments_errors`` — the same bits — without holding the
-    contour's points and increments (the HTML report's comparison curves): a lines-and-arcs
+    contour's points and increments (the HTML report's comparison curves): a ``samplewise``
     contour block by block, the polar angle unwrapped as it goes (``Unwrapping``). Other
     contours, other kinematics, or a sample exactly at the table centre (whose angle is its
     neighbour's) take ``fixed_increments_errors``. (N,) mm."""
     center = np.asarray(center, dtype=np.float64)
-    if not closed_form(contour) or kinematics.name not in ("cartesian", "polar"):
+    if not samplewise(contour) or kinematics.name not in ("cartesian", "polar"):
         return fixed_increments_errors(contour, s, kinematics, center)[2]
     n = len(s) - 1
     errors = np.empty(n)

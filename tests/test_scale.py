@@ -16,7 +16,7 @@ import postproc.pipeline as pipeline
 import postproc.writers.gcode as gcode
 import postproc.writers.html as html_writer
 from postproc import __version__
-from postproc.geometry import Arc, Contour, Line, Part
+from postproc.geometry import Arc, Contour, Line, Part, Spline
 from postproc.pipeline import ContourPlan, Plan
 from postproc.writers import write_outputs
 from postproc.writers.blocks import block_chunks, block_header
@@ -242,3 +242,29 @@ def test_streamed_comparison_errors_are_the_planners(monkeypatch, kinematics):
         monkeypatch.setattr(base, "UNWRAP_BLOCK", unwrap_block)
         assert np.array_equal(pipeline.fixed_increments_errors_only(contour, s, fixed, center), whole)
         assert np.array_equal(pipeline.fixed_increments_errors(contour, s, fixed, center)[2], whole)
+
+
+@pytest.mark.parametrize("kinematics", ["cartesian", "polar"])
+def test_spline_contours_in_blocks_are_the_whole_bit_for_bit(monkeypatch, kinematics):
+    """A contour with B-splines is planned in blocks too: a spline's arc-length inversion
+    is compiled one arc length at a time, so its points, increments and chord errors are
+    the same bits whatever the block (numpy's inversion, batched, differed when split)."""
+    from postproc.kinematics import Cartesian, Polar
+
+    def made():  # new segments: nothing inverted yet
+        first = Spline([[1.0, 0.0], [1.4, 0.3], [1.2, 0.9], [0.6, 1.1], [0.2, 0.8]], [0, 0, 0, 0, 0.4, 1, 1, 1, 1], 3)
+        second = Spline([first.end, [-0.2, 0.4], [-0.6, 0.7], [-0.9, 0.2]], [0, 0, 0, 0.5, 1, 1, 1], 2, [1.0, 0.7, 1.3, 1.0])
+        return Contour((Line((1.0, -0.5), (1.0, 0.0)), first, second, Arc((-0.4, 0.2), 0.5, math.pi, 1.0)))
+
+    contour = made()
+    assert not pipeline.closed_form(contour) and pipeline.samplewise(contour)
+    s = np.linspace(0.0, contour.length, 1201)
+    fixed = Cartesian() if kinematics == "cartesian" else Polar()
+    whole = pipeline.fixed_increments_errors(contour, s, fixed, (0.05, -0.02))
+    for plan_chunk in (7, 100):
+        monkeypatch.setattr(pipeline, "PLAN_CHUNK", plan_chunk)
+        for fresh in (made(), contour):  # nothing remembered, and remembered
+            blocked = pipeline.fixed_increments_errors(fresh, s, fixed, (0.05, -0.02))
+            for got, want in zip(blocked, whole):
+                assert np.array_equal(got, want)
+        assert np.array_equal(pipeline.fixed_increments_errors_only(contour, s, fixed, (0.05, -0.02)), whole[2])
