@@ -36,7 +36,8 @@ from numba import njit
 #: The kernels that allocate nothing are compiled without numba's runtime (NRT): with it,
 #: every call that passes arrays pays atomic reference counts on them, measured at ~90 of
 #: the ~150 ns a call of ``_interval_deviations`` on one sample time took. The entry
-#: points, which allocate their work arrays, keep it.
+#: points, which allocate their work arrays, keep it (numba refuses to compile an
+#: allocation, or a kernel that calls one, without it).
 _bare = njit(cache=True, _nrt=False)
 
 #: Newton iterations of one projection, and the step (curve fraction) that counts as converged.
