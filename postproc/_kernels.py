@@ -1183,17 +1183,35 @@ def _interval_deviations(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desi
     interval's joints from the path (0 where it has none); returns max |signed|. On the
     interval's row ``graph`` where it is valid and the point within its reach, else by
     projection on the pieces from the nearest sample."""
-    c, s = math.cos(a), math.sin(a)
-    dx, dy = c * qx - s * qy - px, s * qx + c * qy - py
-    jx, jy = -dy, dx  # J (R(α) q − p)
-    kind = graph[_G_OK]
-    worst = 0.0
-    # R(−ατ) at uniformly spaced taus by one rotation per step (rounding ~1e-16 per step)
+    c_a, s_a, c_first, s_first, c_step, s_step, uniform = _rotations(a, taus)
+    return _rotated_deviations(px, py, qx, qy, a, c_a, s_a, c_first, s_first, c_step, s_step, uniform,
+                               lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus, signed, gradient)
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def _rotations(a, taus):
+    """The rotations ``_rotated_deviations`` needs: cos and sin of a, of a·τ₀ and, where the
+    taus are equally spaced (``uniform``, a ≠ 0: R(−ατ) by one rotation per step, rounding
+    ~1e-16 per step), of a·(τ₁ − τ₀) → (c_a, s_a, c_first, s_first, c_step, s_step, uniform)."""
     n_tau = len(taus)
     step = taus[1] - taus[0] if n_tau > 1 else 0.0
     uniform = a != 0.0 and n_tau > 2 and abs(taus[n_tau - 1] - taus[0] - (n_tau - 1) * step) <= 1e-14
-    c, s = (math.cos(a * taus[0]), math.sin(a * taus[0])) if a != 0.0 else (1.0, 0.0)
+    c_first, s_first = (math.cos(a * taus[0]), math.sin(a * taus[0])) if a != 0.0 else (1.0, 0.0)
     c_step, s_step = (math.cos(a * step), math.sin(a * step)) if uniform else (1.0, 0.0)
+    return math.cos(a), math.sin(a), c_first, s_first, c_step, s_step, uniform
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def _rotated_deviations(px, py, qx, qy, a, c_a, s_a, c_first, s_first, c_step, s_step, uniform,
+                        lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus, signed, gradient):
+    """``_interval_deviations`` given its rotations (``_rotations(a, taus)``: the coupling
+    computes them once per grid level, for every interval)."""
+    dx, dy = c_a * qx - s_a * qy - px, s_a * qx + c_a * qy - py
+    jx, jy = -dy, dx  # J (R(α) q − p)
+    kind = graph[_G_OK]
+    worst = 0.0
+    n_tau = len(taus)
+    c, s = c_first, s_first
     for l in range(n_tau):
         tau = taus[l]
         if l > 0 and a != 0.0:
@@ -1647,6 +1665,20 @@ def scores(p, q, first, coeffs, d1, d2, degree, desired, grid, graphs, taus, can
                                coeffs, d1, d2, degree, desired, grid, graphs[k], taus, max_xy, e, g)
 
 
+@_bare
+def _level_costs(px, py, qx, qy, lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus, levels, turns, uniform, max_xy, e, g, cost):
+    """``_score`` of every grid level for one interval into cost[:len(levels)], from the
+    levels' rotations computed once for all intervals (``turns``: ``_rotations`` of each)."""
+    for j in range(len(levels)):
+        a = levels[j]
+        c_a, s_a = turns[j, 0], turns[j, 1]
+        if a != 0.0 and math.isfinite(max_xy) and not _norm(c_a * qx - s_a * qy - px, s_a * qx + c_a * qy - py) <= max_xy * (1.0 + 1e-12):
+            cost[j] = math.inf  # as ``_xy_ok``
+        else:
+            cost[j] = _rotated_deviations(px, py, qx, qy, a, c_a, s_a, turns[j, 2], turns[j, 3], turns[j, 4], turns[j, 5], uniform[j],
+                                          lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus, e, g)
+
+
 @njit(cache=True)
 def couple(p, q, first, coeffs, d1, d2, degree, desired, grid, graphs, taus, levels, preferred, max_xy, reach, out):
     """Increments with |α_{k+1} − α_k| ≤ reach from rest to rest minimising Σ ``_score``, by
@@ -1662,11 +1694,15 @@ def couple(p, q, first, coeffs, d1, d2, degree, desired, grid, graphs, taus, lev
     back = np.empty((n, n_cand), dtype=np.int16)
     window = np.empty(n_level, dtype=np.int64)  # the deque
     e, g = np.empty(len(taus) + JOINT_TERMS), np.empty(len(taus) + JOINT_TERMS)
+    turns, uniform = np.empty((n_level, 6)), np.empty(n_level, dtype=np.bool_)  # every level's rotations, once
+    for j in range(n_level):
+        c_a, s_a, c_first, s_first, c_step, s_step, uniform[j] = _rotations(levels[j], taus)
+        turns[j, 0], turns[j, 1], turns[j, 2], turns[j, 3], turns[j, 4], turns[j, 5] = c_a, s_a, c_first, s_first, c_step, s_step
     for k in range(n):
-        for j in range(n_cand):
-            a = levels[j] if j < n_level else preferred[k]
-            cost[j] = _score(p[k, 0], p[k, 1], q[k, 0], q[k, 1], a, first[k], first[k + 1],
-                             coeffs, d1, d2, degree, desired, grid, graphs[k], taus, max_xy, e, g)
+        _level_costs(p[k, 0], p[k, 1], q[k, 0], q[k, 1], first[k], first[k + 1], coeffs, d1, d2, degree, desired, grid, graphs[k],
+                     taus, levels, turns, uniform, max_xy, e, g, cost)
+        cost[n_level] = _score(p[k, 0], p[k, 1], q[k, 0], q[k, 1], preferred[k], first[k], first[k + 1],
+                               coeffs, d1, d2, degree, desired, grid, graphs[k], taus, max_xy, e, g)
         if k == 0:
             for j in range(n_cand):
                 a = levels[j] if j < n_level else preferred[0]
