@@ -15,10 +15,14 @@ from __future__ import annotations
 import math
 import warnings
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-from scipy.interpolate import BSpline, make_lsq_spline
 
 from ..geometry import Line, Spline
+
+if TYPE_CHECKING:
+    from scipy.interpolate import BSpline
 
 __all__ = ["MIN_FIT_MOVES", "fit_line_runs", "polyline_spline_distance_mm"]
 
@@ -108,6 +112,8 @@ def polyline_spline_distance_mm(vertices: np.ndarray, curve: BSpline, u_vertices
 
 def _fit_run(vertices: np.ndarray, tolerance_mm: float) -> Spline | None:
     """A cubic spline within ``tolerance_mm`` of the polyline ``vertices`` (n + 1, 2), or None."""
+    from scipy.interpolate import BSpline, make_lsq_spline  # lazy: ~0.3 s, only parts with runs to fit pay it
+
     n_edges = len(vertices) - 1
     chord = np.hypot(*np.diff(vertices, axis=0).T)
     u_vertices = np.concatenate([[0.0], np.cumsum(chord)])
