@@ -1188,7 +1188,7 @@ def _interval_deviations(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desi
                                lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus, signed, gradient)
 
 
-@njit(cache=True, _nrt=False, inline="always")
+@_bare
 def _rotations(a, taus):
     """The rotations ``_rotated_deviations`` needs: cos and sin of a, of a·τ₀ and, where the
     taus are equally spaced (``uniform``, a ≠ 0: R(−ατ) by one rotation per step, rounding
@@ -1201,7 +1201,7 @@ def _rotations(a, taus):
     return math.cos(a), math.sin(a), c_first, s_first, c_step, s_step, uniform
 
 
-@njit(cache=True, _nrt=False, inline="always")
+@_bare
 def _rotated_deviations(px, py, qx, qy, a, c_a, s_a, c_first, s_first, c_step, s_step, uniform,
                         lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus, signed, gradient):
     """``_interval_deviations`` given its rotations (``_rotations(a, taus)``: the coupling
@@ -1268,6 +1268,9 @@ def _joint_terms(px, py, qx, qy, dx, dy, a, lo, hi, desired, graph, signed, grad
 #: The same, inlined into the polishing loop (numba's IR inlining costs compile time, so
 #: only where it is called most).
 _interval_deviations_inline = njit(cache=True, _nrt=False, inline="always")(_interval_deviations.py_func)
+#: ``_rotated_deviations`` inlined into the coupling's loop over the grid levels (a call
+#: per level cost ~30 of its ~60 ns).
+_rotated_deviations_inline = njit(cache=True, _nrt=False, inline="always")(_rotated_deviations.py_func)
 
 
 @njit(cache=True)
@@ -1675,7 +1678,7 @@ def _level_costs(px, py, qx, qy, lo, hi, coeffs, d1, d2, degree, desired, grid, 
         if a != 0.0 and math.isfinite(max_xy) and not _norm(c_a * qx - s_a * qy - px, s_a * qx + c_a * qy - py) <= max_xy * (1.0 + 1e-12):
             cost[j] = math.inf  # as ``_xy_ok``
         else:
-            cost[j] = _rotated_deviations(px, py, qx, qy, a, c_a, s_a, turns[j, 2], turns[j, 3], turns[j, 4], turns[j, 5], uniform[j],
+            cost[j] = _rotated_deviations_inline(px, py, qx, qy, a, c_a, s_a, turns[j, 2], turns[j, 3], turns[j, 4], turns[j, 5], uniform[j],
                                           lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus, e, g)
 
 
