@@ -1295,9 +1295,11 @@ SCAN_LINEAR = 33
 SCAN_SPAN = 8.0
 SCAN_LOG = 24
 LOG_DECADES = 6.0
-#: Regula-falsi (Illinois) steps refining a root of the model, and the relative bracket
-#: width that ends them: a root is only where a polish starts, and the model's roots lie
-#: ~1 % from the optima anyway (a tolerance at 1e-15 took every step on rounding).
+#: Newton steps (safeguarded by the scan's sign-change bracket, from its secant point)
+#: refining a root of the model, and the relative step that ends them: a root is only
+#: where a polish starts, and the model's roots lie ~1 % from the optima anyway (a
+#: tolerance at 1e-15 took every step on rounding; looser ones, 1e-3, picked the wrong
+#: basin on some arcs). Newton takes ~1.5 steps per root where Illinois took ~8.
 ROOT_STEPS = 40
 ROOT_DONE = 1e-6
 #: Candidates polished per interval, and the most polishing steps of each.
@@ -1325,21 +1327,32 @@ MAX_CANDIDATES = 24
 
 
 @_bare
-def _model(px, py, qx, qy, mx, my, tx, ty, kappa, a):
-    """Bracketing model: offset of A(½; a) from the desired curve's osculating parabola at
-    the interval's middle, η − κξ²/2 in the (tangent, normal) frame there (mm)."""
-    return _model_at(px, py, qx, qy, mx, my, tx, ty, kappa, math.cos(0.5 * a), math.sin(0.5 * a))
-
-
-@_bare
 def _model_at(px, py, qx, qy, mx, my, tx, ty, kappa, c2, s2):
-    """``_model`` given cos(a/2), sin(a/2)."""
+    """Bracketing model at increment a, given cos(a/2), sin(a/2): the offset of A(½; a)
+    from the desired curve's osculating parabola at the interval's middle, η − κξ²/2 in
+    the (tangent, normal) frame there (mm)."""
     c, s = c2 * c2 - s2 * s2, 2.0 * s2 * c2
     wx, wy = 0.5 * (px + c * qx - s * qy), 0.5 * (py + s * qx + c * qy)
     ax, ay = c2 * wx + s2 * wy - mx, -s2 * wx + c2 * wy - my
     xi = ax * tx + ay * ty
     eta = ay * tx - ax * ty
     return eta - 0.5 * kappa * xi * xi
+
+
+@_bare
+def _model_slope(px, py, qx, qy, mx, my, tx, ty, kappa, a):
+    """The bracketing model (``_model_at``) at a and its a-derivative: with d = R(a) q − p,
+    the point moves by dA/da = ¼ R(−a/2) J d, so h' = η' − κ ξ ξ'."""
+    c2, s2 = math.cos(0.5 * a), math.sin(0.5 * a)
+    c, s = c2 * c2 - s2 * s2, 2.0 * s2 * c2
+    wx, wy = 0.5 * (px + c * qx - s * qy), 0.5 * (py + s * qx + c * qy)
+    ax, ay = c2 * wx + s2 * wy - mx, -s2 * wx + c2 * wy - my
+    xi = ax * tx + ay * ty
+    eta = ay * tx - ax * ty
+    jx, jy = -(s * qx + c * qy - py), c * qx - s * qy - px  # J d
+    vx, vy = 0.25 * (c2 * jx + s2 * jy), 0.25 * (-s2 * jx + c2 * jy)
+    dxi, deta = vx * tx + vy * ty, vy * tx - vx * ty
+    return eta - 0.5 * kappa * xi * xi, deta - kappa * xi * dxi
 
 
 @_bare
@@ -1467,7 +1480,7 @@ def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desi
     """Min-error table increment of every interval, |α| ≤ limit, gantry move ≤ max_xy.
 
     1. bracket: the sign changes (and touching minima) of the bracketing model on a
-       multi-scale scan mark the basins; each root is refined by regula falsi;
+       multi-scale scan mark the basins; each root is refined by Newton (``_model_slope``);
     2. score the roots and the cartesian (0) and polar (−Δθ) candidates by the normal
        deviations at every fourth of the sample times ``taus`` (τ₄, τ₈, …);
     3. polish the best POLISHED (``_polish``) on the deviations at every second (τ₂, τ₄,
@@ -1558,18 +1571,23 @@ def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desi
                 break
             a_lo, a_hi, f_lo, f_hi = scan[l], scan[l + 1], h[l], h[l + 1]
             if (f_lo < 0.0) != (f_hi < 0.0):
+                # Newton from the secant point, kept inside the sign-change bracket
+                x = (a_lo * f_hi - a_hi * f_lo) / (f_hi - f_lo) if f_hi != f_lo else 0.5 * (a_lo + a_hi)
+                if not (a_lo < x < a_hi):
+                    x = 0.5 * (a_lo + a_hi)
                 for _ in range(ROOT_STEPS):
-                    x = (a_lo * f_hi - a_hi * f_lo) / (f_hi - f_lo) if f_hi != f_lo else 0.5 * (a_lo + a_hi)
-                    if not (a_lo < x < a_hi):
-                        x = 0.5 * (a_lo + a_hi)
-                    fx = _model(px, py, qx, qy, mx, my, tx, ty, k, x)
+                    fx, slope = _model_slope(px, py, qx, qy, mx, my, tx, ty, k, x)
                     if (fx < 0.0) == (f_lo < 0.0):
-                        a_lo, f_lo, f_hi = x, fx, 0.5 * f_hi
+                        a_lo, f_lo = x, fx
                     else:
-                        a_hi, f_hi, f_lo = x, fx, 0.5 * f_lo
-                    if a_hi - a_lo <= ROOT_DONE * max(abs(a_lo), abs(a_hi), 1e-300):
+                        a_hi = x
+                    x_new = x - fx / slope if slope != 0.0 else math.nan
+                    if not (a_lo < x_new < a_hi):
+                        x_new = 0.5 * (a_lo + a_hi)
+                    moved, x = abs(x_new - x), x_new
+                    if moved <= ROOT_DONE * max(abs(a_lo), abs(a_hi), 1e-300) or fx == 0.0:
                         break
-                cand[count] = min(max(0.5 * (a_lo + a_hi), -limit), limit)
+                cand[count] = min(max(x, -limit), limit)
                 count += 1
             elif 0 < l < g_scan - 2 and abs(h[l]) < abs(h[l - 1]) and abs(h[l]) <= abs(h[l + 1]) \
                     and (h[l - 1] < 0.0) == (h[l] < 0.0) and (h[l + 1] < 0.0) == (h[l] < 0.0):

@@ -334,6 +334,24 @@ def test_minimax_step_is_the_exact_minimum():
         assert f(got)[0] <= exact * (1 + 1e-12) + 1e-300
 
 
+def test_model_slope_is_the_models_derivative():
+    """The search refines the bracketing model's roots by Newton: its value is the model's,
+    and its slope the central difference of the model (error ~1e-9 at step 1e-6)."""
+    rng = np.random.default_rng(1)
+    for _ in range(200):
+        px, py, qx, qy, mx, my = rng.uniform(-5.0, 5.0, 6)
+        tx, ty = rng.normal(size=2)
+        norm = math.hypot(tx, ty)
+        tx, ty, kappa, a = tx / norm, ty / norm, rng.uniform(-3.0, 3.0), rng.uniform(-1.0, 1.0)
+
+        def model(x):
+            return _kernels._model_at(px, py, qx, qy, mx, my, tx, ty, kappa, math.cos(0.5 * x), math.sin(0.5 * x))
+
+        value, slope = _kernels._model_slope(px, py, qx, qy, mx, my, tx, ty, kappa, a)
+        assert value == pytest.approx(model(a), rel=1e-12, abs=1e-12)
+        assert slope == pytest.approx((model(a + 1e-6) - model(a - 1e-6)) / 2e-6, rel=1e-7, abs=1e-7)
+
+
 def test_compiled_coupling_is_the_numpy_dynamic_programme():
     """The compiled coupling's sliding-minimum Viterbi against the O(G²) programme in numpy,
     on a grid whose windows hold several levels (and the preferred increments between)."""
