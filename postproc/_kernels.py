@@ -650,6 +650,20 @@ def piece_frames(coeffs, d1, d2, piece, sigma, out):
             out[i, 2] = out[i, 3] = out[i, 4] = 0.0
 
 
+@_bare
+def _span(knots, t0, p, n, x):
+    """The knot span j of x in [t[p], t[n]] (knots from knots[t0:]): t[j] ≤ x < t[j + 1],
+    p ≤ j ≤ n − 1, the last one at x = t[n] (binary search)."""
+    a, b = p, n - 1
+    while a < b:
+        mid = (a + b + 1) // 2
+        if knots[t0 + mid] <= x:
+            a = mid
+        else:
+            b = mid - 1
+    return a
+
+
 @njit(cache=True)
 def spline_points(knots, coefs, knot_start, coef_start, count, degree, segment, u, out):
     """Points of B-spline segments by de Boor's algorithm: piece i of ``segment`` (P,) at
@@ -664,14 +678,7 @@ def spline_points(knots, coefs, knot_start, coef_start, count, degree, segment, 
         lo, hi = knots[t0 + p], knots[t0 + n]
         for k in range(u.shape[1]):
             x = min(max(u[i, k], lo), hi)
-            a, b = p, n - 1  # the span j: t[j] ≤ x < t[j + 1], the last one at x = hi
-            while a < b:
-                mid = (a + b + 1) // 2
-                if knots[t0 + mid] <= x:
-                    a = mid
-                else:
-                    b = mid - 1
-            j = a
+            j = _span(knots, t0, p, n, x)
             for r in range(p + 1):
                 for d in range(3):
                     work[r, d] = coefs[c0 + j - p + r, d]
@@ -692,14 +699,7 @@ def _spline_speed(knots, coefs, n, p, x, work):
     points Q give A' = p (Q₁ − Q₀) / (t[j+1] − t[j]), then C' = (A'_xy − C·A'_w) / A_w.
     work: (p + 1, 3)."""
     x = min(max(x, knots[p]), knots[n])
-    a, b = p, n - 1
-    while a < b:
-        mid = (a + b + 1) // 2
-        if knots[mid] <= x:
-            a = mid
-        else:
-            b = mid - 1
-    j = a
+    j = _span(knots, 0, p, n, x)
     while j > p and knots[j + 1] == knots[j]:  # x at the range's end after repeated knots
         j -= 1
     for r in range(p + 1):
@@ -1357,9 +1357,15 @@ def _model_slope(px, py, qx, qy, mx, my, tx, ty, kappa, a):
 
 @_bare
 def _xy_ok(px, py, qx, qy, a, max_xy):
+    """Whether the gantry's move |R(a) q − p| stays within max_xy (inf: no limit)."""
     if not math.isfinite(max_xy):
         return True
-    c, s = math.cos(a), math.sin(a)
+    return _xy_ok_turned(px, py, qx, qy, math.cos(a), math.sin(a), max_xy)
+
+
+@_bare
+def _xy_ok_turned(px, py, qx, qy, c, s, max_xy):
+    """``_xy_ok`` given cos a, sin a."""
     return _norm(c * qx - s * qy - px, s * qx + c * qy - py) <= max_xy * (1.0 + 1e-12)
 
 
@@ -1693,8 +1699,8 @@ def _level_costs(px, py, qx, qy, lo, hi, coeffs, d1, d2, degree, desired, grid, 
     for j in range(len(levels)):
         a = levels[j]
         c_a, s_a = turns[j, 0], turns[j, 1]
-        if a != 0.0 and math.isfinite(max_xy) and not _norm(c_a * qx - s_a * qy - px, s_a * qx + c_a * qy - py) <= max_xy * (1.0 + 1e-12):
-            cost[j] = math.inf  # as ``_xy_ok``
+        if a != 0.0 and math.isfinite(max_xy) and not _xy_ok_turned(px, py, qx, qy, c_a, s_a, max_xy):
+            cost[j] = math.inf  # as ``_score``
         else:
             cost[j] = _rotated_deviations_inline(px, py, qx, qy, a, c_a, s_a, turns[j, 2], turns[j, 3], turns[j, 4], turns[j, 5], uniform[j],
                                           lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus, e, g)

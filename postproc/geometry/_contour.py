@@ -162,11 +162,11 @@ class Contour:
             knots, coefs, k_at, c_at = [np.empty(0)], [np.empty((0, 3))], 0, 0
             for i in np.flatnonzero(is_spline):
                 seg = self.segments[i]
-                w = np.ones(len(seg.control_points)) if seg.weights is None else seg.weights
-                knot_start[i], coef_start[i], count[i], degree[i] = k_at, c_at, len(w), seg.degree
+                m = len(seg.control_points)
+                knot_start[i], coef_start[i], count[i], degree[i] = k_at, c_at, m, seg.degree
                 knots.append(seg.knots)
-                coefs.append(np.column_stack([seg.control_points * w[:, None], w]))
-                k_at, c_at = k_at + len(seg.knots), c_at + len(w)
+                coefs.append(seg.homogeneous)
+                k_at, c_at = k_at + len(seg.knots), c_at + m
             table = {
                 "is_spline": is_spline, "knots": np.concatenate(knots), "coefs": np.ascontiguousarray(np.concatenate(coefs)),
                 "knot_start": knot_start, "coef_start": coef_start, "count": count, "degree": degree,

@@ -63,8 +63,9 @@ class Spline(ArcLengthCurve):
         from scipy.interpolate import BSpline  # lazy: keeps `postproc --help` fast
 
         self._bspline = BSpline(knots, coefficients, degree, extrapolate=False)
-        # homogeneous coefficients (x·w, y·w, w) for the compiled arc-length inversion
-        self._homogeneous = np.ascontiguousarray(coefficients if weights is not None else np.column_stack([points, np.ones(n)]))
+        #: (n, 3) homogeneous coefficients x·w, y·w, w (w = 1 for a polynomial spline), as
+        #: the compiled kernels take them (``Contour.spline_table``, the inversion)
+        self.homogeneous = np.ascontiguousarray(coefficients if weights is not None else np.column_stack([points, np.ones(n)]))
         inner = knots[degree : n + 1]
         self._build_arc_length(inner)
 
@@ -108,7 +109,7 @@ class Spline(ArcLengthCurve):
 
         out = np.empty(s.size)
         _kernels.spline_parameters(
-            self.knots, self._homogeneous, self.degree, self._u_breaks, self._s_breaks, self._du_ds_breaks,
+            self.knots, self.homogeneous, self.degree, self._u_breaks, self._s_breaks, self._du_ds_breaks,
             _GL_NODES, _GL_WEIGHTS, INVERSION_TOLERANCE_MM, _MAX_INVERSION_STEPS, np.ascontiguousarray(s, dtype=np.float64), out,
         )
         return out
