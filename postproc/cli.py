@@ -270,10 +270,25 @@ def _print_summary(result) -> None:
         )
 
 
-def main() -> None:
-    """Console-script entry point."""
+#: Subcommands besides the main job (``postproc PART ...``): name → "module:attribute" of a
+#: typer app, imported only when its name is the first argument (so ``postproc part.dxf``
+#: and ``--help`` import none of them).
+SUBCOMMANDS: dict[str, str] = {}
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Console-script entry point: ``postproc NAME ...`` runs the subcommand NAME when
+    ``SUBCOMMANDS`` has it, anything else is the main job."""
+    import importlib
+
+    args = sys.argv[1:] if argv is None else list(argv)
     try:
-        app()
+        if args and args[0] in SUBCOMMANDS:
+            module, _, attribute = SUBCOMMANDS[args[0]].partition(":")
+            sub = getattr(importlib.import_module(module), attribute)
+            sub(args=args[1:], prog_name=f"postproc {args[0]}")
+        else:
+            app(args=args, prog_name="postproc")
     except KeyboardInterrupt:
         sys.stderr.write("postproc: interrupted\n")
         sys.exit(130)
