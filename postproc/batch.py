@@ -187,7 +187,7 @@ def part_summary(plan, report: dict | None = None) -> dict:
         "kinematics": plan.kinematics,
         "contours": len(plan.contours),
         "intervals": plan.intervals,
-        "feed_mm_s": "auto" if plan.segment_feeds_mm_s is not None else plan.feed_mm_s,
+        "feed_mm_s": "auto" if plan.auto else plan.feed_mm_s,
         "tolerance_mm": plan.tolerance_mm,
         "chord_error_max_mm": float(errors.max()) if errors.size else 0.0,
         "chord_error_mean_mm": float(errors.mean()) if errors.size else 0.0,

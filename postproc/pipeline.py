@@ -122,6 +122,10 @@ class ContourPlan:
     table_center_mm: np.ndarray = field(default_factory=lambda: np.zeros(2))
     #: the sample points when they cannot be recomputed exactly piecewise (see ``points_at``)
     stored_points_mm: np.ndarray | None = field(default=None, repr=False)
+    #: ``--feed auto``: what binds each interval (codes of ``postproc.schedule.limit_names``)
+    limit_code: np.ndarray | None = field(default=None, repr=False)
+    #: ``--feed auto`` on the redundant machine: how its table moved (``locked`` / ``polar-increments``)
+    mode: str | None = None
 
     @property
     def intervals(self) -> int:
@@ -177,8 +181,9 @@ class Plan:
     violations: tuple
     clearance_mm: float = DEFAULT_CLEARANCE_MM
     feedrates: bool = True
-    #: per contour, the feed of every segment when planned with ``feed_mm_s="auto"``
-    segment_feeds_mm_s: tuple | None = None
+    #: the feed cap of a plan made with ``feed_mm_s="auto"`` (a feed per interval); None at a
+    #: constant feed
+    feed_cap_mm_s: float | None = None
     _cache: dict = field(default_factory=dict, repr=False)
 
     # -- shape ---------------------------------------------------------------------
@@ -248,6 +253,31 @@ class Plan:
         return self._concat(
             "joint_velocities", lambda c: np.diff(c.joints, axis=0) / self.period_s, len(self.joint_names)
         )
+
+    @property
+    def auto(self) -> bool:
+        """True for a feed schedule (``feed_mm_s="auto"``), False at a constant feed."""
+        return self.feed_cap_mm_s is not None
+
+    @property
+    def feeds_mm_s(self) -> np.ndarray:
+        """(n,) the path speed of every interval, mm/s: its arc length over T."""
+        return self._concat("feeds_mm_s", lambda c: np.diff(c.s_mm) / self.period_s)
+
+    @property
+    def limit_names(self) -> tuple[str, ...]:
+        """Names of the ``limit_code`` values (a feed schedule's binding constraints)."""
+        from .schedule import limit_names
+
+        return limit_names(self.joint_names)
+
+    @property
+    def limit_code(self) -> np.ndarray | None:
+        """(n,) int8, what binds every interval of a feed schedule (``limit_names``); None at
+        a constant feed."""
+        if not self.auto:
+            return None
+        return self._concat("limit_code", lambda c: c.limit_code)
 
     @property
     def cycle_time_s(self) -> float:
@@ -419,14 +449,17 @@ def plan(
     progress: Callable[[int, int], None] | None = None,
     max_intervals: int = DEFAULT_MAX_INTERVALS,
     feedrates: bool = True,
+    max_feed_mm_s: float | None = None,
 ) -> Plan:
     """Plan ``part`` on ``machine``.
 
     part : Part (from ``postproc.read`` or ``postproc.parametric``)
     machine : Machine (from ``postproc.load_machine``)
     feed_mm_s : programmed feed (mm/s); default the machine's ``default_feed_mm_s``;
-        ``"auto"``: every segment at min(machine max feed, its allowable feed for the
-        tolerance on this machine's kinematics), so the program runs as fast as allowed
+        ``"auto"``: a feed per sampling interval (``postproc.schedule``): every interval
+        within the tolerance, every joint within its velocity, acceleration (and jerk)
+        limits from rest to rest, every feed within the cap, as fast as these allow
+    max_feed_mm_s : the feed cap of ``"auto"`` (default the machine's ``max_feed_mm_s``)
     tolerance_mm : chord tolerance; default the machine's ``chord_tolerance_mm``
     progress : optional callback(contours_done, contours_total)
     max_intervals : refuse (LimitError) a part whose sampling needs more intervals
@@ -443,38 +476,47 @@ def plan(
         raise PostprocError(f"chord tolerance must be a finite number > 0 mm, got {tolerance}")
     kinematics = kinematics_for(machine.kinematics)
     period = machine.sampling_period_s
-    segment_feed = None
-    if auto:
-        from .feedrate import allowable_feeds
-
-        segment_feed = {}
-        for f in allowable_feeds(part, machine, tolerance_mm=tolerance, kinematics=(machine.kinematics,)):
-            if f.feed_mm_s <= 0.0:
-                raise LimitError(
-                    f"{part.source or 'part'}: contour {f.contour} segment {f.index}: no feed meets the "
-                    f"tolerance {tolerance:g} mm and the axis limits ({f.limit}); --feed auto is not possible"
-                )
-            segment_feed.setdefault(f.contour, []).append(min(f.feed_mm_s, machine.max_feed_mm_s))
-    needed = sum(interval_count(c.length, feed * period) for c in part.contours) if not auto else 0
+    cap = machine.max_feed_mm_s if max_feed_mm_s is None else float(max_feed_mm_s)
+    if not (math.isfinite(cap) and cap > 0.0):
+        raise PostprocError(f"feed cap must be a finite number > 0 mm/s, got {cap}")
+    step = (cap if auto else feed) * period
+    needed = sum(interval_count(c.length, step) for c in part.contours)
     if needed > max_intervals:
         where = f"{part.source}: " if part.source else ""
+        at = f"at the feed cap {cap:g} mm/s" if auto else f"at {feed:g} mm/s"
         raise LimitError(
-            f"{where}sampling at {feed:g} mm/s and {period * 1e3:g} ms needs {needed} intervals, "
+            f"{where}sampling {at} and {period * 1e3:g} ms needs {needed} intervals, "
             f"more than the limit of {max_intervals}; raise the feed or the interval limit"
         )
     center = np.asarray(machine.table_center_mm, dtype=np.float64)
     contour_plans, violations = [], []
     phi_start = 0.0
+    total = 0
     for index, contour in enumerate(part.contours):
-        s = sample_segments(contour, segment_feed[index], period) if auto else sample_contour(contour, feed, period)
-        table_points, alpha, errors, joints = _plan_contour(contour, s, machine, kinematics, center, tolerance, phi_start)
+        limit_code = mode = None
+        if auto:
+            from .schedule import schedule_contour
+
+            sched = schedule_contour(contour, machine, center, tolerance, cap, phi_start)
+            s, alpha, errors, joints, table_points = sched.s_mm, sched.alpha_rad, sched.chord_error_mm, sched.joints, sched.table_points
+            limit_code, mode = sched.limit_code, sched.mode
+            total += len(s) - 1
+            if total > max_intervals:
+                where = f"{part.source}: " if part.source else ""
+                raise LimitError(
+                    f"{where}the feed schedule needs more than the limit of {max_intervals} intervals "
+                    f"(contour {index}: {len(s) - 1}); raise the interval limit"
+                )
+        else:
+            s = sample_contour(contour, feed, period)
+            table_points, alpha, errors, joints = _plan_contour(contour, s, machine, kinematics, center, tolerance, phi_start)
         if machine.kinematics == "redundant":
             phi_start = float(joints[-1, 2])  # the next contour starts where the table stopped
         # the points of a contour of lines and arcs are recomputed when needed (exactly);
         # others' are kept, as computed in one call
         stored = None if closed_form(contour) else table_points + center
         del table_points
-        contour_plans.append(ContourPlan(index, contour, s, alpha, joints, errors, center, stored))
+        contour_plans.append(ContourPlan(index, contour, s, alpha, joints, errors, center, stored, limit_code, mode))
         violations.extend(_check_limits(machine, index, joints, period))
         if progress is not None:
             progress(index + 1, len(part.contours))
@@ -486,5 +528,5 @@ def plan(
         tuple(contour_plans),
         tuple(violations),
         feedrates=feedrates,
-        segment_feeds_mm_s=None if segment_feed is None else tuple(tuple(segment_feed[i]) for i in range(len(part.contours))),
+        feed_cap_mm_s=cap if auto else None,
     )

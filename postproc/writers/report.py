@@ -79,7 +79,7 @@ def _machining_times(plan) -> dict:
     """Cutting time at the programmed feed (intervals × T) and, per kinematics, at the
     allowable feed of every segment (Σ length / f_max)."""
     out = {"programmed": plan.cycle_time_s}
-    if plan.segment_feeds_mm_s is not None:  # --feed auto: what the default feed would take
+    if plan.auto:  # --feed auto: what the default feed would take
         out["feed_auto"] = True
         out["at_default_feed"] = sum(c.length for c in plan.part.contours) / plan.machine.default_feed_mm_s
     feeds = segment_feeds(plan)

@@ -1,0 +1,178 @@
+"""Compiled passes of the feed scheduler (``postproc.schedule``).
+
+The path is a grid of arc lengths s_i (contour order; a corner appears twice, once per side,
+joined by a step of length 0). At every grid point the joints' path derivatives
+a_j = dq_j/ds and b_j = d²q_j/ds² are known, so with x = v² (v = ds/dt) and u = dv/dt a joint's
+acceleration is a_j·u + b_j·x (TOPP-RA's linear form, Pham & Pham 2018). ``backward`` computes
+the largest controllable x_i (from which the rest of the path can still be followed, down to
+rest at the end), ``forward`` the greedy largest x_i from rest inside those sets; both hold the
+acceleration constraint at the start of every grid step (collocation), ``sample`` turns the
+profile into positions at given times (constant u per step: exact along the profile).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+#: |dq/ds| below this is a joint the path does not move at first order (pure x bound).
+SLOPE_FLOOR = 1e-12
+
+
+@njit(cache=True)
+def backward(ds, slope, curve, max_accel, xcap, cap_code, controllable, code):
+    """Controllable sets [0, controllable_i], and the code of what bounds each.
+
+    ds : (M-1,) step lengths, 0 at a corner (speed continuous there)
+    slope, curve : (M, J) dq/ds, d²q/ds²; max_accel : (J,)
+    xcap : (M,) the bound on x = v² at each point (feed, chord, velocities); cap_code : (M,)
+    controllable, code : (M,) out. Acceleration of joint j is code 3 + 3j (the caller's table).
+    """
+    m = len(xcap)
+    joints = slope.shape[1]
+    controllable[m - 1] = xcap[m - 1]
+    code[m - 1] = cap_code[m - 1]
+    for i in range(m - 2, -1, -1):
+        best = xcap[i]
+        which = cap_code[i]
+        nxt = controllable[i + 1]
+        if ds[i] <= 0.0:
+            if nxt < best:
+                best = nxt
+                which = code[i + 1]
+            controllable[i] = best
+            code[i] = which
+            continue
+        h = 2.0 * ds[i]
+        # lower bounds on u: joint j: -A_j/|a_j| - (b_j/a_j) x ; next point: -x/h
+        # upper bounds on u: joint j:  A_j/|a_j| - (b_j/a_j) x ; next point: (K - x)/h
+        for p in range(joints + 1):
+            if p < joints:
+                ap = slope[i, p]
+                if abs(ap) < SLOPE_FLOOR:
+                    bp = abs(curve[i, p])
+                    if bp > 0.0 and max_accel[p] / bp < best:
+                        best = max_accel[p] / bp
+                        which = 3 + 3 * p
+                    continue
+                c0 = -max_accel[p] / abs(ap)
+                c1 = -curve[i, p] / ap
+            else:
+                c0 = 0.0
+                c1 = -1.0 / h
+            for q in range(joints + 1):
+                if q < joints:
+                    aq = slope[i, q]
+                    if abs(aq) < SLOPE_FLOOR:
+                        continue
+                    d0 = max_accel[q] / abs(aq)
+                    d1 = -curve[i, q] / aq
+                else:
+                    d0 = nxt / h
+                    d1 = -1.0 / h
+                coef = c1 - d1
+                if coef > 0.0:
+                    bound = (d0 - c0) / coef
+                    if bound < best:
+                        best = bound
+                        if q == joints and p == joints:
+                            which = code[i + 1]
+                        elif q < joints:
+                            which = 3 + 3 * q
+                        else:
+                            which = 3 + 3 * p
+        if best < 0.0:
+            best = 0.0
+        controllable[i] = best
+        code[i] = which
+
+
+@njit(cache=True)
+def forward(ds, slope, curve, max_accel, xcap, cap_code, controllable, code, x, step_code):
+    """Greedy profile from rest: x_0 = 0, each step the largest u the joints and the next
+    controllable set allow. x : (M,) out; step_code : (M,) out, what binds at each point."""
+    m = len(xcap)
+    joints = slope.shape[1]
+    x[0] = 0.0
+    for i in range(m - 1):
+        xi = x[i]
+        if ds[i] <= 0.0:
+            x[i + 1] = min(xi, controllable[i + 1])
+            step_code[i] = cap_code[i] if xi >= xcap[i] * (1.0 - 1e-6) else code[i + 1]
+            continue
+        h = 2.0 * ds[i]
+        umax = (controllable[i + 1] - xi) / h
+        which = code[i + 1]
+        for j in range(joints):
+            aj = slope[i, j]
+            if abs(aj) < SLOPE_FLOOR:
+                continue
+            g = max_accel[j] / abs(aj) - curve[i, j] / aj * xi
+            if g < umax:
+                umax = g
+                which = 3 + 3 * j
+        nxt = xi + h * umax
+        if nxt < 0.0:
+            nxt = 0.0
+        if nxt > controllable[i + 1]:
+            nxt = controllable[i + 1]
+        x[i + 1] = nxt
+        if xi >= xcap[i] * (1.0 - 1e-6) and xcap[i] > 0.0:
+            which = cap_code[i]
+        step_code[i] = which
+    step_code[m - 1] = cap_code[m - 1]
+
+
+@njit(cache=True)
+def step_times(ds, x, times):
+    """Time at every grid point from the start (constant u per step: Δt = 2Δs/(v_i + v_{i+1})).
+    times : (M,) out; a step between two points at rest takes +inf."""
+    times[0] = 0.0
+    for i in range(len(ds)):
+        if ds[i] <= 0.0:
+            times[i + 1] = times[i]
+            continue
+        v = np.sqrt(x[i]) + np.sqrt(x[i + 1])
+        times[i + 1] = times[i] + (2.0 * ds[i] / v if v > 0.0 else np.inf)
+
+
+@njit(cache=True)
+def sample(grid, ds, x, times, lo, hi, query, out):
+    """Arc length at each of the increasing times ``query`` along the profile between grid
+    points lo and hi (inclusive): constant u per step, s = s_i + v_i τ + u τ²/2."""
+    i = lo
+    for k in range(len(query)):
+        t = query[k]
+        while i < hi - 1 and times[i + 1] <= t:
+            i += 1
+        if ds[i] <= 0.0 or times[i + 1] <= times[i]:
+            out[k] = grid[i] if t <= times[i] else grid[i + 1]
+            continue
+        tau = t - times[i]
+        v0 = np.sqrt(x[i])
+        u = (x[i + 1] - x[i]) / (2.0 * ds[i])
+        s = grid[i] + v0 * tau + 0.5 * u * tau * tau
+        if s < grid[i]:
+            s = grid[i]
+        if s > grid[i + 1]:
+            s = grid[i + 1]
+        out[k] = s
+
+
+@njit(cache=True)
+def window_min(grid, values, width, out):
+    """out_i = min of values over grid points within width_i of grid_i (both sides)."""
+    m = len(grid)
+    for i in range(m):
+        best = values[i]
+        j = i - 1
+        while j >= 0 and grid[i] - grid[j] <= width[i]:
+            if values[j] < best:
+                best = values[j]
+            j -= 1
+        j = i + 1
+        while j < m and grid[j] - grid[i] <= width[i]:
+            if values[j] < best:
+                best = values[j]
+            j += 1
+        out[i] = best
