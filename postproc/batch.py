@@ -196,6 +196,9 @@ def part_summary(plan, report: dict | None = None) -> dict:
         "violations": len(plan.violations),
         "cycle_time_s": plan.cycle_time_s,
         "cycle_time_at_max_feed_s": allowable_cycle_time_s(report) or None,
+        "schedule_feed_mm_s": (
+            [float(plan.feeds_mm_s.min()), float(plan.feeds_mm_s.max())] if plan.auto and plan.intervals else None
+        ),
     }
 
 
@@ -262,6 +265,7 @@ def _process(index: int, path: str, stem: str, machine, outdir: str, options: di
             tolerance_mm=options.get("tolerance_mm"),
             progress=progress,
             feedrates=options.get("feedrates", True),
+            max_feed_mm_s=options.get("max_feed_mm_s"),
         )
         result.intervals = planned.intervals
         if options.get("strict") and planned.violations:
@@ -313,6 +317,7 @@ def run_batch(
     *,
     feed_mm_s: float | str | None = None,
     feedrates: bool = True,
+    max_feed_mm_s: float | None = None,
     tolerance_mm: float | None = None,
     fit_tolerance_mm: float | None = None,
     strict: bool = False,
@@ -348,6 +353,7 @@ def run_batch(
     options = {
         "feed_mm_s": feed_mm_s,
         "feedrates": feedrates,
+        "max_feed_mm_s": max_feed_mm_s,
         "tolerance_mm": tolerance_mm,
         "fit_tolerance_mm": fit_tolerance_mm,
         "strict": strict,

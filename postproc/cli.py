@@ -106,8 +106,12 @@ def summary_table(result):
     over = s["intervals_over_tolerance"]
     table.add_row("machine", f"{s['machine']} ({s['kinematics']})")
     table.add_row("contours", str(s["contours"]))
-    feed = "allowable feed per segment" if s["feed_mm_s"] == "auto" else f"{s['feed_mm_s']:g} mm/s"
-    table.add_row("intervals", f"{s['intervals']} ({s['cycle_time_s']:.3f} s cutting at {feed})")
+    table.add_row("cycle time", f"{s['cycle_time_s']:.3f} s cutting, {s['intervals']} intervals")
+    scheduled = s.get("schedule_feed_mm_s")
+    if s["feed_mm_s"] == "auto" and scheduled:
+        table.add_row("feed", f"schedule {scheduled[0]:.4g} – {scheduled[1]:.4g} mm/s, ramped from and to rest")
+    else:
+        table.add_row("feed", f"{s['feed_mm_s']:g} mm/s (constant)")
     table.add_row(
         "chord error",
         Text(
@@ -203,8 +207,10 @@ def run(
         Path("."), "--output", "-o", help="Folder for PART.ngc, PART.blocks.csv, the reports and batch.json."
     ),
     feed: Optional[str] = typer.Option(
-        None, "--feed", "-f", help="Programmed feed in mm/s (default: the machine's), or 'auto': each segment at its allowable feed."
+        None, "--feed", "-f",
+        help="Programmed feed in mm/s (default: the machine's), or 'auto': a feed per sampling interval within the tolerance and every axis limit, as fast as they allow.",
     ),
+    max_feed: Optional[float] = typer.Option(None, "--max-feed", help="Feed cap of --feed auto in mm/s (default: the machine's max_feed_mm_s)."),
     feedrates: bool = typer.Option(
         True, "--feedrates/--no-feedrates", help="Compute the allowable feed per segment for the reports (slower)."
     ),
@@ -238,13 +244,14 @@ def run(
         feed_value = _parse_feed(feed)
         for option, value in (("--feed", None if feed_value == "auto" else feed_value), ("--tolerance", tolerance), ("--fit-tolerance", fit_tolerance)):
             _check_positive(option, value)
+        _check_positive("--max-feed", max_feed)
         formats = _report_formats(report)
         machine_def = load_machine(machine)
         show_progress = not quiet and sys.stdout.isatty() and sys.stderr.isatty()
         with _Progress(len(parts), show_progress) as progress:
             result = run_batch(
                 parts, machine_def, outdir, feed_mm_s=feed_value, tolerance_mm=tolerance, fit_tolerance_mm=fit_tolerance,
-                feedrates=feedrates,
+                feedrates=feedrates, max_feed_mm_s=max_feed,
                 strict=strict, formats=formats, jobs=jobs, fail_fast=fail_fast, on_event=progress, debug=debug,
             )
     if json_summary:

@@ -24,7 +24,7 @@ def block_header(plan) -> list[str]:
         ["contour", "k", "t_s", "s_mm"]
         + [f"{n}_{units[n]}" for n in names]
         + [f"v_{n}_{units[n]}_s" for n in names]
-        + ["chord_error_mm"]
+        + ["chord_error_mm", "feed_mm_s", "limit"]
     )
 
 
@@ -33,7 +33,10 @@ def block_chunks(plan, decimals: int = 9):
 
     Columns: contour, k, t (s, 6 decimals), s (mm), joints at the interval start and joint
     velocities (display units, ``decimals``, minus zero written as zero), chord error (mm,
-    6 significant decimals in exponent form)."""
+    6 significant decimals in exponent form), the interval's path speed (mm/s, its arc length
+    over T, 6 decimals) and what binds it: with ``--feed auto`` the schedule's binding
+    constraint (``chord``, ``X acceleration``, ``max feed`` …), at a constant feed
+    ``programmed``."""
     period = plan.period_s
     axes = [plan.machine.axes[name] for name in plan.joint_names]
     joint_count = len(axes)
@@ -46,7 +49,8 @@ def block_chunks(plan, decimals: int = 9):
     t0 = 0.0
     for cp in plan.contours:
         n = cp.intervals
-        template = f"{cp.index},%d,%.6f,{fixed}," + ",".join([fixed] * (2 * joint_count)) + ",%.6e\n"
+        template = f"{cp.index},%d,%.6f,{fixed}," + ",".join([fixed] * (2 * joint_count)) + ",%.6e,%.6f,\n"
+        names = plan.limit_names if cp.limit_code is not None else None
         for lo, hi in blocks(n, gcode.WRITE_CHUNK):
             if hi == lo:
                 continue
@@ -56,10 +60,15 @@ def block_chunks(plan, decimals: int = 9):
                 [np.arange(lo, hi, dtype=np.float64), t0 + np.arange(lo, hi) * period, cp.s_mm[lo:hi]]
                 + [axis.to_display(joints[:, j]) for j, axis in enumerate(axes)]
                 + [axis.to_display(velocity[:, j]) for j, axis in enumerate(axes)]
-                + [cp.chord_error_mm[lo:hi]]
+                + [cp.chord_error_mm[lo:hi], np.diff(cp.s_mm[lo : hi + 1]) / period]
             )
             text = format_rows(template, columns)
-            yield minus_zero.sub(r",\1", text) if negative_zero in text else text
+            text = minus_zero.sub(r",\1", text) if negative_zero in text else text
+            if names is None:
+                yield text.replace(",\n", ",programmed\n")
+            else:
+                lines = text.split("\n")[:-1]
+                yield "".join(f"{line}{names[c]}\n" for line, c in zip(lines, cp.limit_code[lo:hi]))
         t0 += n * period
 
 

@@ -108,7 +108,7 @@ def program_chunks(plan, title: str = "part"):
     yield "\n".join(
         [
             f"(postproc {__version__}: {title} on {machine.name}, {machine.kinematics} kinematics)",
-            f"(feed {plan.feed_mm_s:g} mm/s, sampling period {period * 1e3:g} ms, "
+            f"({_feed_words(plan)}, sampling period {period * 1e3:g} ms, "
             f"{plan.intervals} intervals, cutting time {plan.cycle_time_s:.3f} s)",
             f"(joint words rounded to {decimals} decimals: path error <= {quantization_bound_mm(plan):.3g} mm)",
             "G21 G90 G17 G94 G40 G49",
@@ -126,6 +126,15 @@ def program_chunks(plan, title: str = "part"):
                 yield format_rows(block, _display_columns(plan, cp.joints[1 + lo : 1 + hi]), strip)
         yield f"G94\nG0 Z{_fmt(safe_z, decimals)}\n"
     yield "M2\n"
+
+
+def _feed_words(plan) -> str:
+    """The header's feed: the constant programmed feed, or the schedule's range and cap."""
+    if not plan.auto:
+        return f"feed {plan.feed_mm_s:g} mm/s"
+    feeds = plan.feeds_mm_s
+    low, high = (float(feeds.min()), float(feeds.max())) if len(feeds) else (0.0, 0.0)
+    return f"feed schedule {low:.4g}-{high:.4g} mm/s (cap {plan.feed_cap_mm_s:g} mm/s)"
 
 
 def program_lines(plan, title: str = "part"):

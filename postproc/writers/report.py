@@ -70,6 +70,9 @@ def segment_table(plan) -> list[dict]:
                     "max_chord_error_mm": float(cp.chord_error_mm[first:last].max()) if last > first else 0.0,
                 }
             )
+            if plan.auto:  # the schedule's feed range over the intervals touching the segment
+                speeds = np.diff(s[first : last + 1]) / plan.period_s
+                rows[-1]["feed_range_mm_s"] = [float(speeds.min()), float(speeds.max())] if len(speeds) else None
             if (cp.index, j) in by_segment:
                 rows[-1]["max_feed_mm_s"], rows[-1]["limit"] = by_segment[(cp.index, j)]
     return rows
@@ -94,6 +97,28 @@ def _machining_times(plan) -> dict:
             out["at_constant_safe_feed"] = sum(c.length for c in plan.part.contours) / slowest
             out["constant_safe_feed_mm_s"] = slowest
     return out
+
+
+def schedule_summary(plan) -> dict | None:
+    """A feed schedule in brief: cycle time, feed range, the share of cutting time each
+    constraint binds (every interval takes one period), the redundant machine's table mode per
+    contour; None at a constant feed."""
+    if not plan.auto:
+        return None
+    feeds = plan.feeds_mm_s
+    codes = plan.limit_code
+    names = plan.limit_names
+    share = {}
+    if len(codes):
+        counts = np.bincount(codes.astype(np.int64), minlength=len(names))
+        share = {names[i]: float(counts[i] / len(codes)) for i in np.flatnonzero(counts)}
+    return {
+        "cycle_time_s": plan.cycle_time_s,
+        "feed_cap_mm_s": plan.feed_cap_mm_s,
+        "feed_mm_s": _stats(feeds) | {"min": float(feeds.min()) if len(feeds) else 0.0},
+        "binding_share": share,
+        "table_modes": [cp.mode for cp in plan.contours] if plan.kinematics == "redundant" else None,
+    }
 
 
 def _axis(axis) -> dict:
@@ -126,7 +151,8 @@ def report_dict(plan) -> dict:
             "decimals": machine.decimals,
             "axes": {name: _axis(machine.axes[name]) for name in machine.joint_names},
         },
-        "feed_mm_s": plan.feed_mm_s,
+        "feed_mm_s": "auto" if plan.auto else plan.feed_mm_s,
+        "schedule": schedule_summary(plan),
         "tolerance_mm": plan.tolerance_mm,
         "intervals": plan.intervals,
         "cycle_time_s": plan.cycle_time_s,
