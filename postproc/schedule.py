@@ -110,6 +110,10 @@ class ContourSchedule:
     mode: str
     repairs: int
     misses: int
+    #: the planning grid and the path-speed bound on it (feed cap, chord, joint velocities, as
+    #: finally repaired), mm and mm/s: what a comparison with another planner takes
+    grid_s_mm: np.ndarray | None = None
+    speed_bound_mm_s: np.ndarray | None = None
 
 
 # --------------------------------------------------------------------------- geometry
@@ -278,7 +282,7 @@ def _profile(grid, slope, curve, bounds, limits, period, cap, corner_x):
     kern.forward(grid.ds, slope, curve, amax, xcap, code, controllable, kcode, x, step_code)
     times = np.empty(m)
     kern.step_times(grid.ds, x, times)
-    return x, step_code, times
+    return x, step_code, times, xcap
 
 
 def _corner_bounds(grid, slope, limits, period) -> np.ndarray:
@@ -422,12 +426,12 @@ def _schedule_mode(contour, machine, mode, center, tolerance, cap, phi_start):
     repairs = polishes = 0
     best = None
     while True:
-        x, step_code, times = _profile(grid, slope, curve, bounds, plan_limits, period, cap, corner_x)
+        x, step_code, times, xcap = _profile(grid, slope, curve, bounds, plan_limits, period, cap, corner_x)
         s = _samples(grid, x, times, period)
         table_points, alpha, joints, errors = _evaluate(contour, s, mode, center, phi_start)
         kind, joint, index, ratio = _misses(joints, errors, (vmax, amax), jerks, period, tolerance)
         codes = _interval_codes(grid, step_code, s)
-        current = ContourSchedule(s, alpha, table_points, joints, errors, codes, mode_name, repairs, len(index))
+        current = ContourSchedule(s, alpha, table_points, joints, errors, codes, mode_name, repairs, len(index), grid.s, np.sqrt(xcap))
         if len(index) == 0:
             if best is None or len(s) < len(best.s_mm):
                 best = current

@@ -15,18 +15,19 @@ from postproc.kinematics import polar_angles
 REFERENCE_POINTS = 20001
 
 
-def reference_errors(contour, s, alpha, center=(0.0, 0.0), intervals=None):
+def reference_errors(contour, s, alpha, center=(0.0, 0.0), intervals=None, points=REFERENCE_POINTS):
     """Slow reference: Hausdorff distance between dense polylines of the desired piece and
-    of the actual path, each point measured to the other polyline exactly (GEOS)."""
+    of the actual path, each point measured to the other polyline exactly. A polyline of m
+    points sags from its curve by about (1/m)² of the interval's own sag from its chord."""
     center = np.asarray(center, float)
     pts = contour.point(s) - center
     alpha = np.broadcast_to(alpha, (len(s) - 1,))
     out = []
     for k in range(len(s) - 1) if intervals is None else intervals:
-        dense = np.linspace(s[k], s[k + 1], REFERENCE_POINTS)
+        dense = np.linspace(s[k], s[k + 1], points)
         corners = contour.breakpoints[(contour.breakpoints > s[k]) & (contour.breakpoints < s[k + 1])]
         d = contour.point(np.sort(np.concatenate([dense, corners]))) - center
-        tau = np.linspace(0.0, 1.0, REFERENCE_POINTS)
+        tau = np.linspace(0.0, 1.0, points)
         a = relative_path(pts[k : k + 1], pts[k + 1 : k + 2], np.array([alpha[k]]), tau[None, :])[0]
         out.append(max(point_to_polyline(d, a).max(), point_to_polyline(a, d).max()))
     return np.array(out)
