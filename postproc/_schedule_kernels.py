@@ -24,7 +24,7 @@ def backward(ds, slope, curve, max_accel, xcap, cap_code, controllable, code):
     """Controllable sets [0, controllable_i], and the code of what bounds each.
 
     ds : (M-1,) step lengths, 0 at a corner (speed continuous there)
-    slope, curve : (M, J) dq/ds, d²q/ds²; max_accel : (J,)
+    slope, curve : (M, J) dq/ds, d²q/ds²; max_accel : (M, J) the acceleration limits at each point
     xcap : (M,) the bound on x = v² at each point (feed, chord, velocities); cap_code : (M,)
     controllable, code : (M,) out. Acceleration of joint j is code 3 + 3j (the caller's table).
     """
@@ -51,11 +51,11 @@ def backward(ds, slope, curve, max_accel, xcap, cap_code, controllable, code):
                 ap = slope[i, p]
                 if abs(ap) < SLOPE_FLOOR:
                     bp = abs(curve[i, p])
-                    if bp > 0.0 and max_accel[p] / bp < best:
-                        best = max_accel[p] / bp
+                    if bp > 0.0 and max_accel[i, p] / bp < best:
+                        best = max_accel[i, p] / bp
                         which = 3 + 3 * p
                     continue
-                c0 = -max_accel[p] / abs(ap)
+                c0 = -max_accel[i, p] / abs(ap)
                 c1 = -curve[i, p] / ap
             else:
                 c0 = 0.0
@@ -65,7 +65,7 @@ def backward(ds, slope, curve, max_accel, xcap, cap_code, controllable, code):
                     aq = slope[i, q]
                     if abs(aq) < SLOPE_FLOOR:
                         continue
-                    d0 = max_accel[q] / abs(aq)
+                    d0 = max_accel[i, q] / abs(aq)
                     d1 = -curve[i, q] / aq
                 else:
                     d0 = nxt / h
@@ -107,7 +107,7 @@ def forward(ds, slope, curve, max_accel, xcap, cap_code, controllable, code, x, 
             aj = slope[i, j]
             if abs(aj) < SLOPE_FLOOR:
                 continue
-            g = max_accel[j] / abs(aj) - curve[i, j] / aj * xi
+            g = max_accel[i, j] / abs(aj) - curve[i, j] / aj * xi
             if g < umax:
                 umax = g
                 which = 3 + 3 * j
@@ -161,17 +161,19 @@ def sample(grid, ds, x, times, lo, hi, query, out):
 
 @njit(cache=True)
 def window_min(grid, values, width, out):
-    """out_i = min of values over grid points within width_i of grid_i (both sides)."""
+    """out_i = min of values over the grid points within width_i of grid_i (both sides) and
+    over its two neighbours (a profile is linear in x = v² between grid points, so a bound
+    must hold over both steps that touch a point)."""
     m = len(grid)
     for i in range(m):
         best = values[i]
         j = i - 1
-        while j >= 0 and grid[i] - grid[j] <= width[i]:
+        while j >= 0 and (j == i - 1 or grid[i] - grid[j] <= width[i]):
             if values[j] < best:
                 best = values[j]
             j -= 1
         j = i + 1
-        while j < m and grid[j] - grid[i] <= width[i]:
+        while j < m and (j == i + 1 or grid[j] - grid[i] <= width[i]):
             if values[j] < best:
                 best = values[j]
             j += 1

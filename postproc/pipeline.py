@@ -308,10 +308,11 @@ def _check_limits(machine, index: int, joints: np.ndarray, period_s: float) -> l
         own = velocity[lo - first :]  # intervals lo .. last-1
         for j, name in enumerate(names):
             axis = machine.axes[name]
-            for kind, value, limit in (
+            checks = [
                 ("velocity", np.abs(own[:, j]), axis.max_velocity),
                 ("acceleration", np.abs(acceleration[:, j]), axis.max_acceleration),
-            ):
+            ]
+            for kind, value, limit in checks:
                 for k in np.flatnonzero(value > limit * (1.0 + 1e-12)):
                     found[name, kind].append((lo + int(k), value[k], limit))
             if axis.travel is not None:
@@ -321,13 +322,26 @@ def _check_limits(machine, index: int, joints: np.ndarray, period_s: float) -> l
                 pos = joints[lo:hi, j]
                 for k in np.flatnonzero((pos < low) | (pos > high)):
                     found[name, "travel"].append((lo + int(k), pos[k], low if pos[k] < low else high))
+    jerky = [j for j, name in enumerate(names) if getattr(machine.axes[name], "max_jerk", None) is not None]
+    if jerky and n > 0:
+        # jerk (a_k − a_{k−1})/T, a at rest before the first sample and after the last: the
+        # whole contour at once (only machines that give a jerk limit pay for it)
+        velocity = np.diff(joints[:, jerky], axis=0) / period_s
+        rest = np.zeros((1, len(jerky)))
+        acceleration = np.diff(np.vstack([rest, velocity, rest]), axis=0) / period_s
+        jerk = np.abs(np.diff(np.vstack([rest, acceleration, rest]), axis=0) / period_s)  # (n + 2,)
+        for c, j in enumerate(jerky):
+            name = names[j]
+            limit = machine.axes[name].max_jerk
+            for k in np.flatnonzero(jerk[:, c] > limit * (1.0 + 1e-12)):
+                found.setdefault((name, "jerk"), []).append((min(int(k), n), jerk[k, c], limit))
     out: list[Violation] = []
     for name in names:
         axis = machine.axes[name]
         unit = axis.unit
-        shown = {"velocity": f"{unit}/s", "acceleration": f"{unit}/s^2", "travel": unit}
-        for kind in ("velocity", "acceleration", "travel"):
-            for k, value, bound in found[name, kind]:
+        shown = {"velocity": f"{unit}/s", "acceleration": f"{unit}/s^2", "jerk": f"{unit}/s^3", "travel": unit}
+        for kind in ("velocity", "acceleration", "jerk", "travel"):
+            for k, value, bound in found.get((name, kind), ()):
                 out.append(Violation(name, kind, index, k, float(axis.to_display(value)), float(axis.to_display(bound)), shown[kind]))
     return out
 

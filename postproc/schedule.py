@@ -60,15 +60,17 @@ GRID_END_REFINEMENTS = 24
 #: Smallest grid spacing (mm).
 GRID_FLOOR_MM = 1e-6
 #: The chord bound is planned at this fraction of the tolerance (the error estimate's margin).
-CHORD_MARGIN = 0.9
+CHORD_MARGIN = 0.98
 #: Velocity, acceleration and jerk limits are planned at this fraction of the machine's.
 LIMIT_MARGIN = 0.995
 #: Share of a joint's acceleration limit (times T) that its velocity jump at a corner may take.
-CORNER_SHARE = 0.5
+CORNER_SHARE = 0.4
 #: Rounds that lengthen the chord bound where the verified errors leave room below δ ...
-MAX_POLISH = 4
-#: ... toward this fraction of δ, by at most this factor per round.
-POLISH_TARGET = 0.99
+MAX_POLISH = 2
+#: ... (those below this fraction of δ) toward this fraction, by at most this factor per round;
+#: a polish round that misses anything is dropped.
+POLISH_BELOW = 0.985
+POLISH_TARGET = 0.995
 POLISH_STEP = 1.5
 #: Rounds of verification and repair.
 MAX_REPAIRS = 12
@@ -143,58 +145,91 @@ class _Grid:
     kappa: np.ndarray
 
 
-def _grid(contour, corners: np.ndarray, step_mm: float, center: np.ndarray, on_table: bool) -> _Grid:
-    """A grid per segment (spacing ≤ step/GRID_PER_STEP, ≤ GRID_PER_RADIUS of the radius of
-    curvature and, on a table, of the distance from its centre), points evaluated on their own
-    segment (at a joint each side's end), pieces split at the corners."""
+def _segment_spacing(contour, step_mm: float, center: np.ndarray, on_table: bool) -> np.ndarray:
+    """Grid spacing per segment: ≤ step/GRID_PER_STEP, ≤ GRID_PER_RADIUS of its smallest radius
+    of curvature and, on a table, of its least distance from the centre. Lines and arcs in
+    closed form, other segments probed."""
     offsets = np.append(contour.segment_offsets, contour.length)
+    lengths = np.diff(offsets)
     base = step_mm / GRID_PER_STEP
-    grids, segs = [], []
-    for j, seg in enumerate(contour.segments):
-        length = offsets[j + 1] - offsets[j]
-        probe = np.linspace(0.0, length, max(3, min(2000, int(math.ceil(length / base)) + 1)))
+    spacing = np.full(len(lengths), base)
+    radii = contour.line_arc_radii  # inf line, radius arc, NaN other
+    arcs = np.isfinite(radii)
+    spacing[arcs] = np.minimum(spacing[arcs], GRID_PER_RADIUS * radii[arcs])
+    near = np.full(len(lengths), np.inf)
+    if on_table:
+        p0 = contour.frame(offsets[:-1], np.arange(len(lengths)))[0] - center
+        p1 = contour.frame(offsets[1:], np.arange(len(lengths)))[0] - center
+        lines = np.isinf(radii)
+        d = p1 - p0
+        t = np.clip(-np.sum(p0 * d, axis=1) / np.maximum(np.sum(d * d, axis=1), 1e-300), 0.0, 1.0)
+        foot = p0 + t[:, None] * d
+        near[lines] = np.hypot(foot[lines, 0], foot[lines, 1])
+        centers = contour.arc_centers[:, :2] - center
+        # an arc: at least | |c| − r | from the table centre (the whole circle's nearest point)
+        near[arcs] = np.minimum(np.abs(np.hypot(centers[arcs, 0], centers[arcs, 1]) - radii[arcs]), np.minimum(np.hypot(*p0[arcs].T), np.hypot(*p1[arcs].T)))
+    for j in np.flatnonzero(np.isnan(radii)):
+        seg = contour.segments[j]
+        probe = np.linspace(0.0, lengths[j], max(3, min(2000, int(math.ceil(lengths[j] / base)) + 1)))
         p, _, k = seg.frame(probe)
-        spacing = base
-        kmax = float(np.max(np.abs(k))) if len(k) else 0.0
+        kmax = float(np.max(np.abs(k)))
         if kmax > 0.0 and np.isfinite(kmax):
-            spacing = min(spacing, GRID_PER_RADIUS / kmax)
+            spacing[j] = min(spacing[j], GRID_PER_RADIUS / kmax)
         if on_table:
-            rmin = float(np.min(np.hypot(p[:, 0] - center[0], p[:, 1] - center[1])))
-            spacing = min(spacing, max(GRID_PER_RADIUS * rmin, GRID_FLOOR_MM))
-        spacing = max(spacing, GRID_FLOOR_MM, length / 2e6)
-        n = max(2, int(math.ceil(length / spacing)))
-        local = np.linspace(0.0, length, n + 1)
-        # at a piece's ends the profile starts from or comes to rest (or a corner's speed) in
-        # a distance far below the spacing: a geometric refinement there keeps the constant
-        # acceleration of each grid step from stretching the ramp over a whole step
-        refine = (length / n) * 0.5 ** np.arange(1, GRID_END_REFINEMENTS + 1)
-        extra = []
-        if j == 0 or np.isin(offsets[j], corners):
-            extra.append(refine)
-        if j == len(contour.segments) - 1 or np.isin(offsets[j + 1], corners):
-            extra.append(length - refine)
-        if extra:
-            local = np.unique(np.concatenate([local] + extra))
-        grids.append(offsets[j] + local)
-        segs.append(np.full(len(local), j))
-    s = np.concatenate(grids)
-    segment = np.concatenate(segs)
+            near[j] = float(np.min(np.hypot(p[:, 0] - center[0], p[:, 1] - center[1])))
+    if on_table:
+        spacing = np.minimum(spacing, np.maximum(GRID_PER_RADIUS * near, GRID_FLOOR_MM))
+    return np.maximum(spacing, np.maximum(GRID_FLOOR_MM, lengths / 2e6))
+
+
+def _grid(contour, corners: np.ndarray, step_mm: float, center: np.ndarray, on_table: bool) -> _Grid:
+    """A grid per segment (``_segment_spacing``), points evaluated on their own segment (at a
+    joint each side's end), pieces split at the corners, refined geometrically toward every
+    piece end: there the profile starts from or comes to rest (or a corner's speed) in a
+    distance far below the spacing, and a grid step's constant acceleration must not stretch
+    that ramp over a whole step."""
+    offsets = np.append(contour.segment_offsets, contour.length)
+    lengths = np.diff(offsets)
+    count = len(lengths)
+    n = np.maximum(2, np.ceil(lengths / _segment_spacing(contour, step_mm, center, on_table)).astype(np.int64))
+    seg = np.repeat(np.arange(count), n + 1)
+    first = np.repeat(np.cumsum(n + 1) - (n + 1), n + 1)
+    fraction = (np.arange(len(seg)) - first) / np.repeat(n, n + 1)
+    local = fraction * lengths[seg]
+    # pieces start at the contour's start and at corners, end at corners and the contour's end
+    is_corner = np.isin(offsets[1:-1], corners)
+    starts_piece = np.concatenate([[True], is_corner])
+    ends_piece = np.concatenate([is_corner, [True]])
+    halves = 0.5 ** np.arange(1, GRID_END_REFINEMENTS + 1)
+    step = lengths / n
+    extra_seg, extra_local = [seg], [local]
+    for flag, at_end in ((starts_piece, False), (ends_piece, True)):
+        which = np.flatnonzero(flag)
+        d = (step[which, None] * halves[None, :]).reshape(-1)
+        js = np.repeat(which, len(halves))
+        extra_seg.append(js)
+        extra_local.append(lengths[js] - d if at_end else d)
+    seg = np.concatenate(extra_seg)
+    local = np.concatenate(extra_local)
+    order = np.lexsort((local, seg))
+    seg, local = seg[order], local[order]
+    keep = np.ones(len(seg), dtype=bool)
+    keep[1:] = (seg[1:] != seg[:-1]) | (local[1:] > local[:-1])
+    seg, local = seg[keep], local[keep]
     # every joint is there twice (end of one segment, start of the next): a smooth joint keeps
     # one point (the next segment's), a corner both (its two tangents)
-    joint_s = offsets[1:-1]
-    is_corner = np.zeros(len(s), dtype=bool)
-    if len(corners):
-        is_corner = np.isin(s, corners) & np.append(segment[1:] != segment[:-1], False)
-    duplicate = np.append(segment[1:] != segment[:-1], False) & ~is_corner
-    keep = ~duplicate
-    s, segment, is_corner = s[keep], segment[keep], is_corner[keep]
-    del joint_s
-    point, tangent, kappa = contour.frame(s, segment)
-    ds = np.diff(s)
-    ds[is_corner[:-1]] = 0.0
-    ds = np.maximum(ds, 0.0)
-    starts = np.concatenate([[0], np.flatnonzero(is_corner[:-1]) + 1, [len(s)]])
-    return _Grid(s, segment, ds, starts, point - center, tangent, kappa)
+    boundary = np.append(seg[1:] != seg[:-1], False)  # the last point of a segment before a joint
+    corner_end = np.zeros(len(seg), dtype=bool)
+    corner_end[boundary] = is_corner[seg[boundary]]
+    keep = ~boundary | corner_end
+    seg, local, corner_end = seg[keep], local[keep], corner_end[keep]
+    s = offsets[seg] + local
+    s[np.flatnonzero(corner_end)] = offsets[seg[corner_end] + 1]
+    point, tangent, kappa = contour.frame_on(seg, local)
+    ds = np.maximum(np.diff(s), 0.0)
+    ds[corner_end[:-1]] = 0.0
+    starts = np.concatenate([[0], np.flatnonzero(corner_end[:-1]) + 1, [len(s)]])
+    return _Grid(s, seg, ds, starts, point - center, tangent, kappa)
 
 
 def _derivatives(grid: _Grid, mode: str, phi_start: float):
@@ -241,7 +276,8 @@ class _Bounds:
     """The planning bounds of one contour on the grid, lowered by the repairs."""
 
     chord_h: np.ndarray  # (M,) longest interval meeting the tolerance (estimate × repairs)
-    scale: np.ndarray  # (M,) factor on x from velocity/acceleration/jerk repairs
+    scale: np.ndarray  # (M,) factor on x from velocity/acceleration repairs
+    accel: np.ndarray  # (M,) factor on the acceleration limits from jerk repairs
     corner: np.ndarray  # (P-1,) factor on the corner x bounds
 
 
@@ -276,10 +312,11 @@ def _profile(grid, slope, curve, bounds, limits, period, cap, corner_x):
     xcap[-1] = 0.0
     controllable = np.empty(m)
     kcode = np.empty(m, dtype=np.int64)
-    kern.backward(grid.ds, slope, curve, amax, xcap, code, controllable, kcode)
+    accel = np.ascontiguousarray(bounds.accel[:, None] * amax[None, :])
+    kern.backward(grid.ds, slope, curve, accel, xcap, code, controllable, kcode)
     x = np.empty(m)
     step_code = np.empty(m, dtype=np.int64)
-    kern.forward(grid.ds, slope, curve, amax, xcap, code, controllable, kcode, x, step_code)
+    kern.forward(grid.ds, slope, curve, accel, xcap, code, controllable, kcode, x, step_code)
     times = np.empty(m)
     kern.step_times(grid.ds, x, times)
     return x, step_code, times, xcap
@@ -359,36 +396,43 @@ def _misses(joints, errors, limits, jerks, period, tolerance):
 
 
 def _repair(grid, bounds, s, kind, index, ratio):
-    """Lower the bounds around every miss by its measured ratio (chord: the square root, the
-    error growing with the square of the interval; velocity: squared on x; acceleration: on
-    x; jerk: to the 2/3)."""
+    """Lower the bounds around every miss by its measured ratio: the chord bound by its square
+    root (the error grows with the square of the interval), x by the velocity ratio squared,
+    x and the planned acceleration by the acceleration ratio, the planned acceleration by the
+    jerk ratio; a corner in the range by the square (its velocity jump goes with √x). Each
+    range reaches one interval beyond the miss on each side: the samples move when the profile
+    is planned again."""
     n = len(s) - 1
-    for kd, k, r in zip(kind, index, ratio):
-        if kd == 0:  # interval k
-            lo, hi = s[k], s[k + 1]
-        elif kd == 1:
-            lo, hi = s[k], s[min(k + 1, n)]
-        elif kd == 2:  # sample k, between intervals k-1 and k
-            lo, hi = s[max(k - 1, 0)], s[min(k + 1, n)]
-        else:  # jerk index k: samples k-1, k around it
-            lo, hi = s[max(k - 2, 0)], s[min(k + 1, n)]
-        a = np.searchsorted(grid.s, lo, side="left")
-        b = np.searchsorted(grid.s, hi, side="right")
-        a, b = max(a - 1, 0), min(b + 1, len(grid.s))
-        if kd == 0:
-            bounds.chord_h[a:b] *= CHORD_REPAIR_FACTOR / math.sqrt(r)
-        elif kd == 1:
-            bounds.scale[a:b] *= REPAIR_FACTOR / (r * r)
-        elif kd == 2:
-            bounds.scale[a:b] *= REPAIR_FACTOR / r
-        else:
-            bounds.scale[a:b] *= REPAIR_FACTOR / r ** (2.0 / 3.0)
-        # a corner inside the range: lower its speed too
-        corners = grid.piece[1:-1]
-        hit = np.flatnonzero((corners > a) & (corners < b))
-        if hit.size:
-            factor = REPAIR_FACTOR / (r if kd != 0 else 1.0)
-            bounds.corner[hit] *= factor if kd != 1 else REPAIR_FACTOR / (r * r)
+    k = index
+    lo = np.select([kind == 0, kind == 1, kind == 2], [s[k.clip(0, n)], s[k.clip(0, n)], s[np.maximum(k - 1, 0)]], s[np.maximum(k - 2, 0)])
+    hi = np.select([kind == 0, kind == 1], [s[np.minimum(k + 1, n)], s[np.minimum(k + 1, n)]], s[np.minimum(k + 1, n)])
+    width = hi - lo
+    a = np.maximum(np.searchsorted(grid.s, lo - width, side="left") - 1, 0)
+    b = np.minimum(np.searchsorted(grid.s, hi + width, side="right") + 1, len(grid.s))
+    points, owner = _ranges(a, b)
+    r = ratio[owner]
+    kd = kind[owner]
+    m = len(grid.s)
+    chord = np.ones(m)
+    np.minimum.at(chord, points[kd == 0], CHORD_REPAIR_FACTOR / np.sqrt(r[kd == 0]))
+    scale = np.ones(m)
+    np.minimum.at(scale, points[kd == 1], REPAIR_FACTOR / r[kd == 1] ** 2)
+    np.minimum.at(scale, points[kd == 2], REPAIR_FACTOR / r[kd == 2])
+    accel = np.ones(m)
+    np.minimum.at(accel, points[kd >= 2], REPAIR_FACTOR / r[kd >= 2])
+    bounds.chord_h *= chord
+    bounds.scale *= scale
+    bounds.accel *= accel
+    corners = grid.piece[1:-1]
+    if len(corners):
+        # a corner inside a limit's range (not the chord's): the square of its ratio
+        limit = kind != 0
+        c_lo = np.searchsorted(corners, a[limit], side="right")
+        c_hi = np.searchsorted(corners, b[limit], side="left")
+        hits, who = _ranges(c_lo, c_hi)
+        factor = np.ones(len(corners))
+        np.minimum.at(factor, hits, (REPAIR_FACTOR / ratio[limit][who]) ** 2)
+        bounds.corner *= factor
 
 
 def _interval_codes(grid, step_code, s) -> np.ndarray:
@@ -421,7 +465,7 @@ def _schedule_mode(contour, machine, mode, center, tolerance, cap, phi_start):
 
     chord_h = np.empty_like(h)
     kern.window_min(grid.s, h, h, chord_h)
-    bounds = _Bounds(chord_h, np.ones(len(grid.s)), np.ones(max(len(grid.piece) - 2, 0)))
+    bounds = _Bounds(chord_h, np.ones(len(grid.s)), np.ones(len(grid.s)), np.ones(max(len(grid.piece) - 2, 0)))
     corner_x = _corner_bounds(grid, slope, plan_limits, period)
     repairs = polishes = 0
     best = None
@@ -436,27 +480,35 @@ def _schedule_mode(contour, machine, mode, center, tolerance, cap, phi_start):
             if best is None or len(s) < len(best.s_mm):
                 best = current
             # polish: where the chord binds with room to spare, lengthen its bound toward δ
-            slack = np.flatnonzero((codes == CHORD) & (errors < POLISH_TARGET * tolerance))
+            slack = np.flatnonzero((codes == CHORD) & (errors < POLISH_BELOW * tolerance))
             if polishes >= MAX_POLISH or slack.size == 0:
                 break
             gain = np.minimum(np.sqrt(POLISH_TARGET * tolerance / np.maximum(errors[slack], 1e-300)), POLISH_STEP)
             _raise_chord(grid, bounds, s, slack, gain)
             polishes += 1
             continue
-        if repairs >= MAX_REPAIRS:
+        if polishes or repairs >= MAX_REPAIRS:  # a polish that misses is dropped: keep the best
             break
         _repair(grid, bounds, s, kind, index, ratio)
         repairs += 1
     return best if best is not None else current
 
 
+def _ranges(lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The indices of the ranges [lo_i, hi_i) concatenated, and the range of each."""
+    count = np.maximum(hi - lo, 0)
+    owner = np.repeat(np.arange(len(lo)), count)
+    index = np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count) + lo[owner]
+    return index, owner
+
+
 def _raise_chord(grid, bounds, s, intervals, gain) -> None:
     """Raise the chord bound over the grid points of ``intervals`` by ``gain`` (each ≥ 1)."""
     a = np.searchsorted(grid.s, s[intervals], side="left")
     b = np.searchsorted(grid.s, s[intervals + 1], side="right")
+    index, owner = _ranges(a, b)
     factor = np.ones(len(grid.s))
-    for lo, hi, g in zip(a, b, gain):
-        factor[lo:hi] = np.maximum(factor[lo:hi], g)
+    np.maximum.at(factor, index, gain[owner])
     bounds.chord_h *= factor
 
 
