@@ -60,18 +60,12 @@ GRID_END_REFINEMENTS = 24
 #: Smallest grid spacing (mm).
 GRID_FLOOR_MM = 1e-6
 #: The chord bound is planned at this fraction of the tolerance (the error estimate's margin).
-CHORD_MARGIN = 0.98
+CHORD_MARGIN = 0.99
 #: Velocity, acceleration and jerk limits are planned at this fraction of the machine's.
 LIMIT_MARGIN = 0.995
-#: Share of a joint's acceleration limit (times T) that its velocity jump at a corner may take.
-CORNER_SHARE = 0.4
-#: Rounds that lengthen the chord bound where the verified errors leave room below δ ...
-MAX_POLISH = 2
-#: ... (those below this fraction of δ) toward this fraction, by at most this factor per round;
-#: a polish round that misses anything is dropped.
-POLISH_BELOW = 0.985
-POLISH_TARGET = 0.995
-POLISH_STEP = 1.5
+#: Share of a joint's acceleration limit (times T) that the jump of its mean velocity at a
+#: corner's sample may take (the rest for the curvature of the segments around it).
+CORNER_SHARE = 0.9
 #: Rounds of verification and repair.
 MAX_REPAIRS = 12
 #: A repaired bound is lowered by the measured ratio times this (chord: the square root of it).
@@ -300,13 +294,21 @@ def _profile(grid, slope, curve, bounds, limits, period, cap, corner_x):
             xcap = np.where(tighter, vx, xcap)
             code[tighter] = 2 + 3 * j
     xcap = xcap * bounds.scale
-    # corners: both grid points of each (the end of one piece, the start of the next)
+    # corners: the velocity jump at a corner's sample is the difference of its two intervals'
+    # mean velocities, so the corner's speed bound holds one interval (its speed times T) to
+    # either side
     ends = grid.piece[1:-1]
     if len(ends):
         cx = corner_x * bounds.corner
-        for side in (ends - 1, ends):
-            lower = cx < xcap[side]
-            xcap[side] = np.where(lower, cx, xcap[side])
+        reach = np.sqrt(cx) * period
+        corner_s = grid.s[ends]
+        lo = np.searchsorted(grid.s, corner_s - reach, side="left")
+        hi = np.searchsorted(grid.s, corner_s + reach, side="right")
+        points, owner = _ranges(lo, hi)
+        cap_here = np.full(m, np.inf)
+        np.minimum.at(cap_here, points, cx[owner])
+        lower = cap_here < xcap
+        xcap = np.where(lower, cap_here, xcap)
     xcap = np.maximum(xcap, MIN_SPEED_MM_S**2)
     xcap[0] = 0.0
     xcap[-1] = 0.0
@@ -323,7 +325,8 @@ def _profile(grid, slope, curve, bounds, limits, period, cap, corner_x):
 
 
 def _corner_bounds(grid, slope, limits, period) -> np.ndarray:
-    """x bound at each corner: every joint's velocity jump v·|Δ(dq/ds)| ≤ CORNER_SHARE·A·T."""
+    """x bound at each corner: every joint's velocity jump v·|Δ(dq/ds)| ≤ CORNER_SHARE·A·T
+    (with a sample on the corner, (q_{k+1} − 2q_k + q_{k−1})/T² is that jump over T)."""
     _, amax = limits
     ends = grid.piece[1:-1]
     if not len(ends):
@@ -442,58 +445,6 @@ def _interval_codes(grid, step_code, s) -> np.ndarray:
     return step_code[i].astype(np.int8)
 
 
-def _schedule_mode(contour, machine, mode, center, tolerance, cap, phi_start):
-    period = machine.sampling_period_s
-    names = {"cartesian": ("X", "Y"), "polar": ("X", "C"), "locked": ("X", "Y", "C"), "polar-increments": ("X", "Y", "C")}[mode]
-    axes = [machine.axes[name] for name in names]
-    vmax = np.array([a.max_velocity for a in axes])
-    amax = np.array([a.max_acceleration for a in axes])
-    jerks = [getattr(a, "max_jerk", None) for a in axes]
-    plan_limits = (vmax * LIMIT_MARGIN, amax * LIMIT_MARGIN)
-    mode_name = "" if mode in ("cartesian", "polar") else mode
-    on_table = mode in ("polar", "polar-increments")
-    corners = _corners(contour)
-    grid = _grid(contour, corners, cap * period, center, on_table)
-    slope, curve, cut = _derivatives(grid, mode, phi_start)
-    mismatch = np.abs(grid.kappa - cut)
-    with np.errstate(divide="ignore"):
-        h = np.where(mismatch > 0, np.sqrt(8.0 * CHORD_MARGIN * tolerance / np.where(mismatch > 0, mismatch, 1.0)), np.inf)
-    h = np.minimum(h, cap * period)
-    # the interval around a point reaches as far as its own length: the bound is the least of H
-    # within that reach
-    from . import _schedule_kernels as kern
-
-    chord_h = np.empty_like(h)
-    kern.window_min(grid.s, h, h, chord_h)
-    bounds = _Bounds(chord_h, np.ones(len(grid.s)), np.ones(len(grid.s)), np.ones(max(len(grid.piece) - 2, 0)))
-    corner_x = _corner_bounds(grid, slope, plan_limits, period)
-    repairs = polishes = 0
-    best = None
-    while True:
-        x, step_code, times, xcap = _profile(grid, slope, curve, bounds, plan_limits, period, cap, corner_x)
-        s = _samples(grid, x, times, period)
-        table_points, alpha, joints, errors = _evaluate(contour, s, mode, center, phi_start)
-        kind, joint, index, ratio = _misses(joints, errors, (vmax, amax), jerks, period, tolerance)
-        codes = _interval_codes(grid, step_code, s)
-        current = ContourSchedule(s, alpha, table_points, joints, errors, codes, mode_name, repairs, len(index), grid.s, np.sqrt(xcap))
-        if len(index) == 0:
-            if best is None or len(s) < len(best.s_mm):
-                best = current
-            # polish: where the chord binds with room to spare, lengthen its bound toward δ
-            slack = np.flatnonzero((codes == CHORD) & (errors < POLISH_BELOW * tolerance))
-            if polishes >= MAX_POLISH or slack.size == 0:
-                break
-            gain = np.minimum(np.sqrt(POLISH_TARGET * tolerance / np.maximum(errors[slack], 1e-300)), POLISH_STEP)
-            _raise_chord(grid, bounds, s, slack, gain)
-            polishes += 1
-            continue
-        if polishes or repairs >= MAX_REPAIRS:  # a polish that misses is dropped: keep the best
-            break
-        _repair(grid, bounds, s, kind, index, ratio)
-        repairs += 1
-    return best if best is not None else current
-
-
 def _ranges(lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The indices of the ranges [lo_i, hi_i) concatenated, and the range of each."""
     count = np.maximum(hi - lo, 0)
@@ -502,14 +453,71 @@ def _ranges(lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return index, owner
 
 
-def _raise_chord(grid, bounds, s, intervals, gain) -> None:
-    """Raise the chord bound over the grid points of ``intervals`` by ``gain`` (each ≥ 1)."""
-    a = np.searchsorted(grid.s, s[intervals], side="left")
-    b = np.searchsorted(grid.s, s[intervals + 1], side="right")
-    index, owner = _ranges(a, b)
-    factor = np.ones(len(grid.s))
-    np.maximum.at(factor, index, gain[owner])
-    bounds.chord_h *= factor
+def _interval_codes(grid, step_code, s) -> np.ndarray:
+    """What binds each interval: the code at the grid step holding its midpoint."""
+    mid = 0.5 * (s[:-1] + s[1:])
+    i = np.clip(np.searchsorted(grid.s, mid, side="right") - 1, 0, len(grid.s) - 1)
+    return step_code[i].astype(np.int8)
+
+
+#: The joints each way of moving plans (the redundant machine's table locked or following the
+#: polar increments).
+_MODE_JOINTS = {"cartesian": ("X", "Y"), "polar": ("X", "C"), "locked": ("X", "Y", "C"), "polar-increments": ("X", "Y", "C")}
+
+
+class _Planner:
+    """One contour on one way of moving: its grid and bounds, the profile, the verification."""
+
+    def __init__(self, contour, machine, mode, center, tolerance, cap, phi_start):
+        from . import _schedule_kernels as kern
+
+        self.contour, self.mode, self.center, self.tolerance, self.cap, self.phi_start = contour, mode, center, tolerance, cap, phi_start
+        self.period = period = machine.sampling_period_s
+        axes = [machine.axes[name] for name in _MODE_JOINTS[mode]]
+        self.vmax = np.array([a.max_velocity for a in axes])
+        self.amax = np.array([a.max_acceleration for a in axes])
+        self.jerks = [getattr(a, "max_jerk", None) for a in axes]
+        self.plan_limits = (self.vmax * LIMIT_MARGIN, self.amax * LIMIT_MARGIN)
+        on_table = mode in ("polar", "polar-increments")
+        self.grid = grid = _grid(contour, _corners(contour), cap * period, center, on_table)
+        self.slope, self.curve, cut = _derivatives(grid, mode, phi_start)
+        mismatch = np.abs(grid.kappa - cut)
+        with np.errstate(divide="ignore"):
+            h = np.where(mismatch > 0, np.sqrt(8.0 * CHORD_MARGIN * tolerance / np.where(mismatch > 0, mismatch, 1.0)), np.inf)
+        h = np.minimum(h, cap * period)
+        # an interval reaches as far as its own length: the bound is the least H within it
+        chord_h = np.empty_like(h)
+        kern.window_min(grid.s, h, h, chord_h)
+        m = len(grid.s)
+        self.bounds = _Bounds(chord_h, np.ones(m), np.ones(m), np.ones(max(len(grid.piece) - 2, 0)))
+        self.corner_x = _corner_bounds(grid, self.slope, self.plan_limits, period)
+        self.samples()
+
+    def samples(self) -> np.ndarray:
+        """Plan the profile under the current bounds and sample it (no chord error yet)."""
+        self.x, self.step_code, times, self.xcap = _profile(
+            self.grid, self.slope, self.curve, self.bounds, self.plan_limits, self.period, self.cap, self.corner_x
+        )
+        self.s = _samples(self.grid, self.x, times, self.period)
+        return self.s
+
+    def run(self) -> ContourSchedule:
+        """Verify, repair and plan again until nothing misses (or MAX_REPAIRS rounds)."""
+        repairs = 0
+        while True:
+            s = self.s
+            table_points, alpha, joints, errors = _evaluate(self.contour, s, self.mode, self.center, self.phi_start)
+            kind, _, index, ratio = _misses(joints, errors, (self.vmax, self.amax), self.jerks, self.period, self.tolerance)
+            if len(index) == 0 or repairs >= MAX_REPAIRS:
+                break
+            _repair(self.grid, self.bounds, s, kind, index, ratio)
+            repairs += 1
+            self.samples()
+        codes = _interval_codes(self.grid, self.step_code, s)
+        mode_name = "" if self.mode in ("cartesian", "polar") else self.mode
+        return ContourSchedule(
+            s, alpha, table_points, joints, errors, codes, mode_name, repairs, len(index), self.grid.s, np.sqrt(self.xcap)
+        )
 
 
 def schedule_contour(contour, machine, center, tolerance_mm: float, cap_mm_s: float, phi_start: float = 0.0) -> ContourSchedule:
@@ -517,17 +525,22 @@ def schedule_contour(contour, machine, center, tolerance_mm: float, cap_mm_s: fl
 
     center : (2,) table centre, part coordinates; tolerance_mm : chord tolerance δ;
     cap_mm_s : the feed cap; phi_start : the table angle at the contour's start (redundant).
+
+    The redundant machine plans both ways of moving its table, verifies the one whose first
+    profile is shorter and keeps it when it verifies no longer than the other's first profile;
+    otherwise it verifies the other too and keeps the faster verified one (the locked table when
+    neither verifies).
     """
     center = np.asarray(center, dtype=np.float64)
     if machine.kinematics != "redundant":
-        return _schedule_mode(contour, machine, machine.kinematics, center, tolerance_mm, cap_mm_s, phi_start)
-    candidates = [_schedule_mode(contour, machine, m, center, tolerance_mm, cap_mm_s, phi_start) for m in ("locked", "polar-increments")]
-    # the faster of the verified schedules (the locked table when neither is verified)
-    verified = [c for c in candidates if c.misses == 0] or candidates[:1]
-    best = min(verified, key=lambda c: len(c.s_mm))
-    return best
-
-
-def interval_estimate(contour, machine, cap_mm_s: float) -> int:
-    """A lower bound on the intervals of any schedule: the contour at the feed cap."""
-    return max(1, int(math.ceil(contour.length / (cap_mm_s * machine.sampling_period_s))))
+        return _Planner(contour, machine, machine.kinematics, center, tolerance_mm, cap_mm_s, phi_start).run()
+    planners = [_Planner(contour, machine, m, center, tolerance_mm, cap_mm_s, phi_start) for m in ("locked", "polar-increments")]
+    planners.sort(key=lambda p: len(p.s))
+    first = planners[0].run()
+    if first.misses == 0 and len(first.s_mm) <= len(planners[1].s):
+        return first
+    second = planners[1].run()
+    verified = [c for c in (first, second) if c.misses == 0]
+    if not verified:
+        return first if first.mode == "locked" else second
+    return min(verified, key=lambda c: len(c.s_mm))
