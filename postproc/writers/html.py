@@ -516,6 +516,39 @@ def _joints_svg(data: PlotData) -> str:
     return _svg(fig)
 
 
+def _feed_svg(plan) -> tuple[str, dict]:
+    """Feed (path speed) of every interval against arc length, one colour per binding
+    constraint (a feed schedule), at most MAX_PLOT_POINTS points per constraint (envelopes).
+    Returns the SVG and each constraint's share of the intervals."""
+    from matplotlib import colormaps
+
+    fig = _figure(7.5, 3.4)
+    ax = fig.add_subplot()
+    x0, xs, feeds, codes = 0.0, [], [], []
+    for cp in plan.contours:
+        xs.append(x0 + 0.5 * (cp.s_mm[:-1] + cp.s_mm[1:]))
+        feeds.append(np.diff(cp.s_mm) / plan.period_s)
+        codes.append(cp.limit_code)
+        x0 += cp.contour.length
+    x, feed, code = (np.concatenate(v) if v else np.empty(0) for v in (xs, feeds, codes))
+    names = plan.limit_names
+    palette = colormaps["tab10"]
+    shares = {}
+    for i, c in enumerate(np.unique(code).astype(int)):
+        pick = np.flatnonzero(code == c)
+        shares[names[c]] = len(pick) / max(len(code), 1)
+        keep = pick[envelope_indices(feed[pick])]
+        ax.scatter(x[keep], feed[keep], s=3, color=palette(i % 10), label=names[c], gid=f"feed-{names[c].replace(' ', '-')}", linewidths=0)
+    if plan.feed_cap_mm_s is not None:
+        ax.axhline(plan.feed_cap_mm_s, color="crimson", linestyle="--", linewidth=0.9, label="feed cap", gid="feed-cap")
+    ax.set_xlabel("arc length along the part (mm, contour after contour)")
+    ax.set_ylabel("feed (mm/s)")
+    ax.set_ylim(bottom=0.0)
+    ax.grid(True, linewidth=0.3)
+    ax.legend(fontsize="small", loc="lower right", markerscale=3)
+    return _svg(fig), shares
+
+
 # ----------------------------------------------------------------------------- page
 
 _CSS = """
@@ -631,12 +664,20 @@ def render_html(plan, *, report: dict | None = None, data: FigureData | None = N
     allowable = allowable_cycle_time_s(report)
     summary_rows = [
         ("Machine", f"{machine.name} ({plan.kinematics}, joints {' '.join(plan.joint_names)})"),
-        ("Programmed feed", f"{plan.feed_mm_s:g} mm/s; sampling period {plan.period_s * 1e3:g} ms"),
+        (
+            ("Feed schedule", f"{float(plan.feeds_mm_s.min()):.4g} – {float(plan.feeds_mm_s.max()):.4g} mm/s "
+             f"(cap {plan.feed_cap_mm_s:g} mm/s), from rest to rest; sampling period {plan.period_s * 1e3:g} ms")
+            if plan.auto and plan.intervals
+            else ("Programmed feed", f"{plan.feed_mm_s:g} mm/s; sampling period {plan.period_s * 1e3:g} ms")
+        ),
         ("Chord tolerance", _um(tol)),
         ("Contours / intervals", f"{len(plan.contours)} / {plan.intervals}"),
         ("Chord error max / mean", f"{_um(worst)} / {_um(mean)}"),
         ("Verdict", None),
-        ("Cycle time at programmed feed", f"{plan.cycle_time_s:.3f} s (cutting only, rapids excluded)"),
+        (
+            "Cycle time" + ("" if plan.auto else " at programmed feed"),
+            f"{plan.cycle_time_s:.3f} s (cutting only, rapids excluded)",
+        ),
         (
             "Cycle time at allowable feed",
             "; ".join(f"{k + ': ' if k else ''}{v:.3f} s" for k, v in allowable.items()) if allowable else _DASH,
@@ -674,6 +715,19 @@ def render_html(plan, *, report: dict | None = None, data: FigureData | None = N
         "(rapids between them are not drawn). Dashed red lines are the axis limits (travel, ± max velocity).",
         figure="joints", joints=" ".join(plan.joint_names), samples=plot.samples,
     )
+
+    feed_html = ""
+    if plan.auto and plan.intervals:
+        feed_svg, shares = _feed_svg(plan)
+        feed_html = "<h2>Feed along the part</h2>\n" + _figure_html(
+            feed_svg,
+            "The feed of every sampling interval (its arc length over T) along the part, coloured by what binds it: "
+            "the chord tolerance, an axis velocity, acceleration or jerk (ramps from and to rest, corners, the table "
+            "near its centre), or the feed cap. Share of the cutting time: "
+            + ", ".join(f"{k} {100 * v:.1f} %" for k, v in sorted(shares.items(), key=lambda kv: -kv[1]))
+            + ".",
+            figure="feed", intervals=plan.intervals, constraints=" ".join(k.replace(" ", "-") for k in shares),
+        )
 
     # segment table
     segments = report.get("segments", [])
@@ -723,7 +777,7 @@ def render_html(plan, *, report: dict | None = None, data: FigureData | None = N
         f"<h1>{title}</h1>\n<p>postproc {html.escape(__version__)} · {html.escape(machine.name)} · "
         f"{html.escape(plan.kinematics)} kinematics</p>\n"
         f'<h2>Summary</h2>\n<table id="summary">{summary}</table>\n'
-        f"<h2>Where the chord error is</h2>\n{path_fig}\n"
+        f"<h2>Where the chord error is</h2>\n{path_fig}\n{feed_html}"
         f"<h2>Chord error along the part, three kinematics</h2>\n{notes}{chord_fig}\n"
         f"<h2>Joints against time</h2>\n{joints_fig}\n"
         f'<h2>Segments</h2>\n<div id="segments">{seg_note}{seg_table}</div>\n'
