@@ -160,21 +160,30 @@ def sample(grid, ds, x, times, lo, hi, query, out):
 
 
 @njit(cache=True)
-def window_min(grid, values, width, out):
-    """out_i = min of values over the grid points within width_i of grid_i (both sides) and
-    over its two neighbours (a profile is linear in x = v² between grid points, so a bound
-    must hold over both steps that touch a point)."""
+def reach_min(grid, values, spread, out):
+    """out_i = min over j of max(values_j, |grid_i − grid_j| − spread_j): a bound H_j on the
+    length of any interval that touches the grid steps next to point j (of length spread_j)
+    also bounds every interval that reaches from i to there. Far points bind nothing; the
+    neighbours bind fully (their steps touch i)."""
     m = len(grid)
+    widest = 0.0
+    for j in range(m):
+        if spread[j] > widest:
+            widest = spread[j]
     for i in range(m):
         best = values[i]
         j = i - 1
-        while j >= 0 and (j == i - 1 or grid[i] - grid[j] <= width[i]):
-            if values[j] < best:
-                best = values[j]
+        while j >= 0 and grid[i] - grid[j] - widest < best:
+            c = grid[i] - grid[j] - spread[j]
+            c = values[j] if values[j] > c else c
+            if c < best:
+                best = c
             j -= 1
         j = i + 1
-        while j < m and (j == i + 1 or grid[j] - grid[i] <= width[i]):
-            if values[j] < best:
-                best = values[j]
+        while j < m and grid[j] - grid[i] - widest < best:
+            c = grid[j] - grid[i] - spread[j]
+            c = values[j] if values[j] > c else c
+            if c < best:
+                best = c
             j += 1
         out[i] = best

@@ -61,11 +61,23 @@ GRID_END_REFINEMENTS = 24
 GRID_FLOOR_MM = 1e-6
 #: The chord bound is planned at this fraction of the tolerance (the error estimate's margin).
 CHORD_MARGIN = 0.99
+#: A limit is met when the value is within this relative rounding of it (as the plan's checks).
+LIMIT_ROUNDING = 1e-12
 #: Velocity, acceleration and jerk limits are planned at this fraction of the machine's.
 LIMIT_MARGIN = 0.995
 #: Share of a joint's acceleration limit (times T) that the jump of its mean velocity at a
 #: corner's sample may take (the rest for the curvature of the segments around it).
 CORNER_SHARE = 0.9
+#: The redundant machine's search with the feeds: rounds, the room it takes (intervals below
+#: this fraction of δ, lengthened toward the target by at most SEARCH_STEP a round), and the
+#: share of the cycle time a round must promise to be tried.
+SEARCH_ROUNDS = 6
+#: ... and it stops after this many rounds in a row that miss.
+SEARCH_MISSES = 3
+SEARCH_BELOW = 0.9
+SEARCH_TARGET = 0.99
+SEARCH_STEP = 1.3
+SEARCH_MIN_GAIN = 0.01
 #: Rounds of verification and repair.
 MAX_REPAIRS = 12
 #: A repaired bound is lowered by the measured ratio times this (chord: the square root of it).
@@ -387,12 +399,12 @@ def _misses(joints, errors, limits, jerks, period, tolerance):
     for j in range(joints.shape[1]):
         for kind, value, limit in ((1, v[:, j], vmax[j]), (2, a[:, j], amax[j])):
             ratio = np.abs(value) / limit
-            bad = np.flatnonzero(ratio > 1.0)
+            bad = np.flatnonzero(ratio > 1.0 + LIMIT_ROUNDING)
             out.append((np.full(len(bad), kind), np.full(len(bad), j), bad, ratio[bad]))
         if jerks[j] is not None:
             jerk = np.diff(np.vstack([zero, a, zero]), axis=0) / period  # (N+2, J)
             ratio = np.abs(jerk[:, j]) / jerks[j]
-            bad = np.flatnonzero(ratio > 1.0)
+            bad = np.flatnonzero(ratio > 1.0 + LIMIT_ROUNDING)
             out.append((np.full(len(bad), 3), np.full(len(bad), j), bad, ratio[bad]))
     kind, joint, index, ratio = (np.concatenate([o[i] for o in out]) for i in range(4))
     return kind, joint, index, ratio
@@ -485,9 +497,14 @@ class _Planner:
         with np.errstate(divide="ignore"):
             h = np.where(mismatch > 0, np.sqrt(8.0 * CHORD_MARGIN * tolerance / np.where(mismatch > 0, mismatch, 1.0)), np.inf)
         h = np.minimum(h, cap * period)
-        # an interval reaches as far as its own length: the bound is the least H within it
+        # an interval through a point may reach a tighter place nearby: the bound is the least
+        # H an interval of that length could touch
+        spread = np.zeros(len(h))
+        step = np.diff(grid.s)
+        spread[:-1] = step
+        spread[1:] = np.maximum(spread[1:], step)
         chord_h = np.empty_like(h)
-        kern.window_min(grid.s, h, h, chord_h)
+        kern.reach_min(grid.s, h, spread, chord_h)
         m = len(grid.s)
         self.bounds = _Bounds(chord_h, np.ones(m), np.ones(m), np.ones(max(len(grid.piece) - 2, 0)))
         self.corner_x = _corner_bounds(grid, self.slope, self.plan_limits, period)
@@ -520,6 +537,77 @@ class _Planner:
         )
 
 
+def _searched(planner: "_Planner", base: ContourSchedule, machine) -> ContourSchedule:
+    """The redundant machine choosing its table increments with the feeds: from ``base`` (a
+    verified schedule of the locked table), the redundancy search (C velocity, the gantry's
+    move per period, the C acceleration coupled from rest to rest) picks the increments of the
+    current samples; where the table lowers the chord error below δ the chord bound is
+    lengthened (by the fourth root of the room: the optimised error grows faster than the
+    chord's square law), the profile planned again and the new samples searched again. Every
+    round is verified whole (chord errors of the chosen increments; every joint, XY included);
+    a miss lowers the bounds as in ``_Planner.run``. The fastest verified round is kept."""
+    from .chord import ChordEvaluator
+    from .kinematics import kinematics_for, resolve_redundancy
+
+    period = planner.period
+    c_axis = machine.axes["C"]
+    xy_step = min(machine.axes["X"].max_velocity, machine.axes["Y"].max_velocity) * period
+    redundant = kinematics_for("redundant")
+    best = base
+    s = base.s_mm
+    # first the search without the acceleration coupling (several times cheaper): where it
+    # leaves no room below δ, the coupled search cannot either
+    free = resolve_redundancy(
+        ChordEvaluator(planner.contour, s, planner.center), max_alpha_rad=c_axis.max_velocity * period,
+        objective="min-error", tolerance_mm=planner.tolerance, max_xy_step_mm=xy_step,
+    ).chord_error_mm
+    codes = _interval_codes(planner.grid, planner.step_code, s)
+    room = (codes == CHORD) & (free < SEARCH_BELOW * planner.tolerance)
+    gain = np.clip((SEARCH_TARGET * planner.tolerance / np.maximum(free, 1e-300)) ** 0.25, 1.0, SEARCH_STEP)
+    if np.sum(np.where(room, 1.0 - 1.0 / gain, 0.0)) < SEARCH_MIN_GAIN * len(free):
+        return base
+    missed = 0
+    for _ in range(SEARCH_ROUNDS):
+        evaluator = ChordEvaluator(planner.contour, s, planner.center)
+        result = resolve_redundancy(
+            evaluator, max_alpha_rad=c_axis.max_velocity * LIMIT_MARGIN * period, objective="min-error", tolerance_mm=planner.tolerance,
+            max_alpha_step_rad=c_axis.max_acceleration * LIMIT_MARGIN * period * period, max_xy_step_mm=xy_step,
+        )
+        alpha, errors = result.alpha_rad, result.chord_error_mm
+        table_points = evaluator.points
+        del evaluator, result
+        joints = redundant.inverse(table_points, alpha, planner.center, start_angle_rad=planner.phi_start)
+        kind, _, index, ratio = _misses(joints, errors, (planner.vmax, planner.amax), planner.jerks, period, planner.tolerance)
+        codes = _interval_codes(planner.grid, planner.step_code, s)
+        room = (codes == CHORD) & (errors < SEARCH_BELOW * planner.tolerance)
+        gain = np.clip((SEARCH_TARGET * planner.tolerance / np.maximum(errors, 1e-300)) ** 0.25, 1.0, SEARCH_STEP)
+        if best is base and np.sum(np.where(room, 1.0 - 1.0 / gain, 0.0)) < SEARCH_MIN_GAIN * len(errors):
+            break  # with the coupling the table leaves too little room to be worth more rounds
+        if len(index):
+            missed += 1
+            if missed >= SEARCH_MISSES:
+                break
+            _repair(planner.grid, planner.bounds, s, kind, index, ratio)
+        else:
+            missed = 0
+            if len(s) < len(best.s_mm):
+                best = ContourSchedule(
+                    s, alpha, table_points, joints, errors, codes, "searched", best.repairs, 0, planner.grid.s, np.sqrt(planner.xcap)
+                )
+            if np.sum(np.where(room, 1.0 - 1.0 / gain, 0.0)) < SEARCH_MIN_GAIN * len(errors):
+                break
+            steps = np.diff(s)
+            pick = np.flatnonzero(room)
+            a = np.searchsorted(planner.grid.s, s[pick], side="left")
+            b = np.searchsorted(planner.grid.s, s[pick + 1], side="right")
+            points, owner = _ranges(a, b)
+            target = np.zeros(len(planner.grid.s))
+            np.maximum.at(target, points, steps[pick][owner] * gain[pick][owner])
+            planner.bounds.chord_h = np.maximum(planner.bounds.chord_h, target)
+        s = planner.samples()
+    return best
+
+
 def schedule_contour(contour, machine, center, tolerance_mm: float, cap_mm_s: float, phi_start: float = 0.0) -> ContourSchedule:
     """The feed schedule of one contour on ``machine`` (see the module).
 
@@ -534,13 +622,15 @@ def schedule_contour(contour, machine, center, tolerance_mm: float, cap_mm_s: fl
     center = np.asarray(center, dtype=np.float64)
     if machine.kinematics != "redundant":
         return _Planner(contour, machine, machine.kinematics, center, tolerance_mm, cap_mm_s, phi_start).run()
-    planners = [_Planner(contour, machine, m, center, tolerance_mm, cap_mm_s, phi_start) for m in ("locked", "polar-increments")]
-    planners.sort(key=lambda p: len(p.s))
-    first = planners[0].run()
-    if first.misses == 0 and len(first.s_mm) <= len(planners[1].s):
-        return first
-    second = planners[1].run()
-    verified = [c for c in (first, second) if c.misses == 0]
-    if not verified:
-        return first if first.mode == "locked" else second
-    return min(verified, key=lambda c: len(c.s_mm))
+    planners = {m: _Planner(contour, machine, m, center, tolerance_mm, cap_mm_s, phi_start) for m in ("locked", "polar-increments")}
+    order = sorted(planners.values(), key=lambda p: len(p.s))
+    first = order[0].run()
+    if first.misses == 0 and len(first.s_mm) <= len(order[1].s):
+        chosen = first
+    else:
+        second = order[1].run()
+        verified = [c for c in (first, second) if c.misses == 0]
+        chosen = min(verified, key=lambda c: len(c.s_mm)) if verified else (first if first.mode == "locked" else second)
+    if chosen.misses == 0 and chosen.mode == "locked":
+        return _searched(planners["locked"], chosen, machine)
+    return chosen

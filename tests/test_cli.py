@@ -62,10 +62,19 @@ def test_single_part_summary_fits_80_columns(tmp_path):
     lines = result.stdout.splitlines()
     assert lines and max(len(line) for line in lines) <= 80
     text = result.stdout
-    for label in ("contours", "intervals", "chord error", "over tolerance", "allowable feed", "violations", "outputs"):
+    for label in ("contours", "cycle time", "feed", "chord error", "over tolerance", "allowable feed", "violations", "outputs"):
         assert label in text
-    assert "641 (3.205 s cutting at 10 mm/s)" in text and "14 axis-limit" in text
+    assert "3.205 s cutting, 641 intervals" in text and "10 mm/s (constant)" in text and "14 axis-limit" in text
     assert "files:" not in text  # no batch line for one part
+
+
+def test_feed_auto_summary_shows_the_schedule(tmp_path):
+    result = invoke(SAMPLES[0], "-m", "cartesian", "--feed", "auto", "-o", tmp_path)
+    assert result.exit_code == 0 and result.stderr == ""
+    lines = result.stdout.splitlines()
+    assert max(len(line) for line in lines) <= 80
+    assert "ramped from and to rest" in result.stdout and "0 axis-limit" in result.stdout
+    assert "0 of " in result.stdout  # intervals over tolerance
 
 
 def test_summary_table_wraps_long_names_at_80_columns():
