@@ -4,7 +4,7 @@ A machine file names the kinematics (``cartesian`` X,Y; ``polar`` X,C; ``redunda
 X,Y,C), the controller sampling period, the feeds, the chord tolerance, the rotary
 table centre and the limits of every joint axis.  Units live in the YAML field names
 (``sampling_period_ms``, ``max_velocity_deg_s``); inside the library everything is
-mm, s and rad (DESIGN.md §4, STYLE.md "Units and names").
+mm, s and rad.
 
 Files are read with PyYAML's safe loader only: a tag that would build a Python object
 (``!!python/object/apply:os.system``) is a :class:`~postproc.errors.MachineError`,
@@ -12,22 +12,9 @@ never executed.  Every validation error reads ``file:line: field: what; got ...`
 with the line taken from the YAML node marks; a missing field names the line of the
 key that holds the mapping it is missing from (the first line for a top-level field).
 
-Schema (``?`` = optional, with its default)::
-
-    name: str                         # non-empty; load_machine() also finds bundled files by it
-    kinematics: cartesian | polar | redundant
-    sampling_period_ms: number > 0
-    default_feed_mm_s: number > 0     # <= max_feed_mm_s
-    max_feed_mm_s: number > 0
-    chord_tolerance_mm: number > 0
-    table_center_mm?: [x, y]          # default [0, 0]
-    redundancy?: min-error | tolerance   # redundant only; default min-error
-    axes:                             # exactly the joints of the kinematics
-      X: {travel_mm: [min, max] | null, max_velocity_mm_s: >0, max_acceleration_mm_s2: >0}
-      Y: {...same as X...}
-      C: {travel_deg?: [min, max] | null, max_velocity_deg_s: >0, max_acceleration_deg_s2: >0}
-    output?:
-      decimals?: int 0..9             # default 6
+The schema is one declarative table, ``TOP_FIELDS`` (with ``OUTPUT_FIELDS`` and
+``AXIS_FIELDS``): it drives the checker, the key lists of the error messages and the
+documented schema (:func:`schema_markdown`, written to ``docs/machine-schema.md``).
 
 Decisions worth knowing:
 
@@ -38,8 +25,8 @@ Decisions worth knowing:
   reachable radius is ``[max(min, 0), max]`` (:attr:`Machine.radius_range_mm`); a polar
   X travel with ``max <= 0`` can reach no radius but 0 and is rejected.
 - ``redundancy`` on a cartesian or polar machine is rejected (it would silently do
-  nothing).  ``table_center_mm`` is accepted for every kinematics (DESIGN.md §4: part
-  points are taken relative to it).
+  nothing).  ``table_center_mm`` is accepted for every kinematics (part points are
+  taken relative to it).
 - Duplicate keys in a mapping are rejected (plain YAML would keep the last silently).
 """
 
@@ -51,13 +38,22 @@ import reprlib
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
-from typing import Any, Literal, get_args
+from typing import Any
 
 import numpy as np
 import yaml
 
 from postproc.errors import MachineError
 from postproc.readers._inputs import remember_input
+from postproc.vocabulary import (
+    DEFAULT_REDUNDANCY,
+    JOINTS,
+    KINEMATICS,
+    REDUNDANCY_POLICIES,
+    Kinematics,
+    Redundancy,
+)
+from postproc.vocabulary import ROTARY_AXES as _ROTARY_AXES
 
 __all__ = [
     "Axis",
@@ -68,55 +64,118 @@ __all__ = [
     "REDUNDANCY_POLICIES",
     "JOINTS",
     "BUNDLED_MACHINES",
+    "AXIS_FIELDS",
+    "AxisField",
+    "Field",
+    "OUTPUT_FIELDS",
+    "TOP_FIELDS",
+    "schema_markdown",
     "load_machine",
     "parse_machine",
     "bundled_machine_dir",
 ]
 
-Kinematics = Literal["cartesian", "polar", "redundant"]
-Redundancy = Literal["min-error", "tolerance"]
-
-KINEMATICS: tuple[str, ...] = get_args(Kinematics)
-REDUNDANCY_POLICIES: tuple[str, ...] = get_args(Redundancy)
-
-#: Joint axes of each kinematics, in the order they appear in ``Machine.axes``.
-JOINTS: dict[str, tuple[str, ...]] = {
-    "cartesian": ("X", "Y"),
-    "polar": ("X", "C"),
-    "redundant": ("X", "Y", "C"),
-}
-
-_ROTARY_AXES = frozenset({"C"})
-_KNOWN_AXES = ("X", "Y", "C")
-
-_TOP_KEYS = (
-    "name",
-    "kinematics",
-    "sampling_period_ms",
-    "default_feed_mm_s",
-    "max_feed_mm_s",
-    "chord_tolerance_mm",
-    "table_center_mm",
-    "redundancy",
-    "axes",
-    "output",
-)
-_TOP_REQUIRED = (
-    "name",
-    "kinematics",
-    "sampling_period_ms",
-    "default_feed_mm_s",
-    "max_feed_mm_s",
-    "chord_tolerance_mm",
-    "axes",
-)
-_LINEAR_KEYS = ("travel_mm", "max_velocity_mm_s", "max_acceleration_mm_s2")
-_ROTARY_KEYS = ("travel_deg", "max_velocity_deg_s", "max_acceleration_deg_s2")
-_OUTPUT_KEYS = ("decimals",)
 _DECIMALS_RANGE = (0, 9)
-
-_DEFAULT_REDUNDANCY: Redundancy = "min-error"
+_DEFAULT_REDUNDANCY: Redundancy = DEFAULT_REDUNDANCY
 _DEFAULT_DECIMALS = 6
+
+
+# --------------------------------------------------------------------------- the schema
+
+
+@dataclass(frozen=True)
+class Field:
+    """One field of a machine file.
+
+    key : the YAML key (with its unit: ``sampling_period_ms``)
+    kind : how it is checked: ``name`` (a non-empty string), ``choice`` (one of
+        ``choices``), ``positive`` (a finite number > 0), ``point`` ([x, y] in mm),
+        ``integer`` (within ``bounds``), ``section`` (a mapping of ``fields``), ``axes``
+        (a mapping of the kinematics' joints to ``AXIS_FIELDS``)
+    doc : what it means, for the documented schema
+    required : a file must state it; otherwise ``default`` applies
+    at_most : the key of another field this one must not exceed
+    only_for : the one kinematics the field applies to (elsewhere it is an error)
+    """
+
+    key: str
+    kind: str
+    doc: str
+    required: bool = True
+    default: Any = None
+    choices: tuple = ()
+    bounds: tuple | None = None
+    at_most: str | None = None
+    only_for: str | None = None
+    fields: tuple = ()
+
+
+@dataclass(frozen=True)
+class AxisField:
+    """One limit of a joint axis, with its key on a linear (mm) and a rotary (deg) axis.
+
+    attribute : the ``Axis`` attribute it sets (internal units: mm or rad)
+    kind : ``travel`` ([min, max] or null) or ``positive`` (a finite number > 0)
+    required : (on a linear axis, on a rotary axis)
+    listed : named in the "allowed keys" of an unknown-key message (the limits every
+        file has; the optional ``max_jerk`` came later and the pinned messages stay)
+    """
+
+    attribute: str
+    linear_key: str
+    rotary_key: str
+    kind: str
+    doc: str
+    required: tuple = (True, True)
+    listed: bool = True
+
+    def key(self, rotary: bool) -> str:
+        return self.rotary_key if rotary else self.linear_key
+
+
+OUTPUT_FIELDS: tuple[Field, ...] = (
+    Field("decimals", "integer", "decimals of the joint words in the program", required=False,
+          default=_DEFAULT_DECIMALS, bounds=_DECIMALS_RANGE),
+)
+
+#: The top level of a machine file, in the order the "allowed keys" of a message list them.
+TOP_FIELDS: tuple[Field, ...] = (
+    Field("name", "name", "machine name; `load_machine()` also finds bundled files by it"),
+    Field("kinematics", "choice", "the machine kind and its joints: cartesian X, Y; polar X, C; "
+          "redundant X, Y, C", choices=KINEMATICS),
+    Field("sampling_period_ms", "positive", "controller sampling period T (one program block per period)"),
+    Field("default_feed_mm_s", "positive", "feed used when the command line gives none",
+          at_most="max_feed_mm_s"),
+    Field("max_feed_mm_s", "positive", "programmed feed cap (`--feed auto` never exceeds it)"),
+    Field("chord_tolerance_mm", "positive", "chord tolerance δ (`--tolerance` overrides it)"),
+    Field("table_center_mm", "point", "rotary table centre in part coordinates", required=False,
+          default=(0.0, 0.0)),
+    Field("redundancy", "choice", "how the redundant machine chooses its free table increment: "
+          "min-error minimises the chord error, tolerance takes the least table motion within "
+          "the tolerance", required=False, default=_DEFAULT_REDUNDANCY, choices=REDUNDANCY_POLICIES,
+          only_for="redundant"),
+    Field("axes", "axes", "exactly the joints of the kinematics, each with the limits below"),
+    Field("output", "section", "program output", required=False, fields=OUTPUT_FIELDS),
+)
+
+#: The limits of one joint axis (``axes.X``, ``axes.Y``, ``axes.C``).
+AXIS_FIELDS: tuple[AxisField, ...] = (
+    AxisField("travel", "travel_mm", "travel_deg", "travel",
+              "travel [min, max], or null for unchecked; a rotary axis may omit it (turns without end)",
+              required=(True, False)),
+    AxisField("max_velocity", "max_velocity_mm_s", "max_velocity_deg_s", "positive", "largest speed"),
+    AxisField("max_acceleration", "max_acceleration_mm_s2", "max_acceleration_deg_s2", "positive",
+              "largest acceleration"),
+    AxisField("max_jerk", "max_jerk_mm_s3", "max_jerk_deg_s3", "positive",
+              "largest jerk (for feed scheduling); absent = not limited",
+              required=(False, False), listed=False),
+)
+
+_TOP_KEYS = tuple(f.key for f in TOP_FIELDS)
+_TOP_REQUIRED = tuple(f.key for f in TOP_FIELDS if f.required)
+_OUTPUT_KEYS = tuple(f.key for f in OUTPUT_FIELDS)
+_LINEAR_KEYS = tuple(f.linear_key for f in AXIS_FIELDS)
+_ROTARY_KEYS = tuple(f.rotary_key for f in AXIS_FIELDS)
 
 
 # --------------------------------------------------------------------------- records
@@ -138,6 +197,8 @@ class Axis:
         Maximum speed, mm/s or rad/s, > 0.
     max_acceleration : float
         Maximum acceleration, mm/s² or rad/s², > 0.
+    max_jerk : float or None
+        Maximum jerk, mm/s³ or rad/s³, > 0; None when the file states none.
 
     Examples
     --------
@@ -151,6 +212,7 @@ class Axis:
     travel: tuple[float, float] | None
     max_velocity: float
     max_acceleration: float
+    max_jerk: float | None = None
 
     @property
     def unit(self) -> str:
@@ -473,13 +535,16 @@ class _Checker:
         path: tuple[str, ...],
         allowed: tuple[str, ...],
         required: tuple[str, ...],
+        listed: tuple[str, ...] | None = None,
     ) -> dict:
+        """``value`` as a mapping of ``allowed`` keys with every ``required`` one; an unknown
+        key's message lists ``listed`` (default: all ``allowed``)."""
         if not isinstance(value, dict):
             raise self.fail(path, f"must be a mapping; got {_got(value)}")
         for key in value:
             if key in allowed:
                 continue
-            listing = f"allowed keys: {', '.join(allowed)}"
+            listing = f"allowed keys: {', '.join(allowed if listed is None else listed)}"
             if isinstance(key, str):
                 raise self.fail(path + (key,), f"unknown key; {listing}")
             raise self.fail(path, f"unknown key {_got(key)}; {listing}")
@@ -524,71 +589,70 @@ class _Checker:
 
     def machine(self, data: Any, source: str | None) -> Machine:
         top = self.mapping(data, (), _TOP_KEYS, _TOP_REQUIRED)
-
-        name = top["name"]
-        if not isinstance(name, str) or not name.strip():
-            raise self.fail(("name",), f"must be a non-empty string; got {_got(name)}")
-        kinematics = self.choice(top["kinematics"], ("kinematics",), KINEMATICS)
-        period_ms = self.positive(top["sampling_period_ms"], ("sampling_period_ms",))
-        default_feed = self.positive(top["default_feed_mm_s"], ("default_feed_mm_s",))
-        max_feed = self.positive(top["max_feed_mm_s"], ("max_feed_mm_s",))
-        if default_feed > max_feed:
-            raise self.fail(
-                ("default_feed_mm_s",),
-                f"must be <= max_feed_mm_s ({top['max_feed_mm_s']!r}); "
-                f"got {top['default_feed_mm_s']!r}",
-            )
-        tolerance = self.positive(top["chord_tolerance_mm"], ("chord_tolerance_mm",))
-
-        center = (0.0, 0.0)
-        if "table_center_mm" in top:
-            value = top["table_center_mm"]
-            if not isinstance(value, list) or len(value) != 2 or any(
-                _as_finite(v) is None for v in value
-            ):
+        values: dict[str, Any] = {}
+        # in table order; the axes last: which axes a file must have depends on the kinematics
+        for spec in sorted(TOP_FIELDS, key=lambda f: f.kind == "axes"):
+            if spec.key not in top:
+                values[spec.key] = spec.default
+                continue
+            if spec.only_for is not None and values["kinematics"] != spec.only_for:
                 raise self.fail(
-                    ("table_center_mm",),
-                    f"must be a list of 2 finite numbers [x, y] in mm; got {_got(value)}",
+                    (spec.key,),
+                    f"only applies to kinematics {spec.only_for}; got kinematics {values['kinematics']!r}",
                 )
-            center = (float(value[0]), float(value[1]))
-
-        redundancy: str = _DEFAULT_REDUNDANCY
-        if "redundancy" in top:
-            if kinematics != "redundant":
-                raise self.fail(
-                    ("redundancy",),
-                    f"only applies to kinematics redundant; got kinematics {kinematics!r}",
-                )
-            redundancy = self.choice(top["redundancy"], ("redundancy",), REDUNDANCY_POLICIES)
-
-        decimals = _DEFAULT_DECIMALS
-        if "output" in top:
-            output = self.mapping(top["output"], ("output",), _OUTPUT_KEYS, ())
-            if "decimals" in output:
-                value = output["decimals"]
-                lo, hi = _DECIMALS_RANGE
-                if not isinstance(value, int) or isinstance(value, bool) or not lo <= value <= hi:
-                    raise self.fail(
-                        ("output", "decimals"),
-                        f"must be an integer {lo}..{hi}; got {_got(value)}",
-                    )
-                decimals = value
-
-        axes = self.axes(top["axes"], kinematics)
-
+            values[spec.key] = self.field(spec, top[spec.key], (spec.key,), values)
+            for other in TOP_FIELDS:  # "at most" checks once both numbers are known
+                if other.at_most is not None and {other.key, other.at_most} <= values.keys() and spec.key in (
+                    other.key, other.at_most
+                ):
+                    if values[other.key] > values[other.at_most]:
+                        raise self.fail(
+                            (other.key,),
+                            f"must be <= {other.at_most} ({top[other.at_most]!r}); got {top[other.key]!r}",
+                        )
+        output = values["output"] or {}
         return Machine(
-            name=name,
-            kinematics=kinematics,  # type: ignore[arg-type]
-            sampling_period_s=period_ms / 1000.0,
-            default_feed_mm_s=default_feed,
-            max_feed_mm_s=max_feed,
-            chord_tolerance_mm=tolerance,
-            table_center_mm=np.array(center, dtype=np.float64),
-            axes=axes,
-            redundancy=redundancy,  # type: ignore[arg-type]
-            decimals=decimals,
+            name=values["name"],
+            kinematics=values["kinematics"],
+            sampling_period_s=values["sampling_period_ms"] / 1000.0,
+            default_feed_mm_s=values["default_feed_mm_s"],
+            max_feed_mm_s=values["max_feed_mm_s"],
+            chord_tolerance_mm=values["chord_tolerance_mm"],
+            table_center_mm=np.array(values["table_center_mm"], dtype=np.float64),
+            axes=values["axes"],
+            redundancy=values["redundancy"],
+            decimals=output.get("decimals", _DEFAULT_DECIMALS),
             source=source,
         )
+
+    def field(self, spec: Field, value: Any, path: tuple[str, ...], values: dict) -> Any:
+        """Check one present field; its value (numbers as float)."""
+        if spec.kind == "name":
+            if not isinstance(value, str) or not value.strip():
+                raise self.fail(path, f"must be a non-empty string; got {_got(value)}")
+            return value
+        if spec.kind == "choice":
+            return self.choice(value, path, spec.choices)
+        if spec.kind == "positive":
+            return self.positive(value, path)
+        if spec.kind == "point":
+            if not isinstance(value, list) or len(value) != 2 or any(_as_finite(v) is None for v in value):
+                raise self.fail(path, f"must be a list of 2 finite numbers [x, y] in mm; got {_got(value)}")
+            return (float(value[0]), float(value[1]))
+        if spec.kind == "integer":
+            lo, hi = spec.bounds
+            if not isinstance(value, int) or isinstance(value, bool) or not lo <= value <= hi:
+                raise self.fail(path, f"must be an integer {lo}..{hi}; got {_got(value)}")
+            return value
+        if spec.kind == "section":
+            keys = tuple(f.key for f in spec.fields)
+            section = self.mapping(value, path, keys, tuple(f.key for f in spec.fields if f.required))
+            return {
+                f.key: self.field(f, section[f.key], path + (f.key,), values) for f in spec.fields if f.key in section
+            }
+        if spec.kind == "axes":
+            return self.axes(value, values["kinematics"])
+        raise AssertionError(f"unknown field kind {spec.kind!r}")
 
     # ------------------------------------------------------------------ axes
 
@@ -628,25 +692,116 @@ class _Checker:
                         path + (key,),
                         f"{name} is a {kind} axis: use {wanted} ({unit}), not {key}",
                     )
-        required = own[1:] if rotary else own
-        spec = self.mapping(value, path, own, required)
+        required = tuple(f.key(rotary) for f in AXIS_FIELDS if f.required[rotary])
+        listed = tuple(f.key(rotary) for f in AXIS_FIELDS if f.listed)
+        spec = self.mapping(value, path, own, required, listed)
 
-        travel = self.travel(spec.get(own[0]), path + (own[0],), unit)
-        velocity = self.positive(spec[own[1]], path + (own[1],))
-        acceleration = self.positive(spec[own[2]], path + (own[2],))
+        limits: dict[str, Any] = {}
+        for f in AXIS_FIELDS:
+            key = f.key(rotary)
+            if f.kind == "travel":
+                limits[f.attribute] = self.travel(spec.get(key), path + (key,), unit)
+            elif key in spec:
+                limits[f.attribute] = self.positive(spec[key], path + (key,))
+            else:
+                limits[f.attribute] = None
 
+        travel = limits["travel"]
         if kinematics == "polar" and name == "X" and travel is not None and travel[1] <= 0.0:
+            key = AXIS_FIELDS[0].key(rotary)
             raise self.fail(
-                path + (own[0],),
+                path + (key,),
                 "polar X is the radius r >= 0: max must be > 0 "
-                f"(reachable radius is [max(min, 0), max]); got {_got(spec[own[0]])}",
+                f"(reachable radius is [max(min, 0), max]); got {_got(spec[key])}",
             )
 
-        if rotary:
-            travel = None if travel is None else (math.radians(travel[0]), math.radians(travel[1]))
-            velocity = math.radians(velocity)
-            acceleration = math.radians(acceleration)
-        return Axis(name, rotary, travel, velocity, acceleration)
+        if rotary:  # deg → rad, per s, s², s³ alike
+            limits = {
+                k: (None if v is None else tuple(math.radians(x) for x in v) if isinstance(v, tuple) else math.radians(v))
+                for k, v in limits.items()
+            }
+        return Axis(name, rotary, **limits)
+
+
+# --------------------------------------------------------------------------- documented schema
+
+
+def _field_type(spec: Field) -> str:
+    if spec.kind == "name":
+        return "non-empty string"
+    if spec.kind == "choice":
+        return " \\| ".join(f"`{c}`" for c in spec.choices)
+    if spec.kind == "positive":
+        return "number > 0"
+    if spec.kind == "point":
+        return "[x, y], finite numbers"
+    if spec.kind == "integer":
+        return f"integer {spec.bounds[0]}..{spec.bounds[1]}"
+    if spec.kind == "section":
+        return "mapping: " + ", ".join(f"`{f.key}`" for f in spec.fields)
+    return "mapping of axis name to limits"
+
+
+def _field_status(required: bool, default: Any) -> str:
+    if required:
+        return "required"
+    if default is None:
+        return "optional"
+    shown = list(default) if isinstance(default, tuple) else default
+    return f"optional, default `{shown}`"
+
+
+def schema_markdown() -> str:
+    """The machine-file schema as Markdown, rendered from ``TOP_FIELDS``, ``OUTPUT_FIELDS``
+    and ``AXIS_FIELDS`` (``docs/machine-schema.md`` is this text)."""
+    lines = [
+        "# Machine files",
+        "",
+        "A machine file is a YAML mapping (read with the safe loader; duplicate keys are an error).",
+        "Units are in the key names; inside postproc everything is mm, s and rad. Every error names",
+        "the file, the line and the field: `m.yaml:12: axes.X.max_velocity_mm_s: must be a finite",
+        "number > 0; got 0`.",
+        "",
+        "This page is rendered from the field table in `postproc/machine.py`",
+        "(`postproc.machine.schema_markdown()`); a test checks that it matches.",
+        "",
+        "## Top level",
+        "",
+        "| key | value | | meaning |",
+        "|---|---|---|---|",
+    ]
+    for spec in TOP_FIELDS:
+        meaning = spec.doc
+        if spec.at_most:
+            meaning += f"; at most `{spec.at_most}`"
+        if spec.only_for:
+            meaning += f"; only on a {spec.only_for} machine"
+        lines.append(f"| `{spec.key}` | {_field_type(spec)} | {_field_status(spec.required, spec.default)} | {meaning} |")
+    lines += ["", "## `output`", "", "| key | value | | meaning |", "|---|---|---|---|"]
+    for spec in OUTPUT_FIELDS:
+        lines.append(f"| `{spec.key}` | {_field_type(spec)} | {_field_status(spec.required, spec.default)} | {spec.doc} |")
+    lines += [
+        "",
+        "## `axes`",
+        "",
+        "The joints of the kinematics, no more and no fewer: "
+        + "; ".join(f"{k} {', '.join(j)}" for k, j in JOINTS.items())
+        + f". {', '.join(sorted(_ROTARY_AXES))} is rotary (degrees), the others linear (mm).",
+        "",
+        "| linear axis key | rotary axis key | value | linear | rotary | meaning |",
+        "|---|---|---|---|---|---|",
+    ]
+    for f in AXIS_FIELDS:
+        value = "[min, max] with min < max, or `null`" if f.kind == "travel" else "number > 0"
+        status = [("required" if r else "optional") for r in f.required]
+        lines.append(f"| `{f.linear_key}` | `{f.rotary_key}` | {value} | {status[0]} | {status[1]} | {f.doc} |")
+    lines += [
+        "",
+        "A polar machine's X is the radius r >= 0: its travel may cross the table centre (the",
+        "physical stroke), the reachable radius is [max(min, 0), max], and max must be > 0.",
+        "",
+    ]
+    return "\n".join(lines)
 
 
 # --------------------------------------------------------------------------- loading
