@@ -34,7 +34,7 @@ import postproc
 from postproc.chord import ChordEvaluator
 from postproc.feedrate import allowable_feeds
 from postproc.kinematics import polar_angles, resolve_redundancy
-from postproc.pipeline import sample_contour
+from postproc.sampling import sample_contour
 
 T_S, FEED, LENGTH = 0.005, 10.0, 1.0
 

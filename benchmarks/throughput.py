@@ -45,7 +45,7 @@ from postproc.chord import ChordEvaluator
 from postproc.geometry import Arc, Contour, Line, Part, Spline, parametric
 from postproc.kinematics import Cartesian, Polar, Redundant, polar_angles, resolve_redundancy
 from postproc.feedrate import allowable_feeds
-from postproc.pipeline import sample_contour, sample_segments
+from postproc.sampling import sample_contour, sample_segments
 
 ROOT = Path(__file__).resolve().parent.parent
 PERIOD_S, FEED = 0.005, 10.0
@@ -149,7 +149,7 @@ def dense_polyline_errors(contour, s, alpha, intervals) -> np.ndarray:
     vertex measured exactly to the other polyline's segments near its nearest vertices."""
     from scipy.spatial import cKDTree
 
-    from postproc.chord import relative_path
+    from postproc.kinematics import relative_path
 
     points = contour.point(s)
     tau = np.linspace(0.0, 1.0, DENSE_POINTS)

@@ -12,8 +12,6 @@ Library API (for CAM hosts)::
 
 from __future__ import annotations
 
-__version__ = "0.1.0"
-
 __all__ = [
     "__version__",
     "read",
@@ -30,6 +28,7 @@ __all__ = [
     "LimitError",
 ]
 
+from ._version import __version__
 from .errors import GeometryError, LimitError, MachineError, PostprocError, ReaderError
 
 

@@ -30,8 +30,10 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Callable, Literal, Sequence
 
-from . import __version__
+from ._version import __version__
+from .analysis import part_summary
 from .errors import LimitError, PostprocError, ReaderError
+from .vocabulary import EXIT_FAILED, EXIT_INPUT, EXIT_OK
 
 __all__ = [
     "BATCH_FILE",
@@ -49,7 +51,6 @@ SCHEMA = "postproc.batch/1"
 BATCH_FILE = "batch.json"
 Status = Literal["ok", "failed", "skipped"]
 ErrorKind = Literal["input", "planning", "internal"]
-EXIT_OK, EXIT_FAILED, EXIT_INPUT = 0, 1, 2
 _GERUND = {"read": "reading", "plan": "planning", "write": "writing"}
 
 
@@ -170,35 +171,6 @@ def error_line(path, error: BaseException, *, writing: bool = False) -> str:
     return text if text.startswith(str(path)) else f"{path}: {text}"
 
 
-def part_summary(plan, report: dict | None = None) -> dict:
-    """The numbers of one plan for a terminal table or a script (plain JSON types)."""
-    import numpy as np
-
-    from .writers import report_dict
-    from .writers.html import allowable_cycle_time_s, segment_feeds
-
-    report = report_dict(plan) if report is None else report
-    errors = plan.chord_error_mm
-    feeds = [segment_feeds(row).get(plan.kinematics) for row in report.get("segments", [])]
-    feeds = [f for f in feeds if f]
-    return {
-        "source": plan.part.source,
-        "machine": plan.machine.name,
-        "kinematics": plan.kinematics,
-        "contours": len(plan.contours),
-        "intervals": plan.intervals,
-        "feed_mm_s": "auto" if plan.segment_feeds_mm_s is not None else plan.feed_mm_s,
-        "tolerance_mm": plan.tolerance_mm,
-        "chord_error_max_mm": float(errors.max()) if errors.size else 0.0,
-        "chord_error_mean_mm": float(errors.mean()) if errors.size else 0.0,
-        "intervals_over_tolerance": int(np.count_nonzero(errors > plan.tolerance_mm)),
-        "allowable_feed_mm_s": [float(min(feeds)), float(max(feeds))] if feeds else None,
-        "violations": len(plan.violations),
-        "cycle_time_s": plan.cycle_time_s,
-        "cycle_time_at_max_feed_s": allowable_cycle_time_s(report) or None,
-    }
-
-
 # ----------------------------------------------------------------------------- one file
 
 #: Where a worker sends its events: a multiprocessing queue in pool workers, the caller's
@@ -231,7 +203,8 @@ def _send(event: Event) -> None:
 
 def _process(index: int, path: str, stem: str, machine, outdir: str, options: dict, debug: bool) -> FileResult:
     """Read, plan and write one input; every failure becomes a FileResult."""
-    from .pipeline import interval_count, plan as make_plan
+    from .pipeline import plan as make_plan
+    from .sampling import interval_count
     from .readers import read
 
     result = FileResult(input=path, stem=stem)
@@ -273,7 +246,7 @@ def _process(index: int, path: str, stem: str, machine, outdir: str, options: di
         written = planned.write(outdir, stem=stem, formats=tuple(options.get("formats", ("ngc", "csv", "json"))))
         result.timings["write_s"] = round(time.perf_counter() - clock, 6)
         result.outputs = [p.name for p in written]
-        result.summary = part_summary(planned)
+        result.summary = planned.analysis.summary()
         result.status = "ok"
     except ReaderError as error:
         if debug:

@@ -25,9 +25,7 @@ from typing import List, Optional
 
 import typer
 
-EXIT_OK = 0
-EXIT_PLANNING = 1
-EXIT_INPUT = 2
+from .vocabulary import EXIT_FAILED, EXIT_INPUT
 #: Report formats ``--report`` accepts; the program (.ngc) and velocity blocks (.blocks.csv)
 #: are always written.
 REPORT_FORMATS = ("json", "html")
@@ -57,7 +55,7 @@ def _guard(debug: bool):
         if debug:
             raise
         typer.echo(f"postproc: cannot write {error.filename or ''}: {error.strerror or error}".replace(" : ", ": "), err=True)
-        raise typer.Exit(EXIT_PLANNING)
+        raise typer.Exit(EXIT_FAILED)
 
 
 def _check_positive(option: str, value: Optional[float]) -> None:

@@ -26,10 +26,11 @@ from .chord import ChordEvaluator
 from .geometry import Contour
 from .kinematics import kinematics_for, resolve_redundancy
 from .kinematics.redundant import polar_increments
+from .vocabulary import JOINTS, KINEMATICS
 
 __all__ = ["SegmentFeed", "allowable_feeds", "KINEMATICS_ORDER"]
 
-KINEMATICS_ORDER = ("cartesian", "polar", "redundant")
+KINEMATICS_ORDER = KINEMATICS
 #: Iterations per kinematics (power-law steps, safeguarded by bisection).
 FEED_ITERATIONS = 16
 #: The search stops when the bracket is this narrow (relative), or at the feed cap.
@@ -46,7 +47,6 @@ PAIRS_REDUNDANT = 3
 MIN_FEED_MM_S = 1e-4
 #: Relative safety on the accepted feed so rounding never puts it just past a limit.
 FEED_SAFETY = 1.0 - 1e-9
-_JOINTS = {"cartesian": ("X", "Y"), "polar": ("X", "C"), "redundant": ("X", "Y", "C")}
 
 
 @dataclass(frozen=True)
@@ -76,7 +76,7 @@ def _limits_for(machine, kinematics: str):
 
     axes = {}
     fallback = None
-    for name in _JOINTS[kinematics]:
+    for name in JOINTS[kinematics]:
         axis = machine.axes.get(name)
         if axis is None and name == "Y":
             axis = machine.axes.get("X")

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from postproc.chord import ChordEvaluator, chord_errors, relative_path
+from postproc.chord import ChordEvaluator, chord_errors
+from postproc.kinematics import relative_path
 from postproc.geometry import Arc, Contour, Line, Spline, parametric
 from postproc.kinematics import polar_angles
 

@@ -109,7 +109,7 @@ def test_certified_intervals_need_one_direction():
 
 def test_chord_offset_bound_holds():
     """B of ``_unique_foot`` against the largest |A(τ) − L(τ)| on a dense τ grid."""
-    from postproc.chord import relative_path
+    from postproc.kinematics import relative_path
 
     rng = np.random.default_rng(13)
     tau = np.linspace(0.0, 1.0, 4001)

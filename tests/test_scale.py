@@ -12,12 +12,13 @@ import numpy as np
 import pytest
 
 import postproc
-import postproc.pipeline as pipeline
+import postproc.fixed_increments as fixed_increments
+import postproc.sampling as sampling
 import postproc.writers.gcode as gcode
 import postproc.writers.html as html_writer
 from postproc import __version__
 from postproc.geometry import Arc, Contour, Line, Part, Spline
-from postproc.pipeline import ContourPlan, Plan
+from postproc.records import ContourPlan, Plan
 from postproc.writers import write_outputs
 from postproc.writers.blocks import block_chunks, block_header
 
@@ -53,7 +54,7 @@ def test_tiny_chunks_write_the_same_bytes(tmp_path, monkeypatch, parts, machine,
     whole = _outputs(part, machine, tmp_path / "whole", feed=feed)
     assert whole[".csv"].count(b"\n") > 20
     for plan_chunk, write_chunk in ((7, 5), (2, 1)):
-        monkeypatch.setattr(pipeline, "PLAN_CHUNK", plan_chunk)
+        monkeypatch.setattr(sampling, "PLAN_CHUNK", plan_chunk)
         monkeypatch.setattr(gcode, "WRITE_CHUNK", write_chunk)
         chunked = _outputs(part, machine, tmp_path / f"chunked-{plan_chunk}", feed=feed)
         for suffix in whole:
@@ -64,7 +65,7 @@ def test_tiny_chunks_draw_the_same_page(tmp_path, monkeypatch, parts):
     monkeypatch.setattr(html_writer, "REDUNDANT_COMPARISON_MAX_INTERVALS", 0)
     monkeypatch.setattr(html_writer, "MAX_PLOT_POINTS", 40)  # thinned plots: envelopes, path groups
     whole = _outputs(parts["watch"], "cartesian", tmp_path / "whole", ("html",))
-    monkeypatch.setattr(pipeline, "PLAN_CHUNK", 3)
+    monkeypatch.setattr(sampling, "PLAN_CHUNK", 3)
     monkeypatch.setattr(gcode, "WRITE_CHUNK", 5)
     assert _outputs(parts["watch"], "cartesian", tmp_path / "chunked", ("html",)) == whole
 
@@ -236,12 +237,12 @@ def test_streamed_comparison_errors_are_the_planners(monkeypatch, kinematics):
     s = np.linspace(0.0, contour.length, 4001)
     fixed = Cartesian() if kinematics == "cartesian" else Polar()
     center = (0.05, -0.02)
-    whole = pipeline.fixed_increments_errors(contour, s, fixed, center)[2]
+    whole = fixed_increments.fixed_increments_errors(contour, s, fixed, center)[2]
     for plan_chunk, unwrap_block in ((7, 3), (100, 1), (1000, 1 << 20)):
-        monkeypatch.setattr(pipeline, "PLAN_CHUNK", plan_chunk)
+        monkeypatch.setattr(sampling, "PLAN_CHUNK", plan_chunk)
         monkeypatch.setattr(base, "UNWRAP_BLOCK", unwrap_block)
-        assert np.array_equal(pipeline.fixed_increments_errors_only(contour, s, fixed, center), whole)
-        assert np.array_equal(pipeline.fixed_increments_errors(contour, s, fixed, center)[2], whole)
+        assert np.array_equal(fixed_increments.fixed_increments_errors_only(contour, s, fixed, center), whole)
+        assert np.array_equal(fixed_increments.fixed_increments_errors(contour, s, fixed, center)[2], whole)
 
 
 @pytest.mark.parametrize("kinematics", ["cartesian", "polar"])
@@ -257,14 +258,14 @@ def test_spline_contours_in_blocks_are_the_whole_bit_for_bit(monkeypatch, kinema
         return Contour((Line((1.0, -0.5), (1.0, 0.0)), first, second, Arc((-0.4, 0.2), 0.5, math.pi, 1.0)))
 
     contour = made()
-    assert not pipeline.closed_form(contour) and pipeline.samplewise(contour)
+    assert not sampling.closed_form(contour) and sampling.samplewise(contour)
     s = np.linspace(0.0, contour.length, 1201)
     fixed = Cartesian() if kinematics == "cartesian" else Polar()
-    whole = pipeline.fixed_increments_errors(contour, s, fixed, (0.05, -0.02))
+    whole = fixed_increments.fixed_increments_errors(contour, s, fixed, (0.05, -0.02))
     for plan_chunk in (7, 100):
-        monkeypatch.setattr(pipeline, "PLAN_CHUNK", plan_chunk)
+        monkeypatch.setattr(sampling, "PLAN_CHUNK", plan_chunk)
         for fresh in (made(), contour):  # nothing remembered, and remembered
-            blocked = pipeline.fixed_increments_errors(fresh, s, fixed, (0.05, -0.02))
+            blocked = fixed_increments.fixed_increments_errors(fresh, s, fixed, (0.05, -0.02))
             for got, want in zip(blocked, whole):
                 assert np.array_equal(got, want)
-        assert np.array_equal(pipeline.fixed_increments_errors_only(contour, s, fixed, (0.05, -0.02)), whole[2])
+        assert np.array_equal(fixed_increments.fixed_increments_errors_only(contour, s, fixed, (0.05, -0.02)), whole[2])

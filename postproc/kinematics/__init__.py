@@ -2,6 +2,7 @@
 
 from ._base import Kinematics, polar_angles, rotate
 from .cartesian import Cartesian
+from .path import relative_path
 from .polar import Polar
 from .redundant import OBJECTIVES, RedundancyResult, Redundant, resolve_redundancy
 
@@ -15,11 +16,13 @@ __all__ = [
     "KINEMATICS",
     "kinematics_for",
     "polar_angles",
+    "relative_path",
     "resolve_redundancy",
     "rotate",
 ]
 
-KINEMATICS = {"cartesian": Cartesian, "polar": Polar, "redundant": Redundant}
+#: The kinematics class of every name in ``postproc.vocabulary.KINEMATICS``.
+KINEMATICS = {kind.name: kind for kind in (Cartesian, Polar, Redundant)}
 
 
 def kinematics_for(name: str) -> Kinematics:

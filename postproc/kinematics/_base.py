@@ -1,10 +1,10 @@
-"""The one small kinematics interface shared by the three machine kinds (DESIGN §4)."""
+"""The one small kinematics interface shared by the three machine kinds."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..chord import relative_path
+from .path import relative_path
 
 __all__ = ["Kinematics", "rotate", "polar_angles"]
 

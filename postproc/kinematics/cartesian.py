@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..vocabulary import JOINTS, ROTARY_AXES
 from ._base import Kinematics
 
 __all__ = ["Cartesian"]
@@ -11,8 +12,8 @@ __all__ = ["Cartesian"]
 
 class Cartesian(Kinematics):
     name = "cartesian"
-    joint_names = ("X", "Y")
-    rotary = (False, False)
+    joint_names = JOINTS[name]
+    rotary = tuple(axis in ROTARY_AXES for axis in joint_names)
 
     def increments(self, points: np.ndarray) -> np.ndarray:
         return np.zeros(len(points) - 1)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..vocabulary import JOINTS, ROTARY_AXES
 from ._base import Kinematics, polar_angles
 
 __all__ = ["Polar"]
@@ -15,8 +16,8 @@ __all__ = ["Polar"]
 
 class Polar(Kinematics):
     name = "polar"
-    joint_names = ("X", "C")
-    rotary = (False, True)
+    joint_names = JOINTS[name]
+    rotary = tuple(axis in ROTARY_AXES for axis in joint_names)
 
     def increments(self, points: np.ndarray) -> np.ndarray:
         """α_k = φ_{k+1} − φ_k = −(θ_{k+1} − θ_k), θ unwrapped (atan2, not the thesis's atan)."""

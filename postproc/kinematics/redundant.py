@@ -2,7 +2,7 @@
 
 The free parameter is the table increment α_k = φ_{k+1} − φ_k. The relative path of an
 interval depends on α_k only (not on φ_k), so without acceleration coupling the intervals
-are independent and α_k is chosen per interval to minimise the chord error (DESIGN §4):
+are independent and α_k is chosen per interval to minimise the chord error:
 
 * global bracket: the error is multimodal in α (two or more basins), so every interval is
   scanned on a grid spanning the scales that matter (the polar increment Δθ_k and the
@@ -21,16 +21,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Literal
 
 import numpy as np
 
 from ..chord import ChordEvaluator
+from ..vocabulary import JOINTS, REDUNDANCY_POLICIES, ROTARY_AXES, Redundancy
 from ._base import Kinematics, polar_angles, rotate
 
 __all__ = ["Redundant", "RedundancyResult", "resolve_redundancy", "OBJECTIVES"]
 
-OBJECTIVES = ("min-error", "tolerance")
+#: The redundancy policies (``machine.redundancy``), the objectives of ``resolve_redundancy``.
+OBJECTIVES = REDUNDANCY_POLICIES
 
 #: The search never turns the table more than this per interval (rad), whatever the C
 #: limit: beyond half a turn the path only loops around the centre, and the multi-scale
@@ -53,8 +54,8 @@ TOLERANCE_STEPS = 12
 
 class Redundant(Kinematics):
     name = "redundant"
-    joint_names = ("X", "Y", "C")
-    rotary = (False, False, True)
+    joint_names = JOINTS[name]
+    rotary = tuple(axis in ROTARY_AXES for axis in joint_names)
 
     def increments(self, points: np.ndarray) -> np.ndarray:
         """The polar increments −Δθ_k: a starting point only; see ``resolve_redundancy``."""
@@ -106,7 +107,7 @@ def resolve_redundancy(
     evaluator: ChordEvaluator,
     *,
     max_alpha_rad: float = math.inf,
-    objective: Literal["min-error", "tolerance"] = "min-error",
+    objective: Redundancy = "min-error",
     tolerance_mm: float | None = None,
     max_alpha_step_rad: float | None = None,
     max_xy_step_mm: float | None = None,

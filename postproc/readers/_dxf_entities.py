@@ -20,6 +20,7 @@ import numpy as np
 from ezdxf.math import OCS, Vec3, arc_angle_span_deg
 
 from ..geometry import Arc, Line, Spline
+from ..vocabulary import MAX_COORDINATE_MM
 
 __all__ = ["BadGeometry", "CONVERTERS", "Piece", "Unsupported"]
 
@@ -64,9 +65,6 @@ def _finite(*values) -> None:
             raise BadGeometry(f"non-finite coordinate {np.asarray(array).tolist()}")
 
 
-#: Coordinates beyond this (mm, after unit scaling) are refused before any curve is built
-#: (an arc-length map of a 1e300 mm spline takes a minute to fail).
-MAX_COORDINATE_MM = 1e6
 
 
 def _in_range(values_mm) -> None:

@@ -50,6 +50,7 @@ from ezdxf.lldxf.const import DXFError, DXFStructureError
 
 from ..errors import GeometryError, ReaderError
 from ..geometry import Contour, Line, Part
+from ..vocabulary import MAX_COORDINATE_MM
 from ._dxf_chain import chain_pieces
 from ._inputs import remember_input
 from . import _dxf_entities as _entities
@@ -389,9 +390,6 @@ def _convert(entity, label: str, scale: float, tolerance: float, name: str) -> P
     return piece
 
 
-#: Coordinates (and radii) beyond this, in mm, are refused as nonsense, as in the G-code reader:
-#: a 1e300 mm line would need 1e302 sampling intervals and overflows every distance.
-MAX_COORDINATE_MM = _entities.MAX_COORDINATE_MM
 
 
 def _check_range(piece: Piece | None) -> None:

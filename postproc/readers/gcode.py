@@ -30,6 +30,7 @@ import numpy as np
 
 from ..errors import GeometryError, ReaderError
 from ..geometry import Arc, Contour, Line, Part
+from ..vocabulary import MAX_COORDINATE_MM
 from ._gcode_fit import fit_line_runs
 from ._gcode_lexer import Block, LexError, lex_line
 from ._inputs import remember_input
@@ -39,8 +40,6 @@ __all__ = ["read_gcode"]
 MM_PER_INCH = 25.4
 #: XY moves shorter than this are dropped; Z changes smaller than this are no change (mm).
 ZERO_LENGTH_MM = 1e-9
-#: Coordinates beyond this (after unit conversion) are rejected as nonsense (mm).
-MAX_COORDINATE_MM = 1e6
 
 # Arc checks, LinuxCNC rs274ngc (interp_convert.cc arc_data_ijk / arc_data_r, interp_internal.hh):
 # an I/J arc fails if |r_end - r_start| > 100 * abs_tol, or if it exceeds abs_tol and also

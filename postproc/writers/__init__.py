@@ -8,8 +8,8 @@ import re
 from pathlib import Path
 
 from ._atomic import atomic_open
-from .blocks import block_chunks, block_header, block_rows
-from .gcode import program_chunks, program_lines, quantization_bound_mm
+from .blocks import block_chunks, block_header
+from .gcode import program_chunks, quantization_bound_mm
 from .report import SCHEMA, report_dict, segment_table
 
 __all__ = [
@@ -18,10 +18,8 @@ __all__ = [
     "atomic_open",
     "block_chunks",
     "block_header",
-    "block_rows",
     "output_stem",
     "program_chunks",
-    "program_lines",
     "quantization_bound_mm",
     "report_dict",
     "segment_table",

@@ -10,11 +10,11 @@ import re
 
 import numpy as np
 
-from ..pipeline import blocks
+from ..sampling import blocks
 from . import gcode
 from .gcode import _zero, format_rows
 
-__all__ = ["block_chunks", "block_header", "block_rows"]
+__all__ = ["block_chunks", "block_header"]
 
 
 def block_header(plan) -> list[str]:
@@ -61,10 +61,3 @@ def block_chunks(plan, decimals: int = 9):
             text = format_rows(template, columns)
             yield minus_zero.sub(r",\1", text) if negative_zero in text else text
         t0 += n * period
-
-
-def block_rows(plan, decimals: int = 9):
-    """Yield CSV rows (lists of strings), contour by contour."""
-    for chunk in block_chunks(plan, decimals):
-        for line in chunk.split("\n")[:-1]:
-            yield line.split(",")

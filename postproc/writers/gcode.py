@@ -10,14 +10,13 @@ formatting every value on its own.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-from .. import __version__
-from ..pipeline import blocks
+from .._version import __version__
+from ..analysis import quantization_bound_mm
+from ..sampling import blocks
 
-__all__ = ["WRITE_CHUNK", "program_chunks", "program_lines", "quantization_bound_mm"]
+__all__ = ["WRITE_CHUNK", "program_chunks", "quantization_bound_mm"]
 
 #: Rows (blocks of the program, lines of the CSV) formatted at once: bounds the writers'
 #: memory (≈ 15 MB per chunk of CSV: values, text); the text does not depend on it, and
@@ -56,31 +55,6 @@ def format_rows(template: str, columns, strip: tuple = ()) -> str:
         zero = _zero(decimals)
         text = text.replace(f"{prefix}-{zero}", f"{prefix}{zero}")
     return text
-
-
-def _max_radius_mm(plan) -> float:
-    """Largest distance of a sample point from the table centre (mm), cached on the plan."""
-    if "max_radius_mm" not in plan._cache:
-        radius = 0.0
-        center = plan.machine.table_center_mm
-        for cp in plan.contours:
-            for lo, hi in blocks(len(cp.s_mm)):
-                if hi > lo:
-                    radius = max(radius, float(np.hypot(*(cp.points_at(slice(lo, hi)) - center).T).max()))
-        plan._cache["max_radius_mm"] = radius
-    return plan._cache["max_radius_mm"]
-
-
-def quantization_bound_mm(plan) -> float:
-    """Largest path displacement (mm) caused by rounding the joint words to the machine's
-    decimals: half a unit of the last digit per linear axis (combined in quadrature for X, Y),
-    plus the rounding of C (half a unit in degrees) times the largest radius turned."""
-    unit = 0.5 * 10.0 ** (-plan.machine.decimals)
-    linear = [n for n in plan.joint_names if not plan.machine.axes[n].rotary]
-    bound = unit * math.sqrt(len(linear))
-    if "C" in plan.joint_names:
-        bound += math.radians(unit) * (_max_radius_mm(plan) if plan.contours else 0.0)
-    return bound
 
 
 def _display_columns(plan, joints: np.ndarray) -> list[np.ndarray]:
@@ -126,9 +100,3 @@ def program_chunks(plan, title: str = "part"):
                 yield format_rows(block, _display_columns(plan, cp.joints[1 + lo : 1 + hi]), strip)
         yield f"G94\nG0 Z{_fmt(safe_z, decimals)}\n"
     yield "M2\n"
-
-
-def program_lines(plan, title: str = "part"):
-    """Yield the program's lines (no newlines)."""
-    for chunk in program_chunks(plan, title):
-        yield from chunk.split("\n")[:-1]

@@ -1,4 +1,4 @@
-"""Planner's report: one self-contained HTML page with inline SVG plots (DESIGN §7).
+"""Planner's report: one self-contained HTML page with inline SVG plots.
 
 The page needs no network and no JavaScript: the plots are SVG drawn by matplotlib
 (imported here, only when a page is made, through ``matplotlib.figure.Figure`` and the
@@ -32,7 +32,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .. import __version__
+from .._version import __version__
+from ..analysis import REDUNDANT_COMPARISON_MAX_INTERVALS, allowable_cycle_time_s
+from ..analysis import row_feeds as segment_feeds
+from ..sampling import blocks
+from ..vocabulary import KINEMATICS as KINEMATICS_ORDER
 from .report import report_dict
 
 __all__ = [
@@ -54,10 +58,6 @@ __all__ = [
 MAX_PLOT_POINTS = 4000
 #: Largest number of rows in the segment and violation tables (the JSON report has all).
 MAX_TABLE_ROWS = 500
-#: The redundant curve on a cartesian or polar machine's report needs the redundancy search
-#: (``resolve_redundancy``, ~30 intervals/s today): only up to this many intervals.
-REDUNDANT_COMPARISON_MAX_INTERVALS = 2000
-KINEMATICS_ORDER = ("cartesian", "polar", "redundant")
 _COLOURS = {"cartesian": "#1f77b4", "polar": "#ff7f0e", "redundant": "#2ca02c"}
 
 
@@ -94,38 +94,6 @@ class FigureData:
     notes: list = field(default_factory=list)
 
 
-def _other_errors_of(plan, cp, kinematics: str, max_alpha: float) -> np.ndarray:
-    """Chord errors of ``kinematics`` on the samples of one contour plan, (N,) mm."""
-    from ..chord import ChordEvaluator
-    from ..kinematics import Cartesian, Polar, resolve_redundancy
-    from ..pipeline import fixed_increments_errors_only
-
-    center = np.asarray(plan.machine.table_center_mm, dtype=np.float64)
-    if kinematics == "redundant":
-        return resolve_redundancy(ChordEvaluator(cp.contour, cp.s_mm, center), max_alpha_rad=max_alpha).chord_error_mm
-    fixed = Cartesian() if kinematics == "cartesian" else Polar()
-    return fixed_increments_errors_only(cp.contour, cp.s_mm, fixed, center)
-
-
-def _comparisons(plan, compare: bool, redundant_max_intervals: int) -> tuple[list, list, float]:
-    """The other kinematics to evaluate (in ``KINEMATICS_ORDER``), the notes on those
-    left out, and the C-velocity bound of the redundant search (rad per interval)."""
-    names, notes = [], []
-    for kinematics in KINEMATICS_ORDER if compare else ():
-        if kinematics == plan.kinematics:
-            continue
-        if kinematics == "redundant" and plan.intervals > redundant_max_intervals:
-            notes.append(
-                f"redundant (XYC) comparison omitted: {plan.intervals} intervals, more than "
-                f"{redundant_max_intervals} for the redundancy search"
-            )
-            continue
-        names.append(kinematics)
-    c_axis = plan.machine.axes.get("C")
-    max_alpha = c_axis.max_velocity * plan.period_s if c_axis is not None else math.inf
-    return names, notes, max_alpha
-
-
 def figure_data(plan, *, compare: bool = True, redundant_max_intervals: int = REDUNDANT_COMPARISON_MAX_INTERVALS) -> FigureData:
     """The arrays behind the report's plots (see :class:`FigureData`).
 
@@ -151,9 +119,10 @@ def figure_data(plan, *, compare: bool = True, redundant_max_intervals: int = RE
     errors = np.asarray(plan.chord_error_mm, dtype=np.float64)
 
     chord = {plan.kinematics: errors}
-    others, notes, max_alpha = _comparisons(plan, compare, redundant_max_intervals)
-    for kinematics in others:
-        parts = [_other_errors_of(plan, cp, kinematics, max_alpha) for cp in plan.contours]
+    others = plan.analysis.comparison(compare, redundant_max_intervals)
+    notes = list(others.notes)
+    for kinematics in others.kinematics:
+        parts = [others.errors(cp, kinematics) for cp in plan.contours]
         chord[kinematics] = np.concatenate(parts) if parts else np.empty(0)
     chord = {k: chord[k] for k in KINEMATICS_ORDER if k in chord}
 
@@ -347,7 +316,6 @@ def plot_data(plan, *, compare: bool = True, redundant_max_intervals: int = REDU
     """``thin_figure_data(figure_data(plan, …), plan.tolerance_mm)``, the same numbers,
     computed contour by contour and in blocks of ``WRITE_CHUNK`` samples: memory for the
     plotted points and one contour's comparison errors, not for every interval."""
-    from ..pipeline import blocks
     from . import gcode
 
     chunk = gcode.WRITE_CHUNK
@@ -355,7 +323,8 @@ def plot_data(plan, *, compare: bool = True, redundant_max_intervals: int = REDU
     n = plan.intervals
     names = plan.joint_names
     axes = [plan.machine.axes[name] for name in names]
-    others, notes, max_alpha = _comparisons(plan, compare, redundant_max_intervals)
+    comparison = plan.analysis.comparison(compare, redundant_max_intervals)
+    others, notes = comparison.kinematics, list(comparison.notes)
     kinds = [k for k in KINEMATICS_ORDER if k == plan.kinematics or k in others]
     chord = {k: _Envelope(n) for k in kinds}
     chord_max = dict.fromkeys(kinds, -np.inf)
@@ -379,7 +348,7 @@ def plot_data(plan, *, compare: bool = True, redundant_max_intervals: int = REDU
         m = cp.intervals
         errors = {plan.kinematics: cp.chord_error_mm}
         for kinematics in others:
-            errors[kinematics] = _other_errors_of(plan, cp, kinematics, max_alpha)
+            errors[kinematics] = comparison.errors(cp, kinematics)
         # chord error against arc length along the part; the path
         for lo, hi in blocks(m, chunk):
             if hi == lo:
@@ -542,17 +511,6 @@ def _um(value_mm) -> str:
     return _DASH if value_mm is None else f"{value_mm * 1e3:.4g} µm"
 
 
-def segment_feeds(row: dict) -> dict:
-    """A segment row's allowable feed per kinematics: ``max_feed_mm_s`` may be one number
-    (the machine's own kinematics) or a mapping kinematics -> feed; {} when absent."""
-    value = row.get("max_feed_mm_s")
-    if value is None:
-        return {}
-    if isinstance(value, dict):
-        return {k: v for k, v in value.items() if v is not None}
-    return {"": value}
-
-
 def _limit(row: dict) -> str:
     value = row.get("limit")
     if value is None:
@@ -560,25 +518,6 @@ def _limit(row: dict) -> str:
     if isinstance(value, dict):
         return "; ".join(f"{k}: {v}" for k, v in value.items())
     return str(value)
-
-
-def allowable_cycle_time_s(report: dict) -> dict:
-    """Cutting time at the allowable feed of every segment, per kinematics
-    (Σ length / f_max; "" for a single-valued feed); {} when the report has no feeds.
-    Uses the report's own ``cycle_time_at_max_feed_s`` when it has one."""
-    given = report.get("cycle_time_at_max_feed_s")
-    if isinstance(given, dict):
-        return dict(given)
-    if isinstance(given, (int, float)):
-        return {"": float(given)}
-    totals: dict = {}
-    rows = report.get("segments", [])
-    for row in rows:
-        for name, feed in segment_feeds(row).items():
-            if feed and feed > 0:
-                totals[name] = totals.get(name, 0.0) + row["length_mm"] / feed
-    complete = {name for name in totals if all(name in segment_feeds(r) for r in rows)}
-    return {name: totals[name] for name in totals if name in complete}
 
 
 def _table(headers, rows, left=()) -> str:

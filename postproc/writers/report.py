@@ -1,19 +1,16 @@
-"""Machine-readable report (JSON, schema ``postproc.report/1``), DESIGN §7."""
+"""Machine-readable report (JSON, schema ``postproc.report/1``): the plan's numbers and its
+analysis (``plan.analysis``), formatted as plain JSON types."""
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-from .. import __version__
-from .gcode import quantization_bound_mm
+from .._version import __version__
+from ..analysis import quantization_bound_mm
 
 __all__ = ["SCHEMA", "report_dict", "segment_table"]
 
 SCHEMA = "postproc.report/1"
-#: Samples per spline segment for its minimum radius of curvature.
-_RADIUS_SAMPLES = 257
 
 
 def _stats(values: np.ndarray) -> dict:
@@ -22,78 +19,9 @@ def _stats(values: np.ndarray) -> dict:
     return {"max": float(values.max()), "mean": float(values.mean()), "std": float(values.std())}
 
 
-def _min_radius_mm(segment) -> float | None:
-    """Smallest radius of curvature; None for a straight segment (infinite radius)."""
-    if segment.kind == "line":
-        return None
-    if segment.kind == "arc":
-        return float(segment.radius)
-    kappa = np.abs(segment.curvature(np.linspace(0.0, segment.length, _RADIUS_SAMPLES)))
-    peak = float(kappa.max())
-    return None if peak == 0.0 else 1.0 / peak
-
-
-def segment_feeds(plan):
-    """Allowable feeds per segment and kinematics (postproc.feedrate), computed once per
-    plan; None when the plan was made with ``feedrates=False``."""
-    if "segment_feeds" not in plan._cache:
-        from ..feedrate import allowable_feeds
-
-        plan._cache["segment_feeds"] = allowable_feeds(plan) if getattr(plan, "feedrates", True) else None
-    return plan._cache["segment_feeds"]
-
-
 def segment_table(plan) -> list[dict]:
-    """Per segment: contour, index, type, length, min radius, max chord error of the
-    intervals that touch it, and (when computed) the allowable feed per kinematics with
-    the binding limit."""
-    feeds = segment_feeds(plan)
-    by_segment = {}
-    for f in feeds or ():
-        entry = by_segment.setdefault((f.contour, f.index), ({}, {}))
-        entry[0][f.kinematics] = f.feed_mm_s
-        entry[1][f.kinematics] = f.limit
-    rows = []
-    for cp in plan.contours:
-        offsets = np.append(cp.contour.segment_offsets, cp.contour.length)
-        s = cp.s_mm
-        for j, seg in enumerate(cp.contour.segments):
-            first = max(0, int(np.searchsorted(s, offsets[j], side="right")) - 1)
-            last = min(cp.intervals, max(first + 1, int(np.searchsorted(s, offsets[j + 1], side="left"))))
-            rows.append(
-                {
-                    "contour": cp.index,
-                    "index": j,
-                    "type": seg.kind,
-                    "length_mm": float(seg.length),
-                    "min_radius_mm": _min_radius_mm(seg),
-                    "max_chord_error_mm": float(cp.chord_error_mm[first:last].max()) if last > first else 0.0,
-                }
-            )
-            if (cp.index, j) in by_segment:
-                rows[-1]["max_feed_mm_s"], rows[-1]["limit"] = by_segment[(cp.index, j)]
-    return rows
-
-
-def _machining_times(plan) -> dict:
-    """Cutting time at the programmed feed (intervals × T) and, per kinematics, at the
-    allowable feed of every segment (Σ length / f_max)."""
-    out = {"programmed": plan.cycle_time_s}
-    if plan.segment_feeds_mm_s is not None:  # --feed auto: what the default feed would take
-        out["feed_auto"] = True
-        out["at_default_feed"] = sum(c.length for c in plan.part.contours) / plan.machine.default_feed_mm_s
-    feeds = segment_feeds(plan)
-    if feeds:
-        totals = {}
-        for f in feeds:
-            totals[f.kinematics] = totals.get(f.kinematics, 0.0) + f.time_s
-        out["at_max_feed"] = {k: (v if math.isfinite(v) else None) for k, v in totals.items()}
-        own = [f for f in feeds if f.kinematics == plan.machine.kinematics]
-        if own and min(f.feed_mm_s for f in own) > 0:  # one constant feed meeting it everywhere
-            slowest = min(f.feed_mm_s for f in own)
-            out["at_constant_safe_feed"] = sum(c.length for c in plan.part.contours) / slowest
-            out["constant_safe_feed_mm_s"] = slowest
-    return out
+    """The report's segment rows (``plan.analysis.segment_table``), copies."""
+    return [dict(row) for row in plan.analysis.segment_table]
 
 
 def _axis(axis) -> dict:
@@ -133,8 +61,8 @@ def report_dict(plan) -> dict:
         "quantization_bound_mm": quantization_bound_mm(plan),
         "chord_error_mm": _stats(errors),
         "intervals_over_tolerance": over,
-        "machining_time_s": _machining_times(plan),
-        "cycle_time_at_max_feed_s": _machining_times(plan).get("at_max_feed"),
+        "machining_time_s": dict(plan.analysis.machining_times),
+        "cycle_time_at_max_feed_s": plan.analysis.machining_times.get("at_max_feed"),
         "contours": [
             {
                 "index": cp.index,
@@ -161,7 +89,3 @@ def report_dict(plan) -> dict:
             for v in plan.violations
         ],
     }
-
-
-def finite_or_none(value):
-    return None if value is None or not math.isfinite(value) else value

@@ -179,7 +179,7 @@ def test_planned_redundant_program_respects_the_c_acceleration_limit():
 
 
 def test_xy_velocity_limit_is_a_constraint_of_the_search():
-    from postproc.chord import _rotate
+    from postproc.kinematics.path import _rotate
 
     ev = evaluator(CURVES["involute"].contours[0])
     free = resolve_redundancy(ev, max_alpha_rad=ALPHA_MAX)

@@ -1,0 +1,265 @@
+"""What a report shows besides the plan itself, computed on the planning side.
+
+``Analysis(plan)`` (reached as ``plan.analysis``, made once per plan) holds the allowable
+feed of every segment (``postproc.feedrate``), the per-segment table, the machining times,
+the largest radius turned and the program's rounding bound, the comparison with the other
+kinematics, and the part's summary. The writers only format and write these numbers.
+
+The other kinematics' chord errors (``Comparison``) are computed contour by contour when
+asked for, so a report of 10⁷ intervals holds one contour's comparison at a time.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+
+from .sampling import blocks
+from .vocabulary import KINEMATICS
+
+__all__ = [
+    "REDUNDANT_COMPARISON_MAX_INTERVALS",
+    "Analysis",
+    "Comparison",
+    "allowable_cycle_time_s",
+    "comparison",
+    "part_summary",
+    "quantization_bound_mm",
+    "row_feeds",
+]
+
+#: The redundant curve on a cartesian or polar machine's report needs the redundancy search
+#: (``resolve_redundancy``, ~30 intervals/s): only up to this many intervals.
+REDUNDANT_COMPARISON_MAX_INTERVALS = 2000
+#: Samples per spline segment for its minimum radius of curvature.
+_RADIUS_SAMPLES = 257
+
+
+def _min_radius_mm(segment) -> float | None:
+    """Smallest radius of curvature; None for a straight segment (infinite radius)."""
+    if segment.kind == "line":
+        return None
+    if segment.kind == "arc":
+        return float(segment.radius)
+    kappa = np.abs(segment.curvature(np.linspace(0.0, segment.length, _RADIUS_SAMPLES)))
+    peak = float(kappa.max())
+    return None if peak == 0.0 else 1.0 / peak
+
+
+def row_feeds(row: dict) -> dict:
+    """A segment row's allowable feed per kinematics: ``max_feed_mm_s`` may be one number
+    (the machine's own kinematics) or a mapping kinematics -> feed; {} when absent."""
+    value = row.get("max_feed_mm_s")
+    if value is None:
+        return {}
+    if isinstance(value, dict):
+        return {k: v for k, v in value.items() if v is not None}
+    return {"": value}
+
+
+def allowable_cycle_time_s(report: dict) -> dict:
+    """Cutting time at the allowable feed of every segment, per kinematics
+    (Σ length / f_max; "" for a single-valued feed); {} when the report has no feeds.
+    Uses the report's own ``cycle_time_at_max_feed_s`` when it has one."""
+    given = report.get("cycle_time_at_max_feed_s")
+    if isinstance(given, dict):
+        return dict(given)
+    if isinstance(given, (int, float)):
+        return {"": float(given)}
+    totals: dict = {}
+    rows = report.get("segments", [])
+    for row in rows:
+        for name, feed in row_feeds(row).items():
+            if feed and feed > 0:
+                totals[name] = totals.get(name, 0.0) + row["length_mm"] / feed
+    complete = {name for name in totals if all(name in row_feeds(r) for r in rows)}
+    return {name: totals[name] for name in totals if name in complete}
+
+
+def quantization_bound_mm(plan) -> float:
+    """Largest path displacement (mm) caused by rounding the joint words to the machine's
+    decimals: half a unit of the last digit per linear axis (combined in quadrature for X, Y),
+    plus the rounding of C (half a unit in degrees) times the largest radius turned."""
+    unit = 0.5 * 10.0 ** (-plan.machine.decimals)
+    linear = [n for n in plan.joint_names if not plan.machine.axes[n].rotary]
+    bound = unit * math.sqrt(len(linear))
+    if "C" in plan.joint_names:
+        bound += math.radians(unit) * (plan.analysis.max_radius_mm if plan.contours else 0.0)
+    return bound
+
+
+@dataclass(frozen=True, eq=False)
+class Comparison:
+    """The chord errors of other kinematics on a plan's samples.
+
+    kinematics : the other kinematics evaluated, in ``KINEMATICS`` order
+    notes : why a kinematics is left out (the redundant search above its interval limit)
+    max_alpha_rad : the redundant search's table increment bound (the machine's C velocity
+        × T; unbounded without a C axis)
+    """
+
+    plan: object
+    kinematics: tuple
+    notes: tuple = field(default=())
+    max_alpha_rad: float = math.inf
+
+    def errors(self, contour_plan, kinematics: str) -> np.ndarray:
+        """Chord errors of ``kinematics`` on the samples of one contour plan, (N,) mm:
+        cartesian α = 0, polar α = −Δθ, redundant the min-error search."""
+        from .chord import ChordEvaluator
+        from .fixed_increments import fixed_increments_errors_only
+        from .kinematics import Cartesian, Polar, resolve_redundancy
+
+        cp = contour_plan
+        center = np.asarray(self.plan.machine.table_center_mm, dtype=np.float64)
+        if kinematics == "redundant":
+            return resolve_redundancy(ChordEvaluator(cp.contour, cp.s_mm, center), max_alpha_rad=self.max_alpha_rad).chord_error_mm
+        fixed = Cartesian() if kinematics == "cartesian" else Polar()
+        return fixed_increments_errors_only(cp.contour, cp.s_mm, fixed, center)
+
+
+def comparison(plan, compare: bool = True, redundant_max_intervals: int = REDUNDANT_COMPARISON_MAX_INTERVALS) -> Comparison:
+    """The other kinematics to evaluate on ``plan``'s samples (none unless ``compare``),
+    with a note on each left out."""
+    names, notes = [], []
+    for kinematics in KINEMATICS if compare else ():
+        if kinematics == plan.kinematics:
+            continue
+        if kinematics == "redundant" and plan.intervals > redundant_max_intervals:
+            notes.append(
+                f"redundant (XYC) comparison omitted: {plan.intervals} intervals, more than "
+                f"{redundant_max_intervals} for the redundancy search"
+            )
+            continue
+        names.append(kinematics)
+    c_axis = plan.machine.axes.get("C")
+    max_alpha = c_axis.max_velocity * plan.period_s if c_axis is not None else math.inf
+    return Comparison(plan, tuple(names), tuple(notes), max_alpha)
+
+
+def part_summary(plan, report: dict | None = None) -> dict:
+    """The numbers of one plan for a terminal table or a script (plain JSON types).
+
+    report : a report dict (``postproc.writers.report_dict``) to take the segment rows and
+        allowable cycle times from; by default the plan's own analysis."""
+    analysis = plan.analysis
+    rows = analysis.segment_table if report is None else report.get("segments", [])
+    errors = plan.chord_error_mm
+    feeds = [row_feeds(row).get(plan.kinematics) for row in rows]
+    feeds = [f for f in feeds if f]
+    if report is None:
+        report = {"segments": rows, "cycle_time_at_max_feed_s": analysis.machining_times.get("at_max_feed")}
+    return {
+        "source": plan.part.source,
+        "machine": plan.machine.name,
+        "kinematics": plan.kinematics,
+        "contours": len(plan.contours),
+        "intervals": plan.intervals,
+        "feed_mm_s": "auto" if plan.segment_feeds_mm_s is not None else plan.feed_mm_s,
+        "tolerance_mm": plan.tolerance_mm,
+        "chord_error_max_mm": float(errors.max()) if errors.size else 0.0,
+        "chord_error_mean_mm": float(errors.mean()) if errors.size else 0.0,
+        "intervals_over_tolerance": int(np.count_nonzero(errors > plan.tolerance_mm)),
+        "allowable_feed_mm_s": [float(min(feeds)), float(max(feeds))] if feeds else None,
+        "violations": len(plan.violations),
+        "cycle_time_s": plan.cycle_time_s,
+        "cycle_time_at_max_feed_s": allowable_cycle_time_s(report) or None,
+    }
+
+
+class Analysis:
+    """The analyses of one plan, each computed on first use and kept."""
+
+    def __init__(self, plan):
+        self.plan = plan
+
+    @cached_property
+    def segment_feeds(self):
+        """Allowable feeds per segment and kinematics (``postproc.feedrate.SegmentFeed``
+        list); None when the plan was made with ``feedrates=False``."""
+        from .feedrate import allowable_feeds
+
+        return allowable_feeds(self.plan) if getattr(self.plan, "feedrates", True) else None
+
+    @cached_property
+    def segment_table(self) -> list[dict]:
+        """Per segment: contour, index, type, length, min radius, max chord error of the
+        intervals that touch it, and (when computed) the allowable feed per kinematics with
+        the binding limit."""
+        plan = self.plan
+        feeds = self.segment_feeds
+        by_segment = {}
+        for f in feeds or ():
+            entry = by_segment.setdefault((f.contour, f.index), ({}, {}))
+            entry[0][f.kinematics] = f.feed_mm_s
+            entry[1][f.kinematics] = f.limit
+        rows = []
+        for cp in plan.contours:
+            offsets = np.append(cp.contour.segment_offsets, cp.contour.length)
+            s = cp.s_mm
+            for j, seg in enumerate(cp.contour.segments):
+                first = max(0, int(np.searchsorted(s, offsets[j], side="right")) - 1)
+                last = min(cp.intervals, max(first + 1, int(np.searchsorted(s, offsets[j + 1], side="left"))))
+                rows.append(
+                    {
+                        "contour": cp.index,
+                        "index": j,
+                        "type": seg.kind,
+                        "length_mm": float(seg.length),
+                        "min_radius_mm": _min_radius_mm(seg),
+                        "max_chord_error_mm": float(cp.chord_error_mm[first:last].max()) if last > first else 0.0,
+                    }
+                )
+                if (cp.index, j) in by_segment:
+                    rows[-1]["max_feed_mm_s"], rows[-1]["limit"] = by_segment[(cp.index, j)]
+        return rows
+
+    @cached_property
+    def machining_times(self) -> dict:
+        """Cutting time at the programmed feed (intervals × T) and, per kinematics, at the
+        allowable feed of every segment (Σ length / f_max)."""
+        plan = self.plan
+        out = {"programmed": plan.cycle_time_s}
+        if plan.segment_feeds_mm_s is not None:  # --feed auto: what the default feed would take
+            out["feed_auto"] = True
+            out["at_default_feed"] = sum(c.length for c in plan.part.contours) / plan.machine.default_feed_mm_s
+        feeds = self.segment_feeds
+        if feeds:
+            totals = {}
+            for f in feeds:
+                totals[f.kinematics] = totals.get(f.kinematics, 0.0) + f.time_s
+            out["at_max_feed"] = {k: (v if math.isfinite(v) else None) for k, v in totals.items()}
+            own = [f for f in feeds if f.kinematics == plan.machine.kinematics]
+            if own and min(f.feed_mm_s for f in own) > 0:  # one constant feed meeting it everywhere
+                slowest = min(f.feed_mm_s for f in own)
+                out["at_constant_safe_feed"] = sum(c.length for c in plan.part.contours) / slowest
+                out["constant_safe_feed_mm_s"] = slowest
+        return out
+
+    @cached_property
+    def max_radius_mm(self) -> float:
+        """Largest distance of a sample point from the table centre (mm)."""
+        plan = self.plan
+        radius = 0.0
+        center = plan.machine.table_center_mm
+        for cp in plan.contours:
+            for lo, hi in blocks(len(cp.s_mm)):
+                if hi > lo:
+                    radius = max(radius, float(np.hypot(*(cp.points_at(slice(lo, hi)) - center).T).max()))
+        return radius
+
+    @property
+    def quantization_bound_mm(self) -> float:
+        """See :func:`quantization_bound_mm`."""
+        return quantization_bound_mm(self.plan)
+
+    def comparison(self, compare: bool = True, redundant_max_intervals: int = REDUNDANT_COMPARISON_MAX_INTERVALS) -> Comparison:
+        """See :func:`comparison`."""
+        return comparison(self.plan, compare, redundant_max_intervals)
+
+    def summary(self) -> dict:
+        """See :func:`part_summary`."""
+        return part_summary(self.plan)

@@ -1,0 +1,52 @@
+"""Axis-limit checks of planned joints: velocity, acceleration (from rest at both ends of
+a contour) and travel of every joint, in display units."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .records import Violation
+from .sampling import blocks
+
+__all__ = ["check_limits"]
+
+
+def check_limits(machine, index: int, joints: np.ndarray, period_s: float) -> list[Violation]:
+    """Every velocity, acceleration (from rest at both ends) and travel violation, in the
+    order joint by joint, then velocity, acceleration, travel, then sample; checked in
+    blocks of ``PLAN_CHUNK`` samples (the same numbers as one pass over the contour)."""
+    names = machine.joint_names
+    found = {(name, kind): [] for name in names for kind in ("velocity", "acceleration", "travel")}
+    n = len(joints) - 1  # intervals
+    zero = np.zeros((1, joints.shape[1]))
+    for lo, hi in blocks(n + 1):  # samples lo..hi-1: accelerations; intervals lo..min(hi, n)-1: velocities
+        # velocities of intervals lo-1 .. hi-1 (those that exist), padded with rest outside
+        first, last = max(lo - 1, 0), min(hi, n)
+        velocity = np.diff(joints[first : last + 1], axis=0) / period_s
+        padded = np.vstack([zero] * (lo == 0) + [velocity] + [zero] * (hi == n + 1))
+        acceleration = np.diff(padded, axis=0) / period_s  # samples lo .. hi-1
+        own = velocity[lo - first :]  # intervals lo .. last-1
+        for j, name in enumerate(names):
+            axis = machine.axes[name]
+            for kind, value, limit in (
+                ("velocity", np.abs(own[:, j]), axis.max_velocity),
+                ("acceleration", np.abs(acceleration[:, j]), axis.max_acceleration),
+            ):
+                for k in np.flatnonzero(value > limit * (1.0 + 1e-12)):
+                    found[name, kind].append((lo + int(k), value[k], limit))
+            if axis.travel is not None:
+                low, high = axis.travel
+                if machine.kinematics == "polar" and name == "X":
+                    low = max(low, 0.0)
+                pos = joints[lo:hi, j]
+                for k in np.flatnonzero((pos < low) | (pos > high)):
+                    found[name, "travel"].append((lo + int(k), pos[k], low if pos[k] < low else high))
+    out: list[Violation] = []
+    for name in names:
+        axis = machine.axes[name]
+        unit = axis.unit
+        shown = {"velocity": f"{unit}/s", "acceleration": f"{unit}/s^2", "travel": unit}
+        for kind in ("velocity", "acceleration", "travel"):
+            for k, value, bound in found[name, kind]:
+                out.append(Violation(name, kind, index, k, float(axis.to_display(value)), float(axis.to_display(bound)), shown[kind]))
+    return out
