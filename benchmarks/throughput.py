@@ -42,9 +42,9 @@ from scipy.optimize import minimize_scalar
 
 import postproc
 from postproc.chord import ChordEvaluator
+from postproc.feedrate import allowable_feeds
 from postproc.geometry import Arc, Contour, Line, Part, Spline, parametric
 from postproc.kinematics import Cartesian, Polar, Redundant, polar_angles, resolve_redundancy
-from postproc.feedrate import allowable_feeds
 from postproc.sampling import sample_contour, sample_segments
 
 ROOT = Path(__file__).resolve().parent.parent

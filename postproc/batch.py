@@ -204,8 +204,8 @@ def _send(event: Event) -> None:
 def _process(index: int, path: str, stem: str, machine, outdir: str, options: dict, debug: bool) -> FileResult:
     """Read, plan and write one input; every failure becomes a FileResult."""
     from .pipeline import plan as make_plan
-    from .sampling import interval_count
     from .readers import read
+    from .sampling import interval_count
 
     result = FileResult(input=path, stem=stem)
     clock = time.perf_counter()

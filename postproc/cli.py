@@ -26,6 +26,7 @@ from typing import List, Optional
 import typer
 
 from .vocabulary import EXIT_FAILED, EXIT_INPUT
+
 #: Report formats ``--report`` accepts; the program (.ngc) and velocity blocks (.blocks.csv)
 #: are always written.
 REPORT_FORMATS = ("json", "html")
@@ -56,6 +57,14 @@ def _guard(debug: bool):
             raise
         typer.echo(f"postproc: cannot write {error.filename or ''}: {error.strerror or error}".replace(" : ", ": "), err=True)
         raise typer.Exit(EXIT_FAILED)
+
+
+def _show_version(value: bool) -> None:
+    if value:
+        from ._version import __version__
+
+        typer.echo(f"postproc {__version__}")
+        raise typer.Exit(0)
 
 
 def _check_positive(option: str, value: Optional[float]) -> None:
@@ -219,6 +228,9 @@ def run(
     quiet: bool = typer.Option(False, "--quiet", "-q", help="Print nothing but errors."),
     json_summary: bool = typer.Option(False, "--json", help="Print the batch record (as in batch.json) on stdout instead of tables."),
     debug: bool = typer.Option(False, "--debug", help="Show tracebacks (runs in-process)."),
+    version: bool = typer.Option(
+        False, "--version", callback=_show_version, is_eager=True, help="Print the version and exit."
+    ),
 ) -> None:
     """Turn part files into inverse-time motion programs with an exact chord-error report.
 

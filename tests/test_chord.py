@@ -7,9 +7,8 @@ import pytest
 from scipy.spatial import cKDTree
 
 from postproc.chord import ChordEvaluator, chord_errors
-from postproc.kinematics import relative_path
 from postproc.geometry import Arc, Contour, Line, Spline, parametric
-from postproc.kinematics import polar_angles
+from postproc.kinematics import polar_angles, relative_path
 
 #: Points per curve in the brute-force reference: polyline sag (h²κ/8) and max sampling
 #: error are both below 1e-11 mm for 0.05 mm pieces with κ up to 100 /mm.

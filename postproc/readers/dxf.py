@@ -43,8 +43,8 @@ import threading
 import warnings
 from collections.abc import Iterable, Iterator
 
-import numpy as np
 import ezdxf
+import numpy as np
 from ezdxf import recover
 from ezdxf.lldxf.const import DXFError, DXFStructureError
 
@@ -52,9 +52,8 @@ from ..errors import GeometryError, ReaderError
 from ..geometry import Contour, Line, Part
 from ..vocabulary import MAX_COORDINATE_MM
 from ._dxf_chain import chain_pieces
-from ._inputs import remember_input
-from . import _dxf_entities as _entities
 from ._dxf_entities import CONVERTERS, BadGeometry, Piece, Unsupported
+from ._inputs import remember_input
 
 __all__ = ["read_dxf", "INSUNITS_TO_MM"]
 

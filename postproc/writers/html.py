@@ -419,7 +419,7 @@ def _figure(width_in: float, height_in: float):
 
 def _path_svg(data: PlotData) -> str:
     from matplotlib.collections import LineCollection
-    from matplotlib.colors import TwoSlopeNorm, Normalize
+    from matplotlib.colors import Normalize, TwoSlopeNorm
 
     fig = _figure(7.5, 5.0)
     ax = fig.add_subplot()
