@@ -30,8 +30,8 @@ def installed(tmp_path_factory) -> Path:
     """The wheel built from the tree (pip wheel --no-deps), installed with --target."""
     work = tmp_path_factory.mktemp("wheel")
     command = [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(work / "dist"), str(ROOT)]
-    if importlib.util.find_spec("setuptools") is not None:
-        command.insert(4, "--no-build-isolation")  # this environment's setuptools: no download
+    if all(importlib.util.find_spec(name) is not None for name in ("setuptools", "wheel")):
+        command.insert(4, "--no-build-isolation")  # this environment's build tools: no download
     subprocess.run(command, check=True, cwd=work, capture_output=True)
     (wheel,) = (work / "dist").glob("postproc-*.whl")
     target = work / "site"
