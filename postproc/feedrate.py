@@ -1,4 +1,4 @@
-"""Maximum allowable feedrate per segment (DESIGN §6).
+"""Maximum allowable feedrate per segment.
 
 For a chord tolerance δ and every segment, the largest feed f such that the segment,
 sampled on its own at arc-length step f·T (from its start; the last interval shorter), has

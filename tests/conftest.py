@@ -1,4 +1,4 @@
-"""Standard shapes shared by the tests (STYLE.md: conftest holds the standard shapes)."""
+"""Standard shapes shared by the tests."""
 
 import math
 

@@ -1,4 +1,4 @@
-"""Data safety (issue 7 §4): outputs appear complete or not at all, even under SIGKILL;
+"""Data safety: outputs appear complete or not at all, even under SIGKILL;
 an existing output is replaced only by a complete new one; inputs are never modified."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Geometry edge cases, axis limits and resource bounds (issue 7 §2, §3, §5), against closed forms."""
+"""Geometry edge cases, axis limits and resource bounds, against closed forms."""
 
 from __future__ import annotations
 
@@ -28,7 +28,7 @@ def _part(*segments) -> Part:
     return Part((Contour(tuple(segments)),))
 
 
-# -- §2 geometry edge cases -------------------------------------------------------------------
+# -- geometry edge cases ----------------------------------------------------------------------
 def test_polar_line_through_the_table_centre_reports_the_c_jump_at_its_sample():
     """(-1, 0) → (1, 0): sample 20 sits on r = 0, θ jumps by π there (C velocity π/T)."""
     plan = postproc.plan(_part(Line((-1.0, 0.0), (1.0, 0.0))), POLAR)
@@ -128,7 +128,7 @@ def test_arc_far_from_the_origin_keeps_the_sun_closed_form(center):
     np.testing.assert_allclose(plan.chord_error_mm, expected, rtol=0, atol=1e-11)
 
 
-# -- §3 limits -------------------------------------------------------------------------------
+# -- limits ----------------------------------------------------------------------------------
 TINY = """\
 name: tiny-xy
 kinematics: cartesian
@@ -203,7 +203,7 @@ def test_strict_turns_violations_into_an_error_and_writes_nothing(tmp_path):
     assert _outputs(outdir) == []
 
 
-# -- §5 resource bounds ------------------------------------------------------------------------
+# -- resource bounds ---------------------------------------------------------------------------
 def test_plan_refuses_a_part_needing_more_than_max_intervals_without_allocating():
     part = Part((Contour((Line((0.0, 0.0), (1e6, 0.0)),)),), "long.ngc")
     tracemalloc.start()

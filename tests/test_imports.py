@@ -99,3 +99,12 @@ def test_writers_do_not_import_the_pipeline():
     for name, targets in graph.items():
         if name.startswith("postproc.writers"):
             assert "postproc.pipeline" not in targets, name
+
+
+def test_only_the_plan_records_touch_the_plan_cache():
+    for path in sorted(PACKAGE.rglob("*.py")):
+        if path.name == "records.py" or "__pycache__" in path.parts:
+            continue
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        touched = [n.lineno for n in ast.walk(tree) if isinstance(n, ast.Attribute) and n.attr == "_cache"]
+        assert not touched, f"{path.relative_to(PACKAGE)}:{touched[0]} uses another module's _cache"

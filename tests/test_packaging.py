@@ -7,6 +7,7 @@ from __future__ import annotations
 import importlib.util
 import json
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -29,7 +30,11 @@ def _tree_packages() -> list[str]:
 def installed(tmp_path_factory) -> Path:
     """The wheel built from the tree (pip wheel --no-deps), installed with --target."""
     work = tmp_path_factory.mktemp("wheel")
-    command = [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(work / "dist"), str(ROOT)]
+    # a copy of the tree: setuptools' build/ folder would keep modules deleted since
+    source = work / "src"
+    shutil.copytree(ROOT, source, ignore=shutil.ignore_patterns(
+        ".git", "build", "dist", "*.egg-info", "__pycache__", ".venv", "venv", "out", ".pytest_cache", ".hypothesis"))
+    command = [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(work / "dist"), str(source)]
     if all(importlib.util.find_spec(name) is not None for name in ("setuptools", "wheel")):
         command.insert(4, "--no-build-isolation")  # this environment's build tools: no download
     subprocess.run(command, check=True, cwd=work, capture_output=True)

@@ -1,4 +1,4 @@
-"""Velocity blocks (CSV): one row per sampling interval (DESIGN §7).
+"""Velocity blocks (CSV): one row per sampling interval.
 
 Rows are formatted ``WRITE_CHUNK`` at a time with one printf-style row template (see
 ``postproc.writers.gcode``): the same text as formatting every value on its own.

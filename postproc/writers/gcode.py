@@ -1,4 +1,4 @@
-"""LinuxCNC RS274NGC program: one inverse-time G1 block per sampling interval (DESIGN §7).
+"""LinuxCNC RS274NGC program: one inverse-time G1 block per sampling interval.
 
 The blocks are formatted ``WRITE_CHUNK`` rows at a time: one printf-style template per row
 (``"G1 X%.6f Y%.6f F12000.000\\n"``) repeated over the chunk and applied to the chunk's
