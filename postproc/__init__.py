@@ -68,7 +68,7 @@ def __getattr__(name):
 
         return Part
     if name == "Plan":
-        from .pipeline import Plan
+        from .records import Plan
 
         return Plan
     if name == "Machine":
