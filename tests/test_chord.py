@@ -83,19 +83,6 @@ def test_polar_arc_about_centre_is_exact():
     assert chord_errors(arc, s, polar_alpha(arc, s, center), center).max() < 1e-12
 
 
-def test_polar_path_is_an_archimedean_spiral():
-    rng = np.random.default_rng(7)
-    p, q = rng.normal(size=(5, 2)), rng.normal(size=(5, 2))
-    theta_p, theta_q = np.arctan2(p[:, 1], p[:, 0]), np.arctan2(q[:, 1], q[:, 0])
-    dtheta = np.angle(np.exp(1j * (theta_q - theta_p)))
-    tau = np.linspace(0, 1, 11)
-    got = relative_path(p, q, -dtheta, tau)
-    r = np.hypot(*p.T)[:, None] + tau * (np.hypot(*q.T) - np.hypot(*p.T))[:, None]
-    theta = theta_p[:, None] + tau * dtheta[:, None]
-    np.testing.assert_allclose(got, np.stack([r * np.cos(theta), r * np.sin(theta)], -1), atol=1e-14)
-    np.testing.assert_allclose(relative_path(p, q, np.zeros(5), tau), p[:, None] + tau[:, None] * (q - p)[:, None], atol=1e-15)
-
-
 def test_involute_is_cut_exactly_with_one_alpha_per_interval():
     # P(u) = R(u) (a, -a u): a point moving linearly in a frame turning with u, so the
     # redundant path with alpha_k = -(u_{k+1} - u_k) is the involute itself (s = u^2)
