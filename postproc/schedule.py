@@ -375,7 +375,7 @@ def _samples(grid, x, times, period) -> np.ndarray:
 def _evaluate(contour, s, mode, center, phi_start):
     """Table points, increments, joints and exact chord errors of samples ``s``."""
     from .kinematics import kinematics_for
-    from .pipeline import fixed_increments_errors
+    from .fixed_increments import fixed_increments_errors
 
     fixed = "cartesian" if mode in ("cartesian", "locked") else "polar"
     table_points, alpha, errors = fixed_increments_errors(contour, s, kinematics_for(fixed), center)

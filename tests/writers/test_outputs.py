@@ -86,11 +86,27 @@ def test_csv_rows_match_plan(tmp_path, small_part):
     path = plan.write(tmp_path, formats=("csv",))[0]
     with path.open() as handle:
         rows = list(csv.DictReader(handle))
-    assert list(rows[0]) == ["contour", "k", "t_s", "s_mm", "X_mm", "C_deg", "v_X_mm_s", "v_C_deg_s", "chord_error_mm"]
+    assert list(rows[0]) == [
+        "contour", "k", "t_s", "s_mm", "X_mm", "C_deg", "v_X_mm_s", "v_C_deg_s", "chord_error_mm", "feed_mm_s", "limit"
+    ]
     assert len(rows) == plan.intervals
+    assert {r["limit"] for r in rows} == {"programmed"}
+    np.testing.assert_allclose([float(r["feed_mm_s"]) for r in rows], plan.feeds_mm_s, atol=1e-6)
     np.testing.assert_allclose([float(r["chord_error_mm"]) for r in rows], plan.chord_error_mm, rtol=1e-6, atol=1e-15)
     np.testing.assert_allclose([float(r["v_C_deg_s"]) for r in rows], np.degrees(plan.joint_velocities[:, 1]), atol=1e-8)
     np.testing.assert_allclose([float(r["s_mm"]) for r in rows], plan.s_mm, atol=1e-9)
+
+
+def test_csv_of_a_feed_schedule_names_what_binds(tmp_path, small_part):
+    plan = postproc.plan(small_part, "polar", feed_mm_s="auto", feedrates=False)
+    path = plan.write(tmp_path, formats=("csv",))[0]
+    with path.open() as handle:
+        rows = list(csv.DictReader(handle))
+    names = plan.limit_names
+    assert [r["limit"] for r in rows] == [names[c] for c in plan.limit_code]
+    feeds = np.array([float(r["feed_mm_s"]) for r in rows])
+    np.testing.assert_allclose(feeds, np.concatenate([np.diff(c.s_mm) for c in plan.contours]) / plan.period_s, atol=1e-6)
+    assert feeds.max() <= plan.machine.max_feed_mm_s * (1 + 1e-9)
 
 
 def test_json_report_schema_and_numbers(tmp_path, small_part):
