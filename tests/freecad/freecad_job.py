@@ -8,10 +8,10 @@ Run by FreeCAD, not by pytest: ``freecadcmd tests/freecad/freecad_job.py`` with
   its ``Path.Command`` s as ``[name, parameters]``, and FreeCAD's own ``linuxcnc_post``
   output of the same objects at 12 decimals (``linuxcnc_gcode``);
 - ``POSTPROC_FC_FEEDS=0``: leave the tool controller's feeds unset (FreeCAD then programs F 0);
-- ``POSTPROC_FC_POST``: optional, a post processor name and its arguments
-  (``postproc --machine redundant``): the objects are also posted through it
-  (``PathPostProcessor.load``), to ``POSTPROC_FC_OUT`` with the suffix ``.ngc``, and its
-  returned text is stored as ``post_gcode``; an exception is stored as ``post_error``.
+- ``POSTPROC_FC_POSTS``: optional, a JSON list of ``[name, arguments, filename]``: the
+  objects are also posted through each (``PathPostProcessor.load(name).export``), and
+  ``posts`` holds per post its returned text (``gcode``) or the exception's message
+  (``error``).
 
 The plate is 6 × 4 × 1 mm: a through hole r 0.6 at (1.5, 2), a blind slot 0.8 wide and 0.5
 deep from (3, 2) to (5, 2); tool Ø 0.2 mm, 2 mm/s horizontal, 1 mm/s vertical feed. The
@@ -119,14 +119,13 @@ def main():
     }
     linuxcnc = PathPostProcessor.PostProcessor.load("linuxcnc")
     record["linuxcnc_gcode"] = linuxcnc.export(objects, "-", "--no-show-editor --precision 12")
-    post = os.environ.get("POSTPROC_FC_POST")
-    if post:
-        name, _, args = post.partition(" ")
+    record["posts"] = []
+    for name, args, filename in json.loads(os.environ.get("POSTPROC_FC_POSTS", "[]")):
         try:
             processor = PathPostProcessor.PostProcessor.load(name)
-            record["post_gcode"] = processor.export(objects, os.path.splitext(out)[0] + ".ngc", args)
+            record["posts"].append({"gcode": processor.export(objects, filename, args)})
         except Exception as error:  # the test reads the message the user would see
-            record["post_error"] = f"{type(error).__name__}: {error}"
+            record["posts"].append({"error": f"{type(error).__name__}: {error}"})
     with open(out, "w") as handle:
         json.dump(record, handle, indent=1)
 
