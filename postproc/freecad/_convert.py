@@ -254,7 +254,7 @@ def convert_commands(
                         where, number,
                     )
                 skipped.append(f"{where}:{number}: skipped {what}")
-                program.pending.append(f"skipped: {what}")
+                program.pending.append(_comment_text(f"skipped: {what}"))
                 # the tool ends above the hole, at the retract plane (G99) or higher (G98)
                 for axis, key in enumerate("XY"):
                     if key in params:

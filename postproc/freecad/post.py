@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import PostprocError
-from ._convert import SNAP_MM, convert_commands
+from ._convert import SNAP_MM, _comment_text, convert_commands
 
 __all__ = ["MACHINE_NAME", "TOOLTIP", "TOOLTIP_ARGS", "UNITS", "PostError", "export", "parse_arguments", "part_gcode"]
 
@@ -179,7 +179,7 @@ def _program_text(plan, conversion, title: str, header: list[str]) -> str:
 
     text = "".join(program_chunks(plan, title=title))
     lines = text.split("\n")
-    out = lines[:3] + [f"({h})" for h in header] + lines[3:]
+    out = lines[:3] + [f"({_comment_text(h)})" for h in header] + lines[3:]
     result, contour = [], 0
     for line in out:
         if line.startswith("(contour ") and contour < len(conversion.comments):
@@ -237,7 +237,7 @@ def _export(objectslist, filename, argstring):
         f"feed {'auto' if feed == 'auto' else f'{plan.feed_mm_s:g} mm/s'}, chord error max {float(chord.max()) * 1e3:.4g} um, "
         f"tolerance {plan.tolerance_mm * 1e3:.4g} um, {len(plan.violations)} axis-limit violations",
     ]
-    header += [f"skipped {s}" for s in conversion.skipped]
+    header += list(conversion.skipped)
     if conversion.ramps:
         header.append(f"{conversion.ramps} moves changed XY and Z together (ramps, helices): "
                       "each is a contour at the Z where it ends")

@@ -134,7 +134,7 @@ def test_drilling_skipped_on_request():
     _, profile = load("profile")
     conversion = convert_commands(drilling + profile[2:], default_feed_mm_s=10.0, skip_drilling=True)
     assert conversion.skipped == ("FreeCAD/Drilling:8: skipped G81 drilling cycle (G81 F1 R4 X1.5 Y2 Z0)",)
-    assert "skipped: G81 drilling cycle (G81 F1 R4 X1.5 Y2 Z0)" in conversion.comments[0]
+    assert "skipped: G81 drilling cycle [G81 F1 R4 X1.5 Y2 Z0]" in conversion.comments[0]  # no nested ( )
     assert [c.z_mm for c in conversion.part.contours] == [0.5, 1e-6, 0.5, 1e-6]
 
 
