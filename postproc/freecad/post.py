@@ -50,7 +50,8 @@ class PostError(Exception):
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message):  # argparse would exit FreeCAD
-        raise PostError(f"postproc post: {message} (arguments: {self.format_usage().strip()})")
+        usage = " ".join(self.format_usage().split()).removeprefix("usage: ")
+        raise PostError(f"postproc post: {message} (arguments: {usage})")
 
 
 def _feed(text: str):
