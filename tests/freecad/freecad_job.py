@@ -8,6 +8,10 @@ Run by FreeCAD, not by pytest: ``freecadcmd tests/freecad/freecad_job.py`` with
   its ``Path.Command`` s as ``[name, parameters]``, and FreeCAD's own ``linuxcnc_post``
   output of the same objects at 12 decimals (``linuxcnc_gcode``);
 - ``POSTPROC_FC_FEEDS=0``: leave the tool controller's feeds unset (FreeCAD then programs F 0);
+- ``POSTPROC_FC_JOB_POST``: optional, JSON ``[arguments, filename]``: the Job's own
+  output settings (processor ``postproc``, its arguments, the output file) are set and the
+  job is posted as the GUI's Post Process command does (``exportObjectsWith``); stored as
+  ``job_post`` (``fail``, ``gcode``, ``filename``), with ``available_posts``;
 - ``POSTPROC_FC_POSTS``: optional, a JSON list of ``[name, arguments, filename]``: the
   objects are also posted through each (``PathPostProcessor.load(name).export``), and
   ``posts`` holds per post its returned text (``gcode``) or the exception's message
@@ -126,6 +130,17 @@ def main():
             record["posts"].append({"gcode": processor.export(objects, filename, args)})
         except Exception as error:  # the test reads the message the user would see
             record["posts"].append({"error": f"{type(error).__name__}: {error}"})
+    job_post = os.environ.get("POSTPROC_FC_JOB_POST")
+    if job_post:  # what the GUI's Post Process does with the Job's Output settings
+        import PathScripts.PathPreferences as PathPreferences
+
+        args, filename = json.loads(job_post)
+        record["available_posts"] = PathPreferences.allAvailablePostProcessors()
+        job.PostProcessor = "postproc"
+        job.PostProcessorArgs = args
+        job.PostProcessorOutputFile = filename
+        fail, gcode, written = PathPost.CommandPathPost().exportObjectsWith(objects, job)
+        record["job_post"] = {"fail": fail, "gcode": gcode, "filename": written}
     with open(out, "w") as handle:
         json.dump(record, handle, indent=1)
 

@@ -7,7 +7,8 @@ FreeCAD runs with ``PYTHONPATH=<this repository>:<site-packages of a /usr/bin/py
 with postproc's dependencies>`` (``POSTPROC_FREECAD_SITE``, which ``.ci/run`` sets), and
 ``FREECAD_USER_HOME`` in a temporary folder (no ~/.config written).
 
-Checked: the program loads in rs274 and plunges to every pass's depth; its contours are
+Checked: FreeCAD lists the installed post and posts through it from the Job's own output
+settings (as the GUI's Post Process does); the program loads in rs274 and plunges to every pass's depth; its contours are
 FreeCAD's toolpath (FreeCAD's own ``linuxcnc_post`` output at 12 decimals, read by
 postproc's G-code reader, within the snap); the chord-error report beside it equals the
 CLI's on the toolpath file written beside it; drilling is refused with one clear line;
@@ -71,11 +72,12 @@ def posted(tmp_path_factory):
     assert done.value.code == 0 and (home / "postproc_post.py").is_file()
     posts = [["postproc", "--machine redundant --feed auto", str(root / "refused" / "plate.ngc")]]
     posts += [["postproc", f"--machine {m} {ARGS}", str(root / m / "plate.ngc")] for m in MACHINES]
-    for _, _, filename in posts:
+    for _, _, filename in posts + [[None, None, str(root / "job" / "plate.nc")]]:
         Path(filename).parent.mkdir()
     out = root / "record.json"
     freecad(HERE / "freecad_job.py", home, {
         "POSTPROC_FC_OPS": "profile,pocket,drilling", "POSTPROC_FC_OUT": str(out), "POSTPROC_FC_POSTS": json.dumps(posts),
+        "POSTPROC_FC_JOB_POST": json.dumps(["--machine polar --report html --skip-drilling", str(root / "job" / "plate.nc")]),
     }, f"{REPO}{os.pathsep}{SITE}")
     return root, json.loads(out.read_text())
 
@@ -85,6 +87,18 @@ def test_drilling_refused_as_one_line(posted):
     error = record["posts"][0]["error"]
     assert error.startswith("PostError: postproc post: plate/Drilling:8: G81 drilling cycle (G81 F1 R4 X1.5 Y2 Z0): ")
     assert "--skip-drilling" in error and "\n" not in error
+
+
+def test_the_jobs_own_output_settings_post_through_postproc(posted):
+    """The Job's Output tab (processor, arguments, output file) and FreeCAD's Post Process."""
+    root, record = posted
+    assert "postproc" in record["available_posts"]  # FreeCAD found the installed post
+    job = record["job_post"]
+    assert job["fail"] is False and job["filename"] == str(root / "job" / "plate.nc")
+    assert job["gcode"] == (root / "job" / "plate.nc").read_text()
+    assert "on polar-xc, polar kinematics)" in job["gcode"].splitlines()[0]
+    assert sorted(p.name for p in (root / "job").iterdir()) == [
+        "plate.blocks.csv", "plate.nc", "plate.part.ngc", "plate.report.html"]
 
 
 def run_rs274(path: Path) -> list:
