@@ -38,12 +38,14 @@ from postproc.readers.gcode import read_gcode
 HERE = Path(__file__).parent
 REPO = HERE.parent.parent
 FREECADCMD = shutil.which("freecadcmd")
-SITE = os.environ.get("POSTPROC_FREECAD_SITE", "/work/venvs/freecad-fc/lib/python3.11/site-packages")
+#: site-packages of a /usr/bin/python3 venv with postproc's dependencies (.ci/run makes one)
+SITE = os.environ.get("POSTPROC_FREECAD_SITE", "")
 MACHINES = ("cartesian", "polar", "redundant")
 ARGS = "--feed auto --tolerance 0.0001 --report json,html --skip-drilling"
 RS274 = shutil.which("rs274")
 
-missing = [what for what, ok in (("freecadcmd", FREECADCMD), (f"numpy in {SITE}", (Path(SITE) / "numpy").is_dir()),
+missing = [what for what, ok in (("freecadcmd", FREECADCMD),
+                                 (f"POSTPROC_FREECAD_SITE={SITE!r} with numpy", SITE and (Path(SITE) / "numpy").is_dir()),
                                  ("rs274", RS274)) if not ok]
 if missing and os.environ.get("CI") != "true":
     pytestmark = pytest.mark.skip(reason=f"needs {', '.join(missing)} (run .ci/run, which installs them)")
