@@ -87,41 +87,49 @@ def joint_path(contour, s, kinematics, center):
     return np.column_stack([r, -theta])
 
 
-def corner_speed(sched, s_corner, contour, period) -> float:
-    """Our path speed at a corner (the slower of its two intervals; 0 at the contour's ends):
-    TOPP-RA's boundary speeds, so both plan the same pieces."""
-    if s_corner <= 0.0 or s_corner >= contour.length:
+def our_speed(sched, s_at, period) -> float:
+    """Our path speed at arc length s_at: the mean of the two intervals around the sample
+    nearest to it (0 at the contour's ends)."""
+    if s_at <= sched.s_mm[0] or s_at >= sched.s_mm[-1]:
         return 0.0
-    k = int(np.argmin(np.abs(sched.s_mm - s_corner)))
+    k = int(np.argmin(np.abs(sched.s_mm - s_at)))
     feeds = np.diff(sched.s_mm) / period
     return float(min(feeds[max(k - 1, 0)], feeds[min(k, len(feeds) - 1)]))
 
 
-def toppra_time(contour, machine, sched) -> float:
-    """TOPP-RA's duration on the same joint path, limits and path-speed bound, piece by piece."""
+def toppra_time(contour, machine, sched) -> tuple[float, int]:
+    """TOPP-RA's duration on the same joint path, limits and path-speed bound, piece by piece
+    between corners (our corner speeds as its boundary speeds), and how many pieces it had to
+    split: a piece TOPP-RA reports uncontrollable (its solver fails on some long pieces) is
+    halved, the halves joined at our own speed, up to three times."""
     import toppra as ta
     import toppra.algorithm as algo
     import toppra.constraint as constraint
 
-    ta.setup_logging("WARNING")
+    ta.setup_logging("ERROR")
+    period = machine.sampling_period_s
     names = machine.joint_names[:2]
-    vmax = np.array([machine.axes[n].max_velocity for n in names] + [np.inf])
-    amax = np.array([machine.axes[n].max_acceleration for n in names] + [np.inf])
+    vmax = np.array([machine.axes[n].max_velocity for n in names])
+    amax = np.array([machine.axes[n].max_acceleration for n in names])
     center = np.asarray(machine.table_center_mm, float)
     grid, bound = sched.grid_s_mm, sched.speed_bound_mm_s
-    corners = np.concatenate([[0.0], _corners(contour), [contour.length]])
-    total = 0.0
-    for a, b in zip(corners[:-1], corners[1:]):
+
+    def solve(a, b, depth):
         inside = (grid >= a) & (grid <= b)
-        g = np.unique(np.clip(grid[inside], a, b))
+        g = np.unique(np.concatenate([[a, b], np.clip(grid[inside], a, b)]))
+        # our grid's geometric refinement toward the piece ends is far finer than a cubic
+        # spline through the joint positions can stand: keep points ≥ 1 µm apart
+        keep = np.concatenate([[True], np.diff(g) >= 1e-3])
+        g = g[keep]
+        g[-1] = b
         if len(g) < 4:
             g = np.linspace(a, b, 4)
-        # our planned speeds at the piece ends are its boundary speeds (rest at contour ends)
         s_eps = (b - a) * 1e-9
         q = joint_path(contour, np.clip(g, a + s_eps, b - s_eps), machine.kinematics, center)
-        waypoints = np.column_stack([q, g])
-        path = ta.SplineInterpolator(g, waypoints)
+        path = ta.SplineInterpolator(g, np.column_stack([q, g]))
         speed = np.interp(g, grid, bound)
+        # our bound is 0 at the contour's ends (rest); TOPP-RA takes rest as boundary speeds
+        speed[0], speed[-1] = max(speed[0], speed[1]), max(speed[-1], speed[-2])
 
         def vlim(s, speed=speed, g=g):
             v = np.interp(s, g, speed)
@@ -129,14 +137,25 @@ def toppra_time(contour, machine, sched) -> float:
 
         cons = [
             constraint.JointVelocityConstraintVarying(vlim),
-            constraint.JointAccelerationConstraint(np.array([[-amax[0], amax[0]], [-amax[1], amax[1]], [-1e12, 1e12]])),
+            constraint.JointAccelerationConstraint(np.array([[-amax[0], amax[0]], [-amax[1], amax[1]], [-1e7, 1e7]])),
         ]
         instance = algo.TOPPRA(cons, path, gridpoints=g, parametrizer="ParametrizeConstAccel")
-        traj = instance.compute_trajectory(corner_speed(sched, a, contour, machine.sampling_period_s), corner_speed(sched, b, contour, machine.sampling_period_s))
-        if traj is None:
-            return float("nan")
-        total += traj.duration
-    return total
+        traj = instance.compute_trajectory(our_speed(sched, a, period), our_speed(sched, b, period))
+        if traj is not None:
+            return traj.duration, 0
+        if depth >= 3:
+            return float("nan"), 1
+        mid = 0.5 * (a + b)
+        t1, n1 = solve(a, mid, depth + 1)
+        t2, n2 = solve(mid, b, depth + 1)
+        return t1 + t2, 1 + n1 + n2
+
+    corners = np.concatenate([[0.0], _corners(contour), [contour.length]])
+    total, splits = 0.0, 0
+    for a, b in zip(corners[:-1], corners[1:]):
+        t, n = solve(a, b, 0)
+        total, splits = total + t, splits + n
+    return total, splits
 
 
 def main(synthetic: int, use_toppra: bool, use_constant: bool) -> None:
@@ -170,11 +189,12 @@ def main(synthetic: int, use_toppra: bool, use_constant: bool) -> None:
             topp = "—"
             if use_toppra and name != "redundant" and not big:
                 center = np.asarray(machine.table_center_mm, float)
-                total = 0.0
+                total, splits = 0.0, 0
                 for contour in part.contours:
                     sched = schedule_contour(contour, machine, center, plan.tolerance_mm, machine.max_feed_mm_s)
-                    total += toppra_time(contour, machine, sched)
-                topp = f"{total:.4g} s: ×{plan.cycle_time_s / total:.4f}"
+                    t, n = toppra_time(contour, machine, sched)
+                    total, splits = total + t, splits + n
+                topp = f"{total:.4g} s: ×{plan.cycle_time_s / total:.4f}" + (f" ({splits} pieces split)" if splits else "")
             print(f"| {label} | {name} | {plan.intervals} | {plan.cycle_time_s:.4f} | {verified} | {plan.intervals / elapsed:.3g} | {constant} | {topp} |", flush=True)
         if (label, "redundant") in times:
             gain = times[label, "cartesian"] / times[label, "redundant"]

@@ -39,10 +39,13 @@ FEED_RESOLUTION = 1e-3
 FEED_RESOLUTION_REDUNDANT = 1e-2
 #: A model step this close to the bracket's ends is replaced by a bisection.
 BRACKET_MARGIN = 1e-4
-#: Interval pairs evaluated per segment and trial feed (spread evenly over the segment).
-PAIRS_PER_SEGMENT = 6
-#: Fewer pairs for the optimised redundant machine (a redundancy search per trial feed).
-PAIRS_REDUNDANT = 3
+#: Pairs of consecutive intervals per segment that a trial feed is evaluated on (spread
+#: evenly, with the interval across the segment's end); the feed found is then verified on
+#: every interval of the segment (``VERIFY_ROUNDS``).
+TRIAL_PAIRS = 6
+#: Rounds of that verification, each lowering a segment that misses by its measured ratio.
+VERIFY_ROUNDS = 6
+VERIFY_FACTOR = 0.995
 #: Search floor (mm/s): a segment that needs less is reported at this feed as infeasible.
 MIN_FEED_MM_S = 1e-4
 #: Relative safety on the accepted feed so rounding never puts it just past a limit.
@@ -87,45 +90,75 @@ def _limits_for(machine, kinematics: str):
     return axes
 
 
-def _segment_pairs(contour, feeds: np.ndarray, period_s: float, pairs_per_segment: int = None):
-    """Pairs of consecutive intervals of every segment sampled from its start at its own
-    step feeds[j]·T: up to PAIRS_PER_SEGMENT pairs spread evenly (first and last included).
+def _segment_intervals(contour, feeds: np.ndarray, period_s: float, follows: np.ndarray, every: np.ndarray, pairs=None):
+    """The intervals of every segment sampled from its start at its own step feeds[j]·T.
 
-    Returns the interval starts and ends (2P,) (pair members adjacent, sorted along the
-    contour) and the segment of each pair (P,). Only full-length intervals are sampled (the
-    segment's last, shorter one has no more error and would fake an acceleration); a segment
-    shorter than two steps gives one pair of two half-length intervals.
+    Every full interval of the segment (only the first where ``every[j]`` is False: a
+    cartesian chord on a line or an arc, all of whose full intervals are congruent), and,
+    where ``follows[j]`` (the next segment continues the same contour), the interval that
+    starts at the segment's last sample and runs on across its end: the joint is inside an
+    interval there, as when the contour is cut at that feed. Where nothing follows, the
+    segment's last, shorter interval is left out (it has no more error, and would fake an
+    acceleration). A segment shorter than two steps and followed by nothing gives two
+    half-length intervals.
+
+    pairs : None for every interval; a number for that many pairs of consecutive intervals
+        per segment, spread evenly (the search's trials; the result is then verified on
+        every interval)
+
+    Returns starts, ends (m,), the segment of each interval (m,), and ``pair`` (m,) bool: the
+    interval and the next one are consecutive samples of one segment (an acceleration).
     """
     offsets = np.append(contour.segment_offsets, contour.length)
     lengths = np.diff(offsets)
     steps = feeds * period_s
-    # full intervals of step f·T (the last, partial interval is shorter and not sampled)
     full = np.floor(lengths / steps * (1.0 + 1e-12)).astype(np.int64)
-    short = full < 2
-    steps = np.where(short, lengths / 2.0, steps)
-    full = np.where(short, 2, full)
-    pairs = np.minimum(pairs_per_segment or PAIRS_PER_SEGMENT, full // 2)  # disjoint pairs: k spaced by ≥ 2
-    seg = np.repeat(np.arange(len(lengths)), pairs)
-    j = np.arange(pairs.sum()) - np.repeat(np.cumsum(pairs) - pairs, pairs)
-    denominator = np.maximum(pairs[seg] - 1, 1)
-    k = np.round(j * (full[seg] - 2) / denominator).astype(np.int64)  # first interval of the pair
-    base = offsets[seg]
-    s0 = base + k * steps[seg]
-    s1 = np.minimum(s0 + steps[seg], offsets[seg + 1])
-    s2 = np.minimum(s1 + steps[seg], offsets[seg + 1])
-    starts = np.column_stack([s0, s1]).reshape(-1)
-    ends = np.column_stack([s1, s2]).reshape(-1)
-    return starts, ends, seg
+    lone = (full < 2) & ~follows
+    steps = np.where(lone, lengths / 2.0, steps)
+    full = np.where(lone, 2, full)
+    # a segment whose intervals are all congruent needs only its first two (and the crossing
+    # one); with ``pairs``, at most that many pairs of consecutive intervals, spread evenly
+    count = np.where(every, full, np.minimum(full, 2))
+    if pairs is not None:
+        count = np.minimum(count, 2 * pairs)
+    across = follows.astype(np.int64)
+    total = count + across
+    seg = np.repeat(np.arange(len(lengths)), total)
+    j = np.arange(total.sum()) - np.repeat(np.cumsum(total) - total, total)
+    k = j
+    if pairs is not None:  # pair i of a segment: intervals (k_i, k_i + 1), k_i spread over 0 … full − 2
+        npairs = np.maximum(count // 2, 1)
+        first = np.round((j // 2) * np.maximum(full[seg] - 2, 0) / np.maximum(npairs[seg] - 1, 1)).astype(np.int64)
+        k = np.where(count[seg] >= 2, first + (j % 2), j)
+    # the crossing interval is the segment's interval number ``full`` (from its last sample)
+    k = np.where(j >= count[seg], full[seg], k)
+    starts = offsets[seg] + k * steps[seg]
+    # an interval ends within its contour: the crossing one at most where the contour ends
+    contour_end = offsets[np.searchsorted(np.append(~follows, True), True, side="left") if False else _contour_ends(follows)[seg] + 1]
+    ends = np.minimum(starts + steps[seg], contour_end)
+    ends = np.where(k < full[seg], np.minimum(ends, offsets[seg + 1]), ends)
+    pair = np.append((seg[1:] == seg[:-1]) & (k[1:] == k[:-1] + 1), False)
+    return starts, ends, seg, pair
 
 
-def _evaluate(contour, machine, kinematics: str, feeds: np.ndarray, tolerance_mm: float, axes, policy: str = "optimize"):
+def _contour_ends(follows: np.ndarray) -> np.ndarray:
+    """For every segment, the index of the last segment of its contour."""
+    last = np.flatnonzero(~follows)
+    return last[np.searchsorted(last, np.arange(len(follows)))]
+
+
+def _evaluate(contour, machine, kinematics: str, feeds: np.ndarray, tolerance_mm: float, axes, policy: str = "optimize", follows=None, pairs=None):
     """Per segment: max chord error, the error the feed model follows (the least achievable
     one on the optimised redundant machine, else the same), and the feed scale factors
     allowed by each axis limit."""
     period = machine.sampling_period_s
     center = np.asarray(machine.table_center_mm, dtype=np.float64)
-    optimise = kinematics == "redundant" and policy == "optimize"
-    starts, ends, seg = _segment_pairs(contour, feeds, period, PAIRS_REDUNDANT if optimise else PAIRS_PER_SEGMENT)
+    if follows is None:
+        follows = np.zeros(len(contour.segments), dtype=bool)
+    every = np.ones(len(contour.segments), dtype=bool)
+    if kinematics == "cartesian":  # a chord of a line or an arc: all full intervals congruent
+        every = ~contour.closed_form
+    starts, ends, seg, pair = _segment_intervals(contour, feeds, period, follows, every, pairs)
     least = None
     keep = ends > starts
     evaluator = ChordEvaluator(contour, starts, center, ends=ends)
@@ -151,25 +184,28 @@ def _evaluate(contour, machine, kinematics: str, feeds: np.ndarray, tolerance_mm
     errors = np.where(keep, errors, 0.0)
     nseg = len(contour.segments)
     worst = np.zeros(nseg)
-    np.maximum.at(worst, np.repeat(seg, 2), errors)
+    np.maximum.at(worst, seg, errors)
     # the chord model of the feed search: the least error at this feed (the ``tolerance``
     # objective pins the achieved error at δ whatever the feed, which says nothing of the
     # next feed to try)
     model = worst
     if least is not None:
         model = np.zeros(nseg)
-        np.maximum.at(model, np.repeat(seg, 2), np.where(keep, least, 0.0))
-    # joints of each pair's three samples (table angle 0 at the first: velocities and
+        np.maximum.at(model, seg, np.where(keep, least, 0.0))
+    # joints of every interval's samples and of the next interval's end where the two are
+    # consecutive samples of one segment (table angle 0 at the first: velocities and
     # accelerations of X, Y are checked on the rotation-invariant XY vector when C turns)
-    triple = np.stack([p[0::2], q[0::2], q[1::2]], axis=1)  # (P, 3, 2)
-    pair_alpha = alpha.reshape(-1, 2)
+    following = np.append(np.arange(1, len(q)), len(q) - 1)
+    third = np.where(pair[:, None], q[following], q)
+    triple = np.stack([p, q, third], axis=1)  # (m, 3, 2)
+    pair_alpha = np.column_stack([alpha, np.where(pair, alpha[following], 0.0)])
     # all triples in one call, a zero increment between them: each triple's joints are then
     # its own up to a constant offset (and a common rotation of X, Y), which its
     # differences do not see
     seam = np.column_stack([pair_alpha, np.zeros(len(pair_alpha))]).reshape(-1)[:-1]
     joints = kin.inverse(triple.reshape(-1, 2), seam, center).reshape(len(triple), 3, len(kin.joint_names))
-    velocity = np.diff(joints, axis=1) / period  # (P, 2, J)
-    accel = (velocity[:, 1] - velocity[:, 0]) / period  # (P, J)
+    velocity = np.diff(joints, axis=1) / period  # (m, 2, J)
+    accel = np.where(pair[:, None], (velocity[:, 1] - velocity[:, 0]) / period, 0.0)  # (m, J)
     scales = {}
 
     def bound(name, v_peak, a_peak, v_limit, a_limit):
@@ -200,9 +236,23 @@ def _evaluate(contour, machine, kinematics: str, feeds: np.ndarray, tolerance_mm
     return worst, model, scales
 
 
-def _search(contour, machine, kin_name, axes, start_feed, tolerance, cap, policy="optimize"):
+def _evaluate_some(contour, active, feeds, follows, machine, kin_name, tolerance, axes, policy, pairs):
+    """``_evaluate`` on the segments ``active`` only (and the segment after each, which the
+    interval across its joint runs on into): a contour whose joints are the original ones.
+    Returns their errors, model errors and scales, (len(active),) each."""
+    n = len(contour.segments)
+    take = np.union1d(active, active[follows[active]] + 1)
+    sub = contour if take.size == n else Contour(tuple(contour.segments[i] for i in take))
+    sub_follows = follows[take] & np.append(np.diff(take) == 1, False)
+    errors, model, scales = _evaluate(sub, machine, kin_name, feeds[take], tolerance, axes, policy, sub_follows, pairs)
+    mine = np.isin(take, active)
+    return errors[mine], model[mine], {name: value[mine] for name, value in scales.items()}
+
+
+def _search(contour, machine, kin_name, axes, start_feed, tolerance, cap, policy="optimize", follows=None):
     """Largest feasible feed per segment of ``contour`` (power-law iteration, see module)."""
     lengths = np.array([seg.length for seg in contour.segments])
+    follows = np.zeros(len(lengths), dtype=bool) if follows is None else follows
     feeds = np.full(len(lengths), start_feed)
     best = np.full(len(lengths), MIN_FEED_MM_S)
     best_limit = np.array(["chord"] * len(lengths), dtype=object)
@@ -218,8 +268,7 @@ def _search(contour, machine, kin_name, axes, start_feed, tolerance, cap, policy
         # only the segments still searching are sampled again (each is sampled on its own,
         # so any subset of them makes a contour); the others keep their last evaluation
         active = np.flatnonzero(~done)
-        sub = contour if active.size == len(lengths) else Contour(tuple(contour.segments[i] for i in active))
-        sub_errors, sub_model, sub_scales = _evaluate(sub, machine, kin_name, feeds[active], tolerance, axes, policy)
+        sub_errors, sub_model, sub_scales = _evaluate_some(contour, active, feeds, follows, machine, kin_name, tolerance, axes, policy, TRIAL_PAIRS)
         errors, model = errors.copy(), model.copy()
         errors[active], model[active] = sub_errors, sub_model
         for name, value in sub_scales.items():
@@ -266,6 +315,31 @@ def _search(contour, machine, kin_name, axes, start_feed, tolerance, cap, policy
         if np.all(done | np.isclose(target, feeds, rtol=1e-9, atol=0.0)):
             break
         feeds = np.where(done, feeds, target)
+    # the trials saw pairs of intervals; the feed found must hold on every interval of the
+    # segment and on the one across its end: verified, and lowered by the measured ratio where
+    # an interval between the pairs misses
+    for _ in range(VERIFY_ROUNDS):
+        found = np.flatnonzero(np.isfinite(best_error) & (best > MIN_FEED_MM_S))
+        if not found.size:
+            break
+        v_errors, v_model, v_scales = _evaluate_some(contour, found, best, follows, machine, kin_name, tolerance, axes, policy, None)
+        scale = np.full(found.size, np.inf)
+        for value in v_scales.values():
+            scale = np.minimum(scale, value)
+        chord_ok = v_errors <= tolerance
+        misses = ~chord_ok | (scale < 1.0)
+        best_error[found[~misses]] = v_errors[~misses]
+        if not misses.any():
+            break
+        with np.errstate(divide="ignore"):
+            chord_factor = np.where(chord_ok, 1.0, np.sqrt(tolerance / np.maximum(v_model, tolerance * (1 + 1e-12))))
+        factor = np.minimum(chord_factor, np.minimum(scale, 1.0)) * VERIFY_FACTOR
+        lowered = found[misses]
+        best[lowered] = np.maximum(best[lowered] * factor[misses], MIN_FEED_MM_S)
+        best_error[lowered] = np.where(best[lowered] > MIN_FEED_MM_S, v_errors[misses], np.nan)
+    else:
+        # still missing after the last round: not a verified feed
+        best_error[found[misses]] = np.nan
     never = ~np.isfinite(best_error)  # no feasible feed down to the search floor
     best = np.where(never, 0.0, best)
     best_limit = np.where(never, np.array([f"infeasible ({b})" for b in last_binding], dtype=object), best_limit)
@@ -294,17 +368,19 @@ def allowable_feeds(plan_or_part, machine=None, *, tolerance_mm: float | None = 
         return []
     contour = Contour(tuple(seg for c in part.contours for seg in c.segments))
     lengths = np.array([seg.length for seg in contour.segments])
+    # a segment followed by the next of its own contour: its last interval runs across the joint
+    follows = np.concatenate([np.arange(len(c.segments)) < len(c.segments) - 1 for c in part.contours])
     by_kinematics = {}
     for kin_name in kinematics:
         axes = _limits_for(machine, kin_name)
-        best, best_limit, best_error = _search(contour, machine, kin_name, axes, min(machine.default_feed_mm_s, cap), tolerance, cap)
+        best, best_limit, best_error = _search(contour, machine, kin_name, axes, min(machine.default_feed_mm_s, cap), tolerance, cap, follows=follows)
         if kin_name == "redundant":
             # the redundant machine can also lock its table (cartesian on X, Y) or follow
             # the polar increments: its allowable feed is the best of the three policies
             start = min(machine.default_feed_mm_s, cap)
             alternatives = [
-                (_search(contour, machine, "cartesian", {"X": axes["X"], "Y": axes["Y"]}, start, tolerance, cap), " (C locked)"),
-                (_search(contour, machine, "redundant", axes, start, tolerance, cap, policy="polar"), " (polar increments)"),
+                (_search(contour, machine, "cartesian", {"X": axes["X"], "Y": axes["Y"]}, start, tolerance, cap, follows=follows), " (C locked)"),
+                (_search(contour, machine, "redundant", axes, start, tolerance, cap, policy="polar", follows=follows), " (polar increments)"),
             ]
             for (feed, limit, error), label in alternatives:
                 take = feed > best * (1.0 + 1e-9)

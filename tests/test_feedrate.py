@@ -7,7 +7,7 @@ import pytest
 
 import postproc
 from postproc.feedrate import allowable_feeds
-from postproc.geometry import Arc, Contour, Line, Part
+from postproc.geometry import Arc, Contour, Line, Part, Spline
 
 T = 0.005
 
@@ -55,8 +55,58 @@ def test_redundant_is_never_slower_than_cartesian_or_polar():
         red = got[(0, j, "redundant")].feed_mm_s
         assert red >= got[(0, j, "cartesian")].feed_mm_s * (1 - 1e-9)
         assert red >= got[(0, j, "polar")].feed_mm_s * (1 - 1e-9)
-    # the arc about the table centre: polar and redundant are exact, cartesian obeys Yeh & Hsu
-    assert got[(0, 1, "cartesian")].feed_mm_s == pytest.approx(yeh_hsu(1.0, 1e-4), rel=1e-3)
-    assert got[(0, 1, "redundant")].feed_mm_s == machine.max_feed_mm_s
+    # the arc about the table centre: polar and redundant are exact; cartesian obeys Yeh & Hsu,
+    # and its last interval, across the joint into the r = 0.3 arc, binds it below that
+    assert got[(0, 1, "cartesian")].feed_mm_s <= yeh_hsu(1.0, 1e-4) * (1 + 1e-3)
+    alone = feeds_by(allowable_feeds(Part((Contour((Arc((0, 0), 1.0, 0.0, 1.0),)),)), machine, tolerance_mm=1e-4))
+    assert alone[(0, 0, "redundant")].feed_mm_s == machine.max_feed_mm_s
     for r in got.values():
         assert r.time_s == pytest.approx(part.contours[0].segments[r.index].length / r.feed_mm_s)
+
+
+def from_segment_start(contour, j, feed_mm_s, period=T):
+    """Samples of segment j from its start at step f·T, the last one across its end (within the
+    contour), as the allowable feed defines them."""
+    offsets = np.append(contour.segment_offsets, contour.length)
+    step = feed_mm_s * period
+    full = int(math.floor((offsets[j + 1] - offsets[j]) / step * (1 + 1e-12)))
+    s = offsets[j] + step * np.arange(full + 1)
+    if j < len(contour.segments) - 1:
+        s = np.append(s, min(offsets[j] + step * (full + 1), contour.length))
+    elif s[-1] < offsets[j + 1] - 1e-12 and full < 2:
+        s = np.linspace(offsets[j], offsets[j + 1], 3)
+    return s
+
+
+def faceted_circle(n=720, radius=1.0):
+    a = np.linspace(0.0, 2 * math.pi, n + 1)
+    p = np.column_stack([3 + radius * np.cos(a), 3 + radius * np.sin(a)])
+    return Contour(tuple(Line(x, y) for x, y in zip(p[:-1], p[1:])))
+
+
+def test_allowable_feed_holds_on_every_interval_of_its_segment_and_across_its_joint():
+    """Every interval of a segment sampled from its start at its allowable feed, the one across
+    its end included, is within the tolerance (a circle of 720 G1 facets: each facet alone is
+    a line, every error is across joints; a spline of varying curvature), and on the spline 2 %
+    faster misses (the facets' errors are not monotone in the feed: the joints fall elsewhere)."""
+    from postproc.chord import ChordEvaluator
+
+    machine = postproc.load_machine("cartesian")
+    spline = Spline(np.array([[1.0, 0.5], [1.6, 2.0], [2.2, 0.2], [2.6, 1.8], [3.4, 0.4], [4.0, 1.2]]),
+                    np.concatenate([[0.0] * 4, [1 / 3, 2 / 3], [1.0] * 4]), 3)
+    for contour in (faceted_circle(), Contour((spline,))):
+        got = allowable_feeds(Part((contour,)), machine, tolerance_mm=1e-4, kinematics=("cartesian",))
+        tight = 0
+        for r in got:
+            s = from_segment_start(contour, r.index, r.feed_mm_s)
+            errors = ChordEvaluator(contour, s).errors(0.0)
+            assert errors.max() <= 1e-4 * (1 + 1e-9), (r.index, errors.max())
+            if r.limit == "chord":
+                faster = ChordEvaluator(contour, from_segment_start(contour, r.index, r.feed_mm_s * 1.02)).errors(0.0)
+                tight += faster.max() > 1e-4
+        if contour.segments[0].kind == "spline":
+            assert tight == sum(r.limit == "chord" for r in got) == 1
+    # the facets are no line at the feed cap: their joints bind them near the circle's own feed
+    # (but the last ones, whose interval across the joint stops where the contour ends)
+    facets = allowable_feeds(Part((faceted_circle(),)), machine, tolerance_mm=1e-4, kinematics=("cartesian",))
+    assert max(r.feed_mm_s for r in facets[:600]) < 10.0
