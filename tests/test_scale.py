@@ -158,6 +158,8 @@ def _csv_reference(plan, decimals: int = 9) -> str:
                 for name, v in zip(plan.joint_names, part):
                     row.append(_fmt_reference(math.degrees(v) if plan.machine.axes[name].rotary else float(v), decimals))
             row.append(f"{cp.chord_error_mm[k]:.6e}")
+            row.append(f"{(cp.s_mm[k + 1] - cp.s_mm[k]) / plan.period_s:.6f}")
+            row.append("programmed")
             writer.writerow(row)
     return out.getvalue()
 
