@@ -283,13 +283,18 @@ class Part:
 
     contours : tuple of Contour
     source : the file the part was read from, or None
+    drill_points_mm : (n, 3) float, X Y Z of the holes of skipped drilling cycles (the
+        cycle's bottom Z), in program order; postproc plans contours, not holes
     """
 
     contours: tuple
     source: str | None = None
+    drill_points_mm: np.ndarray = field(default_factory=lambda: np.empty((0, 3)))
 
     def __post_init__(self):
         object.__setattr__(self, "contours", tuple(self.contours))
+        points = np.asarray(self.drill_points_mm, dtype=np.float64).reshape(-1, 3)
+        object.__setattr__(self, "drill_points_mm", points)
 
     @property
     def length(self) -> float:

@@ -8,10 +8,23 @@ with block delete off), ``%`` delimiters, M2/M30 ending the program. Codes that 
 the XY path are accepted and ignored (G4 G40 G43 G49 G54–G59.3 G61 G61.1 G64 G80 G92.1
 G92.2 G93 G94 G95 G96 G97 G98 G99 G8, H words, M0–M9 M19 M48–M53 M60–M68 M100–M199).
 
-Everything else stops with a ``ReaderError`` ``file:line: message``: O-words, parameters and
-expressions, cutter compensation, splines (G5.x), canned cycles, probing, threading, other
-planes (G18/G19), offsets (G10, G52, G53, G92, G28/G30), A/B/C/U/V/W axes, malformed words,
-arc radius mismatches and impossible R arcs (LinuxCNC's rules), non-finite or huge numbers.
+The CAM dialect: G28 / G30 (a rapid through the intermediate point of its axis words to the
+stored reference point, zero unless G28.1 / G30.1 stored one: it ends the contour), G53 with
+G0 / G1 (machine coordinates, equal to program coordinates with zero offsets), G18 / G19
+(refused only where an arc or a cycle is cut in that plane), K on G17 arcs (ignored, one
+warning per file), canned drilling cycles G73 G81–G89 in G90 (skipped, one warning per file;
+their holes are ``Part.drill_points_mm``). F < 0 is refused, and so is a feed move with no
+feed rate (F0 or none yet; in G93 an F on every feed line), as LinuxCNC refuses them.
+
+Everything else stops with a ``ReaderError`` ``file:line: message`` naming the feature:
+O-words, parameters and expressions, cutter compensation, splines (G5.x), G76 threading,
+probing, other planes' arcs, offsets (G10, G52, G92), canned cycles in G91, A/B/C/U/V/W axes,
+malformed words, arc radius mismatches and impossible R arcs (LinuxCNC's rules), non-finite or
+huge numbers. A program without a feed move in XY is ``file: no contours to cut (…)``.
+
+Arcs move as LinuxCNC moves them: an arc whose end radius differs from its start radius
+(within LinuxCNC's tolerance) is a ``SpiralArc`` whose radius varies linearly with the angle,
+so it ends exactly on its programmed end point.
 
 Contours: consecutive feed moves at one Z. A rapid or any Z change ends the contour. A feed
 move that changes XY and Z together (ramp, helix) becomes a contour of its own: its XY
@@ -29,7 +42,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import GeometryError, ReaderError
-from ..geometry import Arc, Contour, Line, Part
+from ..geometry import Arc, Contour, Line, Part, SpiralArc
 from ._gcode_fit import fit_line_runs
 from ._gcode_lexer import Block, LexError, lex_line
 from ._inputs import remember_input
@@ -78,19 +91,23 @@ _GROUPS = {
 _GROUP_OF = {code: group for group, codes in _GROUPS.items() for code in codes}
 _UNSUPPORTED_G = {
     50: "G5 cubic splines", 51: "G5.1 quadratic splines", 52: "G5.2 NURBS blocks", 53: "G5.3 NURBS blocks",
-    70: "G7 lathe diameter mode", 100: "G10 offset setting", 171: "G17.1 plane", 180: "G18 (XZ plane)",
-    181: "G18.1 plane", 190: "G19 (YZ plane)", 191: "G19.1 plane", 280: "G28 (go home)",
-    281: "G28.1 (store home)", 300: "G30 (go home)", 301: "G30.1 (store home)", 330: "G33 threading",
+    70: "G7 lathe diameter mode", 100: "G10 offset setting", 171: "G17.1 plane",
+    181: "G18.1 plane", 191: "G19.1 plane", 330: "G33 threading",
     331: "G33.1 rigid tapping", 382: "G38.2 probing", 383: "G38.3 probing", 384: "G38.4 probing",
     385: "G38.5 probing", 410: "G41 cutter compensation", 411: "G41.1 cutter compensation",
     420: "G42 cutter compensation", 421: "G42.1 cutter compensation", 431: "G43.1 dynamic tool length offset",
     432: "G43.2 tool length offset",
-    520: "G52 local offsets", 530: "G53 machine coordinates", 730: "G73 canned cycle",
-    760: "G76 threading cycle", 810: "G81 canned cycle", 820: "G82 canned cycle", 830: "G83 canned cycle",
-    840: "G84 canned cycle", 850: "G85 canned cycle", 860: "G86 canned cycle", 870: "G87 canned cycle",
-    880: "G88 canned cycle", 890: "G89 canned cycle", 920: "G92 coordinate offsets",
+    520: "G52 local offsets", 760: "G76 threading cycle", 920: "G92 coordinate offsets",
     923: "G92.3 coordinate offsets",
 }
+#: Canned drilling cycles: skipped (postproc plans contours, not holes), their holes kept as
+#: ``Part.drill_points_mm``.
+_CYCLES = {730, 810, 820, 830, 840, 850, 860, 870, 880, 890}
+_PLANES = {170: "XY plane (G17)", 180: "XZ plane (G18)", 190: "YZ plane (G19)"}
+#: G28 / G30: a rapid through an optional intermediate point to the stored reference point
+#: (parameters 5161–5163 / 5181–5183, zero with a fresh parameter file, as rs274 runs).
+_HOME = {280: "G28", 300: "G30"}
+_HOME_STORE = {281: 280, 301: 300}
 _IGNORED_M = set(range(0, 10)) | {19, 30, 48, 49, 50, 51, 52, 53, 60, 61, 62, 63, 64, 65, 66, 67, 68} | set(range(100, 200))
 _UNSUPPORTED_M = {70: "M70 (save modal state)", 71: "M71 (invalidate modal state)",
                   72: "M72 (restore modal state)", 73: "M73 (save and autorestore modal state)"}
@@ -98,7 +115,7 @@ _END_M = {2, 30}
 _P_USERS_M = {62, 63, 64, 65, 66, 67, 68} | set(range(100, 200))
 _UNSUPPORTED_WORDS = {
     "A": "A axis", "B": "B axis", "C": "C axis", "U": "U axis", "V": "V axis", "W": "W axis",
-    "D": "D word (cutter compensation)", "E": "E word", "L": "L word (G10 / canned cycles)",
+    "D": "D word (cutter compensation)", "E": "E word",
 }
 
 
@@ -124,6 +141,17 @@ class _Program:
         self.chain_end: np.ndarray | None = None  # where the last segment really ends
         self.ramps = 0
         self.line = 0
+        self.plane = 170
+        self.feed = 0.0  # programmed F, program units per minute (0: none yet)
+        self.inverse_time = False  # G93
+        self.retract_to_r = False  # G99 (G98, the default: back to the initial level)
+        self.cycle_initial_z: float | None = None  # Z when the current series of cycles began
+        self.cycle_r = 0.0
+        self.cycle_z = 0.0
+        self.drill_points: list[tuple[float, float, float]] = []
+        self.cycle_lines: list[int] = []  # lines of skipped canned cycles
+        self.k_lines: list[int] = []  # lines of G17 arcs whose K word was ignored
+        self.reference = {280: np.zeros(3), 300: np.zeros(3)}
 
     # -- errors ------------------------------------------------------------------
     def error(self, message: str) -> ReaderError:
@@ -185,6 +213,21 @@ class _Program:
                 raise self.error(f"unknown M code M{number}")
             ending = ending or number in _END_M
         codes = set(block.g_codes)
+        if "F" in words:
+            if words["F"] < 0.0:
+                raise self.error(f"negative F word F{words['F']:g} (a feed rate must be ≥ 0, as LinuxCNC requires)")
+            self.feed = words["F"]
+        if 930 in codes:
+            self.inverse_time = True
+        if 940 in codes or 950 in codes:
+            self.inverse_time = False
+        if 980 in codes:
+            self.retract_to_r = False
+        if 990 in codes:
+            self.retract_to_r = True
+        for plane in (170, 180, 190):
+            if plane in codes:
+                self.plane = plane
         if 210 in codes:
             self.units = "mm"
         if 200 in codes:
@@ -199,44 +242,120 @@ class _Program:
             self.arc_centre_absolute = False
         if 40 in codes and "P" not in words:
             raise self.error("G4 dwell needs a P word (seconds)")
-        motion_codes = codes & _MOTION
+        previous_motion = self.motion
+        motion_codes = codes & (_MOTION | _CYCLES)
+        moving_codes = motion_codes - {800}
         if motion_codes:
-            code = motion_codes.pop()
+            code = next(iter(motion_codes))
             self.motion = None if code == 800 else code
+        if self.motion not in _CYCLES:
+            self.cycle_initial_z = None
         has_axes = any(a in words for a in "XYZ")
+        home = codes & set(_HOME)
+        if home and moving_codes and has_axes:
+            raise self.error(f"{_HOME[min(home)]} and a motion code on one line both use the axis words")
+        cycle = self.motion in _CYCLES and not home and (has_axes or bool(codes & _CYCLES))
         arc_words = [a for a in "IJKR" if a in words]
-        arc = self.motion in (20, 30) and (has_axes or bool(codes & {20, 30}))
-        if "P" in words and not (arc or 40 in codes or 640 in codes or set(block.m_codes) & {m * 10 for m in _P_USERS_M}):
-            raise self.error("P word with no G2 G3 G4 G64 or M code to use it")
-        if "Q" in words and not (640 in codes or set(block.m_codes) & {m * 10 for m in _P_USERS_M}):
-            raise self.error("Q word with no G64 or M code to use it")
+        arc = self.motion in (20, 30) and not home and (has_axes or bool(codes & {20, 30}))
+        m_uses_pq = set(block.m_codes) & {m * 10 for m in _P_USERS_M}
+        if "P" in words and not (arc or cycle or 40 in codes or 640 in codes or m_uses_pq):
+            raise self.error("P word with no G2 G3 G4 G64, canned cycle or M code to use it")
+        if "Q" in words and not (640 in codes or cycle or m_uses_pq):
+            raise self.error("Q word with no G64, canned cycle or M code to use it")
+        if "L" in words and not cycle:
+            raise self.error("L word with no canned cycle to use it (G10 is not supported)")
+        if "R" in words and cycle:
+            arc_words.remove("R")
         if arc_words and not arc:
             raise self.error(f"{arc_words[0]} word with no G2 or G3 to use it")
-        if has_axes:
+        for code in _HOME_STORE:
+            if code in codes:
+                self.reference[_HOME_STORE[code]] = self.position.copy()
+        if home:
+            self.go_home(min(home), words)
+        elif cycle:
+            self.canned_cycle(words, previous_motion)
+        elif has_axes:
             if 800 in codes:
                 raise self.error("axis words with G80 (motion cancelled)")
             if self.motion is None:
                 raise self.error("axis words without a motion mode (G0 G1 G2 G3) to use them")
-            self.move(words)
+            if 530 in codes and self.motion not in (0, 10):
+                raise self.error(f"G53 (machine coordinates) with {_g_name(self.motion)}: only G0 and G1 move in G53")
+            self.move(words, machine=530 in codes)
         elif arc:
             self.move(words)  # G2/G3 with only I J: a full circle back to the start
         return not ending
 
-    def _target(self, words: dict[str, float]) -> np.ndarray:
+    def _check_feed(self, words: dict[str, float], what: str) -> None:
+        """LinuxCNC's feed checks: G93 needs F on every feed line, G94/G95 a non-zero F."""
+        if self.inverse_time:
+            if not words.get("F", 0.0) > 0.0:
+                raise self.error(f"{what} in inverse time mode (G93) needs a positive F word on its line")
+        elif not self.feed > 0.0:
+            raise self.error(f"{what} with zero feed rate (no F word yet, or F0)")
+
+    def go_home(self, code: int, words: dict[str, float]) -> None:
+        """G28 / G30: a rapid to the intermediate point (the axis words), then to the stored
+        reference point in the given axes, or in all axes without axis words."""
+        self.flush()
+        target = self._target(words)
+        reference = self.reference[code]
+        given = [axis for axis, letter in enumerate("XYZ") if letter in words] or [0, 1, 2]
+        for axis in given:
+            target[axis] = reference[axis]
+        self.position = target
+
+    def canned_cycle(self, words: dict[str, float], previous_motion: int | None) -> None:
+        """A drilling cycle (G73, G81–G89) at the block's XY: skipped, its hole recorded."""
+        name = _g_name(self.motion)
+        if self.plane != 170:
+            raise self.error(f"{name} canned cycle in the {_PLANES[self.plane]} is not supported (only G17)")
+        if not self.absolute:
+            raise self.error(f"{name} canned cycle in incremental distance mode (G91) is not supported "
+                             "(--gcode-interpreter linuxcnc reads it)")
+        self._check_feed(words, f"{name} canned cycle")
         scale = MM_PER_INCH if self.units == "in" else 1.0
+        same = previous_motion == self.motion
+        for letter in "RZ":
+            if letter not in words and not same:
+                raise self.error(f"{name} canned cycle needs an {letter} word "
+                                 + ("(retract plane)" if letter == "R" else "(hole bottom)"))
+        if "R" in words:
+            self.cycle_r = words["R"] * scale
+        if "Z" in words:
+            self.cycle_z = words["Z"] * scale
+        if "L" in words and not (words["L"] >= 1 and words["L"] == round(words["L"])):
+            raise self.error(f"{name} L (repeats) must be a whole number ≥ 1, got {words['L']:g}")
+        self.flush()
+        if self.cycle_initial_z is None:
+            self.cycle_initial_z = float(self.position[2])
+        xy = self._target({k: v for k, v in words.items() if k in "XY"})
+        self.drill_points.append((float(xy[0]), float(xy[1]), self.cycle_z))
+        self.cycle_lines.append(self.line)
+        clear = self.cycle_r if self.retract_to_r else max(self.cycle_r, self.cycle_initial_z)
+        self.position = np.array([xy[0], xy[1], clear])
+
+    def _target(self, words: dict[str, float], absolute: bool | None = None) -> np.ndarray:
+        scale = MM_PER_INCH if self.units == "in" else 1.0
+        absolute = self.absolute if absolute is None else absolute
         target = self.position.copy()
         for axis, letter in enumerate("XYZ"):
             if letter in words:
                 value = words[letter] * scale
-                target[axis] = value if self.absolute else target[axis] + value
+                target[axis] = value if absolute else target[axis] + value
                 if not abs(target[axis]) <= MAX_COORDINATE_MM:
                     raise self.error(f"{letter} coordinate {target[axis]:.10g} mm is out of range "
                                      f"(|value| ≤ {MAX_COORDINATE_MM:g} mm)")
         return target
 
-    def move(self, words: dict[str, float]) -> None:
-        target = self._target(words)
+    def move(self, words: dict[str, float], machine: bool = False) -> None:
+        """One G0 G1 G2 G3 block; ``machine``: G53, absolute coordinates for this block
+        (machine coordinates, equal to program coordinates with zero offsets)."""
+        target = self._target(words, absolute=True if machine else None)
         start = self.position
+        if self.motion != 0:
+            self._check_feed(words, _g_name(self.motion))
         dxy = float(np.hypot(*(target[:2] - start[:2])))
         ramp = abs(target[2] - start[2]) > ZERO_LENGTH_MM
         if self.motion == 0:
@@ -257,8 +376,10 @@ class _Program:
         unit = self.units
         scale = MM_PER_INCH if unit == "in" else 1.0
         start, end = self.position[:2], target[:2]
+        if self.plane != 170:
+            raise self.error(f"{name} arc in the {_PLANES[self.plane]} is not supported (only G17 arcs)")
         if "K" in words:
-            raise self.error(f"K word given for {name} arc in the XY plane (G17)")
+            self.k_lines.append(self.line)
         turns = 1
         if "P" in words:
             p = words["P"]
@@ -285,7 +406,7 @@ class _Program:
             self._check_radii(name, start, end, center, unit, scale, short_tol_mm)
         else:
             raise self.error(f"{name} arc needs I/J (centre) or R (radius) words")
-        self.add(lambda s: Arc.from_points(s, end, center, clockwise, turns - 1), target[2], ramp)
+        self.add(lambda s: _arc_or_spiral(s, end, center, clockwise, turns - 1), target[2], ramp)
 
     def _check_radii(self, name, start, end, center, unit, scale, short_tol_mm) -> None:
         r_start = float(np.hypot(*(start - center)))
@@ -323,6 +444,17 @@ class _Program:
         offset = math.sqrt(max(radius * radius - half * half, 0.0))
         mid = 0.5 * (start + end)
         return mid + offset * np.array([math.cos(theta), math.sin(theta)])
+
+
+def _arc_or_spiral(start, end, center, clockwise: bool, turns: int):
+    """The arc as LinuxCNC moves it: a circular ``Arc`` when its end radius equals its start
+    radius (within ZERO_LENGTH_MM), else a ``SpiralArc`` whose radius runs linearly from the
+    start radius to the end radius, so that it ends exactly at the programmed end point."""
+    r_start = float(np.hypot(*(start - center)))
+    r_end = float(np.hypot(*(end - center)))
+    if abs(r_end - r_start) <= ZERO_LENGTH_MM or float(np.hypot(*(end - start))) <= ZERO_LENGTH_MM:
+        return Arc.from_points(start, end, center, clockwise, turns)
+    return SpiralArc.from_points(start, end, center, clockwise, turns)
 
 
 def _read_text(path: Path) -> str:
@@ -394,12 +526,25 @@ def read_gcode(path: str | os.PathLike, *, fit_tolerance_mm: float | None = None
         if not program.execute(block):
             break
     program.flush()
+    if program.k_lines:
+        lines = program.k_lines
+        warnings.warn(f"{text_path}: K word ignored on {len(lines)} G17 arc{'s' if len(lines) > 1 else ''} "
+                      f"(first at line {lines[0]}; K is the Z offset of the centre, unused in the XY plane)",
+                      stacklevel=2)
+    if program.cycle_lines:
+        lines = program.cycle_lines
+        warnings.warn(f"{text_path}: {len(lines)} canned drilling cycle{'s' if len(lines) > 1 else ''} skipped "
+                      f"(first at line {lines[0]}): postproc plans contours, not holes; their "
+                      f"{len(program.drill_points)} drill points are listed in the report", stacklevel=2)
     if not program.contours:
-        warnings.warn(f"{text_path}: no feed moves in the XY plane (no contours)", stacklevel=2)
+        holes = len(program.drill_points)
+        why = (f"only drilling cycles ({holes} drill point{'s' if holes > 1 else ''})" if holes
+               else "no feed moves in the XY plane")
+        raise ReaderError(f"no contours to cut ({why})", text_path)
     if program.ramps:
         warnings.warn(
             f"{text_path}: {program.ramps} feed moves change Z together with XY (ramps/helices); "
             "each became a contour of its own (its XY projection at its end Z)",
             stacklevel=2,
         )
-    return Part(tuple(program.contours), text_path)
+    return Part(tuple(program.contours), text_path, drill_points_mm=np.array(program.drill_points).reshape(-1, 3))

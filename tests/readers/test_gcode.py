@@ -183,20 +183,25 @@ def test_zero_length_feed_moves_are_dropped(tmp_path):
     assert part.length == pytest.approx(2.0, abs=ATOL_MM)
 
 
-def test_empty_program_gives_an_empty_part(tmp_path):
-    with pytest.warns(UserWarning, match=r"part\.ngc: no feed moves in the XY plane \(no contours\)"):
-        part = read(tmp_path, "(nothing)\nG0 X1 Y1\nM2\n")
-    assert part.contours == () and part.length == 0.0
+def test_a_program_without_feed_moves_is_an_error(tmp_path):
+    with pytest.raises(ReaderError, match=r"part\.ngc: no contours to cut \(no feed moves in the XY plane\)$"):
+        read(tmp_path, "(nothing)\nG0 X1 Y1\nM2\n")
 
 
 def test_radius_mismatch_within_tolerance_keeps_the_chain_connected(tmp_path):
     # end radius 1.0015 vs start 1: 0.0015 mm < 0.002 mm, accepted (as rs274 does)
+    # LinuxCNC moves it as a spiral: the radius runs linearly from 1 to 1.0015 and the arc
+    # ends on the programmed end point, where the next move starts
     part = read(tmp_path, "G0 X0 Y0\nG2 X2.0015 Y0 I1 F10\nG1 X3\n")
     arc, line = segments(part)
-    assert arc.radius == pytest.approx(1.0, abs=1e-15)
+    assert arc.kind == "spiral"
+    assert (arc.start_radius, arc.end_radius) == (1.0, pytest.approx(1.0015, abs=1e-15))
     np.testing.assert_allclose(arc.center, [1.0, 0.0], atol=1e-15)
-    np.testing.assert_allclose(line.start, arc.end, atol=1e-15)
+    np.testing.assert_allclose(arc.start, [0.0, 0.0], atol=1e-15)
+    np.testing.assert_allclose(arc.end, [2.0015, 0.0], atol=1e-15)
+    np.testing.assert_allclose(line.start, [2.0015, 0.0], atol=1e-15)
     np.testing.assert_allclose(line.end, [3.0, 0.0], atol=1e-15)
+    assert arc.length == pytest.approx(arc.closed_form_length(), abs=1e-12)
 
 
 # -- rejections: exact file:line prefix ------------------------------------------------------------
@@ -212,13 +217,23 @@ REJECTED = [
     ("G41.1 G1 X1\n", 1, r"G41.1 cutter compensation is not supported"),
     ("G5 X1 Y1 I1 J0 P1 Q1\n", 1, r"G5 cubic splines is not supported"),
     ("G5.2 X1 Y1\n", 1, r"G5.2 NURBS blocks is not supported"),
-    ("G18\n", 1, r"G18 \(XZ plane\) is not supported"),
-    ("G1 X1 F1\nG19 G2 Y1 Z1 J1\n", 2, r"G19 \(YZ plane\) is not supported"),
+    ("G1 X1 F1\nG18 G2 X2 Z1 I1\n", 2, r"G2 arc in the XZ plane \(G18\) is not supported \(only G17 arcs\)"),
+    ("G1 X1 F1\nG19 G2 Y1 Z1 J1\n", 2, r"G2 arc in the YZ plane \(G19\) is not supported"),
+    ("G19\nG81 X1 Y1 Z-1 R1 F10\n", 2, r"G81 canned cycle in the YZ plane \(G19\) is not supported"),
     ("G92 X0 Y0\n", 1, r"G92 coordinate offsets is not supported"),
-    ("G10 L2 P1 X1\n", 1, r"L word"),
-    ("G28\n", 1, r"G28 \(go home\) is not supported"),
-    ("G53 G0 X0\n", 1, r"G53 machine coordinates is not supported"),
-    ("G81 X1 Y1 Z-1 R1\n", 1, r"G81 canned cycle is not supported"),
+    ("G10 L2 P1 X1\n", 1, r"G10 offset setting is not supported"),
+    ("G1 X1 F1 L2\n", 1, r"L word with no canned cycle to use it"),
+    ("G0 G28 X1\n", 1, r"G28 and a motion code on one line both use the axis words"),
+    ("G1 X1 F1\nG53 G2 X1 I1\n", 2, r"G53 \(machine coordinates\) with G2: only G0 and G1 move in G53"),
+    ("G91 G81 X1 Y1 Z-1 R1 F10\n", 1, r"G81 canned cycle in incremental distance mode \(G91\) is not supported"),
+    ("G81 X1 Y1 Z-1 F10\n", 1, r"G81 canned cycle needs an R word \(retract plane\)"),
+    ("G83 X1 Y1 R1 Q0.5 F10\n", 1, r"G83 canned cycle needs an Z word \(hole bottom\)"),
+    ("G81 X1 Y1 Z-1 R1\n", 1, r"G81 canned cycle with zero feed rate"),
+    ("G81 X1 Y1 Z-1 R1 F10\n", None, r"no contours to cut \(only drilling cycles \(1 drill point\)\)"),
+    ("G1 X1 F-10\n", 1, r"negative F word F-10"),
+    ("G1 X1\n", 1, r"G1 with zero feed rate \(no F word yet, or F0\)"),
+    ("G1 X1 F10\nF0\nG2 X1 I1\n", 3, r"G2 with zero feed rate"),
+    ("G93 G1 X1 F10\nX2\n", 2, r"G1 in inverse time mode \(G93\) needs a positive F word on its line"),
     ("G38.2 Z-1 F10\n", 1, r"G38.2 probing is not supported"),
     ("G43.1 Z1\n", 1, r"G43.1 dynamic tool length offset is not supported"),
     ("G1 X1 A10 F10\n", 1, r"A axis is not supported"),
@@ -255,7 +270,6 @@ REJECTED = [
     ("G4\n", 1, r"G4 dwell needs a P word"),
     ("G1 X1 F10\nG2 X3 Y0\n", 2, r"G2 arc needs I/J \(centre\) or R \(radius\)"),
     ("G1 X1 F10\nG2 X3 R1 I1\n", 2, r"G2 mixes R and I/J"),
-    ("G1 X1 F10\nG2 X1 I1 K1\n", 2, r"K word given for G2 arc in the XY plane"),
     ("G1 X1 F10\nG3 X1 R1\n", 2, r"G3 R arc ends where it starts"),
     ("G1 X1 F10\nG2 X1.5 R0.2\n", 2, r"G2 arc radius R0.2 is too small to reach the end point \(half the chord is 0.25 mm\)"),
     ("G20 G1 X1 F10\nG2 X3 R0.9999\n", 2, r"G2 arc radius R0.9999 is too small .*1 in\)"),
@@ -267,7 +281,7 @@ REJECTED = [
     ("G0 X0 Y0\nG1 F10 X0\n(x)\n\nG2 X1.9 Y0 I1 J0\n", 5,
      r"G2 arc radius differs at end by 0\.1 mm \(start 1, end 0\.9; allowed 0\.002 mm or 0\.1%\)"),
     # 0.003 mm and 0.3 %: over both limits
-    ("G0 X0 Y0\nG3 X2.003 Y0 I1\n", 2, r"G3 arc radius differs at end by 0\.003 mm"),
+    ("G0 X0 Y0\nG3 X2.003 Y0 I1 F1\n", 2, r"G3 arc radius differs at end by 0\.003 mm"),
     # 0.0003 in on a 1 in radius: over 0.0002 in and 0.03 % < 0.1 %: accepted; on 0.1 in rejected
     ("G20 G0 X0 Y0\nG3 X0.2003 Y0 I0.1 F1\n", 2, r"G3 arc radius differs at end by 0\.0003 in"),
 ]
@@ -276,15 +290,17 @@ REJECTED = [
 @pytest.mark.parametrize("program, line, message", REJECTED, ids=[r[0].splitlines()[-1][:30] for r in REJECTED])
 def test_rejections_name_file_and_line(tmp_path, program, line, message):
     path = write(tmp_path, program)
-    with pytest.raises(ReaderError, match=re.escape(f"{path}:{line}: ") + message) as info:
+    where = f"{path}:{line}: " if line is not None else f"{path}: "
+    with pytest.raises(ReaderError, match=re.escape(where) + message) as info:
         read_gcode(path)
     assert info.value.line == line and info.value.path == str(path)
 
 
 def test_radius_mismatch_rules_like_linuxcnc(tmp_path):
     # 0.0003 in on a 1 in radius: above abs tolerance but only 0.03 % -> accepted
+    # (a spiral from 1 to 1.0003 in: π times the mean radius, to ~(dr / r)² relative)
     part = read(tmp_path, "G20 G0 X0 Y0\nG3 X2.0003 Y0 I1 F1\n")
-    assert part.length == pytest.approx(25.4 * math.pi, abs=1e-9)
+    assert part.length == pytest.approx(25.4 * math.pi * 1.00015, rel=1e-7)
     # 0.15 mm on a 200 mm radius: 0.075 % but < 100 x 0.002 mm -> accepted; 0.25 mm -> rejected
     read(tmp_path, "G0 X0 Y0\nG3 X400.15 Y0 I200 F1\n")
     with pytest.raises(ReaderError, match=r"differs at end by 0\.25 mm"):
@@ -483,6 +499,10 @@ def valid_programs(draw):
 @given(valid_programs())
 def test_valid_random_programs_read_with_the_independent_length(tmp_path, case):
     program, expected_mm = case
+    if expected_mm == 0.0:
+        with pytest.raises(ReaderError, match=r"no contours to cut"):
+            read(tmp_path, program)
+        return
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         part = read(tmp_path, program)

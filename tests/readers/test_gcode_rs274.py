@@ -102,6 +102,46 @@ n60 M5
 N70 m2
 %
 """,
+    # the CAM dialect: G28 through the reference point, modal header words, a plane word with
+    # no arc in that plane, canned drilling cycles (skipped: no XY feed move), G53, and an arc
+    # whose end radius is 1.3 µm longer than its start radius (a spiral ending on its end point)
+    "cam_dialect": """%
+(a CAM header and the dialect around it)
+G90 G94 G17 G21
+G28 G91 Z0.
+G90
+T1 M6
+S10000 M3
+G54 G40 G49 G80 G64 P0.01
+M8
+G0 X1 Y1
+G43 Z15. H0
+G0 Z5.
+G1 Z-1. F300.
+G1 X5 Y1
+G2 X5 Y6.0013 I0 J2.5
+G1 X1
+G18
+G1 Y3
+G17
+G0 Z5
+G98 G81 X2 Y2 Z-3 R2 F100
+X3 Y2
+G80
+G0 X10 Y10
+G1 Z-0.5 F200
+G1 X12
+G28 G91 Z0.
+G90
+G53 G0 Z0
+G28 G91 X0. Y0.
+G90 G0 X0 Y0
+G1 Z-0.2
+G1 X1 Y1
+M9 M5
+M30
+%
+""",
     "dense_facets": "G21 G0 X1 Y0\nG1 F100\n" + "\n".join(
         f"X{math.cos(a):.6f} Y{math.sin(a):.6f}" for a in np.linspace(0.0, 2 * math.pi, 121)[1:]
     ) + "\nM2\n",
@@ -127,7 +167,13 @@ class Move:
             span = 2 * math.pi
         else:
             span = ((a1 - a0) if self.rotation > 0 else (a0 - a1)) % (2 * math.pi)
-        return radius * (span + 2 * math.pi * (abs(self.rotation) - 1))
+        sweep = span + 2 * math.pi * (abs(self.rotation) - 1)
+        end_radius = float(np.hypot(*(self.end - self.center)))
+        if abs(end_radius - radius) < 1e-12:
+            return radius * sweep
+        # LinuxCNC moves the radius linearly with the angle: that spiral's length is the sweep
+        # times the mean radius, plus less than dr² / (2 r sweep) (< 1e-6 here)
+        return sweep * 0.5 * (radius + end_radius)
 
     def length_bound(self) -> float:
         """How far the length can be off because every printed coordinate is rounded."""
@@ -197,7 +243,7 @@ def test_reader_matches_rs274(tmp_path, case):
     total_bound = 0.0
     for index, ((seg, z_mm), move) in enumerate(zip(segs, moves)):
         where = f"move {index} ({move.kind} to {move.end.tolist()})"
-        assert seg.kind == move.kind, where
+        assert seg.kind == move.kind or (seg.kind, move.kind) == ("spiral", "arc"), where
         np.testing.assert_allclose(seg.start / scale, move.start, atol=PRINT_ATOL, rtol=0, err_msg=where)
         np.testing.assert_allclose(seg.end / scale, move.end, atol=PRINT_ATOL, rtol=0, err_msg=where)
         assert abs(z_mm / scale - move.z) <= PRINT_ATOL, where
@@ -220,7 +266,6 @@ def test_reader_rejects_what_rs274_rejects(tmp_path):
         "r_too_small": "G21 G0 X0 Y0\nG1 F10 X1\nG2 X1.5 R0.2\nM2\n",
         "r_same_point": "G21 G1 X1 F10\nG2 X1 R1\nM2\n",
         "p_not_integer": "G21 G1 X1 F10\nG2 X1 I1 P2.5\nM2\n",
-        "k_in_xy": "G21 G1 X1 F10\nG2 X1 I1 K1\nM2\n",
         "mixed_r_ijk": "G21 G1 X1 F10\nG2 X3 R1 I1\nM2\n",
         "two_motion_codes": "G1 G0 X1 F10\nM2\n",
         "nested_comment": "G1 X2 F10 (a (b) c)\nM2\n",
