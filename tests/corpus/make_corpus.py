@@ -103,15 +103,25 @@ def gcode_cases() -> None:
     bad("G1 X1 K1", 4, r"K word with no G2 or G3 to use it")
     bad("G1 X1 I1", 4, r"I word with no G2 or G3 to use it")
     bad("G1 X1 R1", 4, r"R word with no G2 or G3 to use it")
-    bad("G1 X1 P1", 4, r"P word with no G2 G3 G4 G64 or M code to use it")
-    bad("G1 X1 Q1", 4, r"Q word with no G64 or M code")
-    for code, what in (("G5", "G5 cubic splines"), ("G5.2", "G5.2 NURBS blocks"), ("G18", "G18 \\(XZ plane\\)"),
-                       ("G19", "G19 \\(YZ plane\\)"), ("G41", "G41 cutter compensation"),
-                       ("G42", "G42 cutter compensation"), ("G81", "G81 canned cycle"),
-                       ("G92", "G92 coordinate offsets"), ("G28", "G28 \\(go home\\)"),
+    bad("G1 X1 P1", 4, r"P word with no G2 G3 G4 G64, canned cycle or M code to use it")
+    bad("G1 X1 Q1", 4, r"Q word with no G64, canned cycle or M code")
+    for code, what in (("G5", "G5 cubic splines"), ("G5.2", "G5.2 NURBS blocks"), ("G18 G2 X2 Z0 I0.5 K0", None),
+                       ("G19 G3 Y1 Z0 J0.5 K0", None), ("G41", "G41 cutter compensation"),
+                       ("G42", "G42 cutter compensation"), ("G91 G81 X1 Y1 Z-1 R1", None),
+                       ("G92", "G92 coordinate offsets"), ("G0 G28", None),
                        ("G33", "G33 threading"), ("G38.2", "G38.2 probing"), ("G10", "G10 offset setting"),
-                       ("G53", "G53 machine coordinates"), ("G7", "G7 lathe diameter mode")):
-        bad(f"{code} X1", 4, rf"{what} is not supported")
+                       ("G53 G2 X1 I1", None), ("G7", "G7 lathe diameter mode")):
+        if what is not None:
+            bad(f"{code} X1", 4, rf"{what} is not supported")
+            continue
+        # the CAM dialect reads these codes; what is refused is the feature they are used for
+        bad(code if "X" in code else f"{code} X1", 4, {
+            "G18": r"G2 arc in the XZ plane \(G18\) is not supported \(only G17 arcs\)",
+            "G19": r"G3 arc in the YZ plane \(G19\) is not supported",
+            "G91": r"G81 canned cycle in incremental distance mode \(G91\) is not supported",
+            "G0 ": r"G28 and a motion code on one line both use the axis words",
+            "G53": r"G53 \(machine coordinates\) with G2: only G0 and G1 move in G53",
+        }[code[:3]])
     # -- modal and motion errors ---------------------------------------------------------------
     bad("X1 Y1", 1, r"axis words without a motion mode", full=True)
     bad("G80 X1", 4, r"axis words with G80")
@@ -119,7 +129,7 @@ def gcode_cases() -> None:
     bad("G1 G2 X1", 4, r"two G codes from the motion group on one line: G1 and G2")
     bad("G90 G91 X1", 4, r"two G codes from the distance group")
     bad("G20 G21 X1", 4, r"two G codes from the units group on one line: G20 and G21")  # mixed units
-    bad("G17 G18 X1", 4, r"G18 \(XZ plane\) is not supported")
+    bad("G17 G18 X1", 4, r"two G codes from the plane group on one line: G17 and G18")
     # -- arcs whose end radius differs ---------------------------------------------------------
     for i, (end, centre) in enumerate([("X2 Y0.1", "I1 J0"), ("X2.1 Y0", "I1 J0"), ("X0 Y3", "I1 J0"),
                                        ("X1 Y1.5", "I1 J0"), ("X0.5 Y0.6", "I0.5 J0")]):
@@ -135,7 +145,7 @@ def gcode_cases() -> None:
     bad("G2 X1 Y0", 4, r"G2 arc needs I/J \(centre\) or R \(radius\) words")
     bad("G2 X1 Y0 I0 J0", 4, r"G2 arc has zero radius")
     bad("G2 X1 Y0 R1 I1", 4, r"G2 mixes R and I/J arc formats")
-    bad("G2 X1 Y0 I0.5 K1", 4, r"K word given for G2 arc in the XY plane")
+    bad("G2 X1 Y0 I0.5 F-1", 4, r"negative F word F-1 \(a feed rate must be ≥ 0")
     bad("G2 X0 Y0 I1 P0", 4, r"G2 P \(turns\) must be 1 or greater, got 0")
     bad("G2 X0 Y0 I1 P1.5", 4, r"G2 P \(turns\) must be an integer, got 1\.5")
     bad("G90.1\nG2 X1 Y0 I0.5", 5, r"J word missing in G2 arc with absolute centre \(G90\.1\)")
@@ -161,11 +171,11 @@ def gcode_cases() -> None:
     case("gcode/ok_r_arc_half_circle.ngc", head + "G2 X1 Y0 R0.5\nM2\n", status=0)
     case("gcode/ok_crlf.ngc", (head + "G1 X1\nM2\n").replace("\n", "\r\n"), status=0)
     case("gcode/ok_lower_case_spaces.ngc", "g21 g90\ng0 x 0 y 0 z 1\ng1 z - 0 . 1 f 6 0\ng1 x 1 . 5\nm2\n", status=0)
-    case("gcode/empty.ngc", "", status=0, warning=r"no feed moves in the XY plane \(no contours\)")
-    case("gcode/only_comments.ngc", "(nothing)\n; here\n\n%\n%\n", status=0,
-         warning=r"no feed moves in the XY plane \(no contours\)")
-    case("gcode/only_rapids.ngc", "G0 X1 Y1\nG0 X2 Z3\nM2\n", status=0,
-         warning=r"no feed moves in the XY plane \(no contours\)")
+    nothing = r"no contours to cut \(no feed moves in the XY plane\)$"
+    case("gcode/empty.ngc", "", status=2, error="ReaderError", line=None, match=nothing)
+    case("gcode/only_comments.ngc", "(nothing)\n; here\n\n%\n%\n", status=2, error="ReaderError", line=None,
+         match=nothing)
+    case("gcode/only_rapids.ngc", "G0 X1 Y1\nG0 X2 Z3\nM2\n", status=2, error="ReaderError", line=None, match=nothing)
     # -- read, but planning refuses it: resource bounds (status 1) --------------------------
     case("gcode/limit_long_line.ngc", head + "G1 X999999\nM2\n", status=1, error="LimitError", line=None,
          match=r"sampling at 10 mm/s and 5 ms needs 19999980 intervals, more than the limit of 10000000")
