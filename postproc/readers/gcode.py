@@ -470,6 +470,17 @@ def _read_text(path: Path) -> str:
     return data.decode("utf-8", errors="replace")
 
 
+def _check_options(text_path: str, fit_tolerance_mm, corner_angle_deg) -> tuple:
+    if fit_tolerance_mm is not None:
+        fit_tolerance_mm = float(fit_tolerance_mm)
+        if not (math.isfinite(fit_tolerance_mm) and fit_tolerance_mm > 0.0):
+            raise ReaderError(f"fit_tolerance_mm must be None or finite and > 0, got {fit_tolerance_mm}", text_path)
+    corner_angle_deg = float(corner_angle_deg)
+    if not (0.0 < corner_angle_deg <= 180.0):
+        raise ReaderError(f"corner_angle_deg must be in (0, 180], got {corner_angle_deg}", text_path)
+    return fit_tolerance_mm, corner_angle_deg
+
+
 def read_gcode(path: str | os.PathLike, *, fit_tolerance_mm: float | None = None,
                corner_angle_deg: float = 30.0) -> Part:
     """Read the XY feed path of an RS274NGC program.
@@ -500,13 +511,7 @@ def read_gcode(path: str | os.PathLike, *, fit_tolerance_mm: float | None = None
     (1, 4.0, -0.1, True)
     """
     text_path = str(path)
-    if fit_tolerance_mm is not None:
-        fit_tolerance_mm = float(fit_tolerance_mm)
-        if not (math.isfinite(fit_tolerance_mm) and fit_tolerance_mm > 0.0):
-            raise ReaderError(f"fit_tolerance_mm must be None or finite and > 0, got {fit_tolerance_mm}", text_path)
-    corner_angle_deg = float(corner_angle_deg)
-    if not (0.0 < corner_angle_deg <= 180.0):
-        raise ReaderError(f"corner_angle_deg must be in (0, 180], got {corner_angle_deg}", text_path)
+    fit_tolerance_mm, corner_angle_deg = _check_options(text_path, fit_tolerance_mm, corner_angle_deg)
     text = _read_text(Path(path))
     program = _Program(text_path, fit_tolerance_mm, corner_angle_deg)
     percent_seen = False

@@ -184,9 +184,11 @@ class Move:
         return 4 * PRINT_ATOL * (sweep + 2.0)
 
 
-def run_rs274(program: Path, workdir: Path) -> tuple[list[Move], float]:
-    """(XY feed moves, mm per program unit) from ``rs274 -g`` in ``workdir``."""
-    done = subprocess.run([RS274, "-g", str(program)], cwd=workdir, capture_output=True, text=True,
+def run_rs274(program: Path, workdir: Path, tool_table: Path | None = None) -> tuple[list[Move], float]:
+    """(XY feed moves, mm per program unit) from ``rs274 -g`` in ``workdir`` (with the tool
+    table ``tool_table`` when given)."""
+    tools = ["-t", str(tool_table)] if tool_table is not None else []
+    done = subprocess.run([RS274, *tools, "-g", str(program)], cwd=workdir, capture_output=True, text=True,
                           timeout=60, stdin=subprocess.DEVNULL)
     assert done.returncode == 0, f"rs274 rejected {program}:\n{done.stdout[-2000:]}\n{done.stderr[-2000:]}"
     position = np.zeros(3)

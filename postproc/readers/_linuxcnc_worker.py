@@ -1,0 +1,209 @@
+"""Run LinuxCNC's RS274NGC interpreter (the ``gcode`` module AXIS previews with) on one program
+and print its motion as JSON lines on stdout; run by ``postproc.readers.linuxcnc`` in a child
+process (the module can crash its process, and it writes a parameter file in its working
+directory).
+
+    python -m postproc.readers._linuxcnc_worker PROGRAM OUTPUT
+
+It writes OUTPUT (the interpreter prints to stdout and stderr itself); each line is a JSON array, coordinates in mm in the machine frame (the program's G5x, G92 and
+XY-rotation offsets applied, as AXIS draws it), full double precision:
+
+    ["traverse", line, x, y, z]
+    ["feed", line, x, y, z]
+    ["arc", line, x, y, cx, cy, rotation, z]      (G17 only; rotation as LinuxCNC: sign = sense)
+    ["tap", line, x, y, z]                         (rigid tapping: skipped, a drill point)
+    ["refuse", line, message]                      (a motion postproc cannot cut)
+    ["error", line, message]                       (the interpreter refused the program)
+    ["done", line]
+
+The tool table has tools 1–999 with zero offsets (LinuxCNC's own table is not read: a part's
+geometry must not depend on the machine it was previewed on).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import json
+import math
+import os
+import re
+import sys
+
+DIST_PACKAGES = "/usr/lib/python3/dist-packages"
+MM_PER_INCH = 25.4
+#: Tools put into the interpreter's table (1..TOOLS-1), all with zero offsets.
+TOOLS = 1000
+#: A rotary or extra axis moving by more than this (its units) is a motion postproc cannot cut.
+_AXIS_TOLERANCE = 1e-9
+_PLANES = {1: "XY plane (G17)", 2: "YZ plane (G19)", 3: "XZ plane (G18)"}
+
+
+def import_gcode():
+    """LinuxCNC's ``gcode`` module, from Debian's dist-packages when not on the path."""
+    try:
+        import gcode  # type: ignore[import-not-found]
+    except ImportError:
+        if DIST_PACKAGES not in sys.path and os.path.isdir(DIST_PACKAGES):
+            sys.path.append(DIST_PACKAGES)
+        import gcode  # type: ignore[import-not-found]
+    return gcode
+
+
+def _tool_table(workdir: str) -> None:
+    """Give the interpreter a tool table in this process: LinuxCNC keeps it in a memory map
+    ($HOME/.tool.mmap, HOME being the private working directory), created here, filled from a
+    table file of tools with zero offsets."""
+    lib = ctypes.CDLL("libtooldata.so.0")
+    lib._Z17tool_mmap_creatorPK13EMC_TOOL_STATi(None, 0)
+    lib._Z14tool_mmap_userv()
+    lib._Z13tooldata_initb(False)
+    table = os.path.join(workdir, "tools.tbl")
+    with open(table, "w", encoding="ascii") as handle:
+        for tool in range(1, TOOLS):
+            handle.write(f"T{tool} P{tool} Z0 D0\n")
+    comments = [ctypes.create_string_buffer(1024) for _ in range(TOOLS + 24)]
+    array = (ctypes.c_char_p * len(comments))(*[ctypes.cast(c, ctypes.c_char_p) for c in comments])
+    lib._Z13tooldata_loadPKcPPc(table.encode(), array)
+    _tool_table.keep = (comments, array)  # the library may keep pointers into them
+
+
+class Canon:
+    """The callbacks ``gcode.parse`` makes, recording XY-relevant motion."""
+
+    def __init__(self, emit, parameter_file: str, source: list[str]):
+        self.emit = emit
+        self.source = source
+        self.parameter_file = parameter_file
+        self.line = 0
+        self.plane = 1
+        self.g5x = [0.0] * 9
+        self.g92 = [0.0] * 9
+        self.rotation_deg = 0.0
+        self.cos, self.sin = 1.0, 0.0
+        self.extra = [0.0] * 6  # A B C U V W where the last move ended
+        self.xy_feeds_on_line = 0  # straight XY feeds since the last next_line
+        self.last_xy = None
+
+    # -- state ---------------------------------------------------------------------
+    def next_line(self, state):
+        self.line = state.sequence_number
+        self.xy_feeds_on_line = 0
+
+    def set_g5x_offset(self, index, x, y, z, a=0.0, b=0.0, c=0.0, u=0.0, v=0.0, w=0.0):
+        self.g5x = [x, y, z, a, b, c, u or 0.0, v or 0.0, w or 0.0]
+
+    def set_g92_offset(self, x, y, z, a=0.0, b=0.0, c=0.0, u=0.0, v=0.0, w=0.0):
+        self.g92 = [x, y, z, a, b, c, u or 0.0, v or 0.0, w or 0.0]
+
+    def set_xy_rotation(self, theta):
+        self.rotation_deg = theta
+        self.cos, self.sin = math.cos(math.radians(theta)), math.sin(math.radians(theta))
+
+    def set_plane(self, plane):
+        self.plane = plane
+
+    def spline_on_line(self) -> bool:
+        """Whether the program's current line is a G5 / G5.x block (comments stripped)."""
+        if 0 < self.line <= len(self.source):
+            text = re.sub(r"\([^)]*\)|;.*", "", self.source[self.line - 1]).replace(" ", "").upper()
+            return re.search(r"G0*5(\.\d)?(?![\d.])", text) is not None
+        return True
+
+    def _frame(self, x, y, z):
+        """Program coordinates (inches) -> machine frame in mm, as rs274.interpret.Translated."""
+        x, y, z = x + self.g92[0], y + self.g92[1], z + self.g92[2]
+        if self.rotation_deg:
+            x, y = x * self.cos - y * self.sin, x * self.sin + y * self.cos
+        return ((x + self.g5x[0]) * MM_PER_INCH, (y + self.g5x[1]) * MM_PER_INCH, (z + self.g5x[2]) * MM_PER_INCH)
+
+    def _extra_axes(self, values, what: str) -> None:
+        for letter, old, new in zip("ABCUVW", self.extra, values):
+            if abs(new - old) > _AXIS_TOLERANCE:
+                self.emit(["refuse", self.line, f"{what} moves the {letter} axis (only X Y Z are cut)"])
+        self.extra = list(values)
+
+    # -- motion --------------------------------------------------------------------
+    def straight_traverse(self, x, y, z, a=0.0, b=0.0, c=0.0, u=0.0, v=0.0, w=0.0):
+        self.extra = [a, b, c, u, v, w]
+        point = self._frame(x, y, z)
+        self.last_xy = (point[0], point[1])
+        self.emit(["traverse", self.line, *point])
+
+    def straight_feed(self, x, y, z, a=0.0, b=0.0, c=0.0, u=0.0, v=0.0, w=0.0):
+        self._extra_axes([a, b, c, u, v, w], "a feed move")
+        point = self._frame(x, y, z)
+        if self.last_xy is not None and (point[0], point[1]) != self.last_xy:
+            self.xy_feeds_on_line += 1
+            if self.xy_feeds_on_line == 3 and self.spline_on_line():
+                # one block, many XY lines: the preview interpreter's polyline for a G5
+                # spline or NURBS block, not the curve the controller cuts (a one-line loop
+                # body repeats its line too: the block itself tells them apart)
+                self.emit(["refuse", self.line, "a spline or NURBS block (G5, G5.1, G5.2), which LinuxCNC's "
+                                                "preview interpreter turns into lines, is not cut"])
+        self.last_xy = (point[0], point[1])
+        self.emit(["feed", self.line, *point])
+
+    def arc_feed(self, first_end, second_end, first_axis, second_axis, rotation, axis_end, a=0.0, b=0.0, c=0.0,
+                 u=0.0, v=0.0, w=0.0):
+        self._extra_axes([a, b, c, u, v, w], "an arc")
+        if self.plane != 1:
+            self.emit(["refuse", self.line, f"arc in the {_PLANES.get(self.plane, f'plane {self.plane}')} "
+                                            "(only G17 arcs are cut)"])
+            return
+        x, y, z = self._frame(first_end, second_end, axis_end)
+        cx, cy, _ = self._frame(first_axis, second_axis, axis_end)
+        self.last_xy = (x, y)
+        self.emit(["arc", self.line, x, y, cx, cy, int(rotation), z])
+
+    def straight_probe(self, *args):
+        self.emit(["refuse", self.line, "probing move (G38.x) is not cut"])
+
+    def rigid_tap(self, x, y, z, *rest):
+        self.emit(["tap", self.line, *self._frame(x, y, z)])
+
+    # -- everything else the interpreter asks or tells -----------------------------
+    def comment(self, text): pass
+    def message(self, text): pass
+    def check_abort(self): return False
+    def tool_offset(self, *args): pass
+    def set_spindle_rate(self, *args): pass
+    def set_feed_rate(self, *args): pass
+    def select_plane(self, *args): pass
+    def change_tool(self, *args): pass
+    def user_defined_function(self, *args): pass
+    def dwell(self, *args): pass
+    def set_traverse_rate(self, *args): pass
+    def get_tool(self, tool): return (tool,) + (0.0,) * 12 + (0,)
+    def get_external_angular_units(self): return 1.0
+    def get_external_length_units(self): return 1.0
+    def get_axis_mask(self): return 0x1FF
+    def get_block_delete(self): return 0
+
+
+def main(argv: list[str]) -> int:
+    program = os.path.abspath(argv[0])
+    workdir = os.getcwd()
+    out = open(argv[1], "w", encoding="utf-8")
+    refused = []
+
+    def emit(record):
+        if record[0] == "refuse":
+            refused.append(record)
+        out.write(json.dumps(record) + "\n")
+
+    gcode = import_gcode()
+    _tool_table(workdir)
+    with open(program, encoding="utf-8", errors="replace") as handle:
+        source = handle.read().splitlines()
+    canon = Canon(emit, os.path.join(workdir, "rs274ngc.var"), source)
+    result, last = gcode.parse(program, canon, "G21", "")
+    if result > gcode.MIN_ERROR:
+        emit(["error", max(last - 1, 0), gcode.strerror(result)])  # it reports the line after the error
+    else:
+        emit(["done", last])
+    out.close()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
