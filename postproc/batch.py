@@ -239,7 +239,7 @@ def _process(index: int, path: str, stem: str, machine, outdir: str, options: di
     start = clock
     stage = "read"
     try:
-        part = read(path, fit_tolerance_mm=options.get("fit_tolerance_mm"))
+        part = read(path, fit_tolerance_mm=options.get("fit_tolerance_mm"), **options.get("reader", {}))
         result.timings["read_s"] = round(time.perf_counter() - clock, 6)
         stage = "plan"
         clock = time.perf_counter()
@@ -262,6 +262,7 @@ def _process(index: int, path: str, stem: str, machine, outdir: str, options: di
             tolerance_mm=options.get("tolerance_mm"),
             progress=progress,
             feedrates=options.get("feedrates", True),
+            **({"max_intervals": options["max_intervals"]} if options.get("max_intervals") else {}),
         )
         result.intervals = planned.intervals
         if options.get("strict") and planned.violations:
@@ -316,6 +317,9 @@ def run_batch(
     tolerance_mm: float | None = None,
     fit_tolerance_mm: float | None = None,
     strict: bool = False,
+    gcode_interpreter: str = "auto",
+    recover: bool = False,
+    max_intervals: int | None = None,
     formats: Sequence[str] = ("ngc", "csv", "json"),
     jobs: int | None = None,
     fail_fast: bool = False,
@@ -334,6 +338,9 @@ def run_batch(
     on_event : progress callback, called in this process (see :class:`Event`)
     debug : let exceptions propagate (in-process only, for tracebacks)
     batch_file : name of the batch record in ``outdir``, None for none
+    gcode_interpreter, recover : reader options (``postproc.read``: G-code front end, DXF
+        recovery of guessed values)
+    max_intervals : the planner's interval limit (``postproc.plan``), None for its default
     """
     from .writers import FORMATS, atomic_open
 
@@ -352,6 +359,8 @@ def run_batch(
         "fit_tolerance_mm": fit_tolerance_mm,
         "strict": strict,
         "formats": tuple(formats),
+        "reader": {"gcode_interpreter": gcode_interpreter, "recover": recover},
+        "max_intervals": max_intervals,
     }
     results = [FileResult(input=p, stem=s) for p, s in zip(paths, stems)]
     workers = min(jobs or os.cpu_count() or 1, max(1, len(paths)))

@@ -215,6 +215,12 @@ def run(
     report: str = typer.Option(
         "json", "--report", "-r", help="Reports to write besides the program and blocks: json, html or json,html."
     ),
+    gcode_interpreter: str = typer.Option(
+        "auto", "--gcode-interpreter",
+        help="G-code front end: auto (the built-in reader, and LinuxCNC's interpreter for what it refuses, when installed), builtin or linuxcnc.",
+    ),
+    recover: bool = typer.Option(False, "--recover", help="DXF: read values that would have to be guessed (e.g. 1.2.3) as ezdxf's recover mode does, each named in a warning."),
+    max_intervals: Optional[int] = typer.Option(None, "--max-intervals", min=1, help="Refuse a part that needs more sampling intervals than this (default 10000000)."),
     strict: bool = typer.Option(False, "--strict", help="Axis-limit violations are an error: no outputs for that part."),
     jobs: Optional[int] = typer.Option(None, "--jobs", "-j", min=1, help="Worker processes (default: CPU count; 1 = in-process)."),
     fail_fast: bool = typer.Option(False, "--fail-fast", help="Start no further file after the first failure."),
@@ -239,12 +245,14 @@ def run(
         for option, value in (("--feed", None if feed_value == "auto" else feed_value), ("--tolerance", tolerance), ("--fit-tolerance", fit_tolerance)):
             _check_positive(option, value)
         formats = _report_formats(report)
+        if gcode_interpreter not in ("auto", "builtin", "linuxcnc"):
+            raise _BadOption(f"postproc: --gcode-interpreter must be auto, builtin or linuxcnc; got {gcode_interpreter!r}")
         machine_def = load_machine(machine)
         show_progress = not quiet and sys.stdout.isatty() and sys.stderr.isatty()
         with _Progress(len(parts), show_progress) as progress:
             result = run_batch(
                 parts, machine_def, outdir, feed_mm_s=feed_value, tolerance_mm=tolerance, fit_tolerance_mm=fit_tolerance,
-                feedrates=feedrates,
+                feedrates=feedrates, gcode_interpreter=gcode_interpreter, recover=recover, max_intervals=max_intervals,
                 strict=strict, formats=formats, jobs=jobs, fail_fast=fail_fast, on_event=progress, debug=debug,
             )
     if json_summary:

@@ -460,7 +460,7 @@ def plan(
         where = f"{part.source}: " if part.source else ""
         raise LimitError(
             f"{where}sampling at {feed:g} mm/s and {period * 1e3:g} ms needs {needed} intervals, "
-            f"more than the limit of {max_intervals}; raise the feed or the interval limit"
+            f"more than the limit of {max_intervals}; raise the feed (--feed) or the limit (--max-intervals)"
         )
     center = np.asarray(machine.table_center_mm, dtype=np.float64)
     contour_plans, violations = [], []

@@ -77,7 +77,7 @@ def _run_library(name: str, row: dict):
             if name.endswith(".yaml"):
                 result = postproc.load_machine(path)
             else:
-                result = postproc.read(path)
+                result = postproc.read(path, gcode_interpreter="builtin")  # the corpus is the built-in reader's
                 if row["status"] == 1:
                     result = postproc.plan(result, _cartesian())
         except Exception as error:  # noqa: BLE001 - the test inspects every type
@@ -146,6 +146,7 @@ SAMPLE_PART = ROOT / "tests" / "corpus" / "gcode" / "ok_block_delete.ngc"
 def _cli(name: str, outdir: Path) -> subprocess.CompletedProcess:
     path = str(CORPUS / name)
     args = ["--machine", path, str(SAMPLE_PART)] if name.endswith(".yaml") else [path, "--machine", "cartesian"]
+    args += ["--gcode-interpreter", "builtin"]  # the corpus documents the built-in reader's refusals
     env = dict(os.environ, PYTHONWARNINGS="default")
     return subprocess.run([sys.executable, "-m", "postproc.cli", *args, "-o", str(outdir), "-q"],
                           capture_output=True, text=True, timeout=120, env=env, cwd=str(ROOT))

@@ -75,6 +75,7 @@ def read(path, *, fit_tolerance_mm: float | None = None, layers=None, gcode_inte
     suffix = Path(path).suffix.lower()
     if suffix in SUFFIXES["dxf"]:
         return read_dxf(path, layers=layers, **options)
+    options.pop("recover", None)  # a DXF option
     if suffix in SUFFIXES["gcode"]:
         if layers is not None:
             raise ReaderError("a layer filter applies to DXF files only", path=str(path))

@@ -127,6 +127,8 @@ def circle(entity, scale: float, tol_mm: float) -> Piece | None:
     sign = _extrusion_sign(entity)
     center, radius = Vec3(entity.dxf.center), float(entity.dxf.radius)
     _finite(center, [radius])
+    if radius == 0.0 or 2.0 * math.pi * abs(radius) * scale <= tol_mm:
+        return None  # degenerate: dropped with a warning, as a zero-length LINE
     if not radius > 0.0:
         raise BadGeometry(f"radius must be > 0, got {radius}")
     if entity.dxftype() == "CIRCLE":

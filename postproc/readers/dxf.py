@@ -34,6 +34,8 @@ Policies (the reader's contract):
 
 from __future__ import annotations
 
+import contextlib
+import logging
 import math
 import os
 import re
@@ -91,13 +93,17 @@ _UNIT_NAMES = {1: "in", 2: "ft", 3: "mi", 4: "mm", 5: "cm", 6: "m", 7: "km", 8: 
 _LINE_RE = re.compile(r"\s*(?:at|near)? line:?\s*(\d+)\.?", re.IGNORECASE)
 
 
-def read_dxf(path, *, layers: Iterable[str] | None = None, join_tolerance_mm: float = 1e-4) -> Part:
+def read_dxf(path, *, layers: Iterable[str] | None = None, join_tolerance_mm: float = 1e-4,
+             recover: bool = False) -> Part:
     """Read the model space of a DXF file as a Part of exact contours (mm, radians).
 
     path : str or PathLike, the DXF file (ASCII or binary, any version ezdxf reads)
     layers : layer names to keep (case-insensitive), or None for all layers
-    join_tolerance_mm : entity end points closer than this are joined, > 0; segments
-        shorter than this are dropped
+    join_tolerance_mm : entity end points closer than this are chained, > 0; segments
+        shorter than this are dropped. No end point moves by more than ``SNAP_MM``: a gap
+        between ``SNAP_MM`` and this is bridged by a straight segment (one warning counts them)
+    recover : read values that would have to be guessed (a number ``1.2.3``) as
+        ``ezdxf.recover`` does, each named in a warning; without it they are an error
 
     Returns a :class:`~postproc.geometry.Part` whose ``source`` is ``str(path)``.
     Raises :class:`~postproc.errors.ReaderError` for a missing, unreadable or truncated
@@ -109,37 +115,71 @@ def read_dxf(path, *, layers: Iterable[str] | None = None, join_tolerance_mm: fl
     if not (math.isfinite(tolerance) and tolerance > 0.0):
         raise ValueError(f"join_tolerance_mm must be finite and > 0, got {join_tolerance_mm!r}")
     keep = None if layers is None else {str(layer).casefold() for layer in ([layers] if isinstance(layers, str) else layers)}
-    _WARNINGS.shown, _WARNINGS.hidden = 0, 0
+    _WARNINGS.kinds = {}
     try:
         remember_input(name)
-        doc = _load(name)
+        with _ezdxf_log(name) as log:
+            doc = _load(name, recover, log)
         scale = _unit_scale(doc, name)
         pieces: list[Piece] = []
         budget = _Budget(doc, name)
-        for entity, where, layer_ok in _walk(doc.modelspace(), keep, name, budget=budget):
-            if not layer_ok:
-                continue
-            piece = _convert(entity, where, scale, tolerance, name)
-            if piece is not None:
-                pieces.append(piece)
+        seen: dict[str, int] = {}
+        with _ezdxf_log(name):
+            for entity, where, layer_ok in _walk(doc.modelspace(), keep, name, budget=budget):
+                seen[entity.dxftype()] = seen.get(entity.dxftype(), 0) + 1
+                if not layer_ok:
+                    continue
+                piece = _convert(entity, where, scale, tolerance, name)
+                if piece is not None:
+                    pieces.append(piece)
         contours = _contours(pieces, tolerance, name)
         if not contours:
-            _warn(name, "no contours found" + ("" if keep is None else f" on layers {sorted(keep)}"))
+            raise ReaderError(f"no contours to cut ({_nothing_why(seen, pieces, keep)})", name)
     finally:
-        hidden, _WARNINGS.shown, _WARNINGS.hidden = _WARNINGS.hidden, 0, 0
-    if hidden:
-        warnings.warn(f"{name}: {hidden} more warnings not shown (only the first {MAX_WARNINGS} are)",
-                      UserWarning, stacklevel=2)
+        _flush_warnings()
     return Part(tuple(contours), name)
+
+
+def _nothing_why(seen: dict, pieces: list, keep) -> str:
+    """Why a drawing has no contour, for ``no contours to cut (…)``."""
+    if keep is not None and seen:
+        return f"nothing on layers {sorted(keep)}"
+    if not seen:
+        return "no entities in the model space"
+    kinds = ", ".join(f"{count} {kind}" for kind, count in sorted(seen.items()))
+    if all(kind in CONVERTERS for kind in seen):
+        return f"only zero-length or zero-radius entities: {kinds}"
+    return f"only entities that are not cut: {kinds}"
+
+
+@contextlib.contextmanager
+def _ezdxf_log(name: str):
+    """ezdxf's own log records (WARNING and above) become postproc warnings, one per kind
+    with a count, instead of lines on stderr."""
+    logger = logging.getLogger("ezdxf")
+    records: list[logging.LogRecord] = []
+
+    class _Collect(logging.Handler):
+        def emit(self, record):
+            records.append(record)
+
+    handler = _Collect(logging.WARNING)
+    propagate = logger.propagate
+    logger.addHandler(handler)
+    logger.propagate = False
+    try:
+        yield records
+    finally:
+        logger.removeHandler(handler)
+        logger.propagate = propagate
+        for record in records:
+            _warn(name, f"ezdxf: {' '.join(record.getMessage().split())}")
 
 
 #: A drawing with more entities than this (INSERTs exploded) is refused: reading 10⁵
 #: entities takes ~15 s, and a small file can reference blocks of blocks (10¹⁰ entities).
 MAX_ENTITIES = 200_000
-#: At most this many warnings per file; the rest are counted in one last warning.
-MAX_WARNINGS = 20
 _WARNINGS = threading.local()
-_WARNINGS.shown = _WARNINGS.hidden = 0
 
 
 class _Budget:
@@ -185,7 +225,36 @@ def _copies(insert) -> int:
 
 
 # -- loading ---------------------------------------------------------------------------
-def _load(name: str):
+#: ezdxf.recover's log line for a number it had to guess.
+_GUESSED_RE = re.compile(r'recovered invalid floating point value "(.*)" near line (\d+) as "(.*)"')
+
+
+def _guesses(log: list) -> list[tuple[int, str, str]]:
+    """(line, value, value taken) for every number ezdxf.recover guessed; its log records
+    of them are taken out of ``log`` (they become postproc's own error or warnings)."""
+    out, rest = [], []
+    for record in log:
+        match = _GUESSED_RE.search(record.getMessage())
+        if match is None:
+            rest.append(record)
+        elif match.group(1).strip() != match.group(3).strip():
+            out.append((int(match.group(2)), match.group(1), match.group(3)))
+    log[:] = rest
+    return out
+
+
+def _value_line(name: str, near: int, value: str) -> int:
+    """The line of ``value`` at or before line ``near`` (ezdxf reports "near line" the tag
+    structure's line, a few lines after the value), else ``near``."""
+    with open(name, "rb") as stream:
+        lines = stream.read().decode("latin-1").split("\n")
+    for index in range(min(near, len(lines)) - 1, max(near - 200, 0) - 1, -1):
+        if lines[index].strip() == value.strip():
+            return index + 1
+    return near
+
+
+def _load(name: str, recover_values: bool = False, log: list | None = None):
     """The ezdxf document; strict reader first, ``ezdxf.recover`` for damaged ASCII files.
 
     ``ezdxf.recover`` reads ASCII DXF only, so a binary DXF that the strict reader refuses
@@ -215,6 +284,14 @@ def _load(name: str):
         doc, auditor = recover.readfile(name)
         if not len(doc.modelspace()) and not doc.header.get("$ACADVER"):
             raise ReaderError(f"not a DXF file ({strict_message})", name)
+        guessed = [(_value_line(name, line, value), value, taken) for line, value, taken in _guesses(log if log is not None else [])]
+        if guessed and not recover_values:
+            line, value, taken = guessed[0]
+            more = f" ({len(guessed) - 1} more values like it)" if len(guessed) > 1 else ""
+            raise ReaderError(f'invalid DXF: "{value}" is not a number{more}; --recover reads it as {taken} '
+                              "(ezdxf's recover mode)", name, line)
+        for line, value, taken in guessed:
+            _warn(name, f'line {line}: invalid number "{value}" taken as {taken} (--recover)')
         problems = [str(e.message) for e in auditor.errors] + [str(f.message) for f in auditor.fixes]
         detail = "; ".join(problems[:3]) or strict_message
         _warn(name, f"damaged DXF read with ezdxf.recover ({detail})")
@@ -279,6 +356,10 @@ def _truncated(name: str) -> str | None:
             return None
         data = head + stream.read()
     lines = data.decode("latin-1").split("\n")  # not splitlines(): ezdxf counts "\n" only
+    for index in range(0, len(lines) - 1, 2):  # nothing after the EOF tag is read (^Z, junk)
+        if lines[index].strip() == "0" and lines[index + 1].strip() == "EOF":
+            lines = lines[: index + 2]
+            break
     if lines and not lines[-1].strip():
         lines.pop()
     tags = [(lines[i].strip(), lines[i + 1].strip()) for i in range(0, len(lines) - 1, 2)]
@@ -426,7 +507,11 @@ def _contours(pieces: list[Piece], tolerance: float, name: str) -> list[Contour]
             piece = pieces[index]
             segments += [s.reversed() for s in reversed(piece.segments)] if rev else list(piece.segments)
         is_loop = bool(np.linalg.norm(_end3(pieces, chain[-1]) - _start3(pieces, chain[0])) <= tolerance)
-        segments = _snap_lines(segments, is_loop)
+        segments, bridged = _close_gaps(segments, is_loop)
+        if bridged:
+            _warn(name, f"contour {len(contours) + 1}: {len(bridged)} gap{'s' if len(bridged) > 1 else ''} of up to "
+                        f"{max(bridged):.3g} mm between chained entities bridged by straight segments (no end "
+                        f"point is moved by more than {SNAP_MM:g} mm)")
         first_index, first_rev = chain[0]
         z = float((pieces[first_index].end if first_rev else pieces[first_index].start)[2])
         z_all = np.concatenate([pieces[i].z_values for i, _ in chain])
@@ -447,37 +532,66 @@ def _end3(pieces: list[Piece], link: tuple[int, bool]) -> np.ndarray:
     return pieces[index].start if rev else pieces[index].end
 
 
-def _snap_lines(segments: list, loop: bool) -> list:
-    """Close the gaps (≤ join tolerance) at joints by moving the end point of a Line.
+#: Chaining moves an end point of a Line by at most this (mm), 1 % of a 0.1 µm chord
+#: tolerance; a larger gap (up to the join tolerance) is bridged by a straight segment.
+SNAP_MM = 1e-6
 
-    Lines stay lines when an end moves; arcs and splines keep their exact geometry, so
-    a gap between two curves is left as it is (it is within the join tolerance).
-    """
+
+def _close_gaps(segments: list, loop: bool) -> tuple[list, list]:
+    """Close the gaps at the joints of a chain: a gap ≤ SNAP_MM by moving the end point of
+    a Line onto its neighbour (lines stay lines; arcs and splines keep their exact
+    geometry, so a gap ≤ SNAP_MM between two curves is left), a larger one by a Line across
+    it. Returns the segments and the widths of the bridged gaps (mm)."""
     segments = list(segments)
-    joints = range(len(segments) if loop and len(segments) > 1 else len(segments) - 1)
-    for i in joints:
-        j = (i + 1) % len(segments)
-        a, b = segments[i], segments[j]
-        if np.array_equal(a.end, b.start):
+    out: list = []
+    bridged: list[float] = []
+    n = len(segments)
+    for i in range(n):
+        a = segments[i]
+        out.append(a)
+        if i == n - 1 and not (loop and n > 1):
+            break
+        j = (i + 1) % n
+        b = segments[j]
+        gap = float(np.hypot(*(b.start - a.end)))
+        if gap == 0.0:
             continue
-        if b.kind == "line" and np.hypot(*(b.end - a.end)) > 0.0:
+        if gap > SNAP_MM:
+            out.append(Line(a.end, b.start))
+            bridged.append(gap)
+        elif b.kind == "line" and j != 0 and np.hypot(*(b.end - a.end)) > 0.0:
             segments[j] = Line(a.end, b.end)
         elif a.kind == "line" and np.hypot(*(b.start - a.start)) > 0.0:
-            segments[i] = Line(a.start, b.start)
-    return segments
+            out[-1] = Line(a.start, b.start)
+        elif b.kind == "line" and j == 0 and np.hypot(*(b.end - a.end)) > 0.0:
+            out[0] = segments[0] = Line(a.end, b.end)
+    return out, bridged
 
 
 def _warn(name: str, message: str) -> None:
-    """One ``UserWarning`` ``part.dxf: message``, attributed to the caller of read_dxf.
-
-    After ``MAX_WARNINGS`` in one read the warnings are only counted (read_dxf reports the
-    count once): 50 000 skipped TEXT entities must not become 50 000 lines on stderr.
-    """
-    if _WARNINGS.shown >= MAX_WARNINGS:
-        _WARNINGS.hidden += 1
+    """Record one warning ``part.dxf: message``; read_dxf emits one ``UserWarning`` per kind
+    of problem (the message with handles and numbers taken out) with a count, attributed
+    to the caller of read_dxf: 50 000 skipped TEXT entities are one line, not 50 000."""
+    kinds = getattr(_WARNINGS, "kinds", None)
+    text = f"{name}: {message}"
+    if kinds is None:  # outside read_dxf
+        warnings.warn(text, UserWarning, stacklevel=2)
         return
-    _WARNINGS.shown += 1
+    kind = _KIND_RE.sub("#", message)
+    if kind in kinds:
+        kinds[kind][1] += 1
+    else:
+        kinds[kind] = [text, 1]
+
+
+#: What varies between warnings of one kind: handles, INSERT paths, numbers, quoted values.
+_KIND_RE = re.compile(r"\((?:handle|no handle)[^)]*\)|\bhandle [0-9A-Fa-f]+|#[0-9A-Fa-f]+\b|\"[^\"]*\"|'[^']*'|[-+]?\d+(?:\.\d+)?(?:e[-+]?\d+)?")
+
+
+def _flush_warnings() -> None:
+    kinds, _WARNINGS.kinds = getattr(_WARNINGS, "kinds", None) or {}, None
     frame, level = sys._getframe(1), 2
     while frame is not None and frame.f_globals.get("__name__", "").startswith("postproc.readers"):
         frame, level = frame.f_back, level + 1
-    warnings.warn(f"{name}: {message}", UserWarning, stacklevel=level)
+    for text, count in kinds.values():
+        warnings.warn(text if count == 1 else f"{text} (and {count - 1} more like it)", UserWarning, stacklevel=level)

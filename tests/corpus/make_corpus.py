@@ -279,8 +279,10 @@ def dxf_cases() -> None:
     case("dxf/empty.dxf", "", status=2, error="ReaderError", line=None, match=r"^empty file \(not a DXF file\)$")
     case("dxf/no_header.dxf", text(dxf(line_entity(), header=None)), status=0,
          warning=r"\$INSUNITS is 0 \(unitless\) or missing; assuming mm")
-    case("dxf/no_entities_section.dxf", text(HEADER_MM + ["0", "EOF"]), status=0, warning=r"no contours found")
-    case("dxf/empty_entities.dxf", text(dxf()), status=0, warning=r"no contours found")
+    case("dxf/no_entities_section.dxf", text(HEADER_MM + ["0", "EOF"]), status=2, error="ReaderError", line=None,
+         match=r"^no contours to cut \(no entities in the model space\)$")
+    case("dxf/empty_entities.dxf", text(dxf()), status=2, error="ReaderError", line=None,
+         match=r"^no contours to cut \(no entities in the model space\)$")
     case("dxf/only_eof.dxf", "0\nEOF\n", status=2, error="ReaderError", line=None,
          match=r"^not a DXF file: no SECTION found$")
     for name in ("no_eof", "no_eof_no_newline"):
@@ -380,11 +382,11 @@ def dxf_cases() -> None:
          line=None, match=r"needs 19999980 intervals, more than the limit of 10000000")
     # -- zero or negative radius, zero length ---------------------------------------------------
     case("dxf/circle_zero_radius.dxf", text(dxf(circle_entity(0, 0, 0))), status=2, error="ReaderError",
-         line=None, match=r"^CIRCLE entity \(handle [0-9A-F]+\): radius must be > 0, got 0\.0$")
+         line=None, match=r"^no contours to cut \(only zero-length or zero-radius entities: 1 CIRCLE\)$")
     case("dxf/circle_negative_radius.dxf", text(dxf(circle_entity(0, 0, -2))), status=2, error="ReaderError",
          line=None, match=r"^CIRCLE entity \(handle [0-9A-F]+\): radius must be > 0, got -2\.0$")
     case("dxf/arc_zero_radius.dxf", text(dxf(arc_entity(0, 0, 0))), status=2, error="ReaderError",
-         line=None, match=r"^ARC entity \(handle [0-9A-F]+\): radius must be > 0, got 0\.0$")
+         line=None, match=r"^no contours to cut \(only zero-length or zero-radius entities: 1 ARC\)$")
     case("dxf/arc_negative_radius.dxf", text(dxf(arc_entity(0, 0, -1))), status=2, error="ReaderError",
          line=None, match=r"^ARC entity \(handle [0-9A-F]+\): radius must be > 0, got -1\.0$")
     case("dxf/arc_zero_sweep.dxf", text(dxf(line_entity(), arc_entity(5, 5, 1, 30, 30))), status=0,

@@ -456,13 +456,29 @@ def test_shuffled_reversed_lines_and_arcs_chain_into_one_closed_contour(drawing,
             msp.add_line((start[0] + jitter[0], start[1] + jitter[1]), end)
         else:
             msp.add_arc(data[0], 0.25, data[1], data[2])
-    part = read_quiet(save())
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        part = read_dxf(save())
     assert len(part) == 1
     contour = part.contours[0]
-    assert len(contour.segments) == 8 and contour.closed
-    assert contour.length == pytest.approx(length, abs=1e-4)
+    # the jittered ends are chained; none moves by more than SNAP_MM: each gap wider than
+    # that is bridged by a straight segment, named in one warning
+    bridges = len(contour.segments) - 8
+    assert 0 < bridges <= 8 and contour.closed
+    assert [str(w.message) for w in caught] == [
+        f"{save()}: contour 1: {bridges} gap{'s' if bridges > 1 else ''} of up to "
+        f"{max(s.length for s in contour.segments if s.length < 1e-4):.3g} mm between chained entities bridged "
+        "by straight segments (no end point is moved by more than 1e-06 mm)"]
+    # each of the 4 jittered starts (≤ 3e-5 √2 off) changes its line and adds a bridge
+    assert contour.length == pytest.approx(length, abs=4 * 2 * 3e-5 * math.sqrt(2))
     for a, b in zip(contour.segments, contour.segments[1:] + contour.segments[:1]):
-        assert np.hypot(*(a.end - b.start)) < 1e-4
+        assert np.hypot(*(a.end - b.start)) <= 1e-12
+    # every original end point is still where it was drawn
+    ends = np.array([p for s in contour.segments for p in (s.start, s.end)])
+    for kind, data in items:
+        if kind == "L":
+            for point in data:
+                assert np.min(np.hypot(*(ends - np.asarray(point, dtype=float)[:2]).T)) <= 3e-5 * 1.5
     # deterministic: the first entity of the file comes first, forward
     first_kind, first = items[0]
     if first_kind == "A":
@@ -474,7 +490,9 @@ def test_gap_larger_than_tolerance_is_not_joined(drawing):
     msp.add_line((0, 0), (1, 0))
     msp.add_line((1.001, 0), (2, 0))
     assert len(read_quiet(save())) == 2
-    assert len(read_quiet(save(), join_tolerance_mm=0.01)) == 1
+    with pytest.warns(UserWarning, match=r"contour 1: 1 gap of up to 0\.001 mm between chained entities bridged"):
+        part = read_dxf(save(), join_tolerance_mm=0.01)
+    assert len(part) == 1 and [s.length for s in part.contours[0].segments] == pytest.approx([1, 0.001, 0.999])
 
 
 def test_two_disjoint_contours_in_file_order(drawing):
@@ -582,10 +600,21 @@ def test_inf_in_polyline(drawing):
     _raises_only_reader_error(save(), rf"LWPOLYLINE entity \(handle {pl.dxf.handle}\): non-finite")
 
 
-def test_zero_radius_circle(drawing):
+def test_zero_radius_circle_and_arc_are_dropped_like_zero_length_lines(drawing):
     doc, msp, save = drawing
     circle = msp.add_circle((0, 0), 0)
-    _raises_only_reader_error(save(), rf"part\.dxf: CIRCLE entity \(handle {circle.dxf.handle}\): radius must be > 0, got 0")
+    _raises_only_reader_error(save(), r"part\.dxf: no contours to cut \(only zero-length or zero-radius entities: 1 CIRCLE\)$")
+    arc = msp.add_arc((1, 1), 0, 0, 90)
+    msp.add_line((0, 0), (0, 0))
+    msp.add_line((0, 0), (5, 0))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        part = read_dxf(save())
+    assert part.length == pytest.approx(5.0)
+    assert sorted(str(w.message).split(": ", 1)[1] for w in caught) == sorted([
+        f"dropped zero-length CIRCLE entity (handle {circle.dxf.handle})",
+        f"dropped zero-length ARC entity (handle {arc.dxf.handle})",
+        "dropped zero-length LINE entity (handle " + msp.query("LINE")[0].dxf.handle + ")"])
 
 
 def test_spline_with_bad_knots(drawing):
@@ -682,3 +711,99 @@ def test_bundled_gcode_loads_in_rs274():
     assert "PROGRAM_END()" in result.stdout
     # rs274's canonical arcs: 4 fillets + 2 slot ends + 1 hole
     assert result.stdout.count("ARC_FEED(") == 7
+
+
+# -- DXF as CAD tools write it (issue 18) ------------------------------------------------------
+
+def _square_dxf(tmp_path, name="square.dxf") -> Path:
+    doc = ezdxf.new("R2010")
+    doc.header["$INSUNITS"] = 4
+    msp = doc.modelspace()
+    for a, b in [((0, 0), (10, 0)), ((10, 0), (10, 10)), ((10, 10), (0, 10)), ((0, 10), (0, 0))]:
+        msp.add_line(a, b)
+    path = tmp_path / name
+    doc.saveas(path)
+    return path
+
+
+@pytest.mark.parametrize("tail", [b"\x1a", b"\r\n\x1a", b"garbage after the end\n999\n", b"0\nSECTION\n2\nENTITIES\n"])
+def test_nothing_after_eof_is_read(tmp_path, tail):
+    path = _square_dxf(tmp_path)
+    path.write_bytes(path.read_bytes() + tail)
+    part = read_quiet(path)
+    assert len(part) == 1 and part.length == pytest.approx(40.0, abs=1e-12)
+
+
+def _with_bad_number(tmp_path) -> tuple[Path, int]:
+    path = _square_dxf(tmp_path, "bad_number.dxf")
+    lines = path.read_text().split("\n")
+    at = next(i for i in range(len(lines) - 1) if lines[i].strip() == "AcDbLine") + 2  # the first start x
+    assert lines[at - 1].strip() == "10"
+    lines[at] = "1.2.3"
+    path.write_text("\n".join(lines))
+    return path, at + 1
+
+
+def test_a_number_that_would_have_to_be_guessed_is_an_error(tmp_path):
+    path, line = _with_bad_number(tmp_path)
+    with pytest.raises(ReaderError) as info:
+        read_quiet(path)
+    assert str(info.value) == (f'{path}:{line}: invalid DXF: "1.2.3" is not a number; --recover reads it as 1.2 '
+                               "(ezdxf's recover mode)")
+
+
+def test_recover_names_the_guessed_value_and_nothing_reaches_stderr(tmp_path, capfd):
+    path, line = _with_bad_number(tmp_path)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        part = read_dxf(path, recover=True)
+    messages = [str(w.message) for w in caught]
+    assert f'{path}: line {line}: invalid number "1.2.3" taken as 1.2 (--recover)' in messages
+    assert not any("ezdxf: recovered invalid floating point" in m for m in messages)
+    assert capfd.readouterr().err == ""
+    # the square's first line now starts at x = 1.2: the guessed value is what was read
+    first = part.contours[0].segments[0]
+    assert 1.2 in (float(first.start[0]), float(first.end[0]))
+
+
+def test_ezdxf_log_records_become_one_warning_per_kind(tmp_path, capfd):
+    import logging
+
+    from postproc.readers import dxf as reader
+
+    reader._WARNINGS.kinds = {}
+    with reader._ezdxf_log("part.dxf"):
+        for handle in range(270):
+            logging.getLogger("ezdxf").warning(f"copy process ignored ATTDEF(#{handle:X})")
+        logging.getLogger("ezdxf.entities").error("something else")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        reader._flush_warnings()
+    assert [str(w.message) for w in caught] == [
+        "part.dxf: ezdxf: copy process ignored ATTDEF(#0) (and 269 more like it)",
+        "part.dxf: ezdxf: something else",
+    ]
+    assert capfd.readouterr().err == ""
+
+
+def test_many_warnings_of_one_kind_are_one_line_with_a_count(drawing):
+    doc, msp, save = drawing
+    for i in range(500):
+        msp.add_text(f"label {i}")
+    msp.add_line((0, 0), (1, 0))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        read_dxf(save())
+    messages = [str(w.message).split(": ", 1)[1] for w in caught]
+    skipped = [m for m in messages if m.startswith("skipped TEXT")]
+    assert len(skipped) == 1 and skipped[0].endswith("(and 499 more like it)")
+
+
+def test_only_text_is_nothing_to_cut(drawing):
+    doc, msp, save = drawing
+    msp.add_text("hello")
+    msp.add_line((0, 0), (0, 0))
+    with pytest.raises(ReaderError, match=r"no contours to cut \(only entities that are not cut: 1 LINE, 1 TEXT\)$"):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            read_dxf(save())
