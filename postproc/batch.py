@@ -194,6 +194,10 @@ def part_summary(plan, report: dict | None = None) -> dict:
         "intervals_over_tolerance": int(np.count_nonzero(errors > plan.tolerance_mm)),
         "allowable_feed_mm_s": [float(min(feeds)), float(max(feeds))] if feeds else None,
         "violations": len(plan.violations),
+        "violation_summary": [
+            {k: row[k] for k in ("axis", "kind", "count", "worst", "limit", "unit")}
+            for row in report.get("violation_summary", [])
+        ],
         "cycle_time_s": plan.cycle_time_s,
         "cycle_time_at_max_feed_s": allowable_cycle_time_s(report) or None,
     }
@@ -242,6 +246,11 @@ def _process(index: int, path: str, stem: str, machine, outdir: str, options: di
         part = read(path, fit_tolerance_mm=options.get("fit_tolerance_mm"), **options.get("reader", {}))
         result.timings["read_s"] = round(time.perf_counter() - clock, 6)
         stage = "plan"
+        from ._extent import cannot_fit
+
+        too_large = cannot_fit(part, machine)
+        if too_large:  # said before minutes of planning and millions of travel violations
+            raise LimitError(f"{path}: {too_large}")
         clock = time.perf_counter()
         feed = options.get("feed_mm_s")
         feed = machine.default_feed_mm_s if feed in (None, "auto") else feed

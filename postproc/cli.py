@@ -120,6 +120,9 @@ def summary_table(result):
     feeds = s.get("allowable_feed_mm_s")
     table.add_row("allowable feed", f"{feeds[0]:.4g} – {feeds[1]:.4g} mm/s" if feeds else "— (not computed)")
     table.add_row("violations", Text(f"{s['violations']} axis-limit", style="red" if s["violations"] else "green"))
+    for row in s.get("violation_summary", []):  # one line per axis and kind, not one per sample
+        table.add_row("", Text(f"{row['axis']} {row['kind']}: {row['count']}, worst {row['worst']:.6g} {row['unit']} "
+                               f"(limit {row['limit']:.6g} {row['unit']})", style="red"))
     table.add_row("outputs", ", ".join(result.outputs))
     return table
 

@@ -9,7 +9,7 @@ import numpy as np
 from .. import __version__
 from .gcode import quantization_bound_mm
 
-__all__ = ["SCHEMA", "report_dict", "segment_table"]
+__all__ = ["SCHEMA", "VIOLATIONS_LISTED", "report_dict", "segment_table", "violation_summary"]
 
 SCHEMA = "postproc.report/1"
 #: Samples per spline segment for its minimum radius of curvature.
@@ -148,6 +148,7 @@ def report_dict(plan) -> dict:
         ],
         "segments": segment_table(plan),
         "violation_count": len(plan.violations),
+        "violation_summary": violation_summary(plan.violations),
         "violations": [
             {
                 "axis": v.axis,
@@ -158,9 +159,33 @@ def report_dict(plan) -> dict:
                 "limit": v.limit,
                 "unit": v.unit,
             }
-            for v in plan.violations
+            for v in plan.violations[:VIOLATIONS_LISTED]
         ],
     }
+
+
+#: The report lists the first this many violations one by one (``violation_summary`` has
+#: them all, per axis and kind).
+VIOLATIONS_LISTED = 100
+#: Samples named per axis and kind in the summary.
+_FIRST_SAMPLES = 5
+
+
+def violation_summary(violations) -> list[dict]:
+    """Per axis and kind (in order of first occurrence): count, the worst value (largest
+    magnitude) with its limit and unit, and the first samples (contour, sample, value)."""
+    groups: dict = {}
+    for v in violations:
+        row = groups.get((v.axis, v.kind))
+        if row is None:
+            row = groups[(v.axis, v.kind)] = {"axis": v.axis, "kind": v.kind, "count": 0, "worst": v.value,
+                                              "limit": v.limit, "unit": v.unit, "first": []}
+        row["count"] += 1
+        if abs(v.value) > abs(row["worst"]):
+            row["worst"], row["limit"] = v.value, v.limit
+        if len(row["first"]) < _FIRST_SAMPLES:
+            row["first"].append({"contour": v.contour, "sample": v.sample, "value": v.value})
+    return list(groups.values())
 
 
 def finite_or_none(value):
