@@ -354,7 +354,7 @@ class _Program:
         (machine coordinates, equal to program coordinates with zero offsets)."""
         target = self._target(words, absolute=True if machine else None)
         start = self.position
-        if self.motion != 0:
+        if self.motion == 10:  # arcs check their words first, then the feed (as LinuxCNC)
             self._check_feed(words, _g_name(self.motion))
         dxy = float(np.hypot(*(target[:2] - start[:2])))
         ramp = abs(target[2] - start[2]) > ZERO_LENGTH_MM
@@ -406,6 +406,7 @@ class _Program:
             self._check_radii(name, start, end, center, unit, scale, short_tol_mm)
         else:
             raise self.error(f"{name} arc needs I/J (centre) or R (radius) words")
+        self._check_feed(words, name)
         self.add(lambda s: _arc_or_spiral(s, end, center, clockwise, turns - 1), target[2], ramp)
 
     def _check_radii(self, name, start, end, center, unit, scale, short_tol_mm) -> None:
