@@ -193,6 +193,7 @@ def part_summary(plan, report: dict | None = None) -> dict:
         "chord_error_mean_mm": float(errors.mean()) if errors.size else 0.0,
         "intervals_over_tolerance": int(np.count_nonzero(errors > plan.tolerance_mm)),
         "allowable_feed_mm_s": [float(min(feeds)), float(max(feeds))] if feeds else None,
+        "drill_points": len(report.get("drill_points_mm", [])),
         "violations": len(plan.violations),
         "violation_summary": [
             {k: row[k] for k in ("axis", "kind", "count", "worst", "limit", "unit")}

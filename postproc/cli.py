@@ -123,6 +123,8 @@ def summary_table(result):
     for row in s.get("violation_summary", []):  # one line per axis and kind, not one per sample
         table.add_row("", Text(f"{row['axis']} {row['kind']}: {row['count']}, worst {row['worst']:.6g} {row['unit']} "
                                f"(limit {row['limit']:.6g} {row['unit']})", style="red"))
+    if s.get("drill_points"):
+        table.add_row("drill points", f"{s['drill_points']} (drilling cycles skipped; listed in the JSON report)")
     table.add_row("outputs", ", ".join(result.outputs))
     return table
 

@@ -147,6 +147,8 @@ def report_dict(plan) -> dict:
             for cp in plan.contours
         ],
         "segments": segment_table(plan),
+        # holes of skipped drilling cycles (postproc plans contours, not holes): X Y and bottom Z
+        "drill_points_mm": np.asarray(getattr(plan.part, "drill_points_mm", np.empty((0, 3)))).tolist(),
         "violation_count": len(plan.violations),
         "violation_summary": violation_summary(plan.violations),
         "violations": [

@@ -115,3 +115,16 @@ def test_report_lists_at_most_100_violations_and_the_summary_all(tmp_path):
     assert (row["axis"], row["kind"], row["count"], row["unit"]) == ("X", "travel", count, "mm")
     assert row["worst"] == pytest.approx(40.0, abs=1e-9) and row["limit"] == 25.0
     assert result.summary["violation_summary"][0]["count"] == count
+
+
+def test_drill_points_are_listed_in_the_report_and_the_summary(tmp_path):
+    path = tmp_path / "holes.ngc"
+    path.write_text("G21 G90 G0 X0 Y0 Z5\nG1 Z-0.1 F60\nG1 X1\nG0 Z5\nG81 X2 Y3 Z-1 R1 F30\nX4 Y5\nG80\nM2\n")
+    machine = postproc.load_machine("cartesian")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        batch = run_batch([path], machine, tmp_path / "out", jobs=1, feedrates=False)
+    (result,) = batch.files
+    report = json.loads((tmp_path / "out" / "holes.report.json").read_text())
+    assert report["drill_points_mm"] == [[2.0, 3.0, -1.0], [4.0, 5.0, -1.0]]
+    assert result.summary["drill_points"] == 2
