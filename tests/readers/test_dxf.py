@@ -807,3 +807,42 @@ def test_only_text_is_nothing_to_cut(drawing):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             read_dxf(save())
+
+
+def _bezier_length(points, n=200_001) -> float:
+    t = np.linspace(0.0, 1.0, n)[:, None]
+    p = np.asarray(points, dtype=float)
+    curve = (1 - t) ** 3 * p[0] + 3 * (1 - t) ** 2 * t * p[1] + 3 * (1 - t) * t**2 * p[2] + t**3 * p[3]
+    return float(np.hypot(*np.diff(curve, axis=0).T).sum())
+
+
+def test_inkscape_early_exporter_format(tmp_path):
+    """A drawing in the format Inkscape's early DXF exporter writes (made here, not an
+    Inkscape file): no HEADER, a 999 comment first, LINEs with unpadded group codes, and
+    every SPLINE with the same handle 43 (ezdxf warns about the duplicate; captured)."""
+    def line(a, b):
+        return "\n0\nLINE\n8\n2\n62\n4\n10\n%f\n20\n%f\n30\n0\n11\n%f\n21\n%f\n31\n0" % (a[0], a[1], b[0], b[1])
+
+    def spline(points):
+        text = "\n  0\nSPLINE\n  5\n43\n  8\n0\n 62\n256\n370\n-1\n  6\nByLayer"
+        text += "\n100\nAcDbEntity\n100\nAcDbSpline\n 70\n8\n 71\n3\n 72\n8\n 73\n4\n 74\n0"
+        text += "".join(f"\n 40\n{i}" for i in (0, 0, 0, 0, 1, 1, 1, 1))
+        return text + "".join("\n 10\n%f\n 20\n%f\n 30\n0" % tuple(p) for p in points)
+
+    k = round(0.5522847498 * 5, 6)  # %f writes 6 decimals
+    corner = [(20, 15), (20, 15 + k), (15 + k, 20), (15, 20)]
+    other = [(0, 5), (0, 5 - k), (5 - k, 0), (5, 0)]
+    text = "999\nDXF created by Inkscape\n0\nSECTION\n2\nENTITIES"
+    text += line((5, 0), (20, 0)) + line((20, 0), (20, 15)) + spline(corner)
+    text += line((15, 20), (0, 20)) + line((0, 20), (0, 5)) + spline(other) + "\n0\nENDSEC\n0\nEOF\n\n"
+    path = tmp_path / "inkscape.dxf"
+    path.write_text(text)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        part = read_dxf(path)
+    messages = sorted(str(w.message).split(": ", 1)[1] for w in caught)
+    assert messages == ["$INSUNITS is 0 (unitless) or missing; assuming mm",
+                        "ezdxf: Found non-unique entity handle #43, data validation is required."]
+    (contour,) = part.contours
+    assert contour.closed and [s.kind for s in contour.segments].count("spline") == 2
+    assert part.length == pytest.approx(4 * 15 + 2 * _bezier_length(corner), abs=1e-9)
