@@ -184,3 +184,57 @@ def test_g53_rapid_and_header_modal_words(tmp_path):
     program = "G21 G90 G40 G49 G80 G54 G64 P0.01 Q0.005\nG53 G0 Z0\nG0 X1 Y1\nM3 S1000\nM7\nM8\nT2 M6\nG1 Z-1 F50\nX2\nM9 M5\nM30\n"
     part, messages = read(tmp_path, program)
     assert messages == [] and part.length == pytest.approx(1.0)
+
+
+def _freecad_style_program() -> str:
+    """A program in the shape FreeCAD's linuxcnc post writes (made here, not FreeCAD output):
+    preamble, tool change, a profile of G2 arcs with K0.000 and coordinates rounded to 3
+    decimals (so end radii differ from start radii by a fraction of a µm), a drilling op."""
+    import math as m
+
+    lines = ["(Exported by FreeCAD)", "(Post Processor: linuxcnc_post)", "(begin preamble)",
+             "G17 G54 G40 G49 G80 G90", "G21", "(begin operation: TC: Default Tool)", "(machine units: mm/min)",
+             "M5", "M6 T1", "G43 H1", "M3 S10000", "(finish operation: TC: Default Tool)",
+             "(begin operation: Profile)", "(machine units: mm/min)", "G0 Z15.000"]
+    cx, cy, r = 3.217, -1.409, 7.3
+    angles = [0, 37, 111, 200, 300, 360]
+    points = [(round(cx + r * m.cos(m.radians(a)), 3), round(cy + r * m.sin(m.radians(a)), 3)) for a in angles]
+    lines += [f"G0 X{points[0][0]:.3f} Y{points[0][1]:.3f}", "G0 Z5.000", "G1 Z-1.000 F60.000"]
+    for (x0, y0), (x1, y1) in zip(points[:-1], points[1:]):
+        lines.append(f"G3 X{x1:.3f} Y{y1:.3f} Z-1.000 I{cx - x0:.3f} J{cy - y0:.3f} K0.000 F300.000")
+    lines += ["G0 Z15.000", "(finish operation: Profile)", "(begin operation: Drilling)", "G0 Z15.000", "G90", "G98",
+              "G81 X10.000 Y10.000 Z-5.000 R3.000 F60.000", "G81 X20.000 Y10.000 Z-5.000 R3.000 F60.000", "G80",
+              "(finish operation: Drilling)", "(begin postamble)", "M05", "G17 G54 G90 G80 G40", "M2"]
+    return "\n".join(lines) + "\n"
+
+
+def test_freecad_style_program_reads_and_matches_rs274_without_its_k_words(tmp_path):
+    program = _freecad_style_program()
+    part, messages = read(tmp_path, program, "freecad.ngc")
+    assert len(messages) == 2
+    assert messages[0].startswith(f"{tmp_path / 'freecad.ngc'}: K word ignored on 5 G17 arcs (first at line 19")
+    assert "2 canned drilling cycles skipped" in messages[1]
+    np.testing.assert_array_equal(part.drill_points_mm, [[10, 10, -5], [20, 10, -5]])
+    (contour,) = part.contours
+    # every arc ends exactly on its programmed (rounded) end point, and the next starts there
+    ends = [line.split()[1:3] for line in program.splitlines() if line.startswith("G3 ")]
+    for segment, (x, y) in zip(contour.segments, ends):
+        np.testing.assert_allclose(segment.end, [float(x[1:]), float(y[1:])], rtol=0, atol=1e-12)
+    assert contour.closed
+    import shutil
+    import sys
+
+    if shutil.which("rs274") is None:
+        pytest.skip("rs274 not installed")
+    here = str(__import__("pathlib").Path(__file__).resolve().parent)
+    sys.path.insert(0, here)
+    try:
+        from test_gcode_rs274 import run_rs274
+    finally:
+        sys.path.remove(here)
+    # LinuxCNC refuses K on G17 arcs: the same program without them, through rs274
+    stripped = tmp_path / "freecad_no_k.ngc"
+    stripped.write_text(program.replace(" K0.000", ""))
+    moves, scale = run_rs274(stripped, tmp_path)
+    assert len(moves) == len(contour.segments)
+    assert abs(part.length - scale * sum(mv.length() for mv in moves)) <= scale * sum(mv.length_bound() for mv in moves)
