@@ -1,4 +1,4 @@
-"""Readers: a path in, a Part out. DXF through ezdxf, G-code (RS274NGC) by our own parser."""
+"""Readers: a path in, a Part out. DXF through ezdxf, G-code (RS274NGC) by our own parser or LinuxCNC's interpreter."""
 
 from __future__ import annotations
 
