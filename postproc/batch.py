@@ -247,11 +247,6 @@ def _process(index: int, path: str, stem: str, machine, outdir: str, options: di
         part = read(path, fit_tolerance_mm=options.get("fit_tolerance_mm"), **options.get("reader", {}))
         result.timings["read_s"] = round(time.perf_counter() - clock, 6)
         stage = "plan"
-        from ._extent import cannot_fit
-
-        too_large = cannot_fit(part, machine)
-        if too_large:  # said before minutes of planning and millions of travel violations
-            raise LimitError(f"{path}: {too_large}")
         clock = time.perf_counter()
         feed = options.get("feed_mm_s")
         feed = machine.default_feed_mm_s if feed in (None, "auto") else feed
@@ -260,6 +255,12 @@ def _process(index: int, path: str, stem: str, machine, outdir: str, options: di
         for c in counts:
             done.append(done[-1] + c)
         total = done[-1]
+        from ._extent import cannot_fit
+        from .pipeline import DEFAULT_MAX_INTERVALS
+
+        too_large = cannot_fit(part, machine) if total <= (options.get("max_intervals") or DEFAULT_MAX_INTERVALS) else None
+        if too_large:  # said before minutes of planning and millions of travel violations
+            raise LimitError(f"{path}: {too_large}")
         _send(Event("started", index, 0, total))
 
         def progress(contours_done: int, contours_total: int) -> None:
