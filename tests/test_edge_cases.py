@@ -215,7 +215,7 @@ def test_plan_refuses_a_part_needing_more_than_max_intervals_without_allocating(
         tracemalloc.stop()
     assert type(info.value) is LimitError
     assert str(info.value) == ("long.ngc: sampling at 10 mm/s and 5 ms needs 20000000 intervals, more than the "
-                               "limit of 10000000; raise the feed or the interval limit")
+                               "limit of 10000000; raise the feed (--feed) or the limit (--max-intervals)")
     assert peak < 10_000_000  # the samples alone would be 160 MB
 
 
@@ -233,7 +233,7 @@ def test_cli_refuses_a_part_needing_too_many_intervals(tmp_path):
     result = _cli(part, "--machine", "cartesian", "-o", outdir)
     assert result.returncode == 1
     assert result.stderr == (f"{part}: sampling at 10 mm/s and 5 ms needs 19999980 intervals, more than the limit "
-                             "of 10000000; raise the feed or the interval limit\n")
+                             "of 10000000; raise the feed (--feed) or the limit (--max-intervals)\n")
     assert _outputs(outdir) == []
 
 
