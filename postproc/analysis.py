@@ -140,6 +140,27 @@ def comparison(plan, compare: bool = True, redundant_max_intervals: int = REDUND
     return Comparison(plan, tuple(names), tuple(notes), max_alpha)
 
 
+#: Samples named per axis and kind in the summary.
+_FIRST_SAMPLES = 5
+
+
+def violation_summary(violations) -> list[dict]:
+    """Per axis and kind (in order of first occurrence): count, the worst value (largest
+    magnitude) with its limit and unit, and the first samples (contour, sample, value)."""
+    groups: dict = {}
+    for v in violations:
+        row = groups.get((v.axis, v.kind))
+        if row is None:
+            row = groups[(v.axis, v.kind)] = {"axis": v.axis, "kind": v.kind, "count": 0, "worst": v.value,
+                                              "limit": v.limit, "unit": v.unit, "first": []}
+        row["count"] += 1
+        if abs(v.value) > abs(row["worst"]):
+            row["worst"], row["limit"] = v.value, v.limit
+        if len(row["first"]) < _FIRST_SAMPLES:
+            row["first"].append({"contour": v.contour, "sample": v.sample, "value": v.value})
+    return list(groups.values())
+
+
 def part_summary(plan, report: dict | None = None) -> dict:
     """The numbers of one plan for a terminal table or a script (plain JSON types).
 
@@ -164,7 +185,11 @@ def part_summary(plan, report: dict | None = None) -> dict:
         "chord_error_mean_mm": float(errors.mean()) if errors.size else 0.0,
         "intervals_over_tolerance": int(np.count_nonzero(errors > plan.tolerance_mm)),
         "allowable_feed_mm_s": [float(min(feeds)), float(max(feeds))] if feeds else None,
+        "drill_points": len(getattr(plan.part, "drill_points_mm", ())),
         "violations": len(plan.violations),
+        "violation_summary": [
+            {k: row[k] for k in ("axis", "kind", "count", "worst", "limit", "unit")} for row in violation_summary(plan.violations)
+        ],
         "cycle_time_s": plan.cycle_time_s,
         "cycle_time_at_max_feed_s": allowable_cycle_time_s(report) or None,
         "schedule_feed_mm_s": (

@@ -212,7 +212,7 @@ def _process(index: int, path: str, stem: str, machine, outdir: str, options: di
     start = clock
     stage = "read"
     try:
-        part = read(path, fit_tolerance_mm=options.get("fit_tolerance_mm"))
+        part = read(path, fit_tolerance_mm=options.get("fit_tolerance_mm"), **options.get("reader", {}))
         result.timings["read_s"] = round(time.perf_counter() - clock, 6)
         stage = "plan"
         clock = time.perf_counter()
@@ -223,6 +223,12 @@ def _process(index: int, path: str, stem: str, machine, outdir: str, options: di
         for c in counts:
             done.append(done[-1] + c)
         total = done[-1]
+        from ._extent import cannot_fit
+        from .pipeline import DEFAULT_MAX_INTERVALS
+
+        too_large = cannot_fit(part, machine) if total <= (options.get("max_intervals") or DEFAULT_MAX_INTERVALS) else None
+        if too_large:  # said before minutes of planning and millions of travel violations
+            raise LimitError(f"{path}: {too_large}")
         _send(Event("started", index, 0, total))
 
         def progress(contours_done: int, contours_total: int) -> None:
@@ -236,6 +242,7 @@ def _process(index: int, path: str, stem: str, machine, outdir: str, options: di
             progress=progress,
             feedrates=options.get("feedrates", True),
             max_feed_mm_s=options.get("max_feed_mm_s"),
+            **({"max_intervals": options["max_intervals"]} if options.get("max_intervals") else {}),
         )
         result.intervals = planned.intervals
         if options.get("strict") and planned.violations:
@@ -291,6 +298,9 @@ def run_batch(
     tolerance_mm: float | None = None,
     fit_tolerance_mm: float | None = None,
     strict: bool = False,
+    gcode_interpreter: str = "auto",
+    recover: bool = False,
+    max_intervals: int | None = None,
     formats: Sequence[str] = ("ngc", "csv", "json"),
     jobs: int | None = None,
     fail_fast: bool = False,
@@ -309,6 +319,9 @@ def run_batch(
     on_event : progress callback, called in this process (see :class:`Event`)
     debug : let exceptions propagate (in-process only, for tracebacks)
     batch_file : name of the batch record in ``outdir``, None for none
+    gcode_interpreter, recover : reader options (``postproc.read``: G-code front end, DXF
+        recovery of guessed values)
+    max_intervals : the planner's interval limit (``postproc.plan``), None for its default
     """
     from .writers import FORMATS, atomic_open
 
@@ -328,6 +341,8 @@ def run_batch(
         "fit_tolerance_mm": fit_tolerance_mm,
         "strict": strict,
         "formats": tuple(formats),
+        "reader": {"gcode_interpreter": gcode_interpreter, "recover": recover},
+        "max_intervals": max_intervals,
     }
     results = [FileResult(input=p, stem=s) for p, s in zip(paths, stems)]
     workers = min(jobs or os.cpu_count() or 1, max(1, len(paths)))

@@ -131,6 +131,11 @@ def summary_table(result):
     feeds = s.get("allowable_feed_mm_s")
     table.add_row("allowable feed", f"{feeds[0]:.4g} – {feeds[1]:.4g} mm/s" if feeds else "— (not computed)")
     table.add_row("violations", Text(f"{s['violations']} axis-limit", style="red" if s["violations"] else "green"))
+    for row in s.get("violation_summary", []):  # one line per axis and kind, not one per sample
+        table.add_row("", Text(f"{row['axis']} {row['kind']}: {row['count']}, worst {row['worst']:.6g} {row['unit']} "
+                               f"(limit {row['limit']:.6g} {row['unit']})", style="red"))
+    if s.get("drill_points"):
+        table.add_row("drill points", f"{s['drill_points']} (drilling cycles skipped; listed in the JSON report)")
     table.add_row("outputs", ", ".join(result.outputs))
     return table
 
@@ -228,6 +233,12 @@ def run(
     report: str = typer.Option(
         "json", "--report", "-r", help="Reports to write besides the program and blocks: json, html or json,html."
     ),
+    gcode_interpreter: str = typer.Option(
+        "auto", "--gcode-interpreter",
+        help="G-code front end: auto (the built-in reader, and LinuxCNC's interpreter for what it refuses, when installed), builtin or linuxcnc.",
+    ),
+    recover: bool = typer.Option(False, "--recover", help="DXF: read values that would have to be guessed (e.g. 1.2.3) as ezdxf's recover mode does, each named in a warning."),
+    max_intervals: Optional[int] = typer.Option(None, "--max-intervals", min=1, help="Refuse a part that needs more sampling intervals than this (default 10000000)."),
     strict: bool = typer.Option(False, "--strict", help="Axis-limit violations are an error: no outputs for that part."),
     jobs: Optional[int] = typer.Option(None, "--jobs", "-j", min=1, help="Worker processes (default: CPU count; 1 = in-process)."),
     fail_fast: bool = typer.Option(False, "--fail-fast", help="Start no further file after the first failure."),
@@ -256,12 +267,15 @@ def run(
             _check_positive(option, value)
         _check_positive("--max-feed", max_feed)
         formats = _report_formats(report)
+        if gcode_interpreter not in ("auto", "builtin", "linuxcnc"):
+            raise _BadOption(f"postproc: --gcode-interpreter must be auto, builtin or linuxcnc; got {gcode_interpreter!r}")
         machine_def = load_machine(machine)
         show_progress = not quiet and sys.stdout.isatty() and sys.stderr.isatty()
         with _Progress(len(parts), show_progress) as progress:
             result = run_batch(
                 parts, machine_def, outdir, feed_mm_s=feed_value, tolerance_mm=tolerance, fit_tolerance_mm=fit_tolerance,
-                feedrates=feedrates, max_feed_mm_s=max_feed,
+                feedrates=feedrates, max_feed_mm_s=max_feed, gcode_interpreter=gcode_interpreter, recover=recover,
+                max_intervals=max_intervals,
                 strict=strict, formats=formats, jobs=jobs, fail_fast=fail_fast, on_event=progress, debug=debug,
             )
     if json_summary:

@@ -131,7 +131,7 @@ def plan(
         at = f"at the feed cap {cap:g} mm/s" if auto else f"at {feed:g} mm/s"
         raise LimitError(
             f"{where}sampling {at} and {period * 1e3:g} ms needs {needed} intervals, "
-            f"more than the limit of {max_intervals}; raise the feed or the interval limit"
+            f"more than the limit of {max_intervals}; raise the feed (--feed) or the limit (--max-intervals)"
         )
     center = np.asarray(machine.table_center_mm, dtype=np.float64)
     contour_plans, violations = [], []

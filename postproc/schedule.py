@@ -374,8 +374,8 @@ def _samples(grid, x, times, period) -> np.ndarray:
 
 def _evaluate(contour, s, mode, center, phi_start):
     """Table points, increments, joints and exact chord errors of samples ``s``."""
-    from .kinematics import kinematics_for
     from .fixed_increments import fixed_increments_errors
+    from .kinematics import kinematics_for
 
     fixed = "cartesian" if mode in ("cartesian", "locked") else "polar"
     table_points, alpha, errors = fixed_increments_errors(contour, s, kinematics_for(fixed), center)

@@ -212,6 +212,7 @@ def export(objectslist, filename, argstring):
 
 def _export(objectslist, filename, argstring):
     import postproc
+
     from ..writers import atomic_open, output_stem
 
     args = parse_arguments(argstring)

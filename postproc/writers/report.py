@@ -6,9 +6,9 @@ from __future__ import annotations
 import numpy as np
 
 from .._version import __version__
-from ..analysis import quantization_bound_mm
+from ..analysis import quantization_bound_mm, violation_summary
 
-__all__ = ["SCHEMA", "report_dict", "segment_table"]
+__all__ = ["SCHEMA", "VIOLATIONS_LISTED", "report_dict", "segment_table"]
 
 SCHEMA = "postproc.report/1"
 
@@ -76,7 +76,10 @@ def report_dict(plan) -> dict:
             for cp in plan.contours
         ],
         "segments": segment_table(plan),
+        # holes of skipped drilling cycles (postproc plans contours, not holes): X Y and bottom Z
+        "drill_points_mm": np.asarray(getattr(plan.part, "drill_points_mm", np.empty((0, 3)))).tolist(),
         "violation_count": len(plan.violations),
+        "violation_summary": violation_summary(plan.violations),
         "violations": [
             {
                 "axis": v.axis,
@@ -87,6 +90,11 @@ def report_dict(plan) -> dict:
                 "limit": v.limit,
                 "unit": v.unit,
             }
-            for v in plan.violations
+            for v in plan.violations[:VIOLATIONS_LISTED]
         ],
     }
+
+
+#: The report lists the first this many violations one by one (``violation_summary`` has
+#: them all, per axis and kind).
+VIOLATIONS_LISTED = 100
