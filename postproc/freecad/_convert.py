@@ -122,6 +122,10 @@ class _PathProgram(_Program):
         self._feed = math.inf
         self._comments: tuple = ()
 
+    def _check_feed(self, words, what: str) -> None:
+        """No refusal: FreeCAD's F = 0, or no F at all (a tool controller whose feeds are
+        unset), is the machine's default feed (``feed_mm_s``)."""
+
     def add(self, make_segment, z_mm: float, ramp: bool) -> None:
         def make(start):
             segment = make_segment(start)

@@ -221,7 +221,6 @@ def test_comments_and_m_codes_kept_as_comments():
         (("G20", {}), "Op:2: G20 inch units"),
         (("G41", {"D": 1.0}), "Op:2: D word (cutter compensation) is not supported"),
         (("G1", {"X": 1.0, "A": 3.0}), "Op:2: G1 with A words is not supported"),
-        (("G18", {}), "Op:2: G18 (XZ plane) is not supported"),
         (("G2", {"X": 1.0, "Y": 0.0, "I": 0.3, "J": 0.0}), "Op:2: G2 arc radius differs at end"),
         (("Q7", {}), "Op:2: unknown FreeCAD command 'Q7'"),
     ],
@@ -230,6 +229,12 @@ def test_refused_commands_name_the_operation_and_command(command, message):
     with pytest.raises(ReaderError) as error:
         convert([("G0", {"X": 0.0, "Y": 0.0, "Z": 0.0}), command])
     assert str(error.value).startswith("FreeCAD/" + message)
+
+
+def test_a_plane_word_is_refused_only_where_an_arc_is_cut_in_that_plane():
+    assert len(convert([("G18", {}), ("G0", {"X": 0.0, "Y": 0.0, "Z": 0.0}), ("G1", {"X": 1.0})]).part.contours) == 1
+    with pytest.raises(ReaderError, match=r"FreeCAD/Op:3: G2 arc in the XZ plane \(G18\) is not supported"):
+        convert([("G0", {"X": 0.0, "Y": 0.0, "Z": 0.0}), ("G18", {}), ("G2", {"X": 1.0, "Z": 0.0, "I": 0.5, "K": 0.0})])
 
 
 def test_bad_options():
