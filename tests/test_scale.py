@@ -126,6 +126,7 @@ def _program_reference(plan, title: str) -> str:
         f"(joint words rounded to {decimals} decimals: path error <= {gcode.quantization_bound_mm(plan):.3g} mm)",
         "G21 G90 G17 G94 G40 G49",
         f"G0 Z{_fmt_reference(safe_z, decimals)}",
+        "G4 P0",
     ]
     for cp in plan.contours:
         words = []
@@ -135,11 +136,13 @@ def _program_reference(plan, title: str) -> str:
         lines += [
             f"(contour {cp.index}: {cp.intervals} intervals, length {cp.contour.length:.6f} mm)",
             f"G0 {words[0]}",
+            "G4 P0",
+            "G61.1",
             f"G1 Z{_fmt_reference(cp.contour.z_mm, decimals)} F{_fmt_reference(plan.feed_mm_s * 60.0, 3)}",
-            "G93",
+            f"G93 G64 P{plan.tolerance_mm / 2:.{max(decimals, 9)}f} Q0",
         ]
         lines += [f"G1 {w} F{_fmt_reference(60.0 / period, 3)}" for w in words[1:]]
-        lines += ["G94", f"G0 Z{_fmt_reference(safe_z, decimals)}"]
+        lines += ["G4 P0", "G94", f"G0 Z{_fmt_reference(safe_z, decimals)}", "G4 P0"]
     return "\n".join(lines + ["M2"]) + "\n"
 
 

@@ -17,12 +17,16 @@ import numpy as np
 from .. import __version__
 from ..pipeline import blocks
 
-__all__ = ["WRITE_CHUNK", "program_chunks", "program_lines", "quantization_bound_mm"]
+__all__ = ["BLEND_FRACTION", "DWELL", "WRITE_CHUNK", "program_chunks", "program_lines", "quantization_bound_mm"]
 
 #: Rows (blocks of the program, lines of the CSV) formatted at once: bounds the writers'
 #: memory (≈ 15 MB per chunk of CSV: values, text); the text does not depend on it, and
 #: the speed hardly does above ~10⁴ rows (the float conversions dominate).
 WRITE_CHUNK = 20_000
+#: LinuxCNC's blending tolerance (G64 P) as a fraction of the chord tolerance.
+BLEND_FRACTION = 0.5
+#: A zero dwell: LinuxCNC stops there (exact stop), around plunges and retracts.
+DWELL = "G4 P0\n"
 
 
 def _fmt(value: float, decimals: int) -> str:
@@ -114,17 +118,23 @@ def program_chunks(plan, title: str = "part"):
             "G21 G90 G17 G94 G40 G49",
             f"G0 Z{_fmt(safe_z, decimals)}",
         ]
-    ) + "\n"
+    ) + "\n" + DWELL
+    # LinuxCNC modes (docs/linuxcnc.md): the blocks blend within half the chord tolerance
+    # (G64 P; the blend leaves the path at a block's end, where the plan's error is ~0; Q0: no
+    # merging of near-collinear blocks); the plunge is an exact stop (G61.1: the blocks queue
+    # behind it, so the planner sees them all from the first); a dwell (G4 P0: the controller
+    # stops there) ends every rapid, cut and retract. No XY motion is blended into Z motion.
+    blend = f"G93 G64 P{_fmt(BLEND_FRACTION * plan.tolerance_mm, max(decimals, 9))} Q0\n"
     for cp in plan.contours:
         yield (
             f"(contour {cp.index}: {cp.intervals} intervals, length {cp.contour.length:.6f} mm)\n"
             + format_rows(rapid, _display_columns(plan, cp.joints[:1]), strip)
-            + f"G1 Z{_fmt(cp.contour.z_mm, decimals)} F{_fmt(plunge_f, 3)}\nG93\n"
+            + f"{DWELL}G61.1\nG1 Z{_fmt(cp.contour.z_mm, decimals)} F{_fmt(plunge_f, 3)}\n{blend}"
         )
         for lo, hi in blocks(cp.intervals, WRITE_CHUNK):  # the blocks end at samples 1..N
             if hi > lo:
                 yield format_rows(block, _display_columns(plan, cp.joints[1 + lo : 1 + hi]), strip)
-        yield f"G94\nG0 Z{_fmt(safe_z, decimals)}\n"
+        yield f"{DWELL}G94\nG0 Z{_fmt(safe_z, decimals)}\n{DWELL}"
     yield "M2\n"
 
 
