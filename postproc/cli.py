@@ -87,6 +87,15 @@ def _report_formats(text: str) -> tuple[str, ...]:
     return ("ngc", "csv") + tuple(f for f in REPORT_FORMATS if f in chosen)
 
 
+def _stream_formats(text: Optional[str]) -> tuple[str, ...]:
+    """--stream: a controller input beside the program (not a report): only ``hal``."""
+    if text is None:
+        return ()
+    if text.strip().lower() != "hal":
+        raise _BadOption(f"postproc: --stream must be hal; got {text!r}")
+    return ("hal",)
+
+
 # ----------------------------------------------------------------------------- terminal
 
 
@@ -215,6 +224,9 @@ def run(
     report: str = typer.Option(
         "json", "--report", "-r", help="Reports to write besides the program and blocks: json, html or json,html."
     ),
+    stream: Optional[str] = typer.Option(
+        None, "--stream", help="Also write the joints per servo cycle for LinuxCNC's halstreamer: hal (PART.stream.txt, PART.stream.hal)."
+    ),
     strict: bool = typer.Option(False, "--strict", help="Axis-limit violations are an error: no outputs for that part."),
     jobs: Optional[int] = typer.Option(None, "--jobs", "-j", min=1, help="Worker processes (default: CPU count; 1 = in-process)."),
     fail_fast: bool = typer.Option(False, "--fail-fast", help="Start no further file after the first failure."),
@@ -238,7 +250,7 @@ def run(
         feed_value = _parse_feed(feed)
         for option, value in (("--feed", None if feed_value == "auto" else feed_value), ("--tolerance", tolerance), ("--fit-tolerance", fit_tolerance)):
             _check_positive(option, value)
-        formats = _report_formats(report)
+        formats = _report_formats(report) + _stream_formats(stream)
         machine_def = load_machine(machine)
         show_progress = not quiet and sys.stdout.isatty() and sys.stderr.isatty()
         with _Progress(len(parts), show_progress) as progress:

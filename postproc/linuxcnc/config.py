@@ -9,7 +9,7 @@ axis's limits and a ±25 mm travel (``Z_TRAVEL_MM``), which the report states.
 
 from __future__ import annotations
 
-__all__ = ["Z_TRAVEL_MM", "coordinates", "core_hal", "ini_text", "limits_sections", "sampler_hal", "servo_period_s"]
+__all__ = ["Z_TRAVEL_MM", "coordinates", "core_hal", "ini_text", "limits_sections", "SAMPLE_SCALE", "sampler_hal", "servo_period_s"]
 
 #: Travel given to the Z axis (not part of the machine file), mm.
 Z_TRAVEL_MM = (-25.0, 25.0)
@@ -134,13 +134,27 @@ def ini_text(machine, display: str = "./postproc-ui.py", halfiles=("postproc-cor
     return "\n".join(head) + limits_sections(machine)
 
 
-def sampler_hal(letters: str, depth: int = 100000) -> str:
-    """HAL file: a ``sampler`` on the servo thread recording every joint's position command,
-    ``motion.program-line`` and ``motion.current-vel`` (read with ``halsampler -c 0 -t``)."""
+#: The sampled joints are scaled by this before ``halsampler`` prints them with 6 decimals,
+#: so they are read to 1e-9 mm (1e-9 deg), not 1e-6.
+SAMPLE_SCALE = 1000.0
+
+
+def sampler_hal(letters: str, depth: int = 100000, sources: list[str] | None = None, extra: bool = True,
+                thread: str = "servo-thread") -> str:
+    """HAL file: a ``sampler`` on the servo thread recording every joint's position command
+    (``sources``, default ``joint.N.pos-cmd``), each scaled by ``SAMPLE_SCALE``, and with
+    ``extra`` ``motion.program-line`` and ``motion.current-vel`` (read: ``halsampler -c 0 -t``)."""
     n = len(letters)
-    lines = [f"loadrt sampler depth={depth} cfg={'f' * n}sf", "addf sampler.0 servo-thread"]
+    sources = sources or [f"joint.{j}.pos-cmd" for j in range(n)]
+    names = ",".join(f"postproc-scale{j}" for j in range(n))
+    cfg = "f" * n + ("sf" if extra else "")
+    lines = [f"loadrt scale names={names}", f"loadrt sampler depth={depth} cfg={cfg}"]
     for j in range(n):
-        lines.append(f"net postproc-j{j} joint.{j}.pos-cmd => sampler.0.pin.{j}")
-    lines += [f"net postproc-line motion.program-line => sampler.0.pin.{n}",
-              f"net postproc-vel motion.current-vel => sampler.0.pin.{n + 1}"]
+        lines += [f"addf postproc-scale{j} {thread}", f"setp postproc-scale{j}.gain {SAMPLE_SCALE:g}",
+                  f"net postproc-j{j} {sources[j]} => postproc-scale{j}.in",
+                  f"net postproc-j{j}-scaled postproc-scale{j}.out => sampler.0.pin.{j}"]
+    lines.append(f"addf sampler.0 {thread}")
+    if extra:
+        lines += [f"net postproc-line motion.program-line => sampler.0.pin.{n}",
+                  f"net postproc-vel motion.current-vel => sampler.0.pin.{n + 1}"]
     return "\n".join(lines) + "\n"

@@ -156,7 +156,7 @@ def _read_samples(path: Path, letters: str, servo_period_s: float) -> Samples:
     if gaps.size:
         raise LinuxCNCError(f"{path}: the sampler lost servo cycles after sample {tags[gaps[0]]} (FIFO overrun)")
     n = len(letters)
-    return Samples(rows[:, 1 : 1 + n].copy(), rows[:, 1 + n].astype(np.int64), rows[:, 2 + n].copy(),
+    return Samples(rows[:, 1 : 1 + n] / config.SAMPLE_SCALE, rows[:, 1 + n].astype(np.int64), rows[:, 2 + n].copy(),
                    servo_period_s, letters)
 
 

@@ -29,7 +29,9 @@ __all__ = [
 ]
 
 #: Output kinds and their file-name suffixes.
-FORMATS = {"ngc": ".ngc", "csv": ".blocks.csv", "json": ".report.json", "html": ".report.html"}
+FORMATS = {"ngc": ".ngc", "csv": ".blocks.csv", "json": ".report.json", "html": ".report.html", "hal": ".stream.txt"}
+#: The HAL file written beside a HAL stream (``hal``).
+HAL_FILE_SUFFIX = ".stream.hal"
 
 
 def output_stem(source) -> str:
@@ -57,6 +59,14 @@ def write_outputs(plan, outdir, stem: str | None = None, formats=("ngc", "csv", 
                 csv.writer(handle, lineterminator="\n").writerow(block_header(plan))
                 for chunk in block_chunks(plan):
                     handle.write(chunk)
+            elif kind == "hal":  # the rows for halstreamer, and the HAL file beside them
+                from .hal import stream_hal, stream_text_chunks
+
+                for chunk in stream_text_chunks(plan):
+                    handle.write(chunk)
+                with atomic_open(outdir / f"{stem}{HAL_FILE_SUFFIX}") as hal_file:
+                    hal_file.write(stream_hal(plan, path.name))
+                written.append(outdir / f"{stem}{HAL_FILE_SUFFIX}")
             elif kind == "json":
                 json.dump(report_dict(plan), handle, indent=2, allow_nan=False)
                 handle.write("\n")
