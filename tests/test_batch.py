@@ -166,7 +166,7 @@ def test_progress_events(tmp_path, inputs, cartesian, jobs):
 
 
 def test_bad_arguments(tmp_path, cartesian):
-    with pytest.raises(ValueError, match="output format must be one of ngc, csv, json, html; got pdf"):
+    with pytest.raises(ValueError, match="output format must be one of ngc, csv, json, html, hal; got pdf"):
         run_batch([], cartesian, tmp_path, formats=("pdf",))
     with pytest.raises(ValueError, match="jobs must be >= 1, got 0"):
         run_batch([], cartesian, tmp_path, jobs=0)

@@ -140,16 +140,23 @@ SAMPLE_SCALE = 1000.0
 
 
 def sampler_hal(letters: str, depth: int = 100000, sources: list[str] | None = None, extra: bool = True,
-                thread: str = "servo-thread") -> str:
+                thread: str = "servo-thread", scaled: bool = True) -> str:
     """HAL file: a ``sampler`` on the servo thread recording every joint's position command
-    (``sources``, default ``joint.N.pos-cmd``), each scaled by ``SAMPLE_SCALE``, and with
-    ``extra`` ``motion.program-line`` and ``motion.current-vel`` (read: ``halsampler -c 0 -t``)."""
+    (``sources``, default ``joint.N.pos-cmd``), each scaled by ``SAMPLE_SCALE`` (unless not
+    ``scaled``: a user's configuration may have loaded the ``scale`` component already), and
+    with ``extra`` ``motion.program-line`` and ``motion.current-vel`` (``halsampler -c 0 -t``)."""
     n = len(letters)
     sources = sources or [f"joint.{j}.pos-cmd" for j in range(n)]
     names = ",".join(f"postproc-scale{j}" for j in range(n))
     cfg = "f" * n + ("sf" if extra else "")
-    lines = [f"loadrt scale names={names}", f"loadrt sampler depth={depth} cfg={cfg}"]
-    for j in range(n):
+    lines = [f"loadrt sampler depth={depth} cfg={cfg}"]
+    if not scaled:
+        lines += [f"net postproc-j{j} {sources[j]} => sampler.0.pin.{j}" for j in range(n)]
+        n_scaled = 0
+    else:
+        lines.insert(0, f"loadrt scale names={names}")
+        n_scaled = n
+    for j in range(n_scaled):
         lines += [f"addf postproc-scale{j} {thread}", f"setp postproc-scale{j}.gain {SAMPLE_SCALE:g}",
                   f"net postproc-j{j} {sources[j]} => postproc-scale{j}.in",
                   f"net postproc-j{j}-scaled postproc-scale{j}.out => sampler.0.pin.{j}"]

@@ -203,19 +203,26 @@ def measure(plan, program: str, samples) -> dict:
     rounding = quantization_bound_mm(plan)
     servo = samples.servo_period_s
     contours, all_durations, resolution = [], [], 0.0
-    for cp, numbers in zip(plan.contours, lines):
+    for index, (cp, numbers) in enumerate(zip(plan.contours, lines)):
         if len(numbers) != cp.intervals:
             raise LinuxCNCError(f"contour {cp.index}: {len(numbers)} blocks in the program, {cp.intervals} planned")
         planned_xy = cp.points_at(slice(None))
-        # the contour's samples: program lines from its plunge to its retract, at its depth
-        window = np.flatnonzero((line >= numbers[0] - 3) & (line <= numbers[-1] + 3))
+        # the contour's samples: the program lines after the previous contour's blocks and
+        # before the next one's (its rapid, plunge, blocks, retract)
+        after = lines[index - 1][-1] if index > 0 else 0
+        before = lines[index + 1][0] if index + 1 < len(lines) else np.iinfo(np.int64).max
+        window = np.flatnonzero((line > after) & (line < before))
         if window.size == 0:
             raise LinuxCNCError(f"contour {cp.index}: lines {numbers[0]}..{numbers[-1]} never executed")
         lo, hi = int(window[0]), int(window[-1]) + 1
-        at_depth = lo + np.flatnonzero(np.abs(z[lo:hi] - cp.contour.z_mm) <= Z_EPS_MM)
-        if at_depth.size == 0:
-            raise LinuxCNCError(f"contour {cp.index}: the tool never reached its depth {cp.contour.z_mm} mm")
-        first = int(at_depth[0])
+        labelled = np.flatnonzero(np.isin(line[lo:hi], numbers))
+        if labelled.size == 0:
+            raise LinuxCNCError(f"contour {cp.index}: lines {numbers[0]}..{numbers[-1]} never executed")
+        # the cut starts after the plunge: the last sample above depth before its first block
+        above = lo + np.flatnonzero(z[lo : lo + labelled[0]] > cp.contour.z_mm + Z_EPS_MM)
+        first = int(above[-1]) + 1 if above.size else lo
+        if abs(z[first] - cp.contour.z_mm) > Z_EPS_MM:
+            raise LinuxCNCError(f"contour {cp.index}: the tool was not at its depth {cp.contour.z_mm} mm when it started")
         moves = first + np.flatnonzero(np.hypot(*np.diff(xy[first:hi], axis=0).T) > MOVE_EPS_MM)
         departure = int(moves[0]) if moves.size else first  # the last sample at rest
         times = block_times(xy, planned_xy, departure, hi) * servo

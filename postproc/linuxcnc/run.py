@@ -82,12 +82,14 @@ def _run_user() -> str | None:
 _SECTION = re.compile(r"^\s*\[([^\]]+)\]\s*$")
 
 
-def _adapt_user_ini(text: str, source_dir: Path) -> tuple[str, str]:
+def _adapt_user_ini(text: str, source_dir: Path, copies: dict | None = None) -> tuple[str, str]:
     """The user's ini with the harness's display and sampler: [DISPLAY] DISPLAY replaced,
     a HALFILE appended to [HAL], relative file names made absolute (the copy lives in the
-    run folder). Returns (ini text, axis letters in joint order)."""
+    run folder), the parameter file and tool table copied into the run folder (``copies``:
+    run-folder name → source). Returns (ini text, axis letters in joint order)."""
+    copies = {} if copies is None else copies
     out, section, letters, kins_coords, joints = [], None, None, None, None
-    path_keys = {"HALFILE", "POSTGUI_HALFILE", "PARAMETER_FILE", "TOOL_TABLE", "SUBROUTINE_PATH"}
+    path_keys = {"HALFILE", "POSTGUI_HALFILE", "SUBROUTINE_PATH"}
     for raw in text.splitlines():
         match = _SECTION.match(raw)
         if match:
@@ -100,9 +102,15 @@ def _adapt_user_ini(text: str, source_dir: Path) -> tuple[str, str]:
         key, value = key.strip(), value.strip()
         if section == "DISPLAY" and key == "DISPLAY":
             raw = "DISPLAY = ./postproc-ui.py"
+        elif eq and key in {"PARAMETER_FILE", "TOOL_TABLE"}:
+            # a copy in the run folder: the run must not rewrite the user's files
+            raw = f"{key} = postproc.var" if key == "PARAMETER_FILE" else f"{key} = postproc.tbl"
+            candidate = source_dir / value if not os.path.isabs(value) else Path(value)
+            if candidate.exists():
+                copies[raw.split(" = ")[1]] = candidate
         elif eq and key in path_keys and value and not os.path.isabs(value):
             candidate = source_dir / value
-            if candidate.exists() or key in {"PARAMETER_FILE"}:
+            if candidate.exists():
                 raw = f"{key} = {candidate}"
         elif section == "TRAJ" and key == "COORDINATES":
             letters = "".join(value.split())
@@ -131,7 +139,12 @@ def prepare(program: str, machine=None, ini: Path | None = None, folder: Path | 
     folder.mkdir(parents=True, exist_ok=True)
     if ini is not None:
         ini = Path(ini)
-        text, letters = _adapt_user_ini(ini.read_text(), ini.resolve().parent)
+        copies: dict = {}
+        text, letters = _adapt_user_ini(ini.read_text(), ini.resolve().parent, copies)
+        (folder / "postproc.var").write_text("")
+        (folder / "postproc.tbl").write_text("T1 P1 D0.1 ;postproc\n")
+        for name, source in copies.items():
+            shutil.copyfile(source, folder / name)
     else:
         letters = config.coordinates(machine)
         text = config.ini_text(machine, servo_cycles=servo_cycles)
@@ -139,7 +152,7 @@ def prepare(program: str, machine=None, ini: Path | None = None, folder: Path | 
         (folder / "postproc.var").write_text("")
         (folder / "postproc.tbl").write_text("T1 P1 D0.1 ;postproc\n")
     (folder / "postproc.ini").write_text(text)
-    (folder / "postproc-sampler.hal").write_text(config.sampler_hal(letters))
+    (folder / "postproc-sampler.hal").write_text(config.sampler_hal(letters, scaled=ini is None))
     script = resources.files("postproc.linuxcnc").joinpath("postproc-ui.py").read_text()
     (folder / "postproc-ui.py").write_text(script)
     (folder / "postproc-ui.py").chmod(0o755)
@@ -147,7 +160,7 @@ def prepare(program: str, machine=None, ini: Path | None = None, folder: Path | 
     return folder, letters
 
 
-def _read_samples(path: Path, letters: str, servo_period_s: float) -> Samples:
+def _read_samples(path: Path, letters: str, servo_period_s: float, scale: float = config.SAMPLE_SCALE) -> Samples:
     rows = np.loadtxt(path, ndmin=2) if path.stat().st_size else np.empty((0, len(letters) + 3))
     if len(rows) == 0:
         raise LinuxCNCError(f"{path}: the sampler recorded nothing")
@@ -156,7 +169,7 @@ def _read_samples(path: Path, letters: str, servo_period_s: float) -> Samples:
     if gaps.size:
         raise LinuxCNCError(f"{path}: the sampler lost servo cycles after sample {tags[gaps[0]]} (FIFO overrun)")
     n = len(letters)
-    return Samples(rows[:, 1 : 1 + n] / config.SAMPLE_SCALE, rows[:, 1 + n].astype(np.int64), rows[:, 2 + n].copy(),
+    return Samples(rows[:, 1 : 1 + n] / scale, rows[:, 1 + n].astype(np.int64), rows[:, 2 + n].copy(),
                    servo_period_s, letters)
 
 
@@ -210,7 +223,7 @@ def _run_program(program, machine, ini, folder, timeout_s, keep, servo_cycles) -
         result = json.loads(result_file.read_text())
         if not result.get("ok"):
             raise LinuxCNCError(f"{folder}: LinuxCNC stopped at {result.get('stage')}: {'; '.join(result.get('errors', []))}")
-        samples = _read_samples(folder / "samples.txt", letters, servo)
+        samples = _read_samples(folder / "samples.txt", letters, servo, config.SAMPLE_SCALE if ini is None else 1.0)
     except subprocess.TimeoutExpired:
         raise LinuxCNCError(f"{folder}: LinuxCNC did not finish within {timeout_s + 60:g} s") from None
     finally:

@@ -146,4 +146,5 @@ def test_a_users_ini_gets_the_harness_display_and_sampler():
     ini.read_string(text)
     assert ini["DISPLAY"]["DISPLAY"] == "./postproc-ui.py"
     assert "HALFILE = postproc-sampler.hal" in text
-    assert f"PARAMETER_FILE = {SAMPLE_INI.parent / 'sim_mm.var'}" in text
+    assert "PARAMETER_FILE = postproc.var" in text and "TOOL_TABLE = postproc.tbl" in text
+    assert "HALFILE = core_sim.hal" in text  # not beside the ini: LinuxCNC finds it in hallib
