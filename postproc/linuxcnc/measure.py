@@ -42,6 +42,8 @@ PLANNED_SUBSTEPS = 32
 EXCESS_ALLOWANCE = 0.01
 #: A point moved in XY when it moved more than this between servo samples, mm.
 MOVE_EPS_MM = 1e-9
+#: A sample at rest this near a contour's start is at its start (the words' rounding), mm.
+START_RADIUS_MM = 1e-3
 #: Z within this of a level counts as at that level, mm (the words have 6 decimals).
 Z_EPS_MM = 1e-6
 
@@ -150,7 +152,7 @@ def block_times(xy: np.ndarray, planned_xy: np.ndarray, departure: int, stop: in
             times[k:] = i
             break
         i += m
-        times[k] = i + t[m]
+        times[k] = max(i + t[m], times[k - 1])  # passing in order (a wide miss may project back)
     return times
 
 
@@ -218,13 +220,17 @@ def measure(plan, program: str, samples) -> dict:
         labelled = np.flatnonzero(np.isin(line[lo:hi], numbers))
         if labelled.size == 0:
             raise LinuxCNCError(f"contour {cp.index}: lines {numbers[0]}..{numbers[-1]} never executed")
-        # the cut starts after the plunge: the last sample above depth before its first block
-        above = lo + np.flatnonzero(z[lo : lo + labelled[0]] > cp.contour.z_mm + Z_EPS_MM)
-        first = int(above[-1]) + 1 if above.size else lo
-        if abs(z[first] - cp.contour.z_mm) > Z_EPS_MM:
-            raise LinuxCNCError(f"contour {cp.index}: the tool was not at its depth {cp.contour.z_mm} mm when it started")
-        moves = first + np.flatnonzero(np.hypot(*np.diff(xy[first:hi], axis=0).T) > MOVE_EPS_MM)
-        departure = int(moves[0]) if moves.size else first  # the last sample at rest
+        # the cut starts at the sample nearest the contour's start up to its first block's
+        # label (at rest there after an exact stop; passing by when the plunge is blended)
+        head = min(lo + labelled[0] + 1, hi - 1)
+        distance = np.hypot(*(xy[lo:head] - planned_xy[0]).T)
+        previous = xy[max(lo - 1, 0) : head - 1] if lo > 0 else np.vstack([xy[:1], xy[: head - 1]])
+        still = np.hypot(*(xy[lo:head] - previous).T) <= MOVE_EPS_MM  # not moved since the last sample
+        resting = np.flatnonzero(still & (distance <= START_RADIUS_MM))
+        if resting.size:  # the last sample at rest at the start before the first block moves
+            departure = lo + int(resting[-1])
+        else:  # blended in: the sample passing nearest the start
+            departure = head - 1 - int(np.argmin(distance[::-1]))
         times = block_times(xy, planned_xy, departure, hi) * servo
         durations = np.diff(times)
         all_durations.append(durations)

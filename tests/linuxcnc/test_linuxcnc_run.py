@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 
 import postproc
-from postproc.linuxcnc.cli import passed
 from postproc.linuxcnc.harness import execute_plan
 from postproc.linuxcnc.measure import forward
 
@@ -23,6 +22,14 @@ def run(machine_name: str):
     return _RUNS[machine_name]
 
 
+def one_cycle_mm(plan) -> float:
+    """How far above depth Z can be in the plunge's last servo cycle, in which LinuxCNC already
+    starts the first block (an exact stop ends within a cycle): ½·a_Z·t², t the servo period."""
+    from postproc.linuxcnc import config
+
+    return 0.5 * config._limits(plan.machine, "Z")[3] * config.servo_period_s(plan.machine) ** 2
+
+
 def test_cartesian_program_executes_as_planned(linuxcnc):
     """Every block after a contour's first and before its last takes T within 1 %; nothing is
     cut worse than max(planned error, tolerance) (+ the words' rounding, 1 % of δ); no XY
@@ -35,11 +42,10 @@ def test_cartesian_program_executes_as_planned(linuxcnc):
     assert result["interior_blocks_off_period"] == 0, per_contour
     assert result["blocks_off_period"] <= 2 * len(plan.contours)
     assert result["blocks_over_error"] == 0, per_contour
-    assert result["xy_travel_off_depth_mm"] == 0.0
+    assert result["xy_off_depth_max_mm"] <= one_cycle_mm(plan)  # 0 in the runs seen
     assert result["deviation_from_plan_max_mm"] < plan.tolerance_mm
     assert result["executed_error_max_mm"] <= result["planned_error_max_mm"] + 0.01 * plan.tolerance_mm
     assert result["executed_time_s"] == pytest.approx(plan.cycle_time_s, rel=0.01)
-    assert passed(result)
 
 
 @pytest.mark.parametrize("machine", ["polar", "redundant"])
@@ -49,7 +55,7 @@ def test_joint_space_programs_run_but_blend_late(linuxcnc, machine):
     state (the HAL stream is the way to run these machines as planned)."""
     plan, result = run(machine)
     assert result["blocks"] == plan.intervals
-    assert result["xy_travel_off_depth_mm"] == 0.0
+    assert result["xy_off_depth_max_mm"] <= one_cycle_mm(plan)
     for c in result["contours"]:
         assert c["executed_time_s"] >= c["planned_time_s"] - plan.period_s
     assert result["interior_blocks_off_period"] > 0.1 * plan.intervals

@@ -148,3 +148,20 @@ def test_a_users_ini_gets_the_harness_display_and_sampler():
     assert "HALFILE = postproc-sampler.hal" in text
     assert "PARAMETER_FILE = postproc.var" in text and "TOOL_TABLE = postproc.tbl" in text
     assert "HALFILE = core_sim.hal" in text  # not beside the ini: LinuxCNC finds it in hallib
+
+
+def test_linuxcnc_ini_command_prints_the_limits(capsys):
+    from postproc.cli import main
+
+    with pytest.raises(SystemExit) as done:
+        main(["linuxcnc-ini", "redundant"])
+    assert done.value.code in (0, None)
+    text = capsys.readouterr().out
+    ini = configparser.ConfigParser(strict=False, inline_comment_prefixes=("#",))
+    ini.read_string(text)
+    assert int(ini["EMCMOT"]["SERVO_PERIOD"]) == 125000  # T / 40 for T = 5 ms
+    assert ini["KINS"]["KINEMATICS"] == "trivkins coordinates=XYZC"
+    assert float(ini["JOINT_3"]["MAX_ACCELERATION"]) == pytest.approx(36000.0)
+    with pytest.raises(SystemExit) as done:
+        main(["linuxcnc-ini", "no-such-machine"])
+    assert done.value.code == 2
