@@ -27,7 +27,7 @@ from postproc.writers.gcode import program_chunks
 
 def variant(program: str, mode: str, tolerance_mm: float) -> str:
     if mode == "plain":
-        program = program.replace("G4 P0\n", "").replace("G61.1\n", "")
+        program = program.replace("G4 P0\n", "").replace(" G61.1", "")
         return re.sub(r"G93 G64 P[0-9.]+ Q0\n", "G93\n", program)
     fraction = {"P=δ": 1.0, "P=δ/2": 0.5}[mode]
     return re.sub(r"G64 P[0-9.]+ Q0", f"G64 P{fraction * tolerance_mm:.9f} Q0", program)

@@ -124,7 +124,7 @@ def _program_reference(plan, title: str) -> str:
         f"(feed {plan.feed_mm_s:g} mm/s, sampling period {period * 1e3:g} ms, "
         f"{plan.intervals} intervals, cutting time {plan.cycle_time_s:.3f} s)",
         f"(joint words rounded to {decimals} decimals: path error <= {gcode.quantization_bound_mm(plan):.3g} mm)",
-        "G21 G90 G17 G94 G40 G49",
+        "G21 G90 G17 G94 G40 G49 G61.1",
         f"G0 Z{_fmt_reference(safe_z, decimals)}",
         "G4 P0",
     ]
@@ -137,12 +137,11 @@ def _program_reference(plan, title: str) -> str:
             f"(contour {cp.index}: {cp.intervals} intervals, length {cp.contour.length:.6f} mm)",
             f"G0 {words[0]}",
             "G4 P0",
-            "G61.1",
             f"G1 Z{_fmt_reference(cp.contour.z_mm, decimals)} F{_fmt_reference(plan.feed_mm_s * 60.0, 3)}",
             f"G93 G64 P{plan.tolerance_mm / 2:.{max(decimals, 9)}f} Q0",
         ]
         lines += [f"G1 {w} F{_fmt_reference(60.0 / period, 3)}" for w in words[1:]]
-        lines += ["G4 P0", "G94", f"G0 Z{_fmt_reference(safe_z, decimals)}", "G4 P0"]
+        lines += ["G4 P0", "G94 G61.1", f"G0 Z{_fmt_reference(safe_z, decimals)}", "G4 P0"]
     return "\n".join(lines + ["M2"]) + "\n"
 
 

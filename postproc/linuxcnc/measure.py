@@ -16,7 +16,7 @@ From the servo-cycle samples (``run.Samples``) of a program written from ``plan`
 
 Distances to a curve are to a dense polyline on it (points ``contour.point(s)`` every
 ``POLYLINE_STEP_MM`` or finer), which overestimates them by at most its sagitta
-max|κ|·h²/8, reported as ``distance_resolution_mm`` (≈ 4e-10 mm on the bundled part).
+max|κ|·h²/8, reported as ``distance_resolution_mm`` (≈ 2.6e-8 mm on the bundled part).
 """
 
 from __future__ import annotations

@@ -29,7 +29,12 @@ _PLAY = """#!/bin/sh
 cd "$(dirname "$0")"
 halsampler -c 0 > samples.txt &
 sampler=$!
-halstreamer -c 0 stream.txt
+halstreamer -c 0 stream.txt &
+streamer=$!
+# the streamer starts disabled: fill its FIFO first, so a slow host cannot run it dry
+while kill -0 $streamer 2>/dev/null && [ "$(halcmd -s getp streamer.0.curr-depth)" -lt 8000 ]; do sleep 0.01; done
+halcmd setp streamer.0.enable TRUE
+wait $streamer
 while [ "$(halcmd -s getp streamer.0.curr-depth)" != "0" ]; do sleep 0.02; done
 sleep 0.1
 kill -TERM $sampler

@@ -115,26 +115,27 @@ def program_chunks(plan, title: str = "part"):
             f"(feed {plan.feed_mm_s:g} mm/s, sampling period {period * 1e3:g} ms, "
             f"{plan.intervals} intervals, cutting time {plan.cycle_time_s:.3f} s)",
             f"(joint words rounded to {decimals} decimals: path error <= {quantization_bound_mm(plan):.3g} mm)",
-            "G21 G90 G17 G94 G40 G49",
+            "G21 G90 G17 G94 G40 G49 G61.1",
             f"G0 Z{_fmt(safe_z, decimals)}",
         ]
     ) + "\n" + DWELL
     # LinuxCNC modes (docs/linuxcnc.md): the blocks blend within half the chord tolerance
     # (G64 P; the blend leaves the path at a block's end, where the plan's error is ~0; Q0: no
-    # merging of near-collinear blocks); the plunge is an exact stop (G61.1: the blocks queue
-    # behind it, so the planner sees them all from the first); a dwell (G4 P0: the controller
-    # stops there) ends every rapid, cut and retract. No XY motion is blended into Z motion.
+    # merging of near-collinear blocks); every other move is an exact stop (G61.1), and a
+    # dwell (G4 P0: the controller stops there) ends every rapid, cut and retract, but not the
+    # plunge (the blocks queue behind it, so the planner sees them all from the first). No XY
+    # motion is blended into Z motion.
     blend = f"G93 G64 P{_fmt(BLEND_FRACTION * plan.tolerance_mm, max(decimals, 9))} Q0\n"
     for cp in plan.contours:
         yield (
             f"(contour {cp.index}: {cp.intervals} intervals, length {cp.contour.length:.6f} mm)\n"
             + format_rows(rapid, _display_columns(plan, cp.joints[:1]), strip)
-            + f"{DWELL}G61.1\nG1 Z{_fmt(cp.contour.z_mm, decimals)} F{_fmt(plunge_f, 3)}\n{blend}"
+            + f"{DWELL}G1 Z{_fmt(cp.contour.z_mm, decimals)} F{_fmt(plunge_f, 3)}\n{blend}"
         )
         for lo, hi in blocks(cp.intervals, WRITE_CHUNK):  # the blocks end at samples 1..N
             if hi > lo:
                 yield format_rows(block, _display_columns(plan, cp.joints[1 + lo : 1 + hi]), strip)
-        yield f"{DWELL}G94\nG0 Z{_fmt(safe_z, decimals)}\n{DWELL}"
+        yield f"{DWELL}G94 G61.1\nG0 Z{_fmt(safe_z, decimals)}\n{DWELL}"
     yield "M2\n"
 
 

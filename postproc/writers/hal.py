@@ -148,8 +148,10 @@ def stream_hal(plan, stream_name: str, cycles: int | None = None) -> str:
         + " ".join(f"{a}{v:.6f}" for a, v in zip(axes, first)),
         "# Load after the servo thread exists (the motion controller must not drive the same",
         "# joints meanwhile), net the postproc-stream-* signals to the drives' position commands,",
-        f"# then play it: halstreamer -c 0 {stream_name}",
+        f"# then play it: halstreamer -c 0 {stream_name} &   and, once its FIFO is full",
+        "# (streamer.0.curr-depth 8192, about a second), halcmd setp streamer.0.enable TRUE",
         f"loadrt streamer depth=8192 cfg={'f' * len(axes)}s",
+        "setp streamer.0.enable FALSE",
         "addf streamer.0 servo-thread",
     ]
     lines += [f"net postproc-stream-{a} streamer.0.pin.{j}" for j, a in enumerate(axes)]

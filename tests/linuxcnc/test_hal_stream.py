@@ -91,6 +91,7 @@ def test_cli_writes_the_stream_and_its_hal_file(tmp_path):
     assert done.value.code == 0
     hal = (tmp_path / "watch_plate.stream.hal").read_text()
     assert "loadrt streamer depth=8192 cfg=fffs" in hal and "halstreamer -c 0 watch_plate.stream.txt" in hal
+    assert "setp streamer.0.enable FALSE" in hal
     assert (tmp_path / "watch_plate.stream.txt").read_text().count("\n") == len(stream_rows(planned("cartesian")))
     with pytest.raises(SystemExit) as done:
         main([str(SAMPLE), "-m", "cartesian", "-o", str(tmp_path), "--stream", "csv", "-q"])
