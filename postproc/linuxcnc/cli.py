@@ -56,7 +56,7 @@ def linuxcnc_run(
     tolerance: Optional[float] = typer.Option(None, "--tolerance", "-t", help="Chord tolerance in mm."),
     ini: Optional[Path] = typer.Option(None, "--ini", help="Your LinuxCNC ini (default: one made from the machine)."),
     program: Optional[Path] = typer.Option(None, "--program", help="Run this program (written by postproc from the same part, machine, feed) instead of writing one."),
-    servo_cycles: Optional[int] = typer.Option(None, "--servo-cycles", min=1, help="Servo cycles per sampling period in the generated ini (default 20)."),
+    servo_cycles: Optional[int] = typer.Option(None, "--servo-cycles", min=1, help="Servo cycles per sampling period in the generated ini (default 40)."),
     json_out: Optional[Path] = typer.Option(None, "--json", help="Write every measurement (per contour) to this JSON file."),
     keep: Optional[Path] = typer.Option(None, "--keep", help="Keep the LinuxCNC run folder here (ini, HAL files, samples)."),
 ) -> None:
@@ -90,8 +90,8 @@ def linuxcnc_run(
 @ini_app.command()
 def linuxcnc_ini(
     machine: str = typer.Argument(..., help="Machine YAML path or bundled name."),
-    full: bool = typer.Option(False, "--full", help="A whole simulated-machine ini instead of the limits fragment."),
-    servo_cycles: Optional[int] = typer.Option(None, "--servo-cycles", min=1, help="Servo cycles per sampling period (default 20)."),
+    full: bool = typer.Option(False, "--full", help="The harness's whole simulated-machine ini (its HAL files and display script: linuxcnc-run --keep DIR writes them)."),
+    servo_cycles: Optional[int] = typer.Option(None, "--servo-cycles", min=1, help="Servo cycles per sampling period (default 40)."),
 ) -> None:
     """Print the LinuxCNC ini sections ([KINS], [TRAJ], [AXIS_*], [JOINT_*], and the servo
     period in [EMCMOT]) that give the controller postproc's machine limits."""
