@@ -94,6 +94,15 @@ def _report_formats(text: str) -> tuple[str, ...]:
     return ("ngc", "csv") + tuple(f for f in REPORT_FORMATS if f in chosen)
 
 
+def _stream_formats(text: Optional[str]) -> tuple[str, ...]:
+    """--stream: a controller input beside the program (not a report): only ``hal``."""
+    if text is None:
+        return ()
+    if text.strip().lower() != "hal":
+        raise _BadOption(f"postproc: --stream must be hal; got {text!r}")
+    return ("hal",)
+
+
 # ----------------------------------------------------------------------------- terminal
 
 
@@ -239,6 +248,9 @@ def run(
     ),
     recover: bool = typer.Option(False, "--recover", help="DXF: read values that would have to be guessed (e.g. 1.2.3) as ezdxf's recover mode does, each named in a warning."),
     max_intervals: Optional[int] = typer.Option(None, "--max-intervals", min=1, help="Refuse a part that needs more sampling intervals than this (default 10000000)."),
+    stream: Optional[str] = typer.Option(
+        None, "--stream", help="Also write the joints per servo cycle for LinuxCNC's halstreamer: hal (PART.stream.txt, PART.stream.hal)."
+    ),
     strict: bool = typer.Option(False, "--strict", help="Axis-limit violations are an error: no outputs for that part."),
     jobs: Optional[int] = typer.Option(None, "--jobs", "-j", min=1, help="Worker processes (default: CPU count; 1 = in-process)."),
     fail_fast: bool = typer.Option(False, "--fail-fast", help="Start no further file after the first failure."),
@@ -266,7 +278,7 @@ def run(
         for option, value in (("--feed", None if feed_value == "auto" else feed_value), ("--tolerance", tolerance), ("--fit-tolerance", fit_tolerance)):
             _check_positive(option, value)
         _check_positive("--max-feed", max_feed)
-        formats = _report_formats(report)
+        formats = _report_formats(report) + _stream_formats(stream)
         if gcode_interpreter not in ("auto", "builtin", "linuxcnc"):
             raise _BadOption(f"postproc: --gcode-interpreter must be auto, builtin or linuxcnc; got {gcode_interpreter!r}")
         machine_def = load_machine(machine)
@@ -304,7 +316,11 @@ def _print_summary(result) -> None:
 #: Subcommands besides the main job (``postproc PART ...``): name → "module:attribute" of a
 #: typer app, imported only when its name is the first argument (so ``postproc part.dxf``
 #: and ``--help`` import none of them).
-SUBCOMMANDS: dict[str, str] = {"freecad": "postproc.freecad.cli:app"}
+SUBCOMMANDS: dict[str, str] = {
+    "freecad": "postproc.freecad.cli:app",
+    "linuxcnc-run": "postproc.linuxcnc.cli:run_app",
+    "linuxcnc-ini": "postproc.linuxcnc.cli:ini_app",
+}
 
 
 def main(argv: list[str] | None = None) -> None:
