@@ -52,7 +52,7 @@ def passed(result: dict) -> bool:
 def linuxcnc_run(
     part: Path = typer.Argument(..., help="Part file (.dxf or G-code)."),
     machine: str = typer.Option(..., "--machine", "-m", help="Machine YAML path or bundled name."),
-    feed: Optional[float] = typer.Option(None, "--feed", "-f", help="Feed in mm/s (default: the machine's)."),
+    feed: Optional[str] = typer.Option(None, "--feed", "-f", help="Feed in mm/s (default: the machine's), or 'auto' (the feed schedule)."),
     tolerance: Optional[float] = typer.Option(None, "--tolerance", "-t", help="Chord tolerance in mm."),
     ini: Optional[Path] = typer.Option(None, "--ini", help="Your LinuxCNC ini (default: one made from the machine)."),
     program: Optional[Path] = typer.Option(None, "--program", help="Run this program (written by postproc from the same part, machine, feed) instead of writing one."),
@@ -71,8 +71,13 @@ def linuxcnc_run(
     from .harness import execute_plan
 
     try:
-        if feed is not None and not (feed > 0 and math.isfinite(feed)):
-            raise PostprocError(f"postproc: --feed must be a finite number > 0, got {feed}")
+        if feed is not None and feed != "auto":
+            try:
+                feed = float(feed)
+            except ValueError:
+                raise PostprocError(f"postproc: --feed must be a number (mm/s) or 'auto', got {feed!r}") from None
+            if not (feed > 0 and math.isfinite(feed)):
+                raise PostprocError(f"postproc: --feed must be a finite number > 0, got {feed}")
         machine_def = postproc.load_machine(machine)
         plan = postproc.plan(postproc.read(part), machine_def, feed_mm_s=feed, tolerance_mm=tolerance, feedrates=False)
         text = program.read_text() if program is not None else None

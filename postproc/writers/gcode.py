@@ -119,4 +119,4 @@ def _feed_words(plan) -> str:
         return f"feed {plan.feed_mm_s:g} mm/s"
     feeds = plan.feeds_mm_s
     low, high = (float(feeds.min()), float(feeds.max())) if len(feeds) else (0.0, 0.0)
-    return f"feed schedule {low:.4g}-{high:.4g} mm/s (cap {plan.feed_cap_mm_s:g} mm/s)"
+    return f"feed schedule {low:.4g}-{high:.4g} mm/s, cap {plan.feed_cap_mm_s:g} mm/s"

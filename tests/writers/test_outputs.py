@@ -45,9 +45,10 @@ def small_part():
 
 
 @needs_rs274
+@pytest.mark.parametrize("feed", [None, "auto"])
 @pytest.mark.parametrize("machine", ["cartesian", "polar", "redundant"])
-def test_rs274_loads_program_and_reaches_planned_joints(tmp_path, small_part, machine):
-    plan = postproc.plan(small_part, machine)
+def test_rs274_loads_program_and_reaches_planned_joints(tmp_path, small_part, machine, feed):
+    plan = postproc.plan(small_part, machine, feed_mm_s=feed, feedrates=False)
     ngc = plan.write(tmp_path, formats=("ngc",))[0]
     moves = run_rs274(ngc)
     feeds = [values for kind, values in moves if kind == "STRAIGHT_FEED"]
