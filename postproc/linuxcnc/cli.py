@@ -9,10 +9,11 @@ from typing import Optional
 
 import typer
 
+from ..vocabulary import EXIT_FAILED, EXIT_INPUT, EXIT_OK
+
 run_app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None)
 ini_app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None)
 
-EXIT_OK, EXIT_FAILED, EXIT_INPUT = 0, 1, 2
 
 
 def _fail(error) -> None:

@@ -32,6 +32,7 @@ import numpy as np
 
 from ..errors import ReaderError
 from ..geometry import Line, Part
+from ..vocabulary import MAX_COORDINATE_MM
 from ._inputs import remember_input
 
 __all__ = ["available", "read_gcode_linuxcnc", "INTERPRETERS"]
@@ -133,6 +134,10 @@ def read_gcode_linuxcnc(path: str | os.PathLike, *, fit_tolerance_mm: float | No
             x, y, cx, cy, rotation, z = record[2:8]
             target = np.array([x, y, z], dtype=np.float64)
         start = program.position
+        far = np.abs(np.concatenate([target, record[4:6] if kind == "arc" else []]))
+        if not np.all(far <= MAX_COORDINATE_MM):
+            raise ReaderError(f"coordinate {float(far.max()):.10g} mm is out of range (|value| ≤ {MAX_COORDINATE_MM:g} mm)",
+                              text_path, line if line > 0 else None)
         ramp = abs(target[2] - start[2]) > ZERO_LENGTH_MM
         if kind == "feed":
             if float(np.hypot(*(target[:2] - start[:2]))) > ZERO_LENGTH_MM:

@@ -22,7 +22,7 @@ import math
 
 import numpy as np
 
-from ..pipeline import blocks
+from ..sampling import blocks
 
 __all__ = ["STREAM_CHUNK", "letters", "servo_cycles", "stream_hal", "stream_chunks", "stream_rows"]
 
