@@ -78,6 +78,11 @@ SEARCH_BELOW = 0.9
 SEARCH_TARGET = 0.99
 SEARCH_STEP = 1.3
 SEARCH_MIN_GAIN = 0.01
+#: The room is first estimated on at most this many intervals (evenly spread), and the search
+#: runs on contours of at most SEARCH_MAX_INTERVALS intervals (it holds the whole contour:
+#: ~1.7 kB per interval); longer contours keep the locked or polar schedule.
+SEARCH_ESTIMATE_INTERVALS = 20_000
+SEARCH_MAX_INTERVALS = 250_000
 #: Rounds of verification and repair.
 MAX_REPAIRS = 12
 #: A repaired bound is lowered by the measured ratio times this (chord: the square root of it).
@@ -555,13 +560,18 @@ def _searched(planner: "_Planner", base: ContourSchedule, machine) -> ContourSch
     redundant = kinematics_for("redundant")
     best = base
     s = base.s_mm
-    # first the search without the acceleration coupling (several times cheaper): where it
-    # leaves no room below δ, the coupled search cannot either
+    if len(s) - 1 > SEARCH_MAX_INTERVALS:
+        return base  # the coupled search holds the whole contour: its memory is bounded here
+    # first the search without the acceleration coupling (several times cheaper), on an even
+    # selection of the intervals: where it leaves no room below δ, the coupled search cannot
+    n = len(s) - 1
+    pick = np.unique(np.linspace(0, n - 1, min(n, SEARCH_ESTIMATE_INTERVALS)).astype(np.int64))
     free = resolve_redundancy(
-        ChordEvaluator(planner.contour, s, planner.center), max_alpha_rad=c_axis.max_velocity * period,
-        objective="min-error", tolerance_mm=planner.tolerance, max_xy_step_mm=xy_step,
+        ChordEvaluator(planner.contour, s[pick], planner.center, ends=s[pick + 1]),
+        max_alpha_rad=c_axis.max_velocity * period, objective="min-error", tolerance_mm=planner.tolerance,
+        max_xy_step_mm=xy_step,
     ).chord_error_mm
-    codes = _interval_codes(planner.grid, planner.step_code, s)
+    codes = _interval_codes(planner.grid, planner.step_code, s)[pick]
     room = (codes == CHORD) & (free < SEARCH_BELOW * planner.tolerance)
     gain = np.clip((SEARCH_TARGET * planner.tolerance / np.maximum(free, 1e-300)) ** 0.25, 1.0, SEARCH_STEP)
     if np.sum(np.where(room, 1.0 - 1.0 / gain, 0.0)) < SEARCH_MIN_GAIN * len(free):
@@ -614,23 +624,37 @@ def schedule_contour(contour, machine, center, tolerance_mm: float, cap_mm_s: fl
     center : (2,) table centre, part coordinates; tolerance_mm : chord tolerance δ;
     cap_mm_s : the feed cap; phi_start : the table angle at the contour's start (redundant).
 
-    The redundant machine plans both ways of moving its table, verifies the one whose first
-    profile is shorter and keeps it when it verifies no longer than the other's first profile;
-    otherwise it verifies the other too and keeps the faster verified one (the locked table when
-    neither verifies).
+    The redundant machine plans both ways of moving its table (the locked table and the polar
+    increments), verifies the one whose first profile is shorter and keeps it when it verifies
+    no longer than the other's first profile; otherwise it verifies the other too and keeps the
+    faster verified one (the locked table when neither verifies); from a verified locked table it
+    searches the increments with the feeds (``_searched``).
     """
     center = np.asarray(center, dtype=np.float64)
     if machine.kinematics != "redundant":
         return _Planner(contour, machine, machine.kinematics, center, tolerance_mm, cap_mm_s, phi_start).run()
-    planners = {m: _Planner(contour, machine, m, center, tolerance_mm, cap_mm_s, phi_start) for m in ("locked", "polar-increments")}
-    order = sorted(planners.values(), key=lambda p: len(p.s))
-    first = order[0].run()
-    if first.misses == 0 and len(first.s_mm) <= len(order[1].s):
-        chosen = first
-    else:
-        second = order[1].run()
-        verified = [c for c in (first, second) if c.misses == 0]
-        chosen = min(verified, key=lambda c: len(c.s_mm)) if verified else (first if first.mode == "locked" else second)
-    if chosen.misses == 0 and chosen.mode == "locked":
-        return _searched(planners["locked"], chosen, machine)
+    def planner(mode):
+        return _Planner(contour, machine, mode, center, tolerance_mm, cap_mm_s, phi_start)
+
+    # one way of moving at a time in memory: the other's first profile is kept as its count
+    polar_count = len(planner("polar-increments").s)
+    locked = planner("locked")
+    if len(locked.s) > polar_count:  # the polar increments' first profile is the shorter
+        del locked
+        polar = planner("polar-increments")
+        first = polar.run()
+        if first.misses == 0:
+            return first
+        del polar
+        locked = planner("locked")
+    chosen = locked.run()
+    if chosen.misses == 0 and len(chosen.s_mm) > polar_count:
+        del locked
+        other = planner("polar-increments").run()
+        if other.misses == 0 and len(other.s_mm) < len(chosen.s_mm):
+            return other
+        locked = planner("locked")
+        chosen = locked.run()
+    if chosen.misses == 0:
+        return _searched(locked, chosen, machine)
     return chosen
