@@ -19,7 +19,7 @@ lie on one segment, so corners are exact. Intervals on one line or arc need no p
 distance to them is closed-form. Where every point of the path cut has one nearest point on
 the desired piece, varying continuously (proved per interval from a bound on the path's
 distance from its chord), the desired→actual distance cannot exceed the actual→desired one,
-and only that one is computed (``postproc._kernels._interval_error`` has the argument).
+and only that one is computed (``postproc._kernels.hausdorff._interval_error`` has the argument).
 The per-interval loops are compiled (``postproc._kernels``, numba); this module prepares
 the pieces and the closed forms.
 
@@ -251,11 +251,11 @@ def _node_values(contour, segment: np.ndarray, a: np.ndarray, b: np.ndarray, cen
     table = contour.spline_table
     spline = table["is_spline"][segment[other]]
     if spline.any():  # B-splines: every piece in one compiled call
-        from . import _kernels
+        from ._kernels import splines
 
         pick = np.flatnonzero(spline)
         out = np.empty((pick.size, _CHEB_DEGREE + 1, 2))
-        _kernels.spline_points(
+        splines.spline_points(
             table["knots"], table["coefs"], table["knot_start"], table["coef_start"], table["count"], table["degree"],
             segment[other[pick]].astype(np.int64), np.ascontiguousarray(nodes[pick]), out,
         )
@@ -296,7 +296,7 @@ def _on_lines_and_arcs(contour, starts: np.ndarray, ends: np.ndarray, closed_rad
 def _closed_form_rows(contour, starts, ends, p, q, center) -> np.ndarray:
     """Rows (``postproc._kernels``: LOCAL_LINE, LOCAL_ARC or LOCAL_PAIR) of intervals on
     lines and arcs (``_on_lines_and_arcs``), table coordinates."""
-    from . import _kernels as k
+    from ._kernels import layout as k
 
     n = len(starts)
     segment, pair = _pair_joint(contour, starts, ends)
@@ -375,7 +375,7 @@ def _joint_kinks(contour, pieces, second: np.ndarray) -> np.ndarray:
 
 def _fill_piece(rows, o, contour, segment, a, b, center) -> None:
     """One closed-form piece descriptor per row at columns o … (``postproc._kernels``)."""
-    from . import _kernels as k
+    from ._kernels import layout as k
 
     radius = contour.line_arc_radii[segment]
     arc = radius < np.inf
@@ -396,10 +396,10 @@ def _truncated_degree(coeffs: np.ndarray) -> np.ndarray:
     """Per piece, the degree beyond which the Chebyshev tail is below rounding of the
     piece's size (Σ_{k>deg} |c_k| ≤ 2⁻⁴⁶ (|c_0| + |c_1|), ≈ 1e-14 of it, where the
     interpolated values' own rounding already is), (P,) int64 (``postproc._kernels``)."""
-    from . import _kernels
+    from ._kernels import series
 
     out = np.empty(len(coeffs), dtype=np.int64)
-    _kernels.truncated_degrees(np.ascontiguousarray(coeffs), out)
+    series.truncated_degrees(np.ascontiguousarray(coeffs), out)
     return out
 
 
@@ -421,7 +421,7 @@ class ChordEvaluator:
         False: on pieces like every other interval (the reference the tests compare the
         closed forms and the two-graph rows with)
     both_directions : compute both directed distances even where the actual→desired one
-        is proved to be the Hausdorff distance (``postproc._kernels._interval_error``)
+        is proved to be the Hausdorff distance (``postproc._kernels.hausdorff._interval_error``)
 
     The desired pieces are interpolated once, so evaluating many α (the redundancy search)
     costs only the projections.
@@ -483,6 +483,7 @@ class ChordEvaluator:
         use. Deviations and exact errors are measured on them."""
         if self._graphs is None:
             from . import _kernels
+            from ._kernels import graphs, layout
 
             width = _kernels.GRAPH_WIDTH
             if not self._line_arc.all():
@@ -491,14 +492,14 @@ class ChordEvaluator:
                     width = _kernels.GRAPHS_WIDTH
             out = np.zeros((len(self), width))
             if not self._line_arc.all():
-                _kernels.build_graphs(
+                graphs.build_graphs(
                     self._p, self._q, self._first, pc.coeffs, pc.d1, pc.d2, pc.degree, _CHEB_NODES, _CHEB_FROM_VALUES, out
                 )
                 several = np.diff(self._first) > 1  # no graph: the row's turn at its joints
-                out[several, _kernels._G_TURN] = _joint_turns(self.contour, pc, len(self))[several]
-                two = np.flatnonzero(out[:, _kernels._G_OK] == _kernels.LOCAL_GRAPHS)
+                out[several, layout._G_TURN] = _joint_turns(self.contour, pc, len(self))[several]
+                two = np.flatnonzero(out[:, layout._G_OK] == _kernels.LOCAL_GRAPHS)
                 if two.size:
-                    out[two, _kernels._KINK] = _joint_kinks(self.contour, pc, self._first[two] + 1)
+                    out[two, layout._KINK] = _joint_kinks(self.contour, pc, self._first[two] + 1)
             self._line_arc_rows(out)
             self._graphs = out
         return self._graphs
@@ -596,10 +597,10 @@ class ChordEvaluator:
         piece = np.clip(np.searchsorted(pc.b, mid, side="left"), first, last)
         width = pc.b[piece] - pc.a[piece]
         sigma = np.clip(np.where(width > 0.0, (mid - pc.a[piece]) / np.where(width > 0.0, width, 1.0), 0.5), 0.0, 1.0)
-        from . import _kernels
+        from ._kernels import series
 
         out = np.empty((rest.size, 5))
-        _kernels.piece_frames(pc.coeffs, pc.d1, pc.d2, piece.astype(np.int64), np.ascontiguousarray(sigma), out)
+        series.piece_frames(pc.coeffs, pc.d1, pc.d2, piece.astype(np.int64), np.ascontiguousarray(sigma), out)
         point[rest], tangent[rest], kappa[rest] = out[:, 0:2], out[:, 2:4], out[:, 4]
         return point, tangent, kappa
 
@@ -625,14 +626,14 @@ class ChordEvaluator:
         The search also measures each joint's distance from the path (not returned here).
         The redundancy search minimises max_i |e_i + g_i δα| to polish an α.
         """
-        from . import _kernels
+        from ._kernels import deviations
 
         alpha = np.ascontiguousarray(np.broadcast_to(np.asarray(alpha, dtype=np.float64), (len(self),)))
         pc = self.pieces
         taus = np.ascontiguousarray(self.grid[::stride])
         signed = np.empty((len(self), len(taus)))
         gradient = np.empty_like(signed)
-        _kernels.deviations(
+        deviations.deviations(
             self._p, self._q, alpha, self._first, pc.coeffs, pc.d1, pc.d2, pc.degree,
             self._desired, self.grid, self.graphs, taus, signed, gradient,
         )
@@ -659,12 +660,12 @@ class ChordEvaluator:
                 block = np.arange(lo, min(lo + EVALUATION_CHUNK, n))
                 out[block] = self.take(block).errors(alpha[block])
             return out
-        from . import _kernels
+        from ._kernels import hausdorff
 
         alpha = np.ascontiguousarray(alpha)
         pc = self.pieces
         out = np.empty(n)
-        _kernels.errors(
+        hausdorff.errors(
             self._p, self._q, alpha, self._first, pc.coeffs, pc.d1, pc.d2, pc.degree,
             self._desired, pc.speed, self.grid, self.graphs, self.refine_steps, self.both_directions, out,
         )

@@ -150,7 +150,7 @@ class Contour:
 
     @property
     def spline_table(self) -> dict:
-        """The contour's B-spline segments packed for ``postproc._kernels.spline_points``
+        """The contour's B-spline segments packed for ``postproc._kernels.splines.spline_points``
         (built once): per segment (n_segments,) whether it is one, where its knots and
         homogeneous coefficients start in the flat arrays, their count and its degree."""
         table = self.__dict__.get("_spline_table")

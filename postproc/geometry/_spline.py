@@ -102,13 +102,13 @@ class Spline(ArcLengthCurve):
         return out
 
     def _invert(self, s: np.ndarray) -> np.ndarray:
-        """``ArcLengthCurve._invert``, compiled (``postproc._kernels.spline_parameters``: the
+        """``ArcLengthCurve._invert``, compiled (``postproc._kernels.splines.spline_parameters``: the
         same steps one arc length at a time, with de Boor's speed): ~5× faster, and
         independent of how the arc lengths are batched."""
-        from .. import _kernels  # lazy: numba loads when a spline is first sampled
+        from .._kernels import splines  # lazy: numba loads when a spline is first sampled
 
         out = np.empty(s.size)
-        _kernels.spline_parameters(
+        splines.spline_parameters(
             self.knots, self.homogeneous, self.degree, self._u_breaks, self._s_breaks, self._du_ds_breaks,
             _GL_NODES, _GL_WEIGHTS, INVERSION_TOLERANCE_MM, _MAX_INVERSION_STEPS, np.ascontiguousarray(s, dtype=np.float64), out,
         )

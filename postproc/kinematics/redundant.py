@@ -11,7 +11,7 @@ are independent and α_k is chosen per interval to minimise the chord error (DES
   the roots of a cheap model on that grid mark the basins;
 * refinement: exact minimax steps on the linearised normal deviations polish the two
   best candidates, then the exact chord error of the winner (compiled:
-  ``postproc._kernels.search``). An interval on a line takes α = 0 (its chord is exact).
+  ``postproc._kernels.search.search``). An interval on a line takes α = 0 (its chord is exact).
 
 The result is never worse than the cartesian or polar machine on any interval (both are
 candidates) as long as they are feasible.
@@ -169,14 +169,14 @@ def resolve_redundancy(
 
 def _search(evaluator: ChordEvaluator, limit: float, max_xy_step_mm: float | None) -> tuple[np.ndarray, np.ndarray]:
     """Steps 1–4 of ``resolve_redundancy`` for every interval (compiled, one interval at a
-    time: ``postproc._kernels.search``) → (α, exact chord error), (n,) each."""
-    from .. import _kernels
+    time: ``postproc._kernels.search.search``) → (α, exact chord error), (n,) each."""
+    from .._kernels import search
 
     n = len(evaluator)
     point, tangent, kappa = evaluator.middle_frame()
     pc = evaluator.pieces
     alpha, error = np.empty(n), np.empty(n)
-    _kernels.search(
+    search.search(
         evaluator.start_points, evaluator.end_points, point, tangent, kappa, _natural_scale(evaluator, kappa), evaluator._first,
         pc.coeffs, pc.d1, pc.d2, pc.degree, evaluator._desired, pc.speed, evaluator.grid, evaluator.graphs,
         _interior(evaluator.grid, 1), float(limit),
@@ -207,19 +207,19 @@ def couple_increments(
     evaluator: ChordEvaluator, preferred: np.ndarray, limit: float, step: float, max_xy_step_mm: float | None = None
 ) -> np.ndarray:
     """Increments meeting |α_{k+1} − α_k| ≤ step (from rest to rest) that minimise the sum of
-    the sampled errors, by dynamic programming (Viterbi, compiled: ``postproc._kernels.couple``)
+    the sampled errors, by dynamic programming (Viterbi, compiled: ``postproc._kernels.coupling.couple``)
     over per-interval candidates: a grid of spacing step/2 over [−limit, limit] (0 included,
     so the cartesian α = 0 path is always feasible) plus each interval's unconstrained
     optimum. A candidate's cost is its largest normal deviation at the sample times
     τ = ¼, ½, ¾ (``_sampled_grid``); O(n·G) time (the grid's predecessors of a grid value
     are a window: a sliding minimum), O(n·G) int16 memory, G ≈ 4·limit/step.
     """
-    from .. import _kernels
+    from .._kernels import coupling
 
     n = len(evaluator)
     pc = evaluator.pieces
     out = np.empty(n)
-    feasible = _kernels.couple(
+    feasible = coupling.couple(
         evaluator.start_points, evaluator.end_points, evaluator._first, pc.coeffs, pc.d1, pc.d2, pc.degree,
         evaluator._desired, evaluator.grid, evaluator.graphs, _interior(evaluator.grid, SCORE_STRIDE),
         _coupling_levels(limit, step), np.ascontiguousarray(preferred, dtype=np.float64),
@@ -242,11 +242,11 @@ def _xy_limit(max_xy_step_mm: float | None) -> float:
 def _sampled_grid(evaluator: ChordEvaluator, alpha: np.ndarray, max_xy_step_mm: float | None = None) -> np.ndarray:
     """The coupling's cost of increments alpha (G, n) → (G, n): the largest normal deviation
     at τ = ¼, ½, ¾; inf where the gantry's move breaks the XY limit (α = 0 excepted)."""
-    from .. import _kernels
+    from .._kernels import coupling
 
     pc = evaluator.pieces
     out = np.empty(np.shape(alpha))
-    _kernels.scores(
+    coupling.scores(
         evaluator.start_points, evaluator.end_points, evaluator._first, pc.coeffs, pc.d1, pc.d2, pc.degree,
         evaluator._desired, evaluator.grid, evaluator.graphs, _interior(evaluator.grid, SCORE_STRIDE),
         np.ascontiguousarray(alpha, dtype=np.float64), _xy_limit(max_xy_step_mm), out,

@@ -1,0 +1,196 @@
+"""Proofs that the Hausdorff distance of an interval is its actual→desired directed
+distance: every point of the path cut has one nearest point on the desired piece, varying
+continuously (from bounds, not sampled).
+"""
+
+from __future__ import annotations
+
+import math
+
+from ._jit import bare, _norm
+from .layout import (
+    GRAPH_DEGREE,
+    LOCAL_ARC,
+    LOCAL_GRAPH,
+    LOCAL_GRAPHS,
+    LOCAL_LINE,
+    LOCAL_PAIR,
+    PIECE_WIDTH,
+    _AX,
+    _AY,
+    _B2,
+    _BX,
+    _BY,
+    _G0,
+    _G_C,
+    _G_DEG,
+    _G_GMAX,
+    _G_KAPPA,
+    _G_OK,
+    _G_TURN,
+    _G_UX,
+    _G_UY,
+    _J_X,
+    _J_Y,
+    _K,
+    _KINK,
+    _LEN,
+    _OX,
+    _OY,
+    _P1,
+    _RHO,
+    _SENSE,
+    _UX,
+    _UY,
+)
+
+
+@bare
+def _joint_tangent(row):
+    """The desired path's unit tangent at the joint of a LOCAL_PAIR or LOCAL_GRAPHS row
+    (the first piece's, at its end)."""
+    if row[_G_OK] == LOCAL_PAIR:
+        if row[_P1 + _K] == LOCAL_LINE:
+            return row[_P1 + _UX], row[_P1 + _UY]
+        rx, ry = row[_P1 + _BX] - row[_P1 + _OX], row[_P1 + _BY] - row[_P1 + _OY]
+        sense, r = row[_P1 + _SENSE], _norm(rx, ry)
+        return -sense * ry / r, sense * rx / r
+    c, deg = row[_G_C], int(row[_G_DEG])
+    slope = 0.0  # G'(c): the derivative series at t = 1
+    for kk in range(deg + 1):
+        slope += row[_G0 + GRAPH_DEGREE + 1 + kk]
+    slope *= 2.0 / c
+    ux, uy, norm = row[_G_UX], row[_G_UY], math.sqrt(1.0 + slope * slope)
+    return (ux - slope * uy) / norm, (uy + slope * ux) / norm
+
+
+UNIQUE_GRAPH = 0.5
+
+
+UNIQUE_ARC = 0.5
+
+
+@bare
+def chord_offset_bound(px, py, qx, qy, a):
+    """B ≥ max over τ of |A(τ) − L(τ)|, the path cut's distance from the chord's point at
+    the same time (``_unique_foot`` derives it)."""
+    a = abs(a)
+    size = _norm(px, py) + _norm(qx, qy)
+    return min(0.25 * a * size, a * _norm(qx - px, qy - py) / 4.0 + a * a * size * (2.0 / 27.0) + a * a * a * size * (9.0 / 512.0))
+
+
+@bare
+def _unique_foot(row, px, py, qx, qy, a):
+    """Whether every point of the path cut at increment a has one nearest point on the
+    interval's desired piece, varying continuously (proved from a bound, not sampled).
+    With the chord L(τ) = p + τ(q − p) and c = |q − p|,
+
+        A(τ) − L(τ) = (1 − τ)(R(−aτ) − I) p + τ (R(a(1 − τ)) − I) q
+                    = aτ(1 − τ) J (q − p) + (1 − τ) E(−aτ) p + τ E(a(1 − τ)) q,
+
+    R(θ) − I = θJ + E(θ), |R(θ) − I| ≤ |θ| and |E(θ)| ≤ θ²/2 + |θ|³/6; the maxima over τ of
+    τ(1 − τ), τ²(1 − τ) and τ³(1 − τ) are 1/4, 4/27 and 27/256, so |A(τ) − L(τ)| ≤ B =
+    min(|a|(|p| + |q|)/4, |a|c/4 + (2/27)a²(|p| + |q|) + (9/512)|a|³(|p| + |q|)), and
+
+    * a line piece: always (the nearest point on a segment is unique and continuous);
+    * an arc piece turning ≤ π: B ≤ UNIQUE_ARC × the distance h from its centre to the
+      chord keeps every A(τ) at least h/2 from the centre and within π/6 of the piece's
+      angular span, where the nearest point is the radial projection or the nearer end;
+    * a series graph y = G(x): (sup|G| + B) sup|G''| ≤ UNIQUE_GRAPH keeps the squared
+      distance from A(τ) to (x, G(x)) strictly convex in x on [0, c];
+    * two pieces across a joint (LOCAL_PAIR, LOCAL_GRAPHS): ``_joint_certified``.
+    """
+    kind = row[_G_OK]
+    if kind == LOCAL_LINE:
+        return True
+    bound = chord_offset_bound(px, py, qx, qy, a)
+    if kind == LOCAL_ARC:
+        return bound <= UNIQUE_ARC * _norm(0.5 * (px + qx) - row[_P1 + _OX], 0.5 * (py + qy) - row[_P1 + _OY])
+    if kind == LOCAL_GRAPH:
+        return (row[_G_GMAX] + bound) * row[_G_KAPPA] <= UNIQUE_GRAPH
+    if kind == LOCAL_PAIR or kind == LOCAL_GRAPHS:
+        return _joint_certified(row, px, py, qx, qy, bound)
+    return False
+
+
+#: Largest angle (rad) of the desired path's tangent from the chord for the two-piece
+#: certificate (cos ψ ≥ 0.54: the path is a graph over the chord with bounded slope).
+JOINT_SLOPE_ANGLE = 1.0
+
+
+@bare
+def _joint_point(row):
+    """The joint of a LOCAL_PAIR or LOCAL_GRAPHS row (table coordinates)."""
+    if row[_G_OK] == LOCAL_PAIR:
+        return row[_P1 + _BX], row[_P1 + _BY]
+    return row[_J_X], row[_J_Y]
+
+
+@bare
+def _joint_certified(row, px, py, qx, qy, bound):
+    """``_unique_foot`` of an interval across one joint (a LOCAL_PAIR or LOCAL_GRAPHS row),
+    B = ``bound``. In the frame of the chord p → q (length c), the desired path is a graph
+    y = G(x) on [0, c] when no tangent turns ψ_max < π/2 from the chord: each piece's
+    tangent lies within φ_b of its own chord (half an arc's sweep; atan sup|G_b'| for a
+    series graph), which lies within β_b of the main chord, so ψ_max = max_b (β_b + φ_b).
+    Then |G| ≤ M = d_J + max_b M_b (d_J: the joint's distance from the chord line, M_b: the
+    piece's from its own chord), |G''| = κ / cos³ψ ≤ K = max_b K_b / cos³ψ_max on each
+    piece, and G' jumps at the joint by |Δ| ≤ θ / cos²ψ_max for a joint turning the
+    tangent by θ. For a path point (ξ, η), |η| ≤ B, the squared distance
+    f(x) = (x − ξ)² + (G − η)² has f'' ≥ 2μ, μ = 1 − (M + B)K > 0, on each piece:
+
+    * θ = 0: f' is continuous and increasing, the foot unique: the Hausdorff distance is
+      the actual→desired one, as for one graph;
+    * θ > 0: f' may jump down by 2(M + B)|Δ| at the joint, and a point then has two feet
+      straddling it; the desired points between them are within
+      √(d² + 2(M + B)²Δ²/μ) ≤ d + (M + B)|Δ|√(2/μ) of it (f rises on the left foot's side
+      at most until the jump, by at most that), so desired→actual exceeds actual→desired
+      by at most that: certified where μ ≥ ½ and 2(M + B)|Δ| ≤ 2⁻⁴⁴ (|p| + |q|), the
+      series graphs' own truncation level.
+
+    The actual→desired distance is then sampled on each side of the joint's foot time
+    (``_joint_backward``).
+    """
+    cx, cy = qx - px, qy - py
+    c = _norm(cx, cy)
+    if not c > 0.0:
+        return False
+    ux, uy = cx / c, cy / c
+    pair = row[_G_OK] == LOCAL_PAIR
+    jx, jy = _joint_point(row)
+    kink = row[_G_TURN] + 1e-15 if pair else row[_KINK]  # a pair's tangents: closed forms
+    if not kink <= 1e-3:
+        return False
+    psi = m = k = 0.0
+    for b in range(2):
+        if pair:
+            o = _P1 + b * PIECE_WIDTH
+            sx, sy, ex, ey = row[o + _AX], row[o + _AY], row[o + _BX], row[o + _BY]
+            m_b = k_b = phi_b = 0.0
+            if row[o + _K] == LOCAL_ARC:  # a minor arc (a pair's parts turn ≤ π)
+                rho, half = row[o + _RHO], 0.5 * row[o + _LEN]
+                if not half < rho:
+                    return False
+                phi_b = math.asin(half / rho)
+                m_b = half * half / (rho + math.sqrt(rho * rho - half * half))
+                k_b = 1.0 / rho
+        else:
+            o = 0 if b == 0 else _B2
+            sx, sy = (px, py) if b == 0 else (row[_J_X], row[_J_Y])
+            c_b = row[o + _G_C]
+            ex, ey = sx + c_b * row[o + _G_UX], sy + c_b * row[o + _G_UY]
+            slope = 0.0  # ≥ sup |G_b'| (the derivative series, x-units)
+            for kk in range(int(row[o + _G_DEG]) + 1):
+                slope += abs(row[o + _G0 + GRAPH_DEGREE + 1 + kk])
+            phi_b = math.atan(slope * 2.0 / c_b)
+            m_b, k_b = row[o + _G_GMAX], row[o + _G_KAPPA]
+        vx, vy = ex - sx, ey - sy
+        beta = abs(math.atan2(ux * vy - uy * vx, ux * vx + uy * vy))
+        psi, m, k = max(psi, beta + phi_b), max(m, m_b), max(k, k_b)
+    if not psi <= JOINT_SLOPE_ANGLE:
+        return False
+    cos_psi = math.cos(psi)
+    reach = abs(-(jx - px) * uy + (jy - py) * ux) + m + bound  # M + B
+    if not reach * k / (cos_psi * cos_psi * cos_psi) <= UNIQUE_GRAPH:
+        return False
+    return 2.0 * reach * kink / (cos_psi * cos_psi) <= 2.0**-44 * (_norm(px, py) + _norm(qx, qy))

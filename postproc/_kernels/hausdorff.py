@@ -1,0 +1,299 @@
+"""The exact chord error of an interval: the Hausdorff distance between the actual path and
+the desired piece, from sampled directed distances whose two largest sampled local maxima
+are refined by successive parabolic interpolation.
+
+An interval on one line or arc, or across one joint of two, is measured on the closed
+forms; one on one smooth piece on its series graph over the chord, one across a smooth
+joint or a spline knot on two graphs; where the foot point on the desired piece is proved
+unique (``certificates``) only the actual→desired distance is computed.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._jit import bare, kernel, _norm
+from .layout import (
+    LOCAL_ARC,
+    LOCAL_GRAPH,
+    LOCAL_GRAPHS,
+    LOCAL_LINE,
+    LOCAL_PAIR,
+    PIECE_WIDTH,
+    _G_OK,
+    _G_UX,
+    _G_UY,
+    _P1,
+)
+from .series import _piece_point
+from .projections import (
+    PROJECTION_DONE,
+    PROJECTION_STEPS,
+    _PATH,
+    _PIECE,
+    _distance,
+    _nearest,
+    _path,
+    _path_foot,
+    _path_point,
+)
+from .closed_forms import _analytic, _closed_point, _closed_row
+from .graphs import _graph_foot, _graph_point, _graphs_deviation
+from .certificates import _joint_point, _joint_tangent, _unique_foot
+
+
+#: A parabolic refinement stops once its step is below this (a fraction of the piece): the
+#: maximum is stationary there, so its value is exact to ~(step)² × curvature.
+REFINE_DONE = 1e-7
+
+
+#: The second sampled local maximum is refined only if it is at least this fraction of the
+#: first: refining raises a sampled peak by about (spacing/2)² × |f''| / 2, a few % of it.
+SECOND_PEAK = 0.5
+
+
+_FORWARD, _BACKWARD, _GRAPH_FORWARD, _GRAPH_BACKWARD, _ANALYTIC_FORWARD, _ANALYTIC_BACKWARD, _GRAPHS_BACKWARD = 0, 1, 2, 3, 4, 5, 6
+
+
+@bare
+def _value(mode, u, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph):
+    """Forward: distance from desired piece j at σ = u (on the graph: at x = u·c) to the
+    path; backward: distance from A(τ = u) to the nearest of pieces lo … hi − 1 (to the
+    graph, where its foot point is within reach)."""
+    if mode == _FORWARD or mode == _GRAPH_FORWARD or mode == _ANALYTIC_FORWARD:
+        if mode == _FORWARD:
+            x, y = _piece_point(coeffs, degree, j, u)
+        elif mode == _GRAPH_FORWARD:
+            x, y = _graph_point(graph, px, py, u)
+        else:  # j: the row's first (0) or second (1) closed-form piece
+            x, y = _closed_point(graph, _P1 + j * PIECE_WIDTH, u)
+        return _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, px, py, dx, dy, alpha, coeffs, d1, d2, degree, 0)
+    on_row = _backward_distance(mode, graph, px, py, dx, dy, alpha, u)
+    if on_row >= 0.0:
+        return on_row
+    x, y = _path_point(px, py, dx, dy, alpha, u)
+    best = math.inf
+    for jj in range(lo, hi):
+        t0 = _nearest(x, y, desired[jj], grid)
+        best = min(best, _distance(x, y, t0, piece_speed[jj], _PIECE, 0.0, 0.0, 0.0, 0.0, 0.0, coeffs, d1, d2, degree, jj))
+    return best
+
+
+@bare
+def _backward_distance(mode, graph, px, py, dx, dy, alpha, u):
+    """dist(A(u), desired piece) on the closed form or the graph (the hot cases of
+    ``_value``, without its call); −1 for any other mode or a foot out of reach."""
+    if mode == _ANALYTIC_BACKWARD:
+        x, y = _path_point(px, py, dx, dy, alpha, u)
+        return _analytic(graph, x, y)[0]
+    if mode == _GRAPH_BACKWARD:
+        x, y = _path_point(px, py, dx, dy, alpha, u)
+        ux, uy = graph[_G_UX], graph[_G_UY]
+        xi, eta = (x - px) * ux + (y - py) * uy, -(x - px) * uy + (y - py) * ux
+        found, fx, fg, _ = _graph_foot(graph, 0, xi, eta)
+        if found:
+            return _norm(xi - fx, eta - fg)
+    if mode == _GRAPHS_BACKWARD:
+        x, y = _path_point(px, py, dx, dy, alpha, u)
+        found, e, _, _ = _graphs_deviation(graph, px, py, x, y)
+        if found:
+            return abs(e)
+    return -1.0
+
+
+@bare
+def _refine(values, steps, mode, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph):
+    """Max over [0, 1] from samples ``values`` at ``grid``: the two largest sampled local
+    maxima refined by successive parabolic interpolation inside their bracket."""
+    return _refine_at(values, grid, steps, mode, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph)
+
+
+@bare
+def _refine_at(values, times, steps, mode, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph):
+    """``_refine`` of samples at ``times`` (increasing, any spacing; ``grid`` stays the
+    pieces' sample grid, which ``_value`` needs)."""
+    m = len(times) - 1
+    first = 0
+    for l in range(1, m + 1):
+        if values[l] > values[first]:
+            first = l
+    best = values[first]
+    if steps == 0:
+        return best
+    second, second_value = -1, -math.inf
+    for l in range(m + 1):
+        if abs(l - first) > 1 and values[l] > second_value:
+            second, second_value = l, values[l]
+    if second_value < SECOND_PEAK * best:
+        second = -1
+    for which in range(2):
+        jl = first if which == 0 else second
+        if jl < 0:
+            continue
+        jl = min(max(jl, 1), m - 1)
+        x0, x1, x2 = times[jl - 1], times[jl], times[jl + 1]
+        f0, f1, f2 = values[jl - 1], values[jl], values[jl + 1]
+        for _ in range(steps):
+            a, b = (x1 - x0) * (f1 - f2), (x1 - x2) * (f1 - f0)
+            num = (x1 - x0) * a - (x1 - x2) * b
+            den = 2.0 * (a - b)
+            xv = x1 - num / den if den != 0.0 else math.nan
+            if not (math.isfinite(xv) and x0 < xv < x2 and abs(xv - x1) > 1e-12 * (x2 - x0)):
+                xv = x1 + 0.381966 * (x2 - x1) if (x2 - x1) > (x1 - x0) else x1 - 0.381966 * (x1 - x0)
+            fv = _backward_distance(mode, graph, px, py, dx, dy, alpha, xv)
+            if fv < 0.0:  # not a backward mode, or the foot out of the graph's reach
+                fv = _value(mode, xv, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph)
+            moved = abs(xv - x1)
+            if xv > x1:
+                if fv >= f1:
+                    x0, f0, x1, f1 = x1, f1, xv, fv
+                else:
+                    x2, f2 = xv, fv
+            else:
+                if fv >= f1:
+                    x2, f2, x1, f1 = x1, f1, xv, fv
+                else:
+                    x0, f0 = xv, fv
+            if moved <= REFINE_DONE:
+                break
+        best = max(best, f1)
+    return best
+
+
+@bare
+def _interval_error(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graph, steps, both, actual, values, times):
+    """Chord error (Hausdorff distance) of one interval at increment a; pieces lo … hi − 1,
+    ``graph`` the interval's row (a series graph or a closed form, used where valid);
+    actual, values, times: work arrays (m + 1, 2), (m + 1,), (m + 1,).
+
+    Where every point of the path cut has one nearest point on the desired piece, varying
+    continuously (``_unique_foot``; unless ``both``), the error is the actual→desired
+    directed distance alone: the foot map τ ↦ σ(τ) is continuous with σ(0) = 0 and
+    σ(1) = 1 (both curves run from p to q), so it is onto, and every desired point D(σ(τ))
+    is within |A(τ) − D(σ(τ))| = dist(A(τ), D) of the path; desired→actual ≤ actual→desired.
+    Otherwise both directions are computed (on the closed forms where the row has them).
+    """
+    m = len(grid) - 1
+    c, s = math.cos(a), math.sin(a)
+    dx, dy = c * qx - s * qy - px, s * qx + c * qy - py
+    kind = graph[_G_OK]
+    unique = not both and _unique_foot(graph, px, py, qx, qy, a)
+    if unique and (kind == LOCAL_PAIR or kind == LOCAL_GRAPHS):
+        return _joint_backward(px, py, qx, qy, dx, dy, a, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graph, steps, actual, values, times)
+    if _closed_row(kind) and unique:
+        for l in range(m + 1):
+            values[l] = _backward_distance(_ANALYTIC_BACKWARD, graph, px, py, dx, dy, a, grid[l])
+        return _refine(values, steps, _ANALYTIC_BACKWARD, lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, 0.0, piece_speed, graph)
+    path_speed = 0.0
+    if not unique:  # the path's samples and speed start the forward projections
+        for l in range(m + 1):
+            actual[l, 0], actual[l, 1] = _path_point(px, py, dx, dy, a, grid[l])
+        _, _, sx, sy, _, _ = _path(px, py, dx, dy, a, 0.5)
+        path_speed = _norm(sx, sy)
+    on_graph = kind == LOCAL_GRAPH
+    fwd = 0.0
+    if unique:
+        pass  # desired→actual ≤ actual→desired
+    elif _closed_row(kind):  # the closed-form pieces' points projected on the path
+        for j in range(2 if kind == LOCAL_PAIR else 1):
+            o = _P1 + j * PIECE_WIDTH
+            for l in range(m + 1):
+                x, y = _closed_point(graph, o, grid[l])
+                values[l] = _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, px, py, dx, dy, a, coeffs, d1, d2, degree, 0)
+            fwd = max(fwd, _refine(values, steps, _ANALYTIC_FORWARD, j, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph))
+    elif on_graph:
+        for l in range(m + 1):
+            x, y = _graph_point(graph, px, py, grid[l])
+            values[l] = _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, px, py, dx, dy, a, coeffs, d1, d2, degree, 0)
+        fwd = _refine(values, steps, _GRAPH_FORWARD, lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph)
+    else:
+        for j in range(lo, hi):
+            for l in range(m + 1):
+                x, y = desired[j, l, 0], desired[j, l, 1]
+                values[l] = _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, px, py, dx, dy, a, coeffs, d1, d2, degree, 0)
+            fwd = max(fwd, _refine(values, steps, _FORWARD, j, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph))
+    mode = _ANALYTIC_BACKWARD if _closed_row(kind) else _GRAPH_BACKWARD if on_graph else _GRAPHS_BACKWARD if kind == LOCAL_GRAPHS else _BACKWARD
+    for l in range(m + 1):
+        values[l] = _backward_distance(mode, graph, px, py, dx, dy, a, grid[l])
+        if values[l] < 0.0:
+            values[l] = _value(mode, grid[l], lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph)
+    bwd = _refine(values, steps, mode, lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph)
+    return max(fwd, bwd)
+
+
+@bare
+def _joint_backward(px, py, qx, qy, dx, dy, a, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graph, steps, actual, values, times):
+    """The actual→desired distance of a certified interval across a joint (the Hausdorff
+    distance, ``_joint_certified``), sampled and refined on each side of τ*, the path time
+    whose foot point is the joint ((A(τ*) − J)·T_J = 0, Newton): on either side the foot
+    stays on one piece and the distance is smooth, while across τ* its curvature jumps
+    and a short piece near an end of the interval makes a peak too narrow for the
+    interval's own sample times; a maximum at τ* itself is a sample. values, times: work
+    arrays (m + 1,)."""
+    m = len(grid) - 1
+    jx, jy = _joint_point(graph)
+    tx, ty = _joint_tangent(graph)
+    t = _path_foot(jx, jy, px, py, qx, qy, dx, dy, a)[1]
+    for _ in range(PROJECTION_STEPS):
+        ax, ay, vx, vy, _, _ = _path(px, py, dx, dy, a, t)
+        slope = vx * tx + vy * ty
+        if not slope > 0.0:
+            break
+        step = ((ax - jx) * tx + (ay - jy) * ty) / slope
+        t = min(max(t - step, 0.0), 1.0)
+        if abs(step) <= PROJECTION_DONE:
+            break
+    mode = _ANALYTIC_BACKWARD if graph[_G_OK] == LOCAL_PAIR else _GRAPHS_BACKWARD
+    best = 0.0
+    for side in range(2):
+        for l in range(m + 1):
+            times[l] = t * grid[l] if side == 0 else t + (1.0 - t) * grid[l]
+            values[l] = _backward_distance(mode, graph, px, py, dx, dy, a, times[l])
+            if values[l] < 0.0:
+                values[l] = _value(mode, times[l], lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, 0.0, piece_speed, graph)
+        best = max(best, _refine_at(values, times, steps, mode, lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, 0.0, piece_speed, graph))
+    return best
+
+
+@bare
+def _error_from_samples(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graph, steps, actual, values, samples):
+    """``_interval_error`` at increment a where the signed distances of A(τ) from the desired
+    piece at the interior grid times are known (``samples``: ``_interval_deviations`` at
+    ``grid[1:-1]``, the search's last polish): only the ends and the refinement of the
+    maxima are computed. −1 where that is not the error: a row without a graph or closed
+    form, a pair, or no one-direction certificate (``_unique_foot``)."""
+    kind = graph[_G_OK]
+    if not (kind == LOCAL_GRAPH or kind == LOCAL_LINE or kind == LOCAL_ARC) or not _unique_foot(graph, px, py, qx, qy, a):
+        return -1.0
+    m = len(grid) - 1
+    c, s = math.cos(a), math.sin(a)
+    dx, dy = c * qx - s * qy - px, s * qx + c * qy - py
+    mode = _ANALYTIC_BACKWARD if _closed_row(kind) else _GRAPH_BACKWARD
+    for l in (0, m):
+        values[l] = _backward_distance(mode, graph, px, py, dx, dy, a, grid[l])
+        if values[l] < 0.0:
+            return -1.0
+    for l in range(1, m):
+        values[l] = abs(samples[l - 1])
+    return _refine(values, steps, mode, lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, 0.0, piece_speed, graph)
+
+
+@kernel
+def errors(p, q, alpha, first, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs, steps, both, out):
+    """Chord error of every interval into ``out`` (n,). ``both``: compute both directed
+    distances always (``_interval_error``).
+
+    p, q (n, 2): start and end point; first (n + 1,): pieces of interval i are
+    first[i] … first[i + 1] − 1; desired (P, m + 1, 2): piece points at ``grid``;
+    piece_speed (P,): |dD/dσ| at σ = ½ (the scale of the stationary-point test).
+    """
+    m = len(grid) - 1
+    actual = np.empty((m + 1, 2))
+    values, times = np.empty(m + 1), np.empty(m + 1)
+    for i in range(len(alpha)):
+        out[i] = _interval_error(
+            p[i, 0], p[i, 1], q[i, 0], q[i, 1], alpha[i], first[i], first[i + 1],
+            coeffs, d1, d2, degree, desired, piece_speed, grid, graphs[i], steps, both, actual, values, times,
+        )

@@ -1,0 +1,128 @@
+"""B-spline points by de Boor's algorithm and the arc-length inversion of one B-spline
+(``postproc.geometry``'s splines, compiled).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._jit import bare, kernel, _norm
+
+
+@bare
+def _span(knots, t0, p, n, x):
+    """The knot span j of x in [t[p], t[n]] (knots from knots[t0:]): t[j] ≤ x < t[j + 1],
+    p ≤ j ≤ n − 1, the last one at x = t[n] (binary search)."""
+    a, b = p, n - 1
+    while a < b:
+        mid = (a + b + 1) // 2
+        if knots[t0 + mid] <= x:
+            a = mid
+        else:
+            b = mid - 1
+    return a
+
+
+@kernel
+def spline_points(knots, coefs, knot_start, coef_start, count, degree, segment, u, out):
+    """Points of B-spline segments by de Boor's algorithm: piece i of ``segment`` (P,) at
+    the parameters u[i] (P, K) into out (P, K, 2). Segment s has count[s] homogeneous
+    coefficients coefs[coef_start[s]:] (x·w, y·w, w; w = 1 for a polynomial spline) and its
+    knots from knots[knot_start[s]:], degree[s]; it is evaluated on
+    [t[degree], t[count]] (u clipped there), at the right end from its last span."""
+    work = np.empty((int(degree.max()) + 1 if len(degree) else 1, 3))
+    for i in range(len(segment)):
+        sg = segment[i]
+        t0, c0, n, p = knot_start[sg], coef_start[sg], count[sg], degree[sg]
+        lo, hi = knots[t0 + p], knots[t0 + n]
+        for k in range(u.shape[1]):
+            x = min(max(u[i, k], lo), hi)
+            j = _span(knots, t0, p, n, x)
+            for r in range(p + 1):
+                for d in range(3):
+                    work[r, d] = coefs[c0 + j - p + r, d]
+            for r in range(1, p + 1):
+                for m in range(p, r - 1, -1):
+                    left = knots[t0 + j - p + m]
+                    alpha = (x - left) / (knots[t0 + j + 1 + m - r] - left)
+                    for d in range(3):
+                        work[m, d] = (1.0 - alpha) * work[m - 1, d] + alpha * work[m, d]
+            out[i, k, 0] = work[p, 0] / work[p, 2]
+            out[i, k, 1] = work[p, 1] / work[p, 2]
+
+
+@bare
+def _spline_speed(knots, coefs, n, p, x, work):
+    """|C'(x)| of a B-spline (n homogeneous coefficients x·w, y·w, w; degree p; clipped to
+    [t[p], t[n]], the right end on its last span): de Boor to level p − 1, whose last two
+    points Q give A' = p (Q₁ − Q₀) / (t[j+1] − t[j]), then C' = (A'_xy − C·A'_w) / A_w.
+    work: (p + 1, 3)."""
+    x = min(max(x, knots[p]), knots[n])
+    j = _span(knots, 0, p, n, x)
+    while j > p and knots[j + 1] == knots[j]:  # x at the range's end after repeated knots
+        j -= 1
+    for r in range(p + 1):
+        for d in range(3):
+            work[r, d] = coefs[j - p + r, d]
+    for r in range(1, p):
+        for m in range(p, r - 1, -1):
+            left = knots[j - p + m]
+            alpha = (x - left) / (knots[j + 1 + m - r] - left)
+            for d in range(3):
+                work[m, d] = (1.0 - alpha) * work[m - 1, d] + alpha * work[m, d]
+    span = knots[j + 1] - knots[j]
+    alpha = (x - knots[j]) / span
+    w = (1.0 - alpha) * work[p - 1, 2] + alpha * work[p, 2]
+    cx = ((1.0 - alpha) * work[p - 1, 0] + alpha * work[p, 0]) / w
+    cy = ((1.0 - alpha) * work[p - 1, 1] + alpha * work[p, 1]) / w
+    scale = p / span
+    dx, dy = scale * (work[p, 0] - work[p - 1, 0]), scale * (work[p, 1] - work[p - 1, 1])
+    dw = scale * (work[p, 2] - work[p - 1, 2])
+    return _norm((dx - cx * dw) / w, (dy - cy * dw) / w)
+
+
+@kernel
+def spline_parameters(knots, coefs, degree, u_breaks, s_breaks, du_ds, nodes, weights, tolerance, max_steps, s, out):
+    """u(s) of one B-spline at arc lengths s (n,) into out (n,): ``ArcLengthCurve._invert``
+    compiled (the same steps, one arc length at a time). A breakpoint of the arc-length
+    table (u_breaks, s_breaks, du/ds there) within ``tolerance`` of s gives its u; else
+    safeguarded Newton on S(u) − s from the cubic Hermite interpolant of u(s) in s's piece,
+    S by Gauss–Legendre (``nodes``, ``weights``) from the piece's start, until |S(u) − s| ≤
+    tolerance or the bracket is at rounding (at most ``max_steps``)."""
+    n, p = len(coefs), degree
+    work = np.empty((p + 1, 3))
+    last = len(u_breaks) - 1
+    for i in range(len(s)):
+        si = s[i]
+        at = min(max(np.searchsorted(s_breaks, si), 1), last)
+        if si - s_breaks[at - 1] < s_breaks[at] - si:
+            at -= 1
+        if abs(s_breaks[at] - si) <= tolerance:
+            out[i] = u_breaks[at]
+            continue
+        piece = min(max(np.searchsorted(s_breaks, si, side="right") - 1, 0), last - 1)
+        lo_u, hi_u, lo_s, hi_s = u_breaks[piece], u_breaks[piece + 1], s_breaks[piece], s_breaks[piece + 1]
+        start_u = lo_u
+        width = hi_s - lo_s if hi_s > lo_s else 1.0
+        t = (si - lo_s) / width  # the Hermite start (``_hermite_start``)
+        slope_lo, slope_hi = du_ds[piece], du_ds[piece + 1]
+        cubic = lo_u + t * t * (3.0 - 2.0 * t) * (hi_u - lo_u) + width * (t * (1.0 - t) ** 2 * slope_lo + t * t * (t - 1.0) * slope_hi)
+        u = cubic if math.isfinite(slope_lo) and math.isfinite(slope_hi) and math.isfinite(cubic) else lo_u + (hi_u - lo_u) * t
+        u = min(max(u, lo_u), hi_u)
+        for _ in range(max_steps):
+            half, mid = 0.5 * (u - start_u), 0.5 * (start_u + u)
+            total = 0.0
+            for k in range(len(nodes)):
+                total += _spline_speed(knots, coefs, n, p, mid + half * nodes[k], work) * weights[k]
+            residual = s_breaks[piece] + half * total - si
+            if abs(residual) <= tolerance or hi_u - lo_u <= 4e-16 * max(1.0, abs(u)):
+                break
+            if residual < 0.0:
+                lo_u = u
+            elif residual > 0.0:
+                hi_u = u
+            newton = u - residual / _spline_speed(knots, coefs, n, p, u, work)
+            u = newton if math.isfinite(newton) and lo_u < newton < hi_u else 0.5 * (lo_u + hi_u)
+        out[i] = u

@@ -1,0 +1,89 @@
+"""Certificates of a unique foot point (``postproc._kernels.certificates``): where one
+holds, the one directed distance computed is the Hausdorff distance of both; the bound
+behind them holds; corners and swings past an arc's centre are not certified.
+"""
+
+import numpy as np
+import pytest
+from kernel_shapes import CHAIN, LINES_ARCS, SMOOTH_JOINTS, SPIRAL, _noisy_lines_arcs, evaluator
+
+from postproc._kernels import LOCAL_GRAPHS, LOCAL_PAIR
+from postproc._kernels.certificates import _unique_foot, chord_offset_bound
+from postproc._kernels.layout import _G_TURN
+from postproc.chord import ChordEvaluator
+from postproc.geometry import Arc, Contour
+from postproc.kinematics import polar_angles
+
+
+def test_certified_intervals_need_one_direction():
+    """Where the foot point on the desired piece is unique (``_unique_foot``), desired→actual
+    ≤ actual→desired: the error computed one way equals the one computed both ways."""
+    rng = np.random.default_rng(12)
+    for contour in (SPIRAL, CHAIN, LINES_ARCS):
+        one = evaluator(contour, analytic=False)
+        both = evaluator(contour, analytic=False, both_directions=True)
+        n = len(one)
+        polar = -np.diff(polar_angles(one.points))
+        for alpha in (polar, rng.uniform(-0.05, 0.05, n), 3.0 * polar):
+            certified = np.array([
+                _unique_foot(one.graphs[i], *one.start_points[i], *one.end_points[i], alpha[i]) for i in range(n)
+            ])
+            assert certified.mean() > 0.5
+            np.testing.assert_allclose(one.errors(alpha), both.errors(alpha), rtol=1e-12, atol=1e-15)
+
+
+def test_chord_offset_bound_holds():
+    """B of ``_unique_foot`` against the largest |A(τ) − L(τ)| on a dense τ grid."""
+    from postproc.chord import relative_path
+
+    rng = np.random.default_rng(13)
+    tau = np.linspace(0.0, 1.0, 4001)
+    tight = 0
+    for _ in range(400):
+        p = rng.normal(size=2) * 10.0 ** rng.uniform(-1, 1.3)
+        q = p + rng.normal(size=2) * 10.0 ** rng.uniform(-3, 0)
+        a = rng.normal() * 10.0 ** rng.uniform(-5, 0.5)
+        offset = relative_path(p[None], q[None], np.array([a]), tau[None])[0] - (p + tau[:, None] * (q - p))
+        largest = np.hypot(offset[:, 0], offset[:, 1]).max()
+        bound = chord_offset_bound(p[0], p[1], q[0], q[1], a)
+        assert largest <= bound * (1 + 1e-12) + 1e-15
+        tight += largest > 0.5 * bound
+    assert tight > 100  # and not loose by more than 2× in most cases
+
+
+def test_arc_certificate_fails_where_the_path_swings_past_the_centre():
+    arc = Contour((Arc((0.0, 0.0), 0.5, 0.0, 1.0),))
+    ev = ChordEvaluator(arc, np.linspace(0.0, 0.5, 3), (-4.0, 0.0))  # the arc 4 mm from the table centre
+    row, p, q = ev.graphs[0], ev.start_points[0], ev.end_points[0]
+    # B ≈ |α| c / 4 + (2/27) α² (|p| + |q|) against h / 2 = ρ cos(¼) / 2 = 0.242 mm
+    assert _unique_foot(row, *p, *q, 0.5)  # B = 0.216
+    assert not _unique_foot(row, *p, *q, 0.6)  # B = 0.310: both directions, on the closed forms
+    reference = ChordEvaluator(arc, np.linspace(0.0, 0.5, 3), (-4.0, 0.0), analytic=False, both_directions=True)
+    for a in (0.1, 0.5, 0.6, 1.5):
+        np.testing.assert_allclose(ev.errors(np.full(2, a)), reference.errors(np.full(2, a)), rtol=1e-12)
+
+
+@pytest.mark.parametrize("contour", [SMOOTH_JOINTS, LINES_ARCS, _noisy_lines_arcs(1), _noisy_lines_arcs(2)],
+                         ids=["spline knots", "lines and arcs", "chain 1", "chain 2"])
+def test_certified_joints_need_one_direction(contour):
+    """Across a tangent-continuous joint (two closed forms, or two graphs at a C¹ spline
+    knot) the one-direction error (``_joint_certified``, sampled on each side of the
+    joint's foot time) is the Hausdorff distance of both directions; corners are not
+    certified; the search's own errors are the same."""
+    from postproc.kinematics import resolve_redundancy
+
+    n = 160
+    s = np.linspace(0.0, contour.length, n + 1)
+    one, both = ChordEvaluator(contour, s), ChordEvaluator(contour, s, both_directions=True)
+    kinds, turn = one.graphs[:, 0], one.graphs[:, _G_TURN]
+    joint = (kinds == LOCAL_PAIR) | (kinds == LOCAL_GRAPHS)
+    rng = np.random.default_rng(4)
+    searched = resolve_redundancy(one).alpha_rad
+    certified_any = 0
+    for alpha in (np.zeros(n), -np.diff(polar_angles(one.points)), rng.uniform(-0.03, 0.03, n), searched):
+        certified = np.array([_unique_foot(one.graphs[i], *one.start_points[i], *one.end_points[i], alpha[i]) for i in range(n)])
+        assert not np.any(certified & joint & (turn > 1e-6))  # corners: both directions
+        certified_any += np.sum(certified & joint)
+        np.testing.assert_allclose(one.errors(alpha), both.errors(alpha), rtol=1e-12, atol=1e-13)
+    assert certified_any > 0
+    np.testing.assert_allclose(resolve_redundancy(one).chord_error_mm, both.errors(searched), rtol=1e-12, atol=1e-13)
