@@ -16,6 +16,7 @@ Errors are one line on stderr, ``file:line: message``. Exit status, decided in o
 from __future__ import annotations
 
 import json
+import logging
 import math
 import sys
 import time
@@ -233,6 +234,8 @@ def run(
 
     if not debug:
         plain_warnings()
+    if not quiet:
+        _show_compile_notices()
 
     with _guard(debug):
         feed_value = _parse_feed(feed)
@@ -247,11 +250,32 @@ def run(
                 feedrates=feedrates,
                 strict=strict, formats=formats, jobs=jobs, fail_fast=fail_fast, on_event=progress, debug=debug,
             )
+    _compile_done()
     if json_summary:
         typer.echo(json.dumps(result.to_dict(), indent=2, allow_nan=False))
     elif not quiet:
         _print_summary(result)
     raise typer.Exit(result.exit_status)
+
+
+def _show_compile_notices() -> None:
+    """The kernels log (``postproc.kernels``, INFO) when they first compile: shown on stderr."""
+    log = logging.getLogger("postproc.kernels")
+    if not any(getattr(h, "postproc_cli", False) for h in log.handlers):  # once per process
+        handler = logging.StreamHandler(sys.stderr)
+        handler.setFormatter(logging.Formatter("postproc: %(message)s"))
+        handler.postproc_cli = True
+        log.addHandler(handler)
+    log.setLevel(logging.INFO)
+
+
+def _compile_done() -> None:
+    """After a run that compiled kernels: how long that took, on the same logger."""
+    from ._kernels import compile_seconds
+
+    seconds = compile_seconds()
+    if seconds > 0.0:
+        logging.getLogger("postproc.kernels").info("compiled in %.1f s (cached for the next runs)", seconds)
 
 
 def _print_summary(result) -> None:
