@@ -9,7 +9,7 @@ import math
 import numpy as np
 
 from ._jit import bare, inline, kernel, _norm
-from .layout import LOCAL_GRAPH, LOCAL_GRAPHS, LOCAL_NONE, LOCAL_PAIR, _BX, _BY, _G_OK, _P1
+from .layout import LOCAL_GRAPH, LOCAL_GRAPHS, LOCAL_NONE, LOCAL_PAIR, _B1, _BX, _BY, _G_OK, _P1
 from .series import _piece
 from .projections import PROJECTION_STEPS, _nearest, _newton, _path_foot
 from .closed_forms import _analytic, _beyond_end, _closed_row
@@ -109,7 +109,7 @@ def _rotated_deviations(px, py, qx, qy, a, c_a, s_a, c_first, s_first, c_step, s
             _, e, nx, ny = _analytic(graph, x, y)
             found = True
         elif kind == LOCAL_GRAPH:
-            found, e, nx, ny = _graph_deviation(graph, 0, px, py, x, y)
+            found, e, nx, ny = _graph_deviation(graph, _B1, px, py, x, y)
         elif kind == LOCAL_GRAPHS:
             found, e, nx, ny = _graphs_deviation(graph, px, py, x, y)
         if not found:

@@ -16,6 +16,7 @@ from .layout import (
     GRAPH_DEGREE,
     LOCAL_GRAPH,
     LOCAL_GRAPHS,
+    _B1,
     _B2,
     _G0,
     _G_C,
@@ -135,7 +136,7 @@ def build_graphs(p, q, first, coeffs, d1, d2, degree, nodes, from_values, out):
         lo, count = first[i], first[i + 1] - first[i]
         px, py, qx, qy = p[i, 0], p[i, 1], q[i, 0], q[i, 1]
         if count == 1:
-            if _build_graph(px, py, qx, qy, lo, coeffs, d1, degree, nodes, from_values, values, row, 0):
+            if _build_graph(px, py, qx, qy, lo, coeffs, d1, degree, nodes, from_values, values, row, _B1):
                 row[_G_OK] = LOCAL_GRAPH
         elif count == 2 and wide:
             t1x, t1y = _clenshaw(d1, lo, degree[lo], 1.0)  # the tangents at the joint
@@ -145,7 +146,7 @@ def build_graphs(p, q, first, coeffs, d1, d2, degree, nodes, from_values, out):
                 continue
             jx, jy = _piece_point(coeffs, degree, lo, 1.0)
             kx, ky = _piece_point(coeffs, degree, lo + 1, 0.0)
-            if _build_graph(px, py, jx, jy, lo, coeffs, d1, degree, nodes, from_values, values, row, 0) and \
+            if _build_graph(px, py, jx, jy, lo, coeffs, d1, degree, nodes, from_values, values, row, _B1) and \
                     _build_graph(kx, ky, qx, qy, lo + 1, coeffs, d1, degree, nodes, from_values, values, row, _B2):
                 row[_G_OK], row[_J_X], row[_J_Y] = LOCAL_GRAPHS, kx, ky
             else:
@@ -221,9 +222,9 @@ def _graphs_deviation(row, px, py, x, y):
         found2, e2, nx2, ny2 = _graph_deviation(row, _B2, jx, jy, x, y)
         if not found2 or abs(e2) <= past:
             return found2, e2, nx2, ny2
-        found, e, nx, ny = _graph_deviation(row, 0, px, py, x, y)
+        found, e, nx, ny = _graph_deviation(row, _B1, px, py, x, y)
     else:
-        found, e, nx, ny = _graph_deviation(row, 0, px, py, x, y)
+        found, e, nx, ny = _graph_deviation(row, _B1, px, py, x, y)
         if not found or abs(e) <= behind:
             return found, e, nx, ny
         found2, e2, nx2, ny2 = _graph_deviation(row, _B2, jx, jy, x, y)

@@ -22,6 +22,7 @@ from .layout import (
     LOCAL_LINE,
     LOCAL_PAIR,
     PIECE_WIDTH,
+    _B1,
     _G_OK,
     _G_UX,
     _G_UY,
@@ -31,6 +32,7 @@ from .series import _piece_point
 from .projections import (
     PROJECTION_DONE,
     PROJECTION_STEPS,
+    _NO_PIECE,
     _PATH,
     _PIECE,
     _distance,
@@ -54,7 +56,14 @@ REFINE_DONE = 1e-7
 SECOND_PEAK = 0.5
 
 
-_FORWARD, _BACKWARD, _GRAPH_FORWARD, _GRAPH_BACKWARD, _ANALYTIC_FORWARD, _ANALYTIC_BACKWARD, _GRAPHS_BACKWARD = 0, 1, 2, 3, 4, 5, 6
+#: What ``_value`` measures (``mode``): forward, the distance from a desired point to the path
+#: (on the pieces, a graph or a closed form); backward, from a path point to the desired
+#: piece (on the pieces, a graph, a closed form or two graphs). int64 values, not Python
+#: ints: numba compiles a function once per literal argument value, so with ints each mode
+#: would compile its own ``_refine``, ``_value`` and everything below them.
+_FORWARD, _BACKWARD, _GRAPH_FORWARD, _GRAPH_BACKWARD, _ANALYTIC_FORWARD, _ANALYTIC_BACKWARD, _GRAPHS_BACKWARD = (
+    np.int64(mode) for mode in range(7)
+)
 
 
 @bare
@@ -69,7 +78,7 @@ def _value(mode, u, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, de
             x, y = _graph_point(graph, px, py, u)
         else:  # j: the row's first (0) or second (1) closed-form piece
             x, y = _closed_point(graph, _P1 + j * PIECE_WIDTH, u)
-        return _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, px, py, dx, dy, alpha, coeffs, d1, d2, degree, 0)
+        return _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, px, py, dx, dy, alpha, coeffs, d1, d2, degree, _NO_PIECE)
     on_row = _backward_distance(mode, graph, px, py, dx, dy, alpha, u)
     if on_row >= 0.0:
         return on_row
@@ -92,7 +101,7 @@ def _backward_distance(mode, graph, px, py, dx, dy, alpha, u):
         x, y = _path_point(px, py, dx, dy, alpha, u)
         ux, uy = graph[_G_UX], graph[_G_UY]
         xi, eta = (x - px) * ux + (y - py) * uy, -(x - px) * uy + (y - py) * ux
-        found, fx, fg, _ = _graph_foot(graph, 0, xi, eta)
+        found, fx, fg, _ = _graph_foot(graph, _B1, xi, eta)
         if found:
             return _norm(xi - fx, eta - fg)
     if mode == _GRAPHS_BACKWARD:
@@ -201,18 +210,18 @@ def _interval_error(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, 
             o = _P1 + j * PIECE_WIDTH
             for l in range(m + 1):
                 x, y = _closed_point(graph, o, grid[l])
-                values[l] = _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, px, py, dx, dy, a, coeffs, d1, d2, degree, 0)
+                values[l] = _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, px, py, dx, dy, a, coeffs, d1, d2, degree, _NO_PIECE)
             fwd = max(fwd, _refine(values, steps, _ANALYTIC_FORWARD, j, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph))
     elif on_graph:
         for l in range(m + 1):
             x, y = _graph_point(graph, px, py, grid[l])
-            values[l] = _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, px, py, dx, dy, a, coeffs, d1, d2, degree, 0)
+            values[l] = _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, px, py, dx, dy, a, coeffs, d1, d2, degree, _NO_PIECE)
         fwd = _refine(values, steps, _GRAPH_FORWARD, lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph)
     else:
         for j in range(lo, hi):
             for l in range(m + 1):
                 x, y = desired[j, l, 0], desired[j, l, 1]
-                values[l] = _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, px, py, dx, dy, a, coeffs, d1, d2, degree, 0)
+                values[l] = _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, px, py, dx, dy, a, coeffs, d1, d2, degree, _NO_PIECE)
             fwd = max(fwd, _refine(values, steps, _FORWARD, j, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph))
     mode = _ANALYTIC_BACKWARD if _closed_row(kind) else _GRAPH_BACKWARD if on_graph else _GRAPHS_BACKWARD if kind == LOCAL_GRAPHS else _BACKWARD
     for l in range(m + 1):

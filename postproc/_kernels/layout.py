@@ -12,6 +12,8 @@ Chebyshev series in t = 2x/c − 1 (derivatives in t), and last the joints' turn
 
 from __future__ import annotations
 
+import numpy as np
+
 
 
 GRAPH_DEGREE = 16
@@ -45,7 +47,9 @@ LOCAL_NONE, LOCAL_GRAPH, LOCAL_LINE, LOCAL_ARC, LOCAL_PAIR = 0.0, 1.0, 2.0, 3.0,
 LOCAL_GRAPHS = 5.0
 
 
-_B2 = GRAPH_WIDTH
+#: The columns where a row's graph blocks start: the first (every graph row), the second
+#: (LOCAL_GRAPHS rows). int64 values, not Python ints: see ``hausdorff._FORWARD``.
+_B1, _B2 = np.int64(0), np.int64(GRAPH_WIDTH)
 
 
 _J_X, _J_Y = _B2 + _G_OK, _B2 + _G_TURN

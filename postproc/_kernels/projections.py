@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from ._jit import bare, _norm
 from .series import _piece, _piece_point
 
@@ -79,7 +81,9 @@ def _newton(t, ex, ey, t1x, t1y, t2x, t2y):
     return min(max(t - step, 0.0), 1.0)
 
 
-_PATH, _PIECE = 0, 1
+#: What ``_distance`` projects on (``kind``): the path or a desired piece (int64, not Python
+#: ints: see ``hausdorff._FORWARD``); ``_NO_PIECE`` is the piece index passed with ``_PATH``.
+_PATH, _PIECE, _NO_PIECE = np.int64(0), np.int64(1), np.int64(0)
 
 
 @bare

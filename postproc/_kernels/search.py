@@ -13,6 +13,10 @@ from .layout import CORNER_TURN, LOCAL_LINE, _G_OK, _G_TURN
 from .hausdorff import _error_from_samples, _interval_error
 from .deviations import JOINT_TERMS, _interval_deviations, _interval_deviations_inline
 
+#: ``_interval_error``'s ``both`` off: one direction where it is proved to be the Hausdorff
+#: distance (np.bool_, not a Python bool: see ``hausdorff._FORWARD``).
+_ONE_WAY = np.bool_(False)
+
 
 #: Scan of the bracketing model per interval: linear points over ± SCAN_SPAN × the natural
 #: α scale, and log-spaced points per sign over LOG_DECADES below the C-velocity limit.
@@ -407,16 +411,16 @@ def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desi
         # 4. exact error of the winner against the fixed machines
         if not math.isfinite(best_score):  # nothing feasible: keep the table still
             out_alpha[i] = 0.0
-            out_error[i] = _interval_error(px, py, qx, qy, 0.0, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs[i], steps, False, actual, values, times)
+            out_error[i] = _interval_error(px, py, qx, qy, 0.0, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs[i], steps, _ONE_WAY, actual, values, times)
             continue
         error = -1.0
         if fine and len(taus) == m - 1:
             error = _error_from_samples(px, py, qx, qy, best_alpha, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs[i], steps, actual, values, e)
         if error < 0.0:
-            error = _interval_error(px, py, qx, qy, best_alpha, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs[i], steps, False, actual, values, times)
+            error = _interval_error(px, py, qx, qy, best_alpha, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs[i], steps, _ONE_WAY, actual, values, times)
         for fixed, s_fixed in ((0.0, score_zero), (polar, score_polar)):
             if fixed != best_alpha and s_fixed <= error * (1.0 + 1e-9) + 1e-15:
-                fixed_error = _interval_error(px, py, qx, qy, fixed, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs[i], steps, False, actual, values, times)
+                fixed_error = _interval_error(px, py, qx, qy, fixed, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs[i], steps, _ONE_WAY, actual, values, times)
                 if fixed_error < error:
                     best_alpha, error = fixed, fixed_error
         out_alpha[i], out_error[i] = best_alpha, error

@@ -10,6 +10,10 @@ import numpy as np
 
 from ._jit import bare, kernel, _norm
 
+#: ``_span``'s knot offset for a spline's own knot array (int64, not a Python int: see
+#: ``hausdorff._FORWARD``).
+_FROM_START = np.int64(0)
+
 
 @bare
 def _span(knots, t0, p, n, x):
@@ -60,7 +64,7 @@ def _spline_speed(knots, coefs, n, p, x, work):
     points Q give A' = p (Q₁ − Q₀) / (t[j+1] − t[j]), then C' = (A'_xy − C·A'_w) / A_w.
     work: (p + 1, 3)."""
     x = min(max(x, knots[p]), knots[n])
-    j = _span(knots, 0, p, n, x)
+    j = _span(knots, _FROM_START, p, n, x)
     while j > p and knots[j + 1] == knots[j]:  # x at the range's end after repeated knots
         j -= 1
     for r in range(p + 1):
