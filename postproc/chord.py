@@ -513,6 +513,14 @@ class ChordEvaluator:
             out[idx, : _kernels.GRAPH_WIDTH] = _closed_form_rows(self.contour, self.starts[idx], self.ends[idx], self._p[idx], self._q[idx], self.center)
 
     @property
+    def _kernel_pieces(self):
+        """The pieces as the kernels take them (``postproc._kernels.series.Pieces``)."""
+        from ._kernels.series import Pieces
+
+        pc = self.pieces
+        return Pieces(pc.coeffs, pc.d1, pc.d2, pc.degree, self._desired, pc.speed, self.grid)
+
+    @property
     def _desired(self) -> np.ndarray:
         """Desired points at the sample grid of every piece, (P, m+1, 2)."""
         self.pieces
@@ -629,14 +637,10 @@ class ChordEvaluator:
         from ._kernels import deviations
 
         alpha = np.ascontiguousarray(np.broadcast_to(np.asarray(alpha, dtype=np.float64), (len(self),)))
-        pc = self.pieces
         taus = np.ascontiguousarray(self.grid[::stride])
         signed = np.empty((len(self), len(taus)))
         gradient = np.empty_like(signed)
-        deviations.deviations(
-            self._p, self._q, alpha, self._first, pc.coeffs, pc.d1, pc.d2, pc.degree,
-            self._desired, self.grid, self.graphs, taus, signed, gradient,
-        )
+        deviations.deviations(self._p, self._q, alpha, self._first, self._kernel_pieces, self.graphs, taus, signed, gradient)
         return signed, gradient
 
     # -- errors ------------------------------------------------------------------
@@ -663,11 +667,9 @@ class ChordEvaluator:
         from ._kernels import hausdorff
 
         alpha = np.ascontiguousarray(alpha)
-        pc = self.pieces
         out = np.empty(n)
         hausdorff.errors(
-            self._p, self._q, alpha, self._first, pc.coeffs, pc.d1, pc.d2, pc.degree,
-            self._desired, pc.speed, self.grid, self.graphs, self.refine_steps, self.both_directions, out,
+            self._p, self._q, alpha, self._first, self._kernel_pieces, self.graphs, self.refine_steps, self.both_directions, out
         )
         return out
 

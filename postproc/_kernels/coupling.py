@@ -14,26 +14,26 @@ from .search import _xy_ok, _xy_ok_turned
 
 
 @bare
-def _score(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus, max_xy, e, g):
+def _score(px, py, qx, qy, a, lo, hi, pieces, graph, taus, max_xy, e, g):
     """The coupling's cost of increment a: max |normal deviation| at ``taus``; inf where the
     gantry's move breaks the XY limit (except a = 0, the table still, always allowed)."""
     if a != 0.0 and not _xy_ok(px, py, qx, qy, a, max_xy):
         return math.inf
-    return _interval_deviations(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus, e, g)
+    return _interval_deviations(px, py, qx, qy, a, lo, hi, pieces, graph, taus, e, g)
 
 
 @kernel
-def scores(p, q, first, coeffs, d1, d2, degree, desired, grid, graphs, taus, cands, max_xy, out):
+def scores(p, q, first, pieces, graphs, taus, cands, max_xy, out):
     """``_score`` of every candidate cands[j, k] of every interval k into out (G, n)."""
     e, g = np.empty(len(taus) + JOINT_TERMS), np.empty(len(taus) + JOINT_TERMS)
     for k in range(cands.shape[1]):
         for j in range(cands.shape[0]):
             out[j, k] = _score(p[k, 0], p[k, 1], q[k, 0], q[k, 1], cands[j, k], first[k], first[k + 1],
-                               coeffs, d1, d2, degree, desired, grid, graphs[k], taus, max_xy, e, g)
+                               pieces, graphs[k], taus, max_xy, e, g)
 
 
 @bare
-def _level_costs(px, py, qx, qy, lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus, levels, turns, uniform, max_xy, e, g, cost):
+def _level_costs(px, py, qx, qy, lo, hi, pieces, graph, taus, levels, turns, uniform, max_xy, e, g, cost):
     """``_score`` of every grid level for one interval into cost[:len(levels)], from the
     levels' rotations computed once for all intervals (``turns``: ``_rotations`` of each)."""
     for j in range(len(levels)):
@@ -43,11 +43,11 @@ def _level_costs(px, py, qx, qy, lo, hi, coeffs, d1, d2, degree, desired, grid, 
             cost[j] = math.inf  # as ``_score``
         else:
             cost[j] = _rotated_deviations_inline(px, py, qx, qy, a, c_a, s_a, turns[j, 2], turns[j, 3], turns[j, 4], turns[j, 5], uniform[j],
-                                          lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus, e, g)
+                                          lo, hi, pieces, graph, taus, e, g)
 
 
 @kernel
-def couple(p, q, first, coeffs, d1, d2, degree, desired, grid, graphs, taus, levels, preferred, max_xy, reach, out):
+def couple(p, q, first, pieces, graphs, taus, levels, preferred, max_xy, reach, out):
     """Increments with |α_{k+1} − α_k| ≤ reach from rest to rest minimising Σ ``_score``, by
     dynamic programming (Viterbi) into out (n,); returns False if no sequence is feasible.
     Each interval k's candidates are the increasing ``levels`` (L,), the same for every
@@ -66,10 +66,10 @@ def couple(p, q, first, coeffs, d1, d2, degree, desired, grid, graphs, taus, lev
         c_a, s_a, c_first, s_first, c_step, s_step, uniform[j] = _rotations(levels[j], taus)
         turns[j, 0], turns[j, 1], turns[j, 2], turns[j, 3], turns[j, 4], turns[j, 5] = c_a, s_a, c_first, s_first, c_step, s_step
     for k in range(n):
-        _level_costs(p[k, 0], p[k, 1], q[k, 0], q[k, 1], first[k], first[k + 1], coeffs, d1, d2, degree, desired, grid, graphs[k],
+        _level_costs(p[k, 0], p[k, 1], q[k, 0], q[k, 1], first[k], first[k + 1], pieces, graphs[k],
                      taus, levels, turns, uniform, max_xy, e, g, cost)
         cost[n_level] = _score(p[k, 0], p[k, 1], q[k, 0], q[k, 1], preferred[k], first[k], first[k + 1],
-                               coeffs, d1, d2, degree, desired, grid, graphs[k], taus, max_xy, e, g)
+                               pieces, graphs[k], taus, max_xy, e, g)
         if k == 0:
             for j in range(n_cand):
                 a = levels[j] if j < n_level else preferred[0]

@@ -22,11 +22,12 @@ DEVIATION_DONE = 1e-8
 
 
 @bare
-def _deviation(x, y, lo, hi, coeffs, d1, d2, degree, desired, grid):
+def _deviation(x, y, lo, hi, pieces):
     """Signed normal deviation of (x, y) from the nearest of pieces lo … hi − 1 (its foot
     point by Newton from the nearest sample) and that piece's unit normal there (at an end
     of a piece: the signed distance and its direction, ``_beyond_end``); points
     equidistant from several pieces (a joint) take the mean deviation and normal."""
+    coeffs, d1, d2, degree, desired, piece_speed, grid = pieces
     best, total, nx_sum, ny_sum, count = math.inf, 0.0, 0.0, 0.0, 0
     for j in range(lo, hi):
         t = _nearest(x, y, desired[j], grid)
@@ -60,7 +61,7 @@ JOINT_TERMS = 2
 
 
 @bare
-def _interval_deviations(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus, signed, gradient):
+def _interval_deviations(px, py, qx, qy, a, lo, hi, pieces, graph, taus, signed, gradient):
     """Signed deviations of A(τ) at ``taus`` and their α-derivatives (one interval) into
     signed, gradient (len(taus) + JOINT_TERMS,): after the taus' come the distances of the
     interval's joints from the path (0 where it has none); returns max |signed|. On the
@@ -68,7 +69,7 @@ def _interval_deviations(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desi
     projection on the pieces from the nearest sample."""
     c_a, s_a, c_first, s_first, c_step, s_step, uniform = _rotations(a, taus)
     return _rotated_deviations(px, py, qx, qy, a, c_a, s_a, c_first, s_first, c_step, s_step, uniform,
-                               lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus, signed, gradient)
+                               lo, hi, pieces, graph, taus, signed, gradient)
 
 
 @bare
@@ -86,9 +87,10 @@ def _rotations(a, taus):
 
 @bare
 def _rotated_deviations(px, py, qx, qy, a, c_a, s_a, c_first, s_first, c_step, s_step, uniform,
-                        lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus, signed, gradient):
+                        lo, hi, pieces, graph, taus, signed, gradient):
     """``_interval_deviations`` given its rotations (``_rotations(a, taus)``: the coupling
     computes them once per grid level, for every interval)."""
+    coeffs, d1, d2, degree, desired, piece_speed, grid = pieces
     dx, dy = c_a * qx - s_a * qy - px, s_a * qx + c_a * qy - py
     jx, jy = -dy, dx  # J (R(α) q − p)
     kind = graph[_G_OK]
@@ -113,7 +115,7 @@ def _rotated_deviations(px, py, qx, qy, a, c_a, s_a, c_first, s_first, c_step, s
         elif kind == LOCAL_GRAPHS:
             found, e, nx, ny = _graphs_deviation(graph, px, py, x, y)
         if not found:
-            e, nx, ny = _deviation(x, y, lo, hi, coeffs, d1, d2, degree, desired, grid)
+            e, nx, ny = _deviation(x, y, lo, hi, pieces)
         gx, gy = c * jx + s * jy, -s * jx + c * jy
         signed[l] = e
         gradient[l] = tau * (1.0 - tau) * (gx * nx + gy * ny)
@@ -159,7 +161,7 @@ _rotated_deviations_inline = inline(_rotated_deviations.py_func)
 
 
 @kernel
-def deviations(p, q, alpha, first, coeffs, d1, d2, degree, desired, grid, graphs, taus, signed, gradient):
+def deviations(p, q, alpha, first, pieces, graphs, taus, signed, gradient):
     """Signed normal deviation of A(τ) from the desired path at ``taus`` and its exact
     α-derivative, into ``signed`` and ``gradient`` (n, len(taus)); see
     ``ChordEvaluator.deviations``."""
@@ -167,6 +169,6 @@ def deviations(p, q, alpha, first, coeffs, d1, d2, degree, desired, grid, graphs
     for i in range(len(alpha)):
         _interval_deviations(
             p[i, 0], p[i, 1], q[i, 0], q[i, 1], alpha[i], first[i], first[i + 1],
-            coeffs, d1, d2, degree, desired, grid, graphs[i], taus, e, g,
+            pieces, graphs[i], taus, e, g,
         )
         signed[i, :], gradient[i, :] = e[: len(taus)], g[: len(taus)]

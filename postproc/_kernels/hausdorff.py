@@ -67,10 +67,11 @@ _FORWARD, _BACKWARD, _GRAPH_FORWARD, _GRAPH_BACKWARD, _ANALYTIC_FORWARD, _ANALYT
 
 
 @bare
-def _value(mode, u, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph):
+def _value(mode, u, j, lo, hi, px, py, dx, dy, alpha, actual, pieces, path_speed, graph):
     """Forward: distance from desired piece j at σ = u (on the graph: at x = u·c) to the
     path; backward: distance from A(τ = u) to the nearest of pieces lo … hi − 1 (to the
     graph, where its foot point is within reach)."""
+    coeffs, d1, d2, degree, desired, piece_speed, grid = pieces
     if mode == _FORWARD or mode == _GRAPH_FORWARD or mode == _ANALYTIC_FORWARD:
         if mode == _FORWARD:
             x, y = _piece_point(coeffs, degree, j, u)
@@ -78,7 +79,7 @@ def _value(mode, u, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, de
             x, y = _graph_point(graph, px, py, u)
         else:  # j: the row's first (0) or second (1) closed-form piece
             x, y = _closed_point(graph, _P1 + j * PIECE_WIDTH, u)
-        return _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, px, py, dx, dy, alpha, coeffs, d1, d2, degree, _NO_PIECE)
+        return _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, px, py, dx, dy, alpha, pieces, _NO_PIECE)
     on_row = _backward_distance(mode, graph, px, py, dx, dy, alpha, u)
     if on_row >= 0.0:
         return on_row
@@ -86,7 +87,7 @@ def _value(mode, u, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, de
     best = math.inf
     for jj in range(lo, hi):
         t0 = _nearest(x, y, desired[jj], grid)
-        best = min(best, _distance(x, y, t0, piece_speed[jj], _PIECE, 0.0, 0.0, 0.0, 0.0, 0.0, coeffs, d1, d2, degree, jj))
+        best = min(best, _distance(x, y, t0, piece_speed[jj], _PIECE, 0.0, 0.0, 0.0, 0.0, 0.0, pieces, jj))
     return best
 
 
@@ -113,14 +114,15 @@ def _backward_distance(mode, graph, px, py, dx, dy, alpha, u):
 
 
 @bare
-def _refine(values, steps, mode, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph):
+def _refine(values, steps, mode, j, lo, hi, px, py, dx, dy, alpha, actual, pieces, path_speed, graph):
     """Max over [0, 1] from samples ``values`` at ``grid``: the two largest sampled local
     maxima refined by successive parabolic interpolation inside their bracket."""
-    return _refine_at(values, grid, steps, mode, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph)
+    coeffs, d1, d2, degree, desired, piece_speed, grid = pieces
+    return _refine_at(values, grid, steps, mode, j, lo, hi, px, py, dx, dy, alpha, actual, pieces, path_speed, graph)
 
 
 @bare
-def _refine_at(values, times, steps, mode, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph):
+def _refine_at(values, times, steps, mode, j, lo, hi, px, py, dx, dy, alpha, actual, pieces, path_speed, graph):
     """``_refine`` of samples at ``times`` (increasing, any spacing; ``grid`` stays the
     pieces' sample grid, which ``_value`` needs)."""
     m = len(times) - 1
@@ -153,7 +155,7 @@ def _refine_at(values, times, steps, mode, j, lo, hi, px, py, dx, dy, alpha, act
                 xv = x1 + 0.381966 * (x2 - x1) if (x2 - x1) > (x1 - x0) else x1 - 0.381966 * (x1 - x0)
             fv = _backward_distance(mode, graph, px, py, dx, dy, alpha, xv)
             if fv < 0.0:  # not a backward mode, or the foot out of the graph's reach
-                fv = _value(mode, xv, j, lo, hi, px, py, dx, dy, alpha, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph)
+                fv = _value(mode, xv, j, lo, hi, px, py, dx, dy, alpha, actual, pieces, path_speed, graph)
             moved = abs(xv - x1)
             if xv > x1:
                 if fv >= f1:
@@ -172,7 +174,7 @@ def _refine_at(values, times, steps, mode, j, lo, hi, px, py, dx, dy, alpha, act
 
 
 @bare
-def _interval_error(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graph, steps, both, actual, values, times):
+def _interval_error(px, py, qx, qy, a, lo, hi, pieces, graph, steps, both, actual, values, times):
     """Chord error (Hausdorff distance) of one interval at increment a; pieces lo … hi − 1,
     ``graph`` the interval's row (a series graph or a closed form, used where valid);
     actual, values, times: work arrays (m + 1, 2), (m + 1,), (m + 1,).
@@ -184,17 +186,18 @@ def _interval_error(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, 
     is within |A(τ) − D(σ(τ))| = dist(A(τ), D) of the path; desired→actual ≤ actual→desired.
     Otherwise both directions are computed (on the closed forms where the row has them).
     """
+    coeffs, d1, d2, degree, desired, piece_speed, grid = pieces
     m = len(grid) - 1
     c, s = math.cos(a), math.sin(a)
     dx, dy = c * qx - s * qy - px, s * qx + c * qy - py
     kind = graph[_G_OK]
     unique = not both and _unique_foot(graph, px, py, qx, qy, a)
     if unique and (kind == LOCAL_PAIR or kind == LOCAL_GRAPHS):
-        return _joint_backward(px, py, qx, qy, dx, dy, a, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graph, steps, actual, values, times)
+        return _joint_backward(px, py, qx, qy, dx, dy, a, lo, hi, pieces, graph, steps, actual, values, times)
     if _closed_row(kind) and unique:
         for l in range(m + 1):
             values[l] = _backward_distance(_ANALYTIC_BACKWARD, graph, px, py, dx, dy, a, grid[l])
-        return _refine(values, steps, _ANALYTIC_BACKWARD, lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, 0.0, piece_speed, graph)
+        return _refine(values, steps, _ANALYTIC_BACKWARD, lo, lo, hi, px, py, dx, dy, a, actual, pieces, 0.0, graph)
     path_speed = 0.0
     if not unique:  # the path's samples and speed start the forward projections
         for l in range(m + 1):
@@ -210,30 +213,30 @@ def _interval_error(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, 
             o = _P1 + j * PIECE_WIDTH
             for l in range(m + 1):
                 x, y = _closed_point(graph, o, grid[l])
-                values[l] = _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, px, py, dx, dy, a, coeffs, d1, d2, degree, _NO_PIECE)
-            fwd = max(fwd, _refine(values, steps, _ANALYTIC_FORWARD, j, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph))
+                values[l] = _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, px, py, dx, dy, a, pieces, _NO_PIECE)
+            fwd = max(fwd, _refine(values, steps, _ANALYTIC_FORWARD, j, lo, hi, px, py, dx, dy, a, actual, pieces, path_speed, graph))
     elif on_graph:
         for l in range(m + 1):
             x, y = _graph_point(graph, px, py, grid[l])
-            values[l] = _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, px, py, dx, dy, a, coeffs, d1, d2, degree, _NO_PIECE)
-        fwd = _refine(values, steps, _GRAPH_FORWARD, lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph)
+            values[l] = _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, px, py, dx, dy, a, pieces, _NO_PIECE)
+        fwd = _refine(values, steps, _GRAPH_FORWARD, lo, lo, hi, px, py, dx, dy, a, actual, pieces, path_speed, graph)
     else:
         for j in range(lo, hi):
             for l in range(m + 1):
                 x, y = desired[j, l, 0], desired[j, l, 1]
-                values[l] = _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, px, py, dx, dy, a, coeffs, d1, d2, degree, _NO_PIECE)
-            fwd = max(fwd, _refine(values, steps, _FORWARD, j, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph))
+                values[l] = _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, px, py, dx, dy, a, pieces, _NO_PIECE)
+            fwd = max(fwd, _refine(values, steps, _FORWARD, j, lo, hi, px, py, dx, dy, a, actual, pieces, path_speed, graph))
     mode = _ANALYTIC_BACKWARD if _closed_row(kind) else _GRAPH_BACKWARD if on_graph else _GRAPHS_BACKWARD if kind == LOCAL_GRAPHS else _BACKWARD
     for l in range(m + 1):
         values[l] = _backward_distance(mode, graph, px, py, dx, dy, a, grid[l])
         if values[l] < 0.0:
-            values[l] = _value(mode, grid[l], lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph)
-    bwd = _refine(values, steps, mode, lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, path_speed, piece_speed, graph)
+            values[l] = _value(mode, grid[l], lo, lo, hi, px, py, dx, dy, a, actual, pieces, path_speed, graph)
+    bwd = _refine(values, steps, mode, lo, lo, hi, px, py, dx, dy, a, actual, pieces, path_speed, graph)
     return max(fwd, bwd)
 
 
 @bare
-def _joint_backward(px, py, qx, qy, dx, dy, a, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graph, steps, actual, values, times):
+def _joint_backward(px, py, qx, qy, dx, dy, a, lo, hi, pieces, graph, steps, actual, values, times):
     """The actual→desired distance of a certified interval across a joint (the Hausdorff
     distance, ``_joint_certified``), sampled and refined on each side of τ*, the path time
     whose foot point is the joint ((A(τ*) − J)·T_J = 0, Newton): on either side the foot
@@ -241,6 +244,7 @@ def _joint_backward(px, py, qx, qy, dx, dy, a, lo, hi, coeffs, d1, d2, degree, d
     and a short piece near an end of the interval makes a peak too narrow for the
     interval's own sample times; a maximum at τ* itself is a sample. values, times: work
     arrays (m + 1,)."""
+    coeffs, d1, d2, degree, desired, piece_speed, grid = pieces
     m = len(grid) - 1
     jx, jy = _joint_point(graph)
     tx, ty = _joint_tangent(graph)
@@ -261,18 +265,19 @@ def _joint_backward(px, py, qx, qy, dx, dy, a, lo, hi, coeffs, d1, d2, degree, d
             times[l] = t * grid[l] if side == 0 else t + (1.0 - t) * grid[l]
             values[l] = _backward_distance(mode, graph, px, py, dx, dy, a, times[l])
             if values[l] < 0.0:
-                values[l] = _value(mode, times[l], lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, 0.0, piece_speed, graph)
-        best = max(best, _refine_at(values, times, steps, mode, lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, 0.0, piece_speed, graph))
+                values[l] = _value(mode, times[l], lo, lo, hi, px, py, dx, dy, a, actual, pieces, 0.0, graph)
+        best = max(best, _refine_at(values, times, steps, mode, lo, lo, hi, px, py, dx, dy, a, actual, pieces, 0.0, graph))
     return best
 
 
 @bare
-def _error_from_samples(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graph, steps, actual, values, samples):
+def _error_from_samples(px, py, qx, qy, a, lo, hi, pieces, graph, steps, actual, values, samples):
     """``_interval_error`` at increment a where the signed distances of A(τ) from the desired
     piece at the interior grid times are known (``samples``: ``_interval_deviations`` at
     ``grid[1:-1]``, the search's last polish): only the ends and the refinement of the
     maxima are computed. −1 where that is not the error: a row without a graph or closed
     form, a pair, or no one-direction certificate (``_unique_foot``)."""
+    coeffs, d1, d2, degree, desired, piece_speed, grid = pieces
     kind = graph[_G_OK]
     if not (kind == LOCAL_GRAPH or kind == LOCAL_LINE or kind == LOCAL_ARC) or not _unique_foot(graph, px, py, qx, qy, a):
         return -1.0
@@ -286,11 +291,11 @@ def _error_from_samples(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desir
             return -1.0
     for l in range(1, m):
         values[l] = abs(samples[l - 1])
-    return _refine(values, steps, mode, lo, lo, hi, px, py, dx, dy, a, actual, coeffs, d1, d2, degree, desired, grid, 0.0, piece_speed, graph)
+    return _refine(values, steps, mode, lo, lo, hi, px, py, dx, dy, a, actual, pieces, 0.0, graph)
 
 
 @kernel
-def errors(p, q, alpha, first, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs, steps, both, out):
+def errors(p, q, alpha, first, pieces, graphs, steps, both, out):
     """Chord error of every interval into ``out`` (n,). ``both``: compute both directed
     distances always (``_interval_error``).
 
@@ -298,11 +303,12 @@ def errors(p, q, alpha, first, coeffs, d1, d2, degree, desired, piece_speed, gri
     first[i] … first[i + 1] − 1; desired (P, m + 1, 2): piece points at ``grid``;
     piece_speed (P,): |dD/dσ| at σ = ½ (the scale of the stationary-point test).
     """
+    coeffs, d1, d2, degree, desired, piece_speed, grid = pieces
     m = len(grid) - 1
     actual = np.empty((m + 1, 2))
     values, times = np.empty(m + 1), np.empty(m + 1)
     for i in range(len(alpha)):
         out[i] = _interval_error(
             p[i, 0], p[i, 1], q[i, 0], q[i, 1], alpha[i], first[i], first[i + 1],
-            coeffs, d1, d2, degree, desired, piece_speed, grid, graphs[i], steps, both, actual, values, times,
+            pieces, graphs[i], steps, both, actual, values, times,
         )

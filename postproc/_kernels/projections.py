@@ -87,17 +87,19 @@ _PATH, _PIECE, _NO_PIECE = np.int64(0), np.int64(1), np.int64(0)
 
 
 @bare
-def _curve(kind, t, px, py, dx, dy, alpha, coeffs, d1, d2, degree, j):
+def _curve(kind, t, px, py, dx, dy, alpha, pieces, j):
     """The path A(t) (``_PATH``) or desired piece j at σ = t (``_PIECE``), with its first two
     derivatives."""
+    coeffs, d1, d2, degree = pieces.coeffs, pieces.d1, pieces.d2, pieces.degree
     if kind == _PATH:
         return _path(px, py, dx, dy, alpha, t)
     return _piece(coeffs, d1, d2, degree, j, t)
 
 
 @bare
-def _curve_gap(kind, t, x, y, px, py, dx, dy, alpha, coeffs, degree, j):
+def _curve_gap(kind, t, x, y, px, py, dx, dy, alpha, pieces, j):
     """|curve(t) − (x, y)|."""
+    coeffs, degree = pieces.coeffs, pieces.degree
     if kind == _PATH:
         cx, cy = _path_point(px, py, dx, dy, alpha, t)
     else:
@@ -106,40 +108,40 @@ def _curve_gap(kind, t, x, y, px, py, dx, dy, alpha, coeffs, degree, j):
 
 
 @bare
-def _distance(x, y, t, typical, kind, px, py, dx, dy, alpha, coeffs, d1, d2, degree, j):
+def _distance(x, y, t, typical, kind, px, py, dx, dy, alpha, pieces, j):
     """Distance from (x, y) to the path or piece ``kind`` by safeguarded Newton from t; where
     it does not converge (still moving, or parked where the derivative nearly vanishes:
     speed below STATIONARY_SPEED × ``typical``) golden section on the distance around the
     last iterate finishes. Every iterate is a point of the curve and the best is kept."""
     best, step, speed = math.inf, 0.0, typical
     for _ in range(PROJECTION_STEPS):
-        cx, cy, c1x, c1y, c2x, c2y = _curve(kind, t, px, py, dx, dy, alpha, coeffs, d1, d2, degree, j)
+        cx, cy, c1x, c1y, c2x, c2y = _curve(kind, t, px, py, dx, dy, alpha, pieces, j)
         best = min(best, _norm(cx - x, cy - y))
         speed = _norm(c1x, c1y)
         t_new = _newton(t, cx - x, cy - y, c1x, c1y, c2x, c2y)
         step, t = t_new - t, t_new
         if abs(step) <= PROJECTION_DONE:
             break
-    best = min(best, _curve_gap(kind, t, x, y, px, py, dx, dy, alpha, coeffs, degree, j))
+    best = min(best, _curve_gap(kind, t, x, y, px, py, dx, dy, alpha, pieces, j))
     if abs(step) <= PROJECTION_CONVERGED and speed >= STATIONARY_SPEED * typical:
         return best
     lo, hi = max(t - MAX_NEWTON_STEP, 0.0), min(t + MAX_NEWTON_STEP, 1.0)
-    best = min(best, _curve_gap(kind, lo, x, y, px, py, dx, dy, alpha, coeffs, degree, j))
-    best = min(best, _curve_gap(kind, hi, x, y, px, py, dx, dy, alpha, coeffs, degree, j))
+    best = min(best, _curve_gap(kind, lo, x, y, px, py, dx, dy, alpha, pieces, j))
+    best = min(best, _curve_gap(kind, hi, x, y, px, py, dx, dy, alpha, pieces, j))
     x1, x2 = hi - _GOLDEN * (hi - lo), lo + _GOLDEN * (hi - lo)
-    f1 = _curve_gap(kind, x1, x, y, px, py, dx, dy, alpha, coeffs, degree, j)
-    f2 = _curve_gap(kind, x2, x, y, px, py, dx, dy, alpha, coeffs, degree, j)
+    f1 = _curve_gap(kind, x1, x, y, px, py, dx, dy, alpha, pieces, j)
+    f2 = _curve_gap(kind, x2, x, y, px, py, dx, dy, alpha, pieces, j)
     best = min(best, f1, f2)
     for _ in range(GOLDEN_STEPS):
         if f1 < f2:
             hi, x2, f2 = x2, x1, f1
             x1 = hi - _GOLDEN * (hi - lo)
-            f1 = _curve_gap(kind, x1, x, y, px, py, dx, dy, alpha, coeffs, degree, j)
+            f1 = _curve_gap(kind, x1, x, y, px, py, dx, dy, alpha, pieces, j)
             best = min(best, f1)
         else:
             lo, x1, f1 = x1, x2, f2
             x2 = lo + _GOLDEN * (hi - lo)
-            f2 = _curve_gap(kind, x2, x, y, px, py, dx, dy, alpha, coeffs, degree, j)
+            f2 = _curve_gap(kind, x2, x, y, px, py, dx, dy, alpha, pieces, j)
             best = min(best, f2)
     return best
 

@@ -171,7 +171,7 @@ def _minimax(e, g, width):
 
 
 @bare
-def _polish(alpha, s_alpha, width, limit, max_xy, px, py, qx, qy, lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus, e, g, e_trial, g_trial):
+def _polish(alpha, s_alpha, width, limit, max_xy, px, py, qx, qy, lo, hi, pieces, graph, taus, e, g, e_trial, g_trial):
     """Minimax steps on the linearised deviations at ``taus`` from ``alpha``, in a trust
     region ``width`` that shrinks when a step does not lower the sampled error, until the
     linear model promises less than POLISH_GAIN of it → (α, sampled error); e, g, e_trial,
@@ -179,7 +179,7 @@ def _polish(alpha, s_alpha, width, limit, max_xy, px, py, qx, qy, lo, hi, coeffs
     the α returned. s_alpha ≥ 0: e and g already hold them at ``alpha`` (s_alpha their
     largest |e|), else they are computed."""
     if s_alpha < 0.0:
-        s_alpha = _interval_deviations(px, py, qx, qy, alpha, lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus, e, g)
+        s_alpha = _interval_deviations(px, py, qx, qy, alpha, lo, hi, pieces, graph, taus, e, g)
     swapped = False
     for _ in range(POLISH_STEPS):
         if s_alpha <= POLISH_FLOOR_MM:
@@ -194,7 +194,7 @@ def _polish(alpha, s_alpha, width, limit, max_xy, px, py, qx, qy, lo, hi, coeffs
         if trial == alpha or not _xy_ok(px, py, qx, qy, trial, max_xy):
             width *= 0.25
             continue
-        s_trial = _interval_deviations_inline(px, py, qx, qy, trial, lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus, e_trial, g_trial)
+        s_trial = _interval_deviations_inline(px, py, qx, qy, trial, lo, hi, pieces, graph, taus, e_trial, g_trial)
         if s_trial < s_alpha:
             moved = abs(trial - alpha)
             alpha, s_alpha = trial, s_trial
@@ -216,14 +216,14 @@ def _polish(alpha, s_alpha, width, limit, max_xy, px, py, qx, qy, lo, hi, coeffs
 
 
 @bare
-def _interleaved(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus_even, e_odd, g_odd, n_odd,
+def _interleaved(px, py, qx, qy, a, lo, hi, pieces, graph, taus_even, e_odd, g_odd, n_odd,
                  e_even, g_even, e, g):
     """``_interval_deviations`` at times t_0 < t_1 < … whose odd ones (t_1, t_3, …: n_odd of
     them) are known at the same increment (e_odd, g_odd): the even ones (``taus_even``) are
     computed into the work arrays e_even, g_even (at least n_even + JOINT_TERMS long), and
     both merged into e, g with the joint terms → max |e|."""
     n_even = len(taus_even)
-    worst = _interval_deviations(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, grid, graph, taus_even, e_even, g_even)
+    worst = _interval_deviations(px, py, qx, qy, a, lo, hi, pieces, graph, taus_even, e_even, g_even)
     for l in range(n_even):
         e[2 * l], g[2 * l] = e_even[l], g_even[l]
     for l in range(n_odd):
@@ -236,7 +236,7 @@ def _interleaved(px, py, qx, qy, a, lo, hi, coeffs, d1, d2, degree, desired, gri
 
 
 @kernel
-def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs, taus,
+def search(p, q, mid, tangent, kappa, scale, first, pieces, graphs, taus,
            limit, max_xy, steps, out_alpha, out_error):
     """Min-error table increment of every interval, |α| ≤ limit, gantry move ≤ max_xy.
 
@@ -253,6 +253,7 @@ def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desi
        interval is worse than the cartesian or polar machine.
     Infeasible everywhere (the XY limit): α = 0, the table still.
     """
+    coeffs, d1, d2, degree, desired, piece_speed, grid = pieces
     m = len(grid) - 1
     actual = np.empty((m + 1, 2))
     values, times = np.empty(m + 1), np.empty(m + 1)
@@ -358,7 +359,7 @@ def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desi
         for c_i in range(count):
             if _xy_ok(px, py, qx, qy, cand[c_i], max_xy):
                 score[c_i] = _interval_deviations(
-                    px, py, qx, qy, cand[c_i], lo, hi, coeffs, d1, d2, degree, desired, grid, graphs[i], score_taus,
+                    px, py, qx, qy, cand[c_i], lo, hi, pieces, graphs[i], score_taus,
                     e_score[c_i], g_score[c_i],
                 )
             else:
@@ -376,12 +377,12 @@ def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desi
             alpha = cand[pick]
             score[pick] = math.inf  # taken
             s_alpha = _interleaved(
-                px, py, qx, qy, alpha, lo, hi, coeffs, d1, d2, degree, desired, grid, graphs[i], coarse_rest,
+                px, py, qx, qy, alpha, lo, hi, pieces, graphs[i], coarse_rest,
                 e_score[pick], g_score[pick], len(score_taus), e_rest, g_rest, e_coarse, g_coarse,
             )
             alpha, s_alpha = _polish(
                 alpha, s_alpha, 0.5 * max(abs(alpha), scale[i]), limit, max_xy, px, py, qx, qy, lo, hi,
-                coeffs, d1, d2, degree, desired, grid, graphs[i], coarse_taus, e_coarse, g_coarse, e_coarse_trial, g_coarse_trial,
+                pieces, graphs[i], coarse_taus, e_coarse, g_coarse, e_coarse_trial, g_coarse_trial,
             )
             if s_alpha < best_score:
                 best_alpha, best_score = alpha, s_alpha
@@ -393,12 +394,12 @@ def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desi
         if math.isfinite(best_score):  # the winner once more on the fine sample times
             fine = True
             best_score = _interleaved(
-                px, py, qx, qy, best_alpha, lo, hi, coeffs, d1, d2, degree, desired, grid, graphs[i], fine_rest,
+                px, py, qx, qy, best_alpha, lo, hi, pieces, graphs[i], fine_rest,
                 e_best, g_best, len(coarse_taus), e_rest, g_rest, e, g,
             )
             best_alpha, best_score = _polish(
                 best_alpha, best_score, FINE_WIDTH * max(abs(best_alpha), scale[i]), limit, max_xy, px, py, qx, qy, lo, hi,
-                coeffs, d1, d2, degree, desired, grid, graphs[i], taus, e, g, e_trial, g_trial,
+                pieces, graphs[i], taus, e, g, e_trial, g_trial,
             )
             if graphs[i, _G_TURN] > CORNER_TURN:
                 fine = False
@@ -406,21 +407,21 @@ def search(p, q, mid, tangent, kappa, scale, first, coeffs, d1, d2, degree, desi
                 # fine sample times: once more on CORNER_TAUS of them, in a tenth of the region
                 best_alpha, best_score = _polish(
                     best_alpha, -1.0, 0.1 * FINE_WIDTH * max(abs(best_alpha), scale[i]), limit, max_xy, px, py, qx, qy, lo, hi,
-                    coeffs, d1, d2, degree, desired, grid, graphs[i], corner_taus, e_corner, g_corner, e_corner_trial, g_corner_trial,
+                    pieces, graphs[i], corner_taus, e_corner, g_corner, e_corner_trial, g_corner_trial,
                 )
         # 4. exact error of the winner against the fixed machines
         if not math.isfinite(best_score):  # nothing feasible: keep the table still
             out_alpha[i] = 0.0
-            out_error[i] = _interval_error(px, py, qx, qy, 0.0, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs[i], steps, _ONE_WAY, actual, values, times)
+            out_error[i] = _interval_error(px, py, qx, qy, 0.0, lo, hi, pieces, graphs[i], steps, _ONE_WAY, actual, values, times)
             continue
         error = -1.0
         if fine and len(taus) == m - 1:
-            error = _error_from_samples(px, py, qx, qy, best_alpha, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs[i], steps, actual, values, e)
+            error = _error_from_samples(px, py, qx, qy, best_alpha, lo, hi, pieces, graphs[i], steps, actual, values, e)
         if error < 0.0:
-            error = _interval_error(px, py, qx, qy, best_alpha, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs[i], steps, _ONE_WAY, actual, values, times)
+            error = _interval_error(px, py, qx, qy, best_alpha, lo, hi, pieces, graphs[i], steps, _ONE_WAY, actual, values, times)
         for fixed, s_fixed in ((0.0, score_zero), (polar, score_polar)):
             if fixed != best_alpha and s_fixed <= error * (1.0 + 1e-9) + 1e-15:
-                fixed_error = _interval_error(px, py, qx, qy, fixed, lo, hi, coeffs, d1, d2, degree, desired, piece_speed, grid, graphs[i], steps, _ONE_WAY, actual, values, times)
+                fixed_error = _interval_error(px, py, qx, qy, fixed, lo, hi, pieces, graphs[i], steps, _ONE_WAY, actual, values, times)
                 if fixed_error < error:
                     best_alpha, error = fixed, fixed_error
         out_alpha[i], out_error[i] = best_alpha, error

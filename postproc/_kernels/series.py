@@ -8,7 +8,16 @@ series may be truncated.
 
 from __future__ import annotations
 
+from collections import namedtuple
+
 from ._jit import bare, inline, _norm
+
+#: The desired pieces of an evaluator's intervals as the kernels take them, one argument:
+#: coeffs (P, D + 1, 2) and their derivative series d1, d2 (P, D + 1, 2), in x = 2σ − 1;
+#: degree (P,) int64, where each series may be truncated; desired (P, m + 1, 2), the pieces'
+#: points at the sample fractions grid (m + 1,); speed (P,), |dD/dσ| at σ = ½ (the scale
+#: of the stationary-point test).
+Pieces = namedtuple("Pieces", "coeffs d1 d2 degree desired speed grid")
 
 
 @inline

@@ -174,12 +174,10 @@ def _search(evaluator: ChordEvaluator, limit: float, max_xy_step_mm: float | Non
 
     n = len(evaluator)
     point, tangent, kappa = evaluator.middle_frame()
-    pc = evaluator.pieces
     alpha, error = np.empty(n), np.empty(n)
     search.search(
         evaluator.start_points, evaluator.end_points, point, tangent, kappa, _natural_scale(evaluator, kappa), evaluator._first,
-        pc.coeffs, pc.d1, pc.d2, pc.degree, evaluator._desired, pc.speed, evaluator.grid, evaluator.graphs,
-        _interior(evaluator.grid, 1), float(limit),
+        evaluator._kernel_pieces, evaluator.graphs, _interior(evaluator.grid, 1), float(limit),
         _xy_limit(max_xy_step_mm), evaluator.refine_steps, alpha, error,
     )
     return alpha, error
@@ -217,11 +215,10 @@ def couple_increments(
     from .._kernels import coupling
 
     n = len(evaluator)
-    pc = evaluator.pieces
     out = np.empty(n)
     feasible = coupling.couple(
-        evaluator.start_points, evaluator.end_points, evaluator._first, pc.coeffs, pc.d1, pc.d2, pc.degree,
-        evaluator._desired, evaluator.grid, evaluator.graphs, _interior(evaluator.grid, SCORE_STRIDE),
+        evaluator.start_points, evaluator.end_points, evaluator._first, evaluator._kernel_pieces, evaluator.graphs,
+        _interior(evaluator.grid, SCORE_STRIDE),
         _coupling_levels(limit, step), np.ascontiguousarray(preferred, dtype=np.float64),
         _xy_limit(max_xy_step_mm), step * (1.0 + STEP_SLACK), out,
     )
@@ -244,11 +241,10 @@ def _sampled_grid(evaluator: ChordEvaluator, alpha: np.ndarray, max_xy_step_mm: 
     at τ = ¼, ½, ¾; inf where the gantry's move breaks the XY limit (α = 0 excepted)."""
     from .._kernels import coupling
 
-    pc = evaluator.pieces
     out = np.empty(np.shape(alpha))
     coupling.scores(
-        evaluator.start_points, evaluator.end_points, evaluator._first, pc.coeffs, pc.d1, pc.d2, pc.degree,
-        evaluator._desired, evaluator.grid, evaluator.graphs, _interior(evaluator.grid, SCORE_STRIDE),
+        evaluator.start_points, evaluator.end_points, evaluator._first, evaluator._kernel_pieces, evaluator.graphs,
+        _interior(evaluator.grid, SCORE_STRIDE),
         np.ascontiguousarray(alpha, dtype=np.float64), _xy_limit(max_xy_step_mm), out,
     )
     return out

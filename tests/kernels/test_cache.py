@@ -24,7 +24,8 @@ PACKAGE = Path(kernels.__file__).parent
 #: ``chord_offset_bound`` (certificates.py) of a fixed interval, with where its cache is and
 #: how long this process compiled; ``_norm``, which it calls, lives in _jit.py.
 _PROBE = """
-import json, sys
+import json, logging, sys
+logging.basicConfig(level=logging.INFO, format="%(name)s: %(message)s")
 import kcopy
 from kcopy._jit import CACHE_DIR
 from kcopy.certificates import chord_offset_bound
@@ -38,7 +39,7 @@ def _run(root: Path) -> dict:
     env["PYTHONPATH"] = str(root)
     done = subprocess.run([sys.executable, "-c", _PROBE], cwd=root, env=env, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
-    return json.loads(done.stdout.splitlines()[-1])
+    return {**json.loads(done.stdout.splitlines()[-1]), "stderr": done.stderr}
 
 
 def _bound(a, p, q, norm_scale=1.0):
@@ -59,9 +60,10 @@ def copy(tmp_path):
 def test_editing_a_callee_module_is_picked_up(copy):
     first = _run(copy)
     assert first["value"] == pytest.approx(_bound(0.5, (3.0, 4.0), (6.0, 8.0)), rel=1e-15)
-    assert first["compiled_s"] > 0.0  # an empty cache: compiled
+    assert first["compiled_s"] > 0.0  # an empty cache: compiled, and said so once
+    assert first["stderr"].count("postproc.kernels: compiling the numerical kernels") == 1
     again = _run(copy)
-    assert again == {**first, "compiled_s": 0.0}  # the same sources: loaded from the cache
+    assert again == {**first, "compiled_s": 0.0, "stderr": ""}  # the same sources: loaded from the cache, silently
     jit = copy / "kcopy" / "_jit.py"
     source = jit.read_text()
     old = "return math.sqrt(x * x + y * y)"
@@ -87,3 +89,22 @@ def test_the_key_covers_every_module(copy):
         assert source_key(copy / "kcopy") != before, path.name
         path.write_text(text)
     assert source_key(copy / "kcopy") == before
+
+
+def test_the_command_line_shows_the_notice_and_the_compile_time(monkeypatch, capsys):
+    import logging
+
+    import postproc._kernels
+    from postproc import cli
+
+    cli._show_compile_notices()
+    cli._show_compile_notices()  # once per process, however often asked
+    logging.getLogger("postproc.kernels").info("compiling the numerical kernels ...")
+    monkeypatch.setattr(postproc._kernels, "compile_seconds", lambda: 12.34)
+    cli._compile_done()
+    monkeypatch.setattr(postproc._kernels, "compile_seconds", lambda: 0.0)
+    cli._compile_done()  # nothing compiled: nothing said
+    assert capsys.readouterr().err.splitlines() == [
+        "postproc: compiling the numerical kernels ...",
+        "postproc: compiled in 12.3 s (cached for the next runs)",
+    ]

@@ -73,7 +73,6 @@ def test_two_graph_deviation_is_the_nearer_pieces():
     n = 240
     fast = ChordEvaluator(SMOOTH_JOINTS, np.linspace(0.0, SMOOTH_JOINTS.length, n + 1))
     rows = np.flatnonzero(fast.graphs[:, 0] == LOCAL_GRAPHS)
-    pc = fast.pieces
     checked = 0
     for i in rows:
         row, (px, py) = fast.graphs[i], fast.start_points[i]
@@ -83,7 +82,7 @@ def test_two_graph_deviation_is_the_nearer_pieces():
             x, y = jx + t * ux - d * uy, jy + t * uy + d * ux
             found, e, _, _ = _graphs_deviation(row, px, py, x, y)
             if found:
-                ref, _, _ = _deviation(x, y, fast._first[i], fast._first[i + 1], pc.coeffs, pc.d1, pc.d2, pc.degree, fast._desired, fast.grid)
+                ref, _, _ = _deviation(x, y, fast._first[i], fast._first[i + 1], fast._kernel_pieces)
                 assert abs(e - ref) <= 1e-12, (i, t, d, e, ref)
                 checked += 1
     assert checked >= 0.9 * len(rows) * 41 * 6
