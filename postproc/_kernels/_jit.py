@@ -93,8 +93,8 @@ def _compiled(**options):
 #: Entry points, called from Python; they allocate their work arrays (numba's runtime).
 kernel = _compiled()
 #: The kernels that allocate nothing are compiled without numba's runtime (NRT): with it,
-#: every call that passes arrays pays atomic reference counts on them, measured at ~90 of
-#: the ~150 ns a call of ``_interval_deviations`` on one sample time took. numba refuses to
+#: every call that passes arrays pays atomic reference counts on them: ~90 of the ~150 ns
+#: of a call of ``_interval_deviations`` on one sample time. numba refuses to
 #: compile an allocation, or a kernel that calls one, without it.
 bare = _compiled(_nrt=False)
 #: Small helpers inlined into their callers by numba (its IR inlining costs compile time,

@@ -65,8 +65,6 @@ def _joint_tangent(row):
 
 
 UNIQUE_GRAPH = 0.5
-
-
 UNIQUE_ARC = 0.5
 
 

@@ -153,10 +153,8 @@ def _joint_terms(px, py, qx, qy, dx, dy, a, lo, hi, desired, graph, signed, grad
 #: The same, inlined into the polishing loop (numba's IR inlining costs compile time, so
 #: only where it is called most).
 _interval_deviations_inline = inline(_interval_deviations.py_func)
-
-
 #: ``_rotated_deviations`` inlined into the coupling's loop over the grid levels (a call
-#: per level cost ~30 of its ~60 ns).
+#: per level costs ~30 of its ~60 ns).
 _rotated_deviations_inline = inline(_rotated_deviations.py_func)
 
 

@@ -49,14 +49,10 @@ def _graph_point(graph, px, py, u):
 #: from an arc's centre to its chord.
 #: A point this close to the graph, in units of its radius of curvature, has one foot point.
 GRAPH_REACH = 0.25
-
-
 #: A graph node's Newton inversion x(σ) = x_k stops after a step below this (σ units): the
 #: next step would be ~ (x''/x')·NODE_STEP² ≈ 1e-18, while rounding keeps the steps near
-#: 1e-14 (|p|·2⁻⁵³ / c): a tolerance at 1e-15 took every one of the 12 iterations.
+#: 1e-14 (|p|·2⁻⁵³ / c), so a tolerance at 1e-15 would run every one of the 12 iterations.
 NODE_STEP = 1e-9
-
-
 #: The graph's foot-point iteration stops after a step below this (× c; ``_graph_foot``).
 FOOT_STEP = 1e-4
 

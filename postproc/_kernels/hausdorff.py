@@ -49,13 +49,9 @@ from .certificates import _joint_point, _joint_tangent, _unique_foot
 #: A parabolic refinement stops once its step is below this (a fraction of the piece): the
 #: maximum is stationary there, so its value is exact to ~(step)² × curvature.
 REFINE_DONE = 1e-7
-
-
 #: The second sampled local maximum is refined only if it is at least this fraction of the
 #: first: refining raises a sampled peak by about (spacing/2)² × |f''| / 2, a few % of it.
 SECOND_PEAK = 0.5
-
-
 #: What ``_value`` measures (``mode``): forward, the distance from a desired point to the path
 #: (on the pieces, a graph or a closed form); backward, from a path point to the desired
 #: piece (on the pieces, a graph, a closed form or two graphs). int64 values, not Python

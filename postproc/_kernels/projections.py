@@ -20,28 +20,16 @@ from .series import _piece, _piece_point
 
 #: Newton iterations of one projection, and the step (curve fraction) that counts as converged.
 PROJECTION_STEPS = 6
-
-
 PROJECTION_CONVERGED = 1e-10
-
-
 #: Stop iterating once a step is below this: Newton converging quadratically, the next
 #: step would be below rounding, and the distance, stationary in t, is exact to rounding
-#: (a tolerance at 1e-13 sat below the steps' own rounding and took every iteration).
+#: (a tolerance at 1e-13, below the steps' own rounding, would never be met).
 PROJECTION_DONE = 1e-11
-
-
 #: Largest Newton step (curve fraction), and the speed ratio that marks a stationary point.
 MAX_NEWTON_STEP = 0.125
-
-
 STATIONARY_SPEED = 1e-3
-
-
 #: Golden-section steps of the fallback when Newton does not converge.
 GOLDEN_STEPS = 48
-
-
 _GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
 
 

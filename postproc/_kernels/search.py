@@ -16,67 +16,40 @@ from .deviations import JOINT_TERMS, _interval_deviations, _interval_deviations_
 #: ``_interval_error``'s ``both`` off: one direction where it is proved to be the Hausdorff
 #: distance (np.bool_, not a Python bool: see ``hausdorff._FORWARD``).
 _ONE_WAY = np.bool_(False)
-
-
 #: Scan of the bracketing model per interval: linear points over ± SCAN_SPAN × the natural
 #: α scale, and log-spaced points per sign over LOG_DECADES below the C-velocity limit.
 SCAN_LINEAR = 33
-
-
 SCAN_SPAN = 8.0
-
-
 SCAN_LOG = 24
-
-
 LOG_DECADES = 6.0
-
-
 #: Newton steps (safeguarded by the scan's sign-change bracket, from its secant point)
 #: refining a root of the model, and the relative step that ends them: a root is only
 #: where a polish starts, and the model's roots lie ~1 % from the optima anyway (a
-#: tolerance at 1e-15 took every step on rounding; looser ones, 1e-3, picked the wrong
-#: basin on some arcs). Newton takes ~1.5 steps per root where Illinois took ~8.
+#: tolerance at 1e-15 would take every step on rounding; a looser one, 1e-3, picks the
+#: wrong basin on some arcs). Newton needs ~1.5 steps per root.
 ROOT_STEPS = 40
-
-
 ROOT_DONE = 1e-6
-
-
 #: Candidates polished per interval, and the most polishing steps of each.
 POLISHED = 2
-
-
 POLISH_STEPS = 12
-
-
 #: Polishing stops when the linear model promises to lower the sampled error by less than
 #: this fraction.
 POLISH_GAIN = 1e-4
-
-
 #: After a step that failed, polishing stops if the model had promised less than this fraction.
 POLISH_STALL = 1e-2
-
-
 #: Polishing stops once the sampled error is below this (mm): ten femtometres, five orders
 #: below atomic size and the 1e-9 mm the search is held to. Curves the machine cuts exactly,
 #: such as the involute about the table centre, would otherwise take every step on
-#: rounding (at 1e-12 the involute's search took 6.5 µs per interval, at 1e-11 5.4 µs; on
-#: a log spiral 27 of 23 000 intervals end up to 1.1 % higher, all near 1e-11 mm).
+#: rounding (the involute's search costs 6.5 µs per interval with a floor at 1e-12, 5.4 µs
+#: at 1e-11; on a log spiral 27 of 23 000 intervals end up to 1.1 % higher, all near
+#: 1e-11 mm).
 POLISH_FLOOR_MM = 1e-11
-
-
 #: Sample times of the last polish of an interval across a corner (equally spaced, inside);
 #: a joint is a corner above CORNER_TURN: a smaller kink moves the vertex by
 #: ≈ c·turn/4 < 1e-9 mm, and tangents from the pieces' series are exact to ~1e-10.
 CORNER_TAUS = 63
-
-
 #: Trust region of the final polish on the fine sample times (fraction of max(|α|, scale)).
 FINE_WIDTH = 0.1
-
-
 #: Most candidates per interval (0, polar, model roots).
 MAX_CANDIDATES = 24
 
