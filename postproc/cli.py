@@ -234,8 +234,9 @@ def run(
 
     if not debug:
         plain_warnings()
-    if not quiet:
+    if not quiet and sys.stderr.isatty():  # on a terminal, as the progress display
         _show_compile_notices()
+    compiled_before = _compile_seconds()
 
     with _guard(debug):
         feed_value = _parse_feed(feed)
@@ -250,7 +251,7 @@ def run(
                 feedrates=feedrates,
                 strict=strict, formats=formats, jobs=jobs, fail_fast=fail_fast, on_event=progress, debug=debug,
             )
-    _compile_done()
+    _compile_done(_compile_seconds() - compiled_before)
     if json_summary:
         typer.echo(json.dumps(result.to_dict(), indent=2, allow_nan=False))
     elif not quiet:
@@ -258,22 +259,32 @@ def run(
     raise typer.Exit(result.exit_status)
 
 
+class _Stderr(logging.Handler):
+    """Writes records to sys.stderr as it is when each is emitted (not as it was when the
+    handler was made: a caller may swap it between runs in one process)."""
+
+    def emit(self, record: logging.LogRecord) -> None:
+        sys.stderr.write(self.format(record) + "\n")
+
+
 def _show_compile_notices() -> None:
     """The kernels log (``postproc.kernels``, INFO) when they first compile: shown on stderr."""
     log = logging.getLogger("postproc.kernels")
-    if not any(getattr(h, "postproc_cli", False) for h in log.handlers):  # once per process
-        handler = logging.StreamHandler(sys.stderr)
+    if not any(isinstance(h, _Stderr) for h in log.handlers):  # once per process
+        handler = _Stderr()
         handler.setFormatter(logging.Formatter("postproc: %(message)s"))
-        handler.postproc_cli = True
         log.addHandler(handler)
     log.setLevel(logging.INFO)
 
 
-def _compile_done() -> None:
-    """After a run that compiled kernels: how long that took, on the same logger."""
-    from ._kernels import compile_seconds
+def _compile_seconds() -> float:
+    from . import _kernels
 
-    seconds = compile_seconds()
+    return _kernels.compile_seconds()
+
+
+def _compile_done(seconds: float) -> None:
+    """After a run that compiled kernels for ``seconds``: how long that took, on the same logger."""
     if seconds > 0.0:
         logging.getLogger("postproc.kernels").info("compiled in %.1f s (cached for the next runs)", seconds)
 

@@ -101,9 +101,8 @@ def test_the_command_line_shows_the_notice_and_the_compile_time(monkeypatch, cap
     cli._show_compile_notices()  # once per process, however often asked
     logging.getLogger("postproc.kernels").info("compiling the numerical kernels ...")
     monkeypatch.setattr(postproc._kernels, "compile_seconds", lambda: 12.34)
-    cli._compile_done()
-    monkeypatch.setattr(postproc._kernels, "compile_seconds", lambda: 0.0)
-    cli._compile_done()  # nothing compiled: nothing said
+    cli._compile_done(cli._compile_seconds())
+    cli._compile_done(0.0)  # nothing compiled in that run: nothing said
     assert capsys.readouterr().err.splitlines() == [
         "postproc: compiling the numerical kernels ...",
         "postproc: compiled in 12.3 s (cached for the next runs)",
