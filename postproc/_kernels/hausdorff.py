@@ -32,6 +32,7 @@ from .series import _piece_point
 from .projections import (
     PROJECTION_DONE,
     PROJECTION_STEPS,
+    _NO_PATH,
     _NO_PIECE,
     _PATH,
     _PIECE,
@@ -63,10 +64,11 @@ _FORWARD, _BACKWARD, _GRAPH_FORWARD, _GRAPH_BACKWARD, _ANALYTIC_FORWARD, _ANALYT
 
 
 @bare
-def _value(mode, u, j, lo, hi, px, py, dx, dy, alpha, actual, pieces, path_speed, graph):
+def _value(mode, u, j, lo, hi, path, actual, pieces, path_speed, graph):
     """Forward: distance from desired piece j at σ = u (on the graph: at x = u·c) to the
     path; backward: distance from A(τ = u) to the nearest of pieces lo … hi − 1 (to the
     graph, where its foot point is within reach)."""
+    px, py, dx, dy, alpha = path
     coeffs, d1, d2, degree, desired, piece_speed, grid = pieces
     if mode == _FORWARD or mode == _GRAPH_FORWARD or mode == _ANALYTIC_FORWARD:
         if mode == _FORWARD:
@@ -75,34 +77,35 @@ def _value(mode, u, j, lo, hi, px, py, dx, dy, alpha, actual, pieces, path_speed
             x, y = _graph_point(graph, px, py, u)
         else:  # j: the row's first (0) or second (1) closed-form piece
             x, y = _closed_point(graph, _P1 + j * PIECE_WIDTH, u)
-        return _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, px, py, dx, dy, alpha, pieces, _NO_PIECE)
-    on_row = _backward_distance(mode, graph, px, py, dx, dy, alpha, u)
+        return _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, path, pieces, _NO_PIECE)
+    on_row = _backward_distance(mode, graph, path, u)
     if on_row >= 0.0:
         return on_row
-    x, y = _path_point(px, py, dx, dy, alpha, u)
+    x, y = _path_point(path, u)
     best = math.inf
     for jj in range(lo, hi):
         t0 = _nearest(x, y, desired[jj], grid)
-        best = min(best, _distance(x, y, t0, piece_speed[jj], _PIECE, 0.0, 0.0, 0.0, 0.0, 0.0, pieces, jj))
+        best = min(best, _distance(x, y, t0, piece_speed[jj], _PIECE, _NO_PATH, pieces, jj))
     return best
 
 
 @bare
-def _backward_distance(mode, graph, px, py, dx, dy, alpha, u):
+def _backward_distance(mode, graph, path, u):
     """dist(A(u), desired piece) on the closed form or the graph (the hot cases of
     ``_value``, without its call); −1 for any other mode or a foot out of reach."""
+    px, py, dx, dy, alpha = path
     if mode == _ANALYTIC_BACKWARD:
-        x, y = _path_point(px, py, dx, dy, alpha, u)
+        x, y = _path_point(path, u)
         return _analytic(graph, x, y)[0]
     if mode == _GRAPH_BACKWARD:
-        x, y = _path_point(px, py, dx, dy, alpha, u)
+        x, y = _path_point(path, u)
         ux, uy = graph[_G_UX], graph[_G_UY]
         xi, eta = (x - px) * ux + (y - py) * uy, -(x - px) * uy + (y - py) * ux
         found, fx, fg, _ = _graph_foot(graph, _B1, xi, eta)
         if found:
             return _norm(xi - fx, eta - fg)
     if mode == _GRAPHS_BACKWARD:
-        x, y = _path_point(px, py, dx, dy, alpha, u)
+        x, y = _path_point(path, u)
         found, e, _, _ = _graphs_deviation(graph, px, py, x, y)
         if found:
             return abs(e)
@@ -110,15 +113,15 @@ def _backward_distance(mode, graph, px, py, dx, dy, alpha, u):
 
 
 @bare
-def _refine(values, steps, mode, j, lo, hi, px, py, dx, dy, alpha, actual, pieces, path_speed, graph):
+def _refine(values, steps, mode, j, lo, hi, path, actual, pieces, path_speed, graph):
     """Max over [0, 1] from samples ``values`` at ``grid``: the two largest sampled local
     maxima refined by successive parabolic interpolation inside their bracket."""
     coeffs, d1, d2, degree, desired, piece_speed, grid = pieces
-    return _refine_at(values, grid, steps, mode, j, lo, hi, px, py, dx, dy, alpha, actual, pieces, path_speed, graph)
+    return _refine_at(values, grid, steps, mode, j, lo, hi, path, actual, pieces, path_speed, graph)
 
 
 @bare
-def _refine_at(values, times, steps, mode, j, lo, hi, px, py, dx, dy, alpha, actual, pieces, path_speed, graph):
+def _refine_at(values, times, steps, mode, j, lo, hi, path, actual, pieces, path_speed, graph):
     """``_refine`` of samples at ``times`` (increasing, any spacing; ``grid`` stays the
     pieces' sample grid, which ``_value`` needs)."""
     m = len(times) - 1
@@ -149,9 +152,9 @@ def _refine_at(values, times, steps, mode, j, lo, hi, px, py, dx, dy, alpha, act
             xv = x1 - num / den if den != 0.0 else math.nan
             if not (math.isfinite(xv) and x0 < xv < x2 and abs(xv - x1) > 1e-12 * (x2 - x0)):
                 xv = x1 + 0.381966 * (x2 - x1) if (x2 - x1) > (x1 - x0) else x1 - 0.381966 * (x1 - x0)
-            fv = _backward_distance(mode, graph, px, py, dx, dy, alpha, xv)
+            fv = _backward_distance(mode, graph, path, xv)
             if fv < 0.0:  # not a backward mode, or the foot out of the graph's reach
-                fv = _value(mode, xv, j, lo, hi, px, py, dx, dy, alpha, actual, pieces, path_speed, graph)
+                fv = _value(mode, xv, j, lo, hi, path, actual, pieces, path_speed, graph)
             moved = abs(xv - x1)
             if xv > x1:
                 if fv >= f1:
@@ -186,19 +189,20 @@ def _interval_error(px, py, qx, qy, a, lo, hi, pieces, graph, steps, both, actua
     m = len(grid) - 1
     c, s = math.cos(a), math.sin(a)
     dx, dy = c * qx - s * qy - px, s * qx + c * qy - py
+    path = (px, py, dx, dy, a)
     kind = graph[_G_OK]
     unique = not both and _unique_foot(graph, px, py, qx, qy, a)
     if unique and (kind == LOCAL_PAIR or kind == LOCAL_GRAPHS):
         return _joint_backward(px, py, qx, qy, dx, dy, a, lo, hi, pieces, graph, steps, actual, values, times)
     if _closed_row(kind) and unique:
         for l in range(m + 1):
-            values[l] = _backward_distance(_ANALYTIC_BACKWARD, graph, px, py, dx, dy, a, grid[l])
-        return _refine(values, steps, _ANALYTIC_BACKWARD, lo, lo, hi, px, py, dx, dy, a, actual, pieces, 0.0, graph)
+            values[l] = _backward_distance(_ANALYTIC_BACKWARD, graph, path, grid[l])
+        return _refine(values, steps, _ANALYTIC_BACKWARD, lo, lo, hi, path, actual, pieces, 0.0, graph)
     path_speed = 0.0
     if not unique:  # the path's samples and speed start the forward projections
         for l in range(m + 1):
-            actual[l, 0], actual[l, 1] = _path_point(px, py, dx, dy, a, grid[l])
-        _, _, sx, sy, _, _ = _path(px, py, dx, dy, a, 0.5)
+            actual[l, 0], actual[l, 1] = _path_point(path, grid[l])
+        _, _, sx, sy, _, _ = _path(path, 0.5)
         path_speed = _norm(sx, sy)
     on_graph = kind == LOCAL_GRAPH
     fwd = 0.0
@@ -209,25 +213,25 @@ def _interval_error(px, py, qx, qy, a, lo, hi, pieces, graph, steps, both, actua
             o = _P1 + j * PIECE_WIDTH
             for l in range(m + 1):
                 x, y = _closed_point(graph, o, grid[l])
-                values[l] = _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, px, py, dx, dy, a, pieces, _NO_PIECE)
-            fwd = max(fwd, _refine(values, steps, _ANALYTIC_FORWARD, j, lo, hi, px, py, dx, dy, a, actual, pieces, path_speed, graph))
+                values[l] = _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, path, pieces, _NO_PIECE)
+            fwd = max(fwd, _refine(values, steps, _ANALYTIC_FORWARD, j, lo, hi, path, actual, pieces, path_speed, graph))
     elif on_graph:
         for l in range(m + 1):
             x, y = _graph_point(graph, px, py, grid[l])
-            values[l] = _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, px, py, dx, dy, a, pieces, _NO_PIECE)
-        fwd = _refine(values, steps, _GRAPH_FORWARD, lo, lo, hi, px, py, dx, dy, a, actual, pieces, path_speed, graph)
+            values[l] = _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, path, pieces, _NO_PIECE)
+        fwd = _refine(values, steps, _GRAPH_FORWARD, lo, lo, hi, path, actual, pieces, path_speed, graph)
     else:
         for j in range(lo, hi):
             for l in range(m + 1):
                 x, y = desired[j, l, 0], desired[j, l, 1]
-                values[l] = _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, px, py, dx, dy, a, pieces, _NO_PIECE)
-            fwd = max(fwd, _refine(values, steps, _FORWARD, j, lo, hi, px, py, dx, dy, a, actual, pieces, path_speed, graph))
+                values[l] = _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, path, pieces, _NO_PIECE)
+            fwd = max(fwd, _refine(values, steps, _FORWARD, j, lo, hi, path, actual, pieces, path_speed, graph))
     mode = _ANALYTIC_BACKWARD if _closed_row(kind) else _GRAPH_BACKWARD if on_graph else _GRAPHS_BACKWARD if kind == LOCAL_GRAPHS else _BACKWARD
     for l in range(m + 1):
-        values[l] = _backward_distance(mode, graph, px, py, dx, dy, a, grid[l])
+        values[l] = _backward_distance(mode, graph, path, grid[l])
         if values[l] < 0.0:
-            values[l] = _value(mode, grid[l], lo, lo, hi, px, py, dx, dy, a, actual, pieces, path_speed, graph)
-    bwd = _refine(values, steps, mode, lo, lo, hi, px, py, dx, dy, a, actual, pieces, path_speed, graph)
+            values[l] = _value(mode, grid[l], lo, lo, hi, path, actual, pieces, path_speed, graph)
+    bwd = _refine(values, steps, mode, lo, lo, hi, path, actual, pieces, path_speed, graph)
     return max(fwd, bwd)
 
 
@@ -241,12 +245,13 @@ def _joint_backward(px, py, qx, qy, dx, dy, a, lo, hi, pieces, graph, steps, act
     interval's own sample times; a maximum at τ* itself is a sample. values, times: work
     arrays (m + 1,)."""
     coeffs, d1, d2, degree, desired, piece_speed, grid = pieces
+    path = (px, py, dx, dy, a)
     m = len(grid) - 1
     jx, jy = _joint_point(graph)
     tx, ty = _joint_tangent(graph)
     t = _path_foot(jx, jy, px, py, qx, qy, dx, dy, a)[1]
     for _ in range(PROJECTION_STEPS):
-        ax, ay, vx, vy, _, _ = _path(px, py, dx, dy, a, t)
+        ax, ay, vx, vy, _, _ = _path(path, t)
         slope = vx * tx + vy * ty
         if not slope > 0.0:
             break
@@ -259,10 +264,10 @@ def _joint_backward(px, py, qx, qy, dx, dy, a, lo, hi, pieces, graph, steps, act
     for side in range(2):
         for l in range(m + 1):
             times[l] = t * grid[l] if side == 0 else t + (1.0 - t) * grid[l]
-            values[l] = _backward_distance(mode, graph, px, py, dx, dy, a, times[l])
+            values[l] = _backward_distance(mode, graph, path, times[l])
             if values[l] < 0.0:
-                values[l] = _value(mode, times[l], lo, lo, hi, px, py, dx, dy, a, actual, pieces, 0.0, graph)
-        best = max(best, _refine_at(values, times, steps, mode, lo, lo, hi, px, py, dx, dy, a, actual, pieces, 0.0, graph))
+                values[l] = _value(mode, times[l], lo, lo, hi, path, actual, pieces, 0.0, graph)
+        best = max(best, _refine_at(values, times, steps, mode, lo, lo, hi, path, actual, pieces, 0.0, graph))
     return best
 
 
@@ -280,14 +285,15 @@ def _error_from_samples(px, py, qx, qy, a, lo, hi, pieces, graph, steps, actual,
     m = len(grid) - 1
     c, s = math.cos(a), math.sin(a)
     dx, dy = c * qx - s * qy - px, s * qx + c * qy - py
+    path = (px, py, dx, dy, a)
     mode = _ANALYTIC_BACKWARD if _closed_row(kind) else _GRAPH_BACKWARD
     for l in (0, m):
-        values[l] = _backward_distance(mode, graph, px, py, dx, dy, a, grid[l])
+        values[l] = _backward_distance(mode, graph, path, grid[l])
         if values[l] < 0.0:
             return -1.0
     for l in range(1, m):
         values[l] = abs(samples[l - 1])
-    return _refine(values, steps, mode, lo, lo, hi, px, py, dx, dy, a, actual, pieces, 0.0, graph)
+    return _refine(values, steps, mode, lo, lo, hi, path, actual, pieces, 0.0, graph)
 
 
 @kernel

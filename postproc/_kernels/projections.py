@@ -34,8 +34,9 @@ _GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
 
 
 @bare
-def _path(px, py, dx, dy, alpha, t):
+def _path(path, t):
     """A(t) and its first two t-derivatives."""
+    px, py, dx, dy, alpha = path
     wx, wy = px + t * dx, py + t * dy
     if alpha == 0.0:  # the straight chord
         return wx, wy, dx, dy, 0.0, 0.0
@@ -46,7 +47,8 @@ def _path(px, py, dx, dy, alpha, t):
 
 
 @bare
-def _path_point(px, py, dx, dy, alpha, t):
+def _path_point(path, t):
+    px, py, dx, dy, alpha = path
     wx, wy = px + t * dx, py + t * dy
     if alpha == 0.0:
         return wx, wy
@@ -72,64 +74,67 @@ def _newton(t, ex, ey, t1x, t1y, t2x, t2y):
 #: What ``_distance`` projects on (``kind``): the path or a desired piece (int64, not Python
 #: ints: see ``hausdorff._FORWARD``); ``_NO_PIECE`` is the piece index passed with ``_PATH``.
 _PATH, _PIECE, _NO_PIECE = np.int64(0), np.int64(1), np.int64(0)
+#: The actual path of an interval, as the kernels take it: (p_x, p_y, d_x, d_y, α) of
+#: A(τ) = R(−ατ)(p + τ d); ``_NO_PATH`` is the one passed with ``_PIECE``.
+_NO_PATH = (0.0, 0.0, 0.0, 0.0, 0.0)
 
 
 @bare
-def _curve(kind, t, px, py, dx, dy, alpha, pieces, j):
+def _curve(kind, t, path, pieces, j):
     """The path A(t) (``_PATH``) or desired piece j at σ = t (``_PIECE``), with its first two
     derivatives."""
     coeffs, d1, d2, degree = pieces.coeffs, pieces.d1, pieces.d2, pieces.degree
     if kind == _PATH:
-        return _path(px, py, dx, dy, alpha, t)
+        return _path(path, t)
     return _piece(coeffs, d1, d2, degree, j, t)
 
 
 @bare
-def _curve_gap(kind, t, x, y, px, py, dx, dy, alpha, pieces, j):
+def _curve_gap(kind, t, x, y, path, pieces, j):
     """|curve(t) − (x, y)|."""
     coeffs, degree = pieces.coeffs, pieces.degree
     if kind == _PATH:
-        cx, cy = _path_point(px, py, dx, dy, alpha, t)
+        cx, cy = _path_point(path, t)
     else:
         cx, cy = _piece_point(coeffs, degree, j, t)
     return _norm(cx - x, cy - y)
 
 
 @bare
-def _distance(x, y, t, typical, kind, px, py, dx, dy, alpha, pieces, j):
+def _distance(x, y, t, typical, kind, path, pieces, j):
     """Distance from (x, y) to the path or piece ``kind`` by safeguarded Newton from t; where
     it does not converge (still moving, or parked where the derivative nearly vanishes:
     speed below STATIONARY_SPEED × ``typical``) golden section on the distance around the
     last iterate finishes. Every iterate is a point of the curve and the best is kept."""
     best, step, speed = math.inf, 0.0, typical
     for _ in range(PROJECTION_STEPS):
-        cx, cy, c1x, c1y, c2x, c2y = _curve(kind, t, px, py, dx, dy, alpha, pieces, j)
+        cx, cy, c1x, c1y, c2x, c2y = _curve(kind, t, path, pieces, j)
         best = min(best, _norm(cx - x, cy - y))
         speed = _norm(c1x, c1y)
         t_new = _newton(t, cx - x, cy - y, c1x, c1y, c2x, c2y)
         step, t = t_new - t, t_new
         if abs(step) <= PROJECTION_DONE:
             break
-    best = min(best, _curve_gap(kind, t, x, y, px, py, dx, dy, alpha, pieces, j))
+    best = min(best, _curve_gap(kind, t, x, y, path, pieces, j))
     if abs(step) <= PROJECTION_CONVERGED and speed >= STATIONARY_SPEED * typical:
         return best
     lo, hi = max(t - MAX_NEWTON_STEP, 0.0), min(t + MAX_NEWTON_STEP, 1.0)
-    best = min(best, _curve_gap(kind, lo, x, y, px, py, dx, dy, alpha, pieces, j))
-    best = min(best, _curve_gap(kind, hi, x, y, px, py, dx, dy, alpha, pieces, j))
+    best = min(best, _curve_gap(kind, lo, x, y, path, pieces, j))
+    best = min(best, _curve_gap(kind, hi, x, y, path, pieces, j))
     x1, x2 = hi - _GOLDEN * (hi - lo), lo + _GOLDEN * (hi - lo)
-    f1 = _curve_gap(kind, x1, x, y, px, py, dx, dy, alpha, pieces, j)
-    f2 = _curve_gap(kind, x2, x, y, px, py, dx, dy, alpha, pieces, j)
+    f1 = _curve_gap(kind, x1, x, y, path, pieces, j)
+    f2 = _curve_gap(kind, x2, x, y, path, pieces, j)
     best = min(best, f1, f2)
     for _ in range(GOLDEN_STEPS):
         if f1 < f2:
             hi, x2, f2 = x2, x1, f1
             x1 = hi - _GOLDEN * (hi - lo)
-            f1 = _curve_gap(kind, x1, x, y, px, py, dx, dy, alpha, pieces, j)
+            f1 = _curve_gap(kind, x1, x, y, path, pieces, j)
             best = min(best, f1)
         else:
             lo, x1, f1 = x1, x2, f2
             x2 = lo + _GOLDEN * (hi - lo)
-            f2 = _curve_gap(kind, x2, x, y, px, py, dx, dy, alpha, pieces, j)
+            f2 = _curve_gap(kind, x2, x, y, path, pieces, j)
             best = min(best, f2)
     return best
 
@@ -166,15 +171,16 @@ def _path_foot(x, y, px, py, qx, qy, dx, dy, alpha):
     """Nearest point of the path A on [0, 1] to (x, y) by safeguarded Newton from the foot
     on the chord p q → (distance, τ, A(τ)); the path stays near its chord, so that start
     is global."""
+    path = (px, py, dx, dy, alpha)
     cx, cy = qx - px, qy - py
     length2 = cx * cx + cy * cy
     t = ((x - px) * cx + (y - py) * cy) / length2 if length2 > 0.0 else 0.0
     t = min(max(t, 0.0), 1.0)
     for _ in range(PROJECTION_STEPS):
-        cx, cy, c1x, c1y, c2x, c2y = _path(px, py, dx, dy, alpha, t)
+        cx, cy, c1x, c1y, c2x, c2y = _path(path, t)
         t_new = _newton(t, cx - x, cy - y, c1x, c1y, c2x, c2y)
         moved, t = abs(t_new - t), t_new
         if moved <= PROJECTION_DONE:
             break
-    fx, fy = _path_point(px, py, dx, dy, alpha, t)
+    fx, fy = _path_point(path, t)
     return _norm(x - fx, y - fy), t, fx, fy
