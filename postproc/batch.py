@@ -229,6 +229,24 @@ def _send(event: Event) -> None:
         _emit(event)
 
 
+def _prepare(part, options: dict):
+    """The part as cut: rotated about its origin (``rotate_deg``), then its contours
+    ordered and oriented (``postproc.ordering``; ``keep_order``, ``direction``)."""
+    from .ordering import order_contours
+    from .placement import rotated
+
+    part = rotated(part, options.get("rotate_deg"))
+    return order_contours(part, direction=options.get("direction", "keep"), keep_order=options.get("keep_order", False))
+
+
+def _placement_summary(plan, options: dict, ordering) -> dict:
+    return {
+        "table_center_mm": [float(v) for v in plan.machine.table_center_mm],
+        "rotate_deg": float(options.get("rotate_deg") or 0.0),
+        "contour_order": ordering.to_dict(),
+    }
+
+
 def _process(index: int, path: str, stem: str, machine, outdir: str, options: dict, debug: bool) -> FileResult:
     """Read, plan and write one input; every failure becomes a FileResult."""
     from .pipeline import interval_count, plan as make_plan
@@ -240,6 +258,7 @@ def _process(index: int, path: str, stem: str, machine, outdir: str, options: di
     stage = "read"
     try:
         part = read(path, fit_tolerance_mm=options.get("fit_tolerance_mm"))
+        part, ordering = _prepare(part, options)
         result.timings["read_s"] = round(time.perf_counter() - clock, 6)
         stage = "plan"
         clock = time.perf_counter()
@@ -274,6 +293,7 @@ def _process(index: int, path: str, stem: str, machine, outdir: str, options: di
         result.timings["write_s"] = round(time.perf_counter() - clock, 6)
         result.outputs = [p.name for p in written]
         result.summary = part_summary(planned)
+        result.summary.update(_placement_summary(planned, options, ordering))
         result.status = "ok"
     except ReaderError as error:
         if debug:
@@ -315,6 +335,9 @@ def run_batch(
     feedrates: bool = True,
     tolerance_mm: float | None = None,
     fit_tolerance_mm: float | None = None,
+    rotate_deg: float | None = None,
+    keep_order: bool = False,
+    direction: str = "keep",
     strict: bool = False,
     formats: Sequence[str] = ("ngc", "csv", "json"),
     jobs: int | None = None,
@@ -334,6 +357,9 @@ def run_batch(
     on_event : progress callback, called in this process (see :class:`Event`)
     debug : let exceptions propagate (in-process only, for tracebacks)
     batch_file : name of the batch record in ``outdir``, None for none
+    rotate_deg : rotate every part about its origin first (``postproc.placement``; the
+        table centre is the machine's ``table_center_mm``: see ``placement.placed``)
+    keep_order, direction : contour order and direction (``postproc.ordering``)
     """
     from .writers import FORMATS, atomic_open
 
@@ -342,6 +368,10 @@ def run_batch(
         raise ValueError(f"output format must be one of {', '.join(FORMATS)}; got {', '.join(unknown)}")
     if jobs is not None and jobs < 1:
         raise ValueError(f"jobs must be >= 1, got {jobs}")
+    from .ordering import DIRECTIONS
+
+    if direction not in DIRECTIONS:
+        raise ValueError(f"direction must be one of {', '.join(DIRECTIONS)}; got {direction!r}")
     paths = [str(p) for p in paths]
     stems = assign_stems(paths)
     outdir = Path(outdir)
@@ -350,6 +380,9 @@ def run_batch(
         "feedrates": feedrates,
         "tolerance_mm": tolerance_mm,
         "fit_tolerance_mm": fit_tolerance_mm,
+        "rotate_deg": rotate_deg,
+        "keep_order": keep_order,
+        "direction": direction,
         "strict": strict,
         "formats": tuple(formats),
     }

@@ -77,6 +77,20 @@ def _parse_feed(text: Optional[str]):
         raise _BadOption(f"postproc: --feed must be a number of mm/s or 'auto', got {text!r}") from None
 
 
+def parse_point(option: str, text: Optional[str]):
+    """``X,Y`` (mm) as two floats, None for None."""
+    if text is None:
+        return None
+    parts = text.split(",")
+    try:
+        values = tuple(float(p) for p in parts)
+    except ValueError:
+        values = ()
+    if len(values) != 2 or not all(math.isfinite(v) for v in values):
+        raise _BadOption(f"postproc: {option} must be two finite numbers X,Y in mm, got {text!r}")
+    return values
+
+
 def _report_formats(text: str) -> tuple[str, ...]:
     chosen = [f.strip().lower() for f in text.split(",") if f.strip()]
     bad = [f for f in chosen if f not in REPORT_FORMATS]
@@ -119,6 +133,9 @@ def summary_table(result):
     table.add_row("over tolerance", Text(f"{over} of {s['intervals']} intervals", style="red" if over else "green"))
     feeds = s.get("allowable_feed_mm_s")
     table.add_row("allowable feed", f"{feeds[0]:.4g} – {feeds[1]:.4g} mm/s" if feeds else "— (not computed)")
+    order = s.get("contour_order")
+    if order:
+        table.add_row("rapids", f"{order['rapid_before_mm']:.4g} → {order['rapid_after_mm']:.4g} mm" + (" (drawing's order)" if order["keep_order"] else ""))
     table.add_row("violations", Text(f"{s['violations']} axis-limit", style="red" if s["violations"] else "green"))
     table.add_row("outputs", ", ".join(result.outputs))
     return table
@@ -215,6 +232,18 @@ def run(
     report: str = typer.Option(
         "json", "--report", "-r", help="Reports to write besides the program and blocks: json, html or json,html."
     ),
+    table_center: Optional[str] = typer.Option(
+        None, "--table-center", help="Rotary table centre X,Y in part coordinates (mm), instead of the machine file's."
+    ),
+    rotate: Optional[float] = typer.Option(
+        None, "--rotate", help="Rotate the part about its origin by this many degrees (counter-clockwise) before placing it."
+    ),
+    keep_order: bool = typer.Option(
+        False, "--keep-order", help="Cut the contours in the drawing's order from the drawing's start points."
+    ),
+    direction: str = typer.Option(
+        "keep", "--direction", help="keep (the drawing's), climb (outer contours clockwise, holes counter-clockwise) or conventional."
+    ),
     strict: bool = typer.Option(False, "--strict", help="Axis-limit violations are an error: no outputs for that part."),
     jobs: Optional[int] = typer.Option(None, "--jobs", "-j", min=1, help="Worker processes (default: CPU count; 1 = in-process)."),
     fail_fast: bool = typer.Option(False, "--fail-fast", help="Start no further file after the first failure."),
@@ -230,6 +259,7 @@ def run(
     """
     from .batch import plain_warnings, run_batch
     from .machine import load_machine
+    from .placement import placed
 
     if not debug:
         plain_warnings()
@@ -239,12 +269,17 @@ def run(
         for option, value in (("--feed", None if feed_value == "auto" else feed_value), ("--tolerance", tolerance), ("--fit-tolerance", fit_tolerance)):
             _check_positive(option, value)
         formats = _report_formats(report)
-        machine_def = load_machine(machine)
+        center = parse_point("--table-center", table_center)
+        if rotate is not None and not math.isfinite(rotate):
+            raise _BadOption(f"postproc: --rotate must be a finite number of degrees, got {rotate}")
+        if direction not in ("keep", "climb", "conventional"):
+            raise _BadOption(f"postproc: --direction must be keep, climb or conventional; got {direction!r}")
+        machine_def = placed(load_machine(machine), center)
         show_progress = not quiet and sys.stdout.isatty() and sys.stderr.isatty()
         with _Progress(len(parts), show_progress) as progress:
             result = run_batch(
                 parts, machine_def, outdir, feed_mm_s=feed_value, tolerance_mm=tolerance, fit_tolerance_mm=fit_tolerance,
-                feedrates=feedrates,
+                feedrates=feedrates, rotate_deg=rotate, keep_order=keep_order, direction=direction,
                 strict=strict, formats=formats, jobs=jobs, fail_fast=fail_fast, on_event=progress, debug=debug,
             )
     if json_summary:

@@ -57,7 +57,7 @@ def test_batch_over_the_samples_and_a_broken_file(tmp_path, broken):
 
 
 def test_single_part_summary_fits_80_columns(tmp_path):
-    result = invoke(SAMPLES[0], "-m", "polar", "-o", tmp_path)
+    result = invoke(SAMPLES[0], "-m", "polar", "-o", tmp_path, "--keep-order")  # the drawing's order: these numbers
     assert result.exit_code == 0 and result.stderr == ""
     lines = result.stdout.splitlines()
     assert lines and max(len(line) for line in lines) <= 80
@@ -137,7 +137,7 @@ def test_every_input_bad_is_status_2(tmp_path, broken):
 
 
 def test_strict_violations_are_status_1(tmp_path):
-    result = invoke(SAMPLES[0], "-m", "polar", "-o", tmp_path, "--strict", "-q")
+    result = invoke(SAMPLES[0], "-m", "polar", "-o", tmp_path, "--strict", "-q", "--keep-order")
     assert result.exit_code == 1
     assert result.stderr == (
         f"{SAMPLES[0]}: 14 axis-limit violations (--strict), first: contour 0 sample 369: "
