@@ -20,6 +20,7 @@ __all__ = [
     "load_machine",
     "plan",
     "parametric",
+    "advise",
     "Plan",
     "Part",
     "Machine",
@@ -54,6 +55,15 @@ def plan(part, machine, **options):
     if isinstance(machine, str):
         machine = load_machine(machine)
     return _plan(part, machine, **options)
+
+
+def advise(part, machine, **options):
+    """The best placement of a part on a machine's table (see ``postproc.advise.advise``)."""
+    from .advise import advise as _advise
+
+    if isinstance(machine, str):
+        machine = load_machine(machine)
+    return _advise(part, machine, **options)
 
 
 def parametric(x, y, u_start, u_end, **options):

@@ -308,7 +308,9 @@ def _print_summary(result) -> None:
 #: Subcommands besides the main job (``postproc PART ...``): name → "module:attribute" of a
 #: typer app, imported only when its name is the first argument (so ``postproc part.dxf``
 #: and ``--help`` import none of them).
-SUBCOMMANDS: dict[str, str] = {}
+SUBCOMMANDS: dict[str, str] = {
+    "advise": "postproc.advise_cli:app",
+}
 
 
 def main(argv: list[str] | None = None) -> None:
