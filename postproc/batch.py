@@ -187,7 +187,7 @@ def part_summary(plan, report: dict | None = None) -> dict:
         "kinematics": plan.kinematics,
         "contours": len(plan.contours),
         "intervals": plan.intervals,
-        "feed_mm_s": "auto" if plan.segment_feeds_mm_s is not None else plan.feed_mm_s,
+        "feed_mm_s": "auto" if plan.auto else plan.feed_mm_s,
         "tolerance_mm": plan.tolerance_mm,
         "chord_error_max_mm": float(errors.max()) if errors.size else 0.0,
         "chord_error_mean_mm": float(errors.mean()) if errors.size else 0.0,
@@ -196,6 +196,9 @@ def part_summary(plan, report: dict | None = None) -> dict:
         "violations": len(plan.violations),
         "cycle_time_s": plan.cycle_time_s,
         "cycle_time_at_max_feed_s": allowable_cycle_time_s(report) or None,
+        "schedule_feed_mm_s": (
+            [float(plan.feeds_mm_s.min()), float(plan.feeds_mm_s.max())] if plan.auto and plan.intervals else None
+        ),
     }
 
 
@@ -281,6 +284,7 @@ def _process(index: int, path: str, stem: str, machine, outdir: str, options: di
             tolerance_mm=options.get("tolerance_mm"),
             progress=progress,
             feedrates=options.get("feedrates", True),
+            max_feed_mm_s=options.get("max_feed_mm_s"),
         )
         result.intervals = planned.intervals
         if options.get("strict") and planned.violations:
@@ -333,6 +337,7 @@ def run_batch(
     *,
     feed_mm_s: float | str | None = None,
     feedrates: bool = True,
+    max_feed_mm_s: float | None = None,
     tolerance_mm: float | None = None,
     fit_tolerance_mm: float | None = None,
     rotate_deg: float | None = None,
@@ -378,6 +383,7 @@ def run_batch(
     options = {
         "feed_mm_s": feed_mm_s,
         "feedrates": feedrates,
+        "max_feed_mm_s": max_feed_mm_s,
         "tolerance_mm": tolerance_mm,
         "fit_tolerance_mm": fit_tolerance_mm,
         "rotate_deg": rotate_deg,
