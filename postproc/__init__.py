@@ -58,8 +58,8 @@ def plan(part, machine, **options):
 
 
 def advise(part, machine, **options):
-    """The best placement of a part on a machine's table (see ``postproc.advise.advise``)."""
-    from .advise import advise as _advise
+    """The best placement of a part on a machine's table (see ``postproc.advisor.advise``)."""
+    from .advisor import advise as _advise
 
     if isinstance(machine, str):
         machine = load_machine(machine)

@@ -316,7 +316,7 @@ def _print_summary(result) -> None:
 #: typer app, imported only when its name is the first argument (so ``postproc part.dxf``
 #: and ``--help`` import none of them).
 SUBCOMMANDS: dict[str, str] = {
-    "advise": "postproc.advise_cli:app",
+    "advise": "postproc.advisor_cli:app",
 }
 
 

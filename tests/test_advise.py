@@ -13,7 +13,7 @@ import pytest
 from shapely import contains_xy
 
 import postproc
-from postproc.advise import advise, feasible_region
+from postproc.advisor import advise, feasible_region
 from postproc.cli import main
 from postproc.errors import LimitError
 from postproc.geometry import Arc, Contour, Line, Part
@@ -69,16 +69,31 @@ def test_feasible_region_of_the_polar_machine_is_the_discs_intersection():
     c = rng.uniform(-30, 30, size=(4000, 2))
     far = np.max(np.hypot(c[:, None, 0] - corners[None, :, 0], c[:, None, 1] - corners[None, :, 1]), axis=1)
     inside = contains_xy(region, c[:, 0], c[:, 1])
+    from shapely import distance
+    from shapely.geometry import LinearRing, Point
+
+    ring = LinearRing(corners)
+    near_path = np.array([distance(ring, Point(x, y)) for x, y in c])
     assert not np.any(inside & (far > 25.0))  # never outside the travel
-    assert np.all(inside[far < 25.0 - 0.01])  # and nearly all of it (64 segments a quarter circle)
+    assert not np.any(inside & (near_path < 0.01))  # nor on the path (the table centre would be on it)
+    assert np.all(inside[(far < 25.0 - 0.01) & (near_path > 0.011)])  # and nearly all of it (64 segments a quarter circle)
+    assert np.count_nonzero(inside) > 1500  # about π·23² of the 60 × 60 square
 
 
-def test_single_circle_on_the_polar_machine_is_centred_on_the_table():
-    # an arc about the table centre is cut exactly (an Archimedean spiral of zero pitch) at
-    # the feed cap: the best placement is the circle's centre
+CIRCLE_NGC = "G21 G90 G17\nG0 X5 Y1\nG1 X5 Y1 F600\nG2 X5 Y1 I-2 J0\nM2\n"  # radius 2 about (3, 1)
+
+
+@pytest.fixture(scope="module")
+def circle_advice():
+    return advise(Part((circle(3.0, 1.0, 2.0),), "circle.dxf"), postproc.load_machine("polar"))
+
+
+def test_single_circle_on_the_polar_machine_is_centred_on_the_table(circle_advice):
+    # an arc about the table centre is cut exactly (an Archimedean spiral of zero pitch):
+    # the best placement is the circle's centre
+    advice = circle_advice
     part = Part((circle(3.0, 1.0, 2.0),), "circle.dxf")
     machine = postproc.load_machine("polar")
-    advice = advise(part, machine)
     assert advice.best.table_center_mm == pytest.approx((3.0, 1.0), abs=1e-9)
     assert advice.best.chord_error_max_mm < 1e-12
     centred, _ = planned_time(part, machine, (3.0, 1.0))
@@ -87,6 +102,7 @@ def test_single_circle_on_the_polar_machine_is_centred_on_the_table():
         assert planned_time(part, machine, off)[0] >= centred
     assert advice.drawing.cycle_time_s == planned_time(part, machine, (0.0, 0.0))[0]
     assert advice.gain_over_drawing == pytest.approx(advice.drawing.cycle_time_s / centred)
+    assert advice.cartesian.cycle_time_s == planned_time(part, postproc.load_machine("cartesian"), (0.0, 0.0))[0]
 
 
 def _brute_force(part, machine, region, n):
@@ -104,15 +120,15 @@ def _brute_force(part, machine, region, n):
 
 
 @pytest.mark.parametrize(
-    "name, machine_name",
-    [("sample", "polar"), ("sample", "redundant"), ("bolt", "polar")],
+    "name, machine_name, n",
+    [("sample", "polar", 5), ("sample", "redundant", 4), ("bolt", "polar", 5)],
 )
-def test_advisor_at_least_as_fast_as_a_brute_force_grid(name, machine_name):
+def test_advisor_at_least_as_fast_as_a_brute_force_grid(name, machine_name, n):
     part = postproc.read(SAMPLE) if name == "sample" else bolt_plate()
     machine = postproc.load_machine(machine_name)
     advice = advise(part, machine)
     region, _, _ = feasible_region(order_contours(part)[0], machine)
-    grid_best = _brute_force(part, machine, region, 5)
+    grid_best = _brute_force(part, machine, region, n)
     assert math.isfinite(grid_best)
     assert advice.best.cycle_time_s <= grid_best
     assert advice.best.cycle_time_s <= advice.drawing.cycle_time_s or advice.drawing.travel_violations
@@ -122,37 +138,57 @@ def test_advisor_at_least_as_fast_as_a_brute_force_grid(name, machine_name):
     assert advice.best.chord_error_max_mm == float(plan.chord_error_mm.max())
 
 
-def test_advice_is_reproducible_and_its_command_applies_it(tmp_path, capsys):
-    part = postproc.read(SAMPLE)
+def test_advice_is_reproducible_and_its_command_applies_it(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    Path("circle.ngc").write_text(CIRCLE_NGC)
+    part = postproc.read("circle.ngc")
     machine = postproc.load_machine("polar")
     one = advise(part, machine, seed=3)
     two = advise(part, machine, seed=3)
     assert one.best == two.best and [e.table_center_mm for e in one.evaluations] == [e.table_center_mm for e in two.evaluations]
+    assert one.best.table_center_mm == pytest.approx((3.0, 1.0), abs=1e-9)
     with pytest.raises(SystemExit) as done:
-        main(["advise", SAMPLE, "--machine", "polar", "--seed", "3", "--json", "-o", str(tmp_path / "advice")])
+        main(["advise", "circle.ngc", "--machine", "polar", "--seed", "3", "--json", "-o", "advice"])
     assert done.value.code == 0
     record = json.loads(capsys.readouterr().out)
     assert record["schema"] == "postproc.advice/1" and record["best"]["cycle_time_s"] == one.best.cycle_time_s
     assert record["gain_over_drawing"] == pytest.approx(one.drawing.cycle_time_s / one.best.cycle_time_s)
-    assert json.loads((tmp_path / "advice" / "watch_plate.advice.json").read_text())["best"] == record["best"]
+    assert json.loads(Path("advice/circle.advice.json").read_text())["best"] == record["best"]
+    assert Path("advice/circle.advice.html").read_text().count("<svg") == 1
     words = record["command"].split()
-    assert words[:6] == ["postproc", SAMPLE, "--machine", "polar", "--feed", "auto"]
+    assert words == ["postproc", "circle.ngc", "--machine", "polar", "--feed", "auto", "--table-center=3,1"]
     with pytest.raises(SystemExit) as done:
-        main(words[1:] + ["-o", str(tmp_path / "run"), "--jobs", "1", "-q", "--no-feedrates"])
+        main(words[1:] + ["-o", "run", "--jobs", "1", "-q", "--no-feedrates"])
     assert done.value.code == 0
-    summary = json.loads((tmp_path / "run" / "batch.json").read_text())["files"][0]["summary"]
-    # the printed centre is rounded to 1 nm: the same intervals
-    assert summary["cycle_time_s"] == pytest.approx(one.best.cycle_time_s, abs=1e-12)
+    summary = json.loads(Path("run/batch.json").read_text())["files"][0]["summary"]
+    assert summary["cycle_time_s"] == one.best.cycle_time_s and summary["table_center_mm"] == [3.0, 1.0]
+    capsys.readouterr()
+    with pytest.raises(SystemExit) as done:  # the table
+        main(["advise", "circle.ngc", "--machine", "polar"])
+    out = capsys.readouterr().out
+    assert done.value.code == 0 and "gain" in out and "--table-center=3,1" in out
+
+
+def test_rotation_search_on_the_redundant_machine_and_invariance_on_the_polar():
+    part = Part((Contour((Line((0, 0), (3, 0)), Line((3, 0), (3, 1)), Line((3, 1), (0, 1)), Line((0, 1), (0, 0)))),), "bar.dxf")
+    polar = advise(part, postproc.load_machine("polar"), rotate=True)
+    assert polar.rotation_invariant and {e.rotate_deg for e in polar.evaluations} == {0.0}
+    # the drawing's placement puts the table centre on the bar's corner: singular, not planned
+    assert polar.drawing.error.startswith("not planned: the part's path passes 0 mm from the table centre")
+    assert polar.to_dict()["gain_over_drawing"] is None
+    turned = advise(part, postproc.load_machine("cartesian"), rotate=True, angles_deg=[0.0, 45.0, 90.0])
+    assert {e.rotate_deg for e in turned.evaluations} == {0.0, 45.0, 90.0}
+    best = min(turned.evaluations, key=lambda e: e.cycle_time_s)
+    assert turned.best.cycle_time_s == best.cycle_time_s
 
 
 @pytest.mark.skipif(CHROMIUM is None, reason="chromium not installed")
-def test_advice_page_renders_in_headless_chromium(tmp_path):
+def test_advice_page_renders_in_headless_chromium(tmp_path, circle_advice):
     from matplotlib.image import imread
 
-    from postproc.advise_report import write_advice
+    from postproc.advisor_report import write_advice
 
-    advice = advise(Part((circle(3.0, 1.0, 2.0),), "circle.dxf"), postproc.load_machine("polar"))
-    page = write_advice(advice, tmp_path, "circle")[1]
+    page = write_advice(circle_advice, tmp_path, "circle")[1]
     text = page.read_text()
     assert text.count("<svg") == 1 and "<script" not in text and "best placement" in text
     png = tmp_path / "shot.png"

@@ -17,7 +17,8 @@ How:
    the gantry X, Y carry R(φ)(p − c) + c, which for *every* table angle φ stays in the X, Y
    travel box iff the disc of radius max|p − c| about c does: a convex set, drawn as a
    polygon through its boundary on 128 rays (inscribed, so inside it). Every radius is taken
-   ``margin`` (the polyline's largest sag, ≥ 1e-6 mm) on the safe side. An axis without
+   ``margin`` (the polyline's largest sag, ≥ 1e-6 mm) on the safe side. Centres within
+   ``SINGULAR_MM`` of the path itself are left out (the path would cross the table centre). An axis without
    travel limits leaves the region unbounded: the search then keeps to a window of the
    part's bounding box grown by its diagonal. No feasible centre: :class:`LimitError`
    naming the radius the part needs and the one the machine has.
@@ -31,7 +32,8 @@ How:
 3. **The real planner** on candidates: the best separated minima of the map, the centres of
    the part's longest arcs (an arc about the table centre is exact on the polar machine),
    the footprint's smallest enclosing circle's centre, the drawing's placement and a few
-   seeded random feasible points; then Nelder–Mead (scipy) on the planner's cycle time from
+   seeded random feasible points (every centre rounded to 1 nm, as the printed command
+   gives it); then Nelder–Mead (scipy) on the planner's cycle time from
    the best two (at most ``max_plans`` plans in all). Every candidate is planned in full; one with a travel violation or whose
    plan fails is never the answer. The search is deterministic for a given ``seed``.
 
@@ -58,6 +60,10 @@ __all__ = ["Advice", "Evaluation", "advise", "cartesian_counterpart", "estimate_
 FOOTPRINT_STEP_MM = 0.05
 #: Least margin kept from every travel limit (mm).
 MIN_MARGIN_MM = 1e-6
+#: Table centres closer than this to the part's path are left out (mm): there the table
+#: must turn half a turn while the tool passes the centre, and the planner's schedule at
+#: r = 0 is slow (minutes) and not to be trusted.
+SINGULAR_MM = 0.01
 #: Rays of the redundant machine's region polygon.
 REGION_RAYS = 128
 #: Points of the estimate along the part (about), and the estimate's floor on the feed.
@@ -66,11 +72,11 @@ ESTIMATE_MIN_FEED_MM_S = 1e-3
 #: Default number of map cells per side, candidates from the map, random candidates,
 #: Nelder–Mead starts and evaluations per start.
 GRID = 64
-MAP_CANDIDATES = 8
+MAP_CANDIDATES = 6
 RANDOM_CANDIDATES = 2
 REFINE_STARTS = 2
-REFINE_EVALUATIONS = 12
-ARC_CENTRES = 6
+REFINE_EVALUATIONS = 8
+ARC_CENTRES = 4
 #: Angles tried with ``rotate`` (degrees).
 DEFAULT_ANGLES_DEG = tuple(float(a) for a in range(0, 360, 30))
 
@@ -273,9 +279,8 @@ def feasible_region(part, machine, *, margin_mm: float | None = None):
             region = intersection_all([Point(v).buffer(reach, quad_segs=64) for v in vertices])
         else:
             region = _window(paths)
-        if r_min > 0.0:
-            lines = MultiLineString([LineString(p) for p in paths if len(p) > 1])
-            region = region.difference(lines.buffer(r_min + margin, quad_segs=64))
+        lines = MultiLineString([LineString(p) for p in paths if len(p) > 1])
+        region = region.difference(lines.buffer(max(r_min + margin, SINGULAR_MM), quad_segs=64))
         if region.is_empty:
             raise LimitError(
                 f"{where}the part does not fit the X travel in any placement: every table centre within "
@@ -320,7 +325,7 @@ def feasible_region(part, machine, *, margin_mm: float | None = None):
         lo_t = np.where(ok, mid, lo_t)
         hi_t = np.where(ok, hi_t, mid)
     ring = centre + lo_t[:, None] * direction
-    region = Polygon(ring)
+    region = Polygon(ring).difference(MultiLineString([LineString(p) for p in paths if len(p) > 1]).buffer(SINGULAR_MM, quad_segs=16))
     if not all(math.isfinite(v) for v in (xlo, xhi, ylo, yhi)):
         region = region.intersection(_window(paths))
     return region, margin, True
@@ -453,7 +458,8 @@ class _Planner:
         from .pipeline import plan
         from .placement import placed
 
-        centre = (float(centre[0]), float(centre[1]))
+        # at the 1 nm the printed command carries, so that it plans exactly this placement
+        centre = (round(float(centre[0]), 6) + 0.0, round(float(centre[1]), 6) + 0.0)
         key = (angle, centre, None if machine is None else machine.name)
         if key in self.cache:
             return self.cache[key]
@@ -474,6 +480,23 @@ class _Planner:
         if machine is None:
             self.order.append(result)
         return result
+
+
+def _drawing(planner, own, machine) -> Evaluation:
+    """The drawing's placement, planned unless its path passes within ``SINGULAR_MM`` of the
+    table centre on a machine with a table (then it is reported unplanned)."""
+    if machine.kinematics != "cartesian":
+        from shapely import distance
+        from shapely.geometry import LineString, MultiLineString, Point
+
+        paths, _ = _dense(planner.part(0.0))
+        gap = float(distance(MultiLineString([LineString(p) for p in paths if len(p) > 1]), Point(own)))
+        if gap < SINGULAR_MM:
+            return Evaluation(
+                own, 0.0, math.inf, 0, math.nan, math.nan, 0, 0, 0, "drawing",
+                f"not planned: the part's path passes {gap:.3g} mm from the table centre (singular)",
+            )
+    return planner(own, 0.0, "drawing")
 
 
 def _rank(e: Evaluation):
@@ -505,7 +528,7 @@ def advise(
     keep_order: bool = False,
     direction: str = "keep",
     cartesian=None,
-    max_plans: int = 48,
+    max_plans: int = 32,
 ) -> Advice:
     """The best placement of ``part`` on ``machine`` (module docstring).
 
@@ -552,7 +575,7 @@ def advise(
     if not regions:
         raise failures[0]
     own = tuple(float(v) for v in machine.table_center_mm)
-    drawing = planner(own, 0.0, "drawing")
+    drawing = _drawing(planner, own, machine)
     note = ""
     grid_json: dict = {}
     if machine.kinematics == "cartesian":

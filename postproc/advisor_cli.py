@@ -32,8 +32,8 @@ def advise(
     debug: bool = typer.Option(False, "--debug", help="Show tracebacks."),
 ) -> None:
     """Find where to clamp PART on the rotary table for the shortest cycle time (--feed auto)."""
-    from .advise import advise as run_advise
-    from .advise_report import write_advice
+    from .advisor import advise as run_advise
+    from .advisor_report import write_advice
     from .batch import plain_warnings
     from .cli import _BadOption, _check_positive, _guard
     from .errors import LimitError
@@ -76,13 +76,16 @@ def _print(advice, part_path: str, machine_arg: str) -> None:
         rows.append(("cartesian", advice.cartesian))
     for label, e in rows:
         x, y = e.table_center_mm
+        if e.error:
+            table.add_row(label, f"{x:.4f}, {y:.4f}", f"{e.rotate_deg:g}", "—", "—", "—", "—")
+            continue
         table.add_row(
             label, f"{x:.4f}, {y:.4f}", f"{e.rotate_deg:g}", f"{e.cycle_time_s:.4g}", f"{e.chord_error_max_mm * 1e3:.3g}",
             str(e.over_tolerance), str(e.violations),
         )
     console = Console()
     console.print(table)
-    gain = f"gain {advice.gain_over_drawing:.3f}× over the drawing's placement"
+    gain = f"gain {advice.gain_over_drawing:.3f}× over the drawing's placement" if advice.drawing.usable else f"drawing's placement {advice.drawing.error or 'has travel violations'}"
     if advice.kinematics != "cartesian" and advice.gain_over_cartesian is not None:
         gain += f", {advice.gain_over_cartesian:.3f}× over the cartesian machine"
     console.print(f"{gain}; {len(advice.evaluations)} placements planned in {advice.elapsed_s:.1f} s", markup=False, highlight=False)

@@ -63,7 +63,7 @@ def map_svg(advice) -> str:
             interpolation="nearest", cmap="viridis", aspect="equal",
         )
         fig.colorbar(mesh, ax=ax, label="estimated cycle time (s)", shrink=0.85)
-        from .advise import _fmt
+        from .advisor import _fmt
 
         for ring in advice.region.get(_fmt(grid["rotate_deg"]), []):
             ring = np.asarray(ring)
@@ -94,6 +94,14 @@ def map_svg(advice) -> str:
     return _svg(fig)
 
 
+def _um(value_mm: float) -> str:
+    return f"{value_mm * 1e3:.4g}" if math.isfinite(value_mm) else "—"
+
+
+def _gain(value) -> str:
+    return f"{value:.3f}×" if value is not None and math.isfinite(value) else "—"
+
+
 def _row(label: str, e) -> str:
     if e is None:
         return ""
@@ -101,8 +109,8 @@ def _row(label: str, e) -> str:
     time_s = f"{e.cycle_time_s:.4g}" if math.isfinite(e.cycle_time_s) else "—"
     return (
         f"<tr><td class=l>{html.escape(label)}</td><td>{x:.4f}, {y:.4f}</td><td>{e.rotate_deg:g}</td><td>{time_s}</td>"
-        f"<td>{e.chord_error_max_mm * 1e3:.4g}</td><td>{e.chord_error_mean_mm * 1e3:.4g}</td><td>{e.over_tolerance}</td>"
-        f"<td>{e.violations}</td></tr>"
+        f"<td>{_um(e.chord_error_max_mm)}</td><td>{_um(e.chord_error_mean_mm)}</td><td>{e.over_tolerance}</td>"
+        f"<td>{e.violations}</td></tr>" + (f"<tr><td class=l colspan=8>{html.escape(e.error)}</td></tr>" if e.error else "")
     )
 
 
@@ -135,8 +143,8 @@ def render_html(advice, *, part_path: str | None = None, machine_arg: str | None
         "<table><tr><th class=l>placement</th><th>table centre X, Y (mm)</th><th>rotation (°)</th><th>cycle time (s)</th>"
         "<th>max chord error (µm)</th><th>mean (µm)</th><th>over tolerance</th><th>violations</th></tr>"
         f"{rows}</table>"
-        f"<p>Gain: <b>{advice.gain_over_drawing:.3f}×</b> faster than the drawing's placement"
-        + (f", {gain_cart:.3f}× the cartesian machine's time" if gain_cart is not None and advice.kinematics != "cartesian" else "")
+        f"<p>Gain: <b>{_gain(advice.gain_over_drawing)}</b> faster than the drawing's placement"
+        + (f", {_gain(gain_cart)} the cartesian machine's time" if gain_cart is not None and advice.kinematics != "cartesian" else "")
         + f".</p><p>Apply it: <code>{html.escape(advice.command(part_path, machine_arg))}</code></p>{note}"
         f"<h2>Map</h2>{figure}"
         f"<p style='font-size:.8em;color:#777'>postproc {__version__}</p></body></html>\n"
