@@ -25,9 +25,8 @@ from typing import List, Optional
 
 import typer
 
-EXIT_OK = 0
-EXIT_PLANNING = 1
-EXIT_INPUT = 2
+from .vocabulary import EXIT_FAILED, EXIT_INPUT
+
 #: Report formats ``--report`` accepts; the program (.ngc) and velocity blocks (.blocks.csv)
 #: are always written.
 REPORT_FORMATS = ("json", "html")
@@ -57,7 +56,15 @@ def _guard(debug: bool):
         if debug:
             raise
         typer.echo(f"postproc: cannot write {error.filename or ''}: {error.strerror or error}".replace(" : ", ": "), err=True)
-        raise typer.Exit(EXIT_PLANNING)
+        raise typer.Exit(EXIT_FAILED)
+
+
+def _show_version(value: bool) -> None:
+    if value:
+        from ._version import __version__
+
+        typer.echo(f"postproc {__version__}")
+        raise typer.Exit(0)
 
 
 def _check_positive(option: str, value: Optional[float]) -> None:
@@ -101,6 +108,15 @@ def _report_formats(text: str) -> tuple[str, ...]:
     return ("ngc", "csv") + tuple(f for f in REPORT_FORMATS if f in chosen)
 
 
+def _stream_formats(text: Optional[str]) -> tuple[str, ...]:
+    """--stream: a controller input beside the program (not a report): only ``hal``."""
+    if text is None:
+        return ()
+    if text.strip().lower() != "hal":
+        raise _BadOption(f"postproc: --stream must be hal; got {text!r}")
+    return ("hal",)
+
+
 # ----------------------------------------------------------------------------- terminal
 
 
@@ -141,6 +157,11 @@ def summary_table(result):
     if order:
         table.add_row("rapids", f"{order['rapid_before_mm']:.4g} → {order['rapid_after_mm']:.4g} mm" + (" (drawing's order)" if order["keep_order"] else ""))
     table.add_row("violations", Text(f"{s['violations']} axis-limit", style="red" if s["violations"] else "green"))
+    for row in s.get("violation_summary", []):  # one line per axis and kind, not one per sample
+        table.add_row("", Text(f"{row['axis']} {row['kind']}: {row['count']}, worst {row['worst']:.6g} {row['unit']} "
+                               f"(limit {row['limit']:.6g} {row['unit']})", style="red"))
+    if s.get("drill_points"):
+        table.add_row("drill points", f"{s['drill_points']} (drilling cycles skipped; listed in the JSON report)")
     table.add_row("outputs", ", ".join(result.outputs))
     return table
 
@@ -238,6 +259,15 @@ def run(
     report: str = typer.Option(
         "json", "--report", "-r", help="Reports to write besides the program and blocks: json, html or json,html."
     ),
+    gcode_interpreter: str = typer.Option(
+        "auto", "--gcode-interpreter",
+        help="G-code front end: auto (the built-in reader, and LinuxCNC's interpreter for what it refuses, when installed), builtin or linuxcnc.",
+    ),
+    recover: bool = typer.Option(False, "--recover", help="DXF: read values that would have to be guessed (e.g. 1.2.3) as ezdxf's recover mode does, each named in a warning."),
+    max_intervals: Optional[int] = typer.Option(None, "--max-intervals", min=1, help="Refuse a part that needs more sampling intervals than this (default 10000000)."),
+    stream: Optional[str] = typer.Option(
+        None, "--stream", help="Also write the joints per servo cycle for LinuxCNC's halstreamer: hal (PART.stream.txt, PART.stream.hal)."
+    ),
     table_center: Optional[str] = typer.Option(
         None, "--table-center", help="Rotary table centre X,Y in part coordinates (mm), instead of the machine file's."
     ),
@@ -256,6 +286,9 @@ def run(
     quiet: bool = typer.Option(False, "--quiet", "-q", help="Print nothing but errors."),
     json_summary: bool = typer.Option(False, "--json", help="Print the batch record (as in batch.json) on stdout instead of tables."),
     debug: bool = typer.Option(False, "--debug", help="Show tracebacks (runs in-process)."),
+    version: bool = typer.Option(
+        False, "--version", callback=_show_version, is_eager=True, help="Print the version and exit."
+    ),
 ) -> None:
     """Turn part files into inverse-time motion programs with an exact chord-error report.
 
@@ -275,7 +308,9 @@ def run(
         for option, value in (("--feed", None if feed_value == "auto" else feed_value), ("--tolerance", tolerance), ("--fit-tolerance", fit_tolerance)):
             _check_positive(option, value)
         _check_positive("--max-feed", max_feed)
-        formats = _report_formats(report)
+        formats = _report_formats(report) + _stream_formats(stream)
+        if gcode_interpreter not in ("auto", "builtin", "linuxcnc"):
+            raise _BadOption(f"postproc: --gcode-interpreter must be auto, builtin or linuxcnc; got {gcode_interpreter!r}")
         center = parse_point("--table-center", table_center)
         if rotate is not None and not math.isfinite(rotate):
             raise _BadOption(f"postproc: --rotate must be a finite number of degrees, got {rotate}")
@@ -286,7 +321,8 @@ def run(
         with _Progress(len(parts), show_progress) as progress:
             result = run_batch(
                 parts, machine_def, outdir, feed_mm_s=feed_value, tolerance_mm=tolerance, fit_tolerance_mm=fit_tolerance,
-                feedrates=feedrates, max_feed_mm_s=max_feed, rotate_deg=rotate, keep_order=keep_order, direction=direction,
+                feedrates=feedrates, max_feed_mm_s=max_feed, gcode_interpreter=gcode_interpreter, recover=recover,
+                max_intervals=max_intervals, rotate_deg=rotate, keep_order=keep_order, direction=direction,
                 strict=strict, formats=formats, jobs=jobs, fail_fast=fail_fast, on_event=progress, debug=debug,
             )
     if json_summary:
@@ -316,6 +352,9 @@ def _print_summary(result) -> None:
 #: typer app, imported only when its name is the first argument (so ``postproc part.dxf``
 #: and ``--help`` import none of them).
 SUBCOMMANDS: dict[str, str] = {
+    "freecad": "postproc.freecad.cli:app",
+    "linuxcnc-run": "postproc.linuxcnc.cli:run_app",
+    "linuxcnc-ini": "postproc.linuxcnc.cli:ini_app",
     "advise": "postproc.advisor_cli:app",
 }
 

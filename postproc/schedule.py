@@ -60,16 +60,24 @@ GRID_END_REFINEMENTS = 24
 #: Smallest grid spacing (mm).
 GRID_FLOOR_MM = 1e-6
 #: The chord bound is planned at this fraction of the tolerance (the error estimate's margin).
-CHORD_MARGIN = 0.9
+CHORD_MARGIN = 0.99
+#: A limit is met when the value is within this relative rounding of it (as the plan's checks).
+LIMIT_ROUNDING = 1e-12
 #: Velocity, acceleration and jerk limits are planned at this fraction of the machine's.
 LIMIT_MARGIN = 0.995
-#: Share of a joint's acceleration limit (times T) that its velocity jump at a corner may take.
-CORNER_SHARE = 0.5
-#: Rounds that lengthen the chord bound where the verified errors leave room below δ ...
-MAX_POLISH = 4
-#: ... toward this fraction of δ, by at most this factor per round.
-POLISH_TARGET = 0.99
-POLISH_STEP = 1.5
+#: Share of a joint's acceleration limit (times T) that the jump of its mean velocity at a
+#: corner's sample may take (the rest for the curvature of the segments around it).
+CORNER_SHARE = 0.9
+#: The redundant machine's search with the feeds: rounds, the room it takes (intervals below
+#: this fraction of δ, lengthened toward the target by at most SEARCH_STEP a round), and the
+#: share of the cycle time a round must promise to be tried.
+SEARCH_ROUNDS = 6
+#: ... and it stops after this many rounds in a row that miss.
+SEARCH_MISSES = 3
+SEARCH_BELOW = 0.9
+SEARCH_TARGET = 0.99
+SEARCH_STEP = 1.3
+SEARCH_MIN_GAIN = 0.01
 #: Rounds of verification and repair.
 MAX_REPAIRS = 12
 #: A repaired bound is lowered by the measured ratio times this (chord: the square root of it).
@@ -143,58 +151,91 @@ class _Grid:
     kappa: np.ndarray
 
 
-def _grid(contour, corners: np.ndarray, step_mm: float, center: np.ndarray, on_table: bool) -> _Grid:
-    """A grid per segment (spacing ≤ step/GRID_PER_STEP, ≤ GRID_PER_RADIUS of the radius of
-    curvature and, on a table, of the distance from its centre), points evaluated on their own
-    segment (at a joint each side's end), pieces split at the corners."""
+def _segment_spacing(contour, step_mm: float, center: np.ndarray, on_table: bool) -> np.ndarray:
+    """Grid spacing per segment: ≤ step/GRID_PER_STEP, ≤ GRID_PER_RADIUS of its smallest radius
+    of curvature and, on a table, of its least distance from the centre. Lines and arcs in
+    closed form, other segments probed."""
     offsets = np.append(contour.segment_offsets, contour.length)
+    lengths = np.diff(offsets)
     base = step_mm / GRID_PER_STEP
-    grids, segs = [], []
-    for j, seg in enumerate(contour.segments):
-        length = offsets[j + 1] - offsets[j]
-        probe = np.linspace(0.0, length, max(3, min(2000, int(math.ceil(length / base)) + 1)))
+    spacing = np.full(len(lengths), base)
+    radii = contour.line_arc_radii  # inf line, radius arc, NaN other
+    arcs = np.isfinite(radii)
+    spacing[arcs] = np.minimum(spacing[arcs], GRID_PER_RADIUS * radii[arcs])
+    near = np.full(len(lengths), np.inf)
+    if on_table:
+        p0 = contour.frame(offsets[:-1], np.arange(len(lengths)))[0] - center
+        p1 = contour.frame(offsets[1:], np.arange(len(lengths)))[0] - center
+        lines = np.isinf(radii)
+        d = p1 - p0
+        t = np.clip(-np.sum(p0 * d, axis=1) / np.maximum(np.sum(d * d, axis=1), 1e-300), 0.0, 1.0)
+        foot = p0 + t[:, None] * d
+        near[lines] = np.hypot(foot[lines, 0], foot[lines, 1])
+        centers = contour.arc_centers[:, :2] - center
+        # an arc: at least | |c| − r | from the table centre (the whole circle's nearest point)
+        near[arcs] = np.minimum(np.abs(np.hypot(centers[arcs, 0], centers[arcs, 1]) - radii[arcs]), np.minimum(np.hypot(*p0[arcs].T), np.hypot(*p1[arcs].T)))
+    for j in np.flatnonzero(np.isnan(radii)):
+        seg = contour.segments[j]
+        probe = np.linspace(0.0, lengths[j], max(3, min(2000, int(math.ceil(lengths[j] / base)) + 1)))
         p, _, k = seg.frame(probe)
-        spacing = base
-        kmax = float(np.max(np.abs(k))) if len(k) else 0.0
+        kmax = float(np.max(np.abs(k)))
         if kmax > 0.0 and np.isfinite(kmax):
-            spacing = min(spacing, GRID_PER_RADIUS / kmax)
+            spacing[j] = min(spacing[j], GRID_PER_RADIUS / kmax)
         if on_table:
-            rmin = float(np.min(np.hypot(p[:, 0] - center[0], p[:, 1] - center[1])))
-            spacing = min(spacing, max(GRID_PER_RADIUS * rmin, GRID_FLOOR_MM))
-        spacing = max(spacing, GRID_FLOOR_MM, length / 2e6)
-        n = max(2, int(math.ceil(length / spacing)))
-        local = np.linspace(0.0, length, n + 1)
-        # at a piece's ends the profile starts from or comes to rest (or a corner's speed) in
-        # a distance far below the spacing: a geometric refinement there keeps the constant
-        # acceleration of each grid step from stretching the ramp over a whole step
-        refine = (length / n) * 0.5 ** np.arange(1, GRID_END_REFINEMENTS + 1)
-        extra = []
-        if j == 0 or np.isin(offsets[j], corners):
-            extra.append(refine)
-        if j == len(contour.segments) - 1 or np.isin(offsets[j + 1], corners):
-            extra.append(length - refine)
-        if extra:
-            local = np.unique(np.concatenate([local] + extra))
-        grids.append(offsets[j] + local)
-        segs.append(np.full(len(local), j))
-    s = np.concatenate(grids)
-    segment = np.concatenate(segs)
+            near[j] = float(np.min(np.hypot(p[:, 0] - center[0], p[:, 1] - center[1])))
+    if on_table:
+        spacing = np.minimum(spacing, np.maximum(GRID_PER_RADIUS * near, GRID_FLOOR_MM))
+    return np.maximum(spacing, np.maximum(GRID_FLOOR_MM, lengths / 2e6))
+
+
+def _grid(contour, corners: np.ndarray, step_mm: float, center: np.ndarray, on_table: bool) -> _Grid:
+    """A grid per segment (``_segment_spacing``), points evaluated on their own segment (at a
+    joint each side's end), pieces split at the corners, refined geometrically toward every
+    piece end: there the profile starts from or comes to rest (or a corner's speed) in a
+    distance far below the spacing, and a grid step's constant acceleration must not stretch
+    that ramp over a whole step."""
+    offsets = np.append(contour.segment_offsets, contour.length)
+    lengths = np.diff(offsets)
+    count = len(lengths)
+    n = np.maximum(2, np.ceil(lengths / _segment_spacing(contour, step_mm, center, on_table)).astype(np.int64))
+    seg = np.repeat(np.arange(count), n + 1)
+    first = np.repeat(np.cumsum(n + 1) - (n + 1), n + 1)
+    fraction = (np.arange(len(seg)) - first) / np.repeat(n, n + 1)
+    local = fraction * lengths[seg]
+    # pieces start at the contour's start and at corners, end at corners and the contour's end
+    is_corner = np.isin(offsets[1:-1], corners)
+    starts_piece = np.concatenate([[True], is_corner])
+    ends_piece = np.concatenate([is_corner, [True]])
+    halves = 0.5 ** np.arange(1, GRID_END_REFINEMENTS + 1)
+    step = lengths / n
+    extra_seg, extra_local = [seg], [local]
+    for flag, at_end in ((starts_piece, False), (ends_piece, True)):
+        which = np.flatnonzero(flag)
+        d = (step[which, None] * halves[None, :]).reshape(-1)
+        js = np.repeat(which, len(halves))
+        extra_seg.append(js)
+        extra_local.append(lengths[js] - d if at_end else d)
+    seg = np.concatenate(extra_seg)
+    local = np.concatenate(extra_local)
+    order = np.lexsort((local, seg))
+    seg, local = seg[order], local[order]
+    keep = np.ones(len(seg), dtype=bool)
+    keep[1:] = (seg[1:] != seg[:-1]) | (local[1:] > local[:-1])
+    seg, local = seg[keep], local[keep]
     # every joint is there twice (end of one segment, start of the next): a smooth joint keeps
     # one point (the next segment's), a corner both (its two tangents)
-    joint_s = offsets[1:-1]
-    is_corner = np.zeros(len(s), dtype=bool)
-    if len(corners):
-        is_corner = np.isin(s, corners) & np.append(segment[1:] != segment[:-1], False)
-    duplicate = np.append(segment[1:] != segment[:-1], False) & ~is_corner
-    keep = ~duplicate
-    s, segment, is_corner = s[keep], segment[keep], is_corner[keep]
-    del joint_s
-    point, tangent, kappa = contour.frame(s, segment)
-    ds = np.diff(s)
-    ds[is_corner[:-1]] = 0.0
-    ds = np.maximum(ds, 0.0)
-    starts = np.concatenate([[0], np.flatnonzero(is_corner[:-1]) + 1, [len(s)]])
-    return _Grid(s, segment, ds, starts, point - center, tangent, kappa)
+    boundary = np.append(seg[1:] != seg[:-1], False)  # the last point of a segment before a joint
+    corner_end = np.zeros(len(seg), dtype=bool)
+    corner_end[boundary] = is_corner[seg[boundary]]
+    keep = ~boundary | corner_end
+    seg, local, corner_end = seg[keep], local[keep], corner_end[keep]
+    s = offsets[seg] + local
+    s[np.flatnonzero(corner_end)] = offsets[seg[corner_end] + 1]
+    point, tangent, kappa = contour.frame_on(seg, local)
+    ds = np.maximum(np.diff(s), 0.0)
+    ds[corner_end[:-1]] = 0.0
+    starts = np.concatenate([[0], np.flatnonzero(corner_end[:-1]) + 1, [len(s)]])
+    return _Grid(s, seg, ds, starts, point - center, tangent, kappa)
 
 
 def _derivatives(grid: _Grid, mode: str, phi_start: float):
@@ -241,7 +282,8 @@ class _Bounds:
     """The planning bounds of one contour on the grid, lowered by the repairs."""
 
     chord_h: np.ndarray  # (M,) longest interval meeting the tolerance (estimate × repairs)
-    scale: np.ndarray  # (M,) factor on x from velocity/acceleration/jerk repairs
+    scale: np.ndarray  # (M,) factor on x from velocity/acceleration repairs
+    accel: np.ndarray  # (M,) factor on the acceleration limits from jerk repairs
     corner: np.ndarray  # (P-1,) factor on the corner x bounds
 
 
@@ -264,29 +306,39 @@ def _profile(grid, slope, curve, bounds, limits, period, cap, corner_x):
             xcap = np.where(tighter, vx, xcap)
             code[tighter] = 2 + 3 * j
     xcap = xcap * bounds.scale
-    # corners: both grid points of each (the end of one piece, the start of the next)
+    # corners: the velocity jump at a corner's sample is the difference of its two intervals'
+    # mean velocities, so the corner's speed bound holds one interval (its speed times T) to
+    # either side
     ends = grid.piece[1:-1]
     if len(ends):
         cx = corner_x * bounds.corner
-        for side in (ends - 1, ends):
-            lower = cx < xcap[side]
-            xcap[side] = np.where(lower, cx, xcap[side])
+        reach = np.sqrt(cx) * period
+        corner_s = grid.s[ends]
+        lo = np.searchsorted(grid.s, corner_s - reach, side="left")
+        hi = np.searchsorted(grid.s, corner_s + reach, side="right")
+        points, owner = _ranges(lo, hi)
+        cap_here = np.full(m, np.inf)
+        np.minimum.at(cap_here, points, cx[owner])
+        lower = cap_here < xcap
+        xcap = np.where(lower, cap_here, xcap)
     xcap = np.maximum(xcap, MIN_SPEED_MM_S**2)
     xcap[0] = 0.0
     xcap[-1] = 0.0
     controllable = np.empty(m)
     kcode = np.empty(m, dtype=np.int64)
-    kern.backward(grid.ds, slope, curve, amax, xcap, code, controllable, kcode)
+    accel = np.ascontiguousarray(bounds.accel[:, None] * amax[None, :])
+    kern.backward(grid.ds, slope, curve, accel, xcap, code, controllable, kcode)
     x = np.empty(m)
     step_code = np.empty(m, dtype=np.int64)
-    kern.forward(grid.ds, slope, curve, amax, xcap, code, controllable, kcode, x, step_code)
+    kern.forward(grid.ds, slope, curve, accel, xcap, code, controllable, kcode, x, step_code)
     times = np.empty(m)
     kern.step_times(grid.ds, x, times)
     return x, step_code, times, xcap
 
 
 def _corner_bounds(grid, slope, limits, period) -> np.ndarray:
-    """x bound at each corner: every joint's velocity jump v·|Δ(dq/ds)| ≤ CORNER_SHARE·A·T."""
+    """x bound at each corner: every joint's velocity jump v·|Δ(dq/ds)| ≤ CORNER_SHARE·A·T
+    (with a sample on the corner, (q_{k+1} − 2q_k + q_{k−1})/T² is that jump over T)."""
     _, amax = limits
     ends = grid.piece[1:-1]
     if not len(ends):
@@ -322,8 +374,8 @@ def _samples(grid, x, times, period) -> np.ndarray:
 
 def _evaluate(contour, s, mode, center, phi_start):
     """Table points, increments, joints and exact chord errors of samples ``s``."""
+    from .fixed_increments import fixed_increments_errors
     from .kinematics import kinematics_for
-    from .pipeline import fixed_increments_errors
 
     fixed = "cartesian" if mode in ("cartesian", "locked") else "polar"
     table_points, alpha, errors = fixed_increments_errors(contour, s, kinematics_for(fixed), center)
@@ -347,48 +399,55 @@ def _misses(joints, errors, limits, jerks, period, tolerance):
     for j in range(joints.shape[1]):
         for kind, value, limit in ((1, v[:, j], vmax[j]), (2, a[:, j], amax[j])):
             ratio = np.abs(value) / limit
-            bad = np.flatnonzero(ratio > 1.0)
+            bad = np.flatnonzero(ratio > 1.0 + LIMIT_ROUNDING)
             out.append((np.full(len(bad), kind), np.full(len(bad), j), bad, ratio[bad]))
         if jerks[j] is not None:
             jerk = np.diff(np.vstack([zero, a, zero]), axis=0) / period  # (N+2, J)
             ratio = np.abs(jerk[:, j]) / jerks[j]
-            bad = np.flatnonzero(ratio > 1.0)
+            bad = np.flatnonzero(ratio > 1.0 + LIMIT_ROUNDING)
             out.append((np.full(len(bad), 3), np.full(len(bad), j), bad, ratio[bad]))
     kind, joint, index, ratio = (np.concatenate([o[i] for o in out]) for i in range(4))
     return kind, joint, index, ratio
 
 
 def _repair(grid, bounds, s, kind, index, ratio):
-    """Lower the bounds around every miss by its measured ratio (chord: the square root, the
-    error growing with the square of the interval; velocity: squared on x; acceleration: on
-    x; jerk: to the 2/3)."""
+    """Lower the bounds around every miss by its measured ratio: the chord bound by its square
+    root (the error grows with the square of the interval), x by the velocity ratio squared,
+    x and the planned acceleration by the acceleration ratio, the planned acceleration by the
+    jerk ratio; a corner in the range by the square (its velocity jump goes with √x). Each
+    range reaches one interval beyond the miss on each side: the samples move when the profile
+    is planned again."""
     n = len(s) - 1
-    for kd, k, r in zip(kind, index, ratio):
-        if kd == 0:  # interval k
-            lo, hi = s[k], s[k + 1]
-        elif kd == 1:
-            lo, hi = s[k], s[min(k + 1, n)]
-        elif kd == 2:  # sample k, between intervals k-1 and k
-            lo, hi = s[max(k - 1, 0)], s[min(k + 1, n)]
-        else:  # jerk index k: samples k-1, k around it
-            lo, hi = s[max(k - 2, 0)], s[min(k + 1, n)]
-        a = np.searchsorted(grid.s, lo, side="left")
-        b = np.searchsorted(grid.s, hi, side="right")
-        a, b = max(a - 1, 0), min(b + 1, len(grid.s))
-        if kd == 0:
-            bounds.chord_h[a:b] *= CHORD_REPAIR_FACTOR / math.sqrt(r)
-        elif kd == 1:
-            bounds.scale[a:b] *= REPAIR_FACTOR / (r * r)
-        elif kd == 2:
-            bounds.scale[a:b] *= REPAIR_FACTOR / r
-        else:
-            bounds.scale[a:b] *= REPAIR_FACTOR / r ** (2.0 / 3.0)
-        # a corner inside the range: lower its speed too
-        corners = grid.piece[1:-1]
-        hit = np.flatnonzero((corners > a) & (corners < b))
-        if hit.size:
-            factor = REPAIR_FACTOR / (r if kd != 0 else 1.0)
-            bounds.corner[hit] *= factor if kd != 1 else REPAIR_FACTOR / (r * r)
+    k = index
+    lo = np.select([kind == 0, kind == 1, kind == 2], [s[k.clip(0, n)], s[k.clip(0, n)], s[np.maximum(k - 1, 0)]], s[np.maximum(k - 2, 0)])
+    hi = np.select([kind == 0, kind == 1], [s[np.minimum(k + 1, n)], s[np.minimum(k + 1, n)]], s[np.minimum(k + 1, n)])
+    width = hi - lo
+    a = np.maximum(np.searchsorted(grid.s, lo - width, side="left") - 1, 0)
+    b = np.minimum(np.searchsorted(grid.s, hi + width, side="right") + 1, len(grid.s))
+    points, owner = _ranges(a, b)
+    r = ratio[owner]
+    kd = kind[owner]
+    m = len(grid.s)
+    chord = np.ones(m)
+    np.minimum.at(chord, points[kd == 0], CHORD_REPAIR_FACTOR / np.sqrt(r[kd == 0]))
+    scale = np.ones(m)
+    np.minimum.at(scale, points[kd == 1], REPAIR_FACTOR / r[kd == 1] ** 2)
+    np.minimum.at(scale, points[kd == 2], REPAIR_FACTOR / r[kd == 2])
+    accel = np.ones(m)
+    np.minimum.at(accel, points[kd >= 2], REPAIR_FACTOR / r[kd >= 2])
+    bounds.chord_h *= chord
+    bounds.scale *= scale
+    bounds.accel *= accel
+    corners = grid.piece[1:-1]
+    if len(corners):
+        # a corner inside a limit's range (not the chord's): the square of its ratio
+        limit = kind != 0
+        c_lo = np.searchsorted(corners, a[limit], side="right")
+        c_hi = np.searchsorted(corners, b[limit], side="left")
+        hits, who = _ranges(c_lo, c_hi)
+        factor = np.ones(len(corners))
+        np.minimum.at(factor, hits, (REPAIR_FACTOR / ratio[limit][who]) ** 2)
+        bounds.corner *= factor
 
 
 def _interval_codes(grid, step_code, s) -> np.ndarray:
@@ -398,66 +457,155 @@ def _interval_codes(grid, step_code, s) -> np.ndarray:
     return step_code[i].astype(np.int8)
 
 
-def _schedule_mode(contour, machine, mode, center, tolerance, cap, phi_start):
-    period = machine.sampling_period_s
-    names = {"cartesian": ("X", "Y"), "polar": ("X", "C"), "locked": ("X", "Y", "C"), "polar-increments": ("X", "Y", "C")}[mode]
-    axes = [machine.axes[name] for name in names]
-    vmax = np.array([a.max_velocity for a in axes])
-    amax = np.array([a.max_acceleration for a in axes])
-    jerks = [getattr(a, "max_jerk", None) for a in axes]
-    plan_limits = (vmax * LIMIT_MARGIN, amax * LIMIT_MARGIN)
-    mode_name = "" if mode in ("cartesian", "polar") else mode
-    on_table = mode in ("polar", "polar-increments")
-    corners = _corners(contour)
-    grid = _grid(contour, corners, cap * period, center, on_table)
-    slope, curve, cut = _derivatives(grid, mode, phi_start)
-    mismatch = np.abs(grid.kappa - cut)
-    with np.errstate(divide="ignore"):
-        h = np.where(mismatch > 0, np.sqrt(8.0 * CHORD_MARGIN * tolerance / np.where(mismatch > 0, mismatch, 1.0)), np.inf)
-    h = np.minimum(h, cap * period)
-    # the interval around a point reaches as far as its own length: the bound is the least of H
-    # within that reach
-    from . import _schedule_kernels as kern
+def _ranges(lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The indices of the ranges [lo_i, hi_i) concatenated, and the range of each."""
+    count = np.maximum(hi - lo, 0)
+    owner = np.repeat(np.arange(len(lo)), count)
+    index = np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count) + lo[owner]
+    return index, owner
 
-    chord_h = np.empty_like(h)
-    kern.window_min(grid.s, h, h, chord_h)
-    bounds = _Bounds(chord_h, np.ones(len(grid.s)), np.ones(max(len(grid.piece) - 2, 0)))
-    corner_x = _corner_bounds(grid, slope, plan_limits, period)
-    repairs = polishes = 0
-    best = None
-    while True:
-        x, step_code, times, xcap = _profile(grid, slope, curve, bounds, plan_limits, period, cap, corner_x)
-        s = _samples(grid, x, times, period)
-        table_points, alpha, joints, errors = _evaluate(contour, s, mode, center, phi_start)
-        kind, joint, index, ratio = _misses(joints, errors, (vmax, amax), jerks, period, tolerance)
-        codes = _interval_codes(grid, step_code, s)
-        current = ContourSchedule(s, alpha, table_points, joints, errors, codes, mode_name, repairs, len(index), grid.s, np.sqrt(xcap))
-        if len(index) == 0:
-            if best is None or len(s) < len(best.s_mm):
-                best = current
-            # polish: where the chord binds with room to spare, lengthen its bound toward δ
-            slack = np.flatnonzero((codes == CHORD) & (errors < POLISH_TARGET * tolerance))
-            if polishes >= MAX_POLISH or slack.size == 0:
+
+def _interval_codes(grid, step_code, s) -> np.ndarray:
+    """What binds each interval: the code at the grid step holding its midpoint."""
+    mid = 0.5 * (s[:-1] + s[1:])
+    i = np.clip(np.searchsorted(grid.s, mid, side="right") - 1, 0, len(grid.s) - 1)
+    return step_code[i].astype(np.int8)
+
+
+#: The joints each way of moving plans (the redundant machine's table locked or following the
+#: polar increments).
+_MODE_JOINTS = {"cartesian": ("X", "Y"), "polar": ("X", "C"), "locked": ("X", "Y", "C"), "polar-increments": ("X", "Y", "C")}
+
+
+class _Planner:
+    """One contour on one way of moving: its grid and bounds, the profile, the verification."""
+
+    def __init__(self, contour, machine, mode, center, tolerance, cap, phi_start):
+        from . import _schedule_kernels as kern
+
+        self.contour, self.mode, self.center, self.tolerance, self.cap, self.phi_start = contour, mode, center, tolerance, cap, phi_start
+        self.period = period = machine.sampling_period_s
+        axes = [machine.axes[name] for name in _MODE_JOINTS[mode]]
+        self.vmax = np.array([a.max_velocity for a in axes])
+        self.amax = np.array([a.max_acceleration for a in axes])
+        self.jerks = [getattr(a, "max_jerk", None) for a in axes]
+        self.plan_limits = (self.vmax * LIMIT_MARGIN, self.amax * LIMIT_MARGIN)
+        on_table = mode in ("polar", "polar-increments")
+        self.grid = grid = _grid(contour, _corners(contour), cap * period, center, on_table)
+        self.slope, self.curve, cut = _derivatives(grid, mode, phi_start)
+        mismatch = np.abs(grid.kappa - cut)
+        with np.errstate(divide="ignore"):
+            h = np.where(mismatch > 0, np.sqrt(8.0 * CHORD_MARGIN * tolerance / np.where(mismatch > 0, mismatch, 1.0)), np.inf)
+        h = np.minimum(h, cap * period)
+        # an interval through a point may reach a tighter place nearby: the bound is the least
+        # H an interval of that length could touch
+        spread = np.zeros(len(h))
+        step = np.diff(grid.s)
+        spread[:-1] = step
+        spread[1:] = np.maximum(spread[1:], step)
+        chord_h = np.empty_like(h)
+        kern.reach_min(grid.s, h, spread, chord_h)
+        m = len(grid.s)
+        self.bounds = _Bounds(chord_h, np.ones(m), np.ones(m), np.ones(max(len(grid.piece) - 2, 0)))
+        self.corner_x = _corner_bounds(grid, self.slope, self.plan_limits, period)
+        self.samples()
+
+    def samples(self) -> np.ndarray:
+        """Plan the profile under the current bounds and sample it (no chord error yet)."""
+        self.x, self.step_code, times, self.xcap = _profile(
+            self.grid, self.slope, self.curve, self.bounds, self.plan_limits, self.period, self.cap, self.corner_x
+        )
+        self.s = _samples(self.grid, self.x, times, self.period)
+        return self.s
+
+    def run(self) -> ContourSchedule:
+        """Verify, repair and plan again until nothing misses (or MAX_REPAIRS rounds)."""
+        repairs = 0
+        while True:
+            s = self.s
+            table_points, alpha, joints, errors = _evaluate(self.contour, s, self.mode, self.center, self.phi_start)
+            kind, _, index, ratio = _misses(joints, errors, (self.vmax, self.amax), self.jerks, self.period, self.tolerance)
+            if len(index) == 0 or repairs >= MAX_REPAIRS:
                 break
-            gain = np.minimum(np.sqrt(POLISH_TARGET * tolerance / np.maximum(errors[slack], 1e-300)), POLISH_STEP)
-            _raise_chord(grid, bounds, s, slack, gain)
-            polishes += 1
-            continue
-        if repairs >= MAX_REPAIRS:
-            break
-        _repair(grid, bounds, s, kind, index, ratio)
-        repairs += 1
-    return best if best is not None else current
+            _repair(self.grid, self.bounds, s, kind, index, ratio)
+            repairs += 1
+            self.samples()
+        codes = _interval_codes(self.grid, self.step_code, s)
+        mode_name = "" if self.mode in ("cartesian", "polar") else self.mode
+        return ContourSchedule(
+            s, alpha, table_points, joints, errors, codes, mode_name, repairs, len(index), self.grid.s, np.sqrt(self.xcap)
+        )
 
 
-def _raise_chord(grid, bounds, s, intervals, gain) -> None:
-    """Raise the chord bound over the grid points of ``intervals`` by ``gain`` (each ≥ 1)."""
-    a = np.searchsorted(grid.s, s[intervals], side="left")
-    b = np.searchsorted(grid.s, s[intervals + 1], side="right")
-    factor = np.ones(len(grid.s))
-    for lo, hi, g in zip(a, b, gain):
-        factor[lo:hi] = np.maximum(factor[lo:hi], g)
-    bounds.chord_h *= factor
+def _searched(planner: "_Planner", base: ContourSchedule, machine) -> ContourSchedule:
+    """The redundant machine choosing its table increments with the feeds: from ``base`` (a
+    verified schedule of the locked table), the redundancy search (C velocity, the gantry's
+    move per period, the C acceleration coupled from rest to rest) picks the increments of the
+    current samples; where the table lowers the chord error below δ the chord bound is
+    lengthened (by the fourth root of the room: the optimised error grows faster than the
+    chord's square law), the profile planned again and the new samples searched again. Every
+    round is verified whole (chord errors of the chosen increments; every joint, XY included);
+    a miss lowers the bounds as in ``_Planner.run``. The fastest verified round is kept."""
+    from .chord import ChordEvaluator
+    from .kinematics import kinematics_for, resolve_redundancy
+
+    period = planner.period
+    c_axis = machine.axes["C"]
+    xy_step = min(machine.axes["X"].max_velocity, machine.axes["Y"].max_velocity) * period
+    redundant = kinematics_for("redundant")
+    best = base
+    s = base.s_mm
+    # first the search without the acceleration coupling (several times cheaper): where it
+    # leaves no room below δ, the coupled search cannot either
+    free = resolve_redundancy(
+        ChordEvaluator(planner.contour, s, planner.center), max_alpha_rad=c_axis.max_velocity * period,
+        objective="min-error", tolerance_mm=planner.tolerance, max_xy_step_mm=xy_step,
+    ).chord_error_mm
+    codes = _interval_codes(planner.grid, planner.step_code, s)
+    room = (codes == CHORD) & (free < SEARCH_BELOW * planner.tolerance)
+    gain = np.clip((SEARCH_TARGET * planner.tolerance / np.maximum(free, 1e-300)) ** 0.25, 1.0, SEARCH_STEP)
+    if np.sum(np.where(room, 1.0 - 1.0 / gain, 0.0)) < SEARCH_MIN_GAIN * len(free):
+        return base
+    missed = 0
+    for _ in range(SEARCH_ROUNDS):
+        evaluator = ChordEvaluator(planner.contour, s, planner.center)
+        result = resolve_redundancy(
+            evaluator, max_alpha_rad=c_axis.max_velocity * LIMIT_MARGIN * period, objective="min-error", tolerance_mm=planner.tolerance,
+            max_alpha_step_rad=c_axis.max_acceleration * LIMIT_MARGIN * period * period, max_xy_step_mm=xy_step,
+        )
+        alpha, errors = result.alpha_rad, result.chord_error_mm
+        table_points = evaluator.points
+        del evaluator, result
+        joints = redundant.inverse(table_points, alpha, planner.center, start_angle_rad=planner.phi_start)
+        kind, _, index, ratio = _misses(joints, errors, (planner.vmax, planner.amax), planner.jerks, period, planner.tolerance)
+        codes = _interval_codes(planner.grid, planner.step_code, s)
+        room = (codes == CHORD) & (errors < SEARCH_BELOW * planner.tolerance)
+        gain = np.clip((SEARCH_TARGET * planner.tolerance / np.maximum(errors, 1e-300)) ** 0.25, 1.0, SEARCH_STEP)
+        if best is base and np.sum(np.where(room, 1.0 - 1.0 / gain, 0.0)) < SEARCH_MIN_GAIN * len(errors):
+            break  # with the coupling the table leaves too little room to be worth more rounds
+        if len(index):
+            missed += 1
+            if missed >= SEARCH_MISSES:
+                break
+            _repair(planner.grid, planner.bounds, s, kind, index, ratio)
+        else:
+            missed = 0
+            if len(s) < len(best.s_mm):
+                best = ContourSchedule(
+                    s, alpha, table_points, joints, errors, codes, "searched", best.repairs, 0, planner.grid.s, np.sqrt(planner.xcap)
+                )
+            if np.sum(np.where(room, 1.0 - 1.0 / gain, 0.0)) < SEARCH_MIN_GAIN * len(errors):
+                break
+            steps = np.diff(s)
+            pick = np.flatnonzero(room)
+            a = np.searchsorted(planner.grid.s, s[pick], side="left")
+            b = np.searchsorted(planner.grid.s, s[pick + 1], side="right")
+            points, owner = _ranges(a, b)
+            target = np.zeros(len(planner.grid.s))
+            np.maximum.at(target, points, steps[pick][owner] * gain[pick][owner])
+            planner.bounds.chord_h = np.maximum(planner.bounds.chord_h, target)
+        s = planner.samples()
+    return best
 
 
 def schedule_contour(contour, machine, center, tolerance_mm: float, cap_mm_s: float, phi_start: float = 0.0) -> ContourSchedule:
@@ -465,17 +613,24 @@ def schedule_contour(contour, machine, center, tolerance_mm: float, cap_mm_s: fl
 
     center : (2,) table centre, part coordinates; tolerance_mm : chord tolerance δ;
     cap_mm_s : the feed cap; phi_start : the table angle at the contour's start (redundant).
+
+    The redundant machine plans both ways of moving its table, verifies the one whose first
+    profile is shorter and keeps it when it verifies no longer than the other's first profile;
+    otherwise it verifies the other too and keeps the faster verified one (the locked table when
+    neither verifies).
     """
     center = np.asarray(center, dtype=np.float64)
     if machine.kinematics != "redundant":
-        return _schedule_mode(contour, machine, machine.kinematics, center, tolerance_mm, cap_mm_s, phi_start)
-    candidates = [_schedule_mode(contour, machine, m, center, tolerance_mm, cap_mm_s, phi_start) for m in ("locked", "polar-increments")]
-    # the faster of the verified schedules (the locked table when neither is verified)
-    verified = [c for c in candidates if c.misses == 0] or candidates[:1]
-    best = min(verified, key=lambda c: len(c.s_mm))
-    return best
-
-
-def interval_estimate(contour, machine, cap_mm_s: float) -> int:
-    """A lower bound on the intervals of any schedule: the contour at the feed cap."""
-    return max(1, int(math.ceil(contour.length / (cap_mm_s * machine.sampling_period_s))))
+        return _Planner(contour, machine, machine.kinematics, center, tolerance_mm, cap_mm_s, phi_start).run()
+    planners = {m: _Planner(contour, machine, m, center, tolerance_mm, cap_mm_s, phi_start) for m in ("locked", "polar-increments")}
+    order = sorted(planners.values(), key=lambda p: len(p.s))
+    first = order[0].run()
+    if first.misses == 0 and len(first.s_mm) <= len(order[1].s):
+        chosen = first
+    else:
+        second = order[1].run()
+        verified = [c for c in (first, second) if c.misses == 0]
+        chosen = min(verified, key=lambda c: len(c.s_mm)) if verified else (first if first.mode == "locked" else second)
+    if chosen.misses == 0 and chosen.mode == "locked":
+        return _searched(planners["locked"], chosen, machine)
+    return chosen

@@ -1,4 +1,4 @@
-"""Geometry edge cases, axis limits and resource bounds (issue 7 §2, §3, §5), against closed forms."""
+"""Geometry edge cases, axis limits and resource bounds, against closed forms."""
 
 from __future__ import annotations
 
@@ -28,7 +28,7 @@ def _part(*segments) -> Part:
     return Part((Contour(tuple(segments)),))
 
 
-# -- §2 geometry edge cases -------------------------------------------------------------------
+# -- geometry edge cases ----------------------------------------------------------------------
 def test_polar_line_through_the_table_centre_reports_the_c_jump_at_its_sample():
     """(-1, 0) → (1, 0): sample 20 sits on r = 0, θ jumps by π there (C velocity π/T)."""
     plan = postproc.plan(_part(Line((-1.0, 0.0), (1.0, 0.0))), POLAR)
@@ -128,7 +128,7 @@ def test_arc_far_from_the_origin_keeps_the_sun_closed_form(center):
     np.testing.assert_allclose(plan.chord_error_mm, expected, rtol=0, atol=1e-11)
 
 
-# -- §3 limits -------------------------------------------------------------------------------
+# -- limits ----------------------------------------------------------------------------------
 TINY = """\
 name: tiny-xy
 kinematics: cartesian
@@ -203,7 +203,7 @@ def test_strict_turns_violations_into_an_error_and_writes_nothing(tmp_path):
     assert _outputs(outdir) == []
 
 
-# -- §5 resource bounds ------------------------------------------------------------------------
+# -- resource bounds ---------------------------------------------------------------------------
 def test_plan_refuses_a_part_needing_more_than_max_intervals_without_allocating():
     part = Part((Contour((Line((0.0, 0.0), (1e6, 0.0)),)),), "long.ngc")
     tracemalloc.start()
@@ -215,7 +215,7 @@ def test_plan_refuses_a_part_needing_more_than_max_intervals_without_allocating(
         tracemalloc.stop()
     assert type(info.value) is LimitError
     assert str(info.value) == ("long.ngc: sampling at 10 mm/s and 5 ms needs 20000000 intervals, more than the "
-                               "limit of 10000000; raise the feed or the interval limit")
+                               "limit of 10000000; raise the feed (--feed) or the limit (--max-intervals)")
     assert peak < 10_000_000  # the samples alone would be 160 MB
 
 
@@ -233,7 +233,7 @@ def test_cli_refuses_a_part_needing_too_many_intervals(tmp_path):
     result = _cli(part, "--machine", "cartesian", "-o", outdir)
     assert result.returncode == 1
     assert result.stderr == (f"{part}: sampling at 10 mm/s and 5 ms needs 19999980 intervals, more than the limit "
-                             "of 10000000; raise the feed or the interval limit\n")
+                             "of 10000000; raise the feed (--feed) or the limit (--max-intervals)\n")
     assert _outputs(outdir) == []
 
 

@@ -99,7 +99,7 @@ def check_written(plan, outdir) -> None:
     """The written program meets the tolerance and every limit, from rest to rest."""
     machine = plan.machine
     period = machine.sampling_period_s
-    stem = plan.write(outdir, stem="part")
+    plan.write(outdir, stem="part")
     program = (outdir / "part.ngc").read_text()
     assert "feed schedule" in program.splitlines()[1]
     joints = written_joints(program, plan.joint_names)

@@ -20,6 +20,7 @@ import numpy as np
 from ezdxf.math import OCS, Vec3, arc_angle_span_deg
 
 from ..geometry import Arc, Line, Spline
+from ..vocabulary import MAX_COORDINATE_MM
 
 __all__ = ["BadGeometry", "CONVERTERS", "Piece", "Unsupported"]
 
@@ -64,9 +65,6 @@ def _finite(*values) -> None:
             raise BadGeometry(f"non-finite coordinate {np.asarray(array).tolist()}")
 
 
-#: Coordinates beyond this (mm, after unit scaling) are refused before any curve is built
-#: (an arc-length map of a 1e300 mm spline takes a minute to fail).
-MAX_COORDINATE_MM = 1e6
 
 
 def _in_range(values_mm) -> None:
@@ -127,6 +125,8 @@ def circle(entity, scale: float, tol_mm: float) -> Piece | None:
     sign = _extrusion_sign(entity)
     center, radius = Vec3(entity.dxf.center), float(entity.dxf.radius)
     _finite(center, [radius])
+    if radius == 0.0 or 2.0 * math.pi * abs(radius) * scale <= tol_mm:
+        return None  # degenerate: dropped with a warning, as a zero-length LINE
     if not radius > 0.0:
         raise BadGeometry(f"radius must be > 0, got {radius}")
     if entity.dxftype() == "CIRCLE":

@@ -1,4 +1,4 @@
-"""Velocity blocks (CSV): one row per sampling interval (DESIGN §7).
+"""Velocity blocks (CSV): one row per sampling interval.
 
 Rows are formatted ``WRITE_CHUNK`` at a time with one printf-style row template (see
 ``postproc.writers.gcode``): the same text as formatting every value on its own.
@@ -10,11 +10,11 @@ import re
 
 import numpy as np
 
-from ..pipeline import blocks
+from ..sampling import blocks
 from . import gcode
 from .gcode import _zero, format_rows
 
-__all__ = ["block_chunks", "block_header", "block_rows"]
+__all__ = ["block_chunks", "block_header"]
 
 
 def block_header(plan) -> list[str]:
@@ -70,10 +70,3 @@ def block_chunks(plan, decimals: int = 9):
                 lines = text.split("\n")[:-1]
                 yield "".join(f"{line}{names[c]}\n" for line, c in zip(lines, cp.limit_code[lo:hi]))
         t0 += n * period
-
-
-def block_rows(plan, decimals: int = 9):
-    """Yield CSV rows (lists of strings), contour by contour."""
-    for chunk in block_chunks(plan, decimals):
-        for line in chunk.split("\n")[:-1]:
-            yield line.split(",")

@@ -1,4 +1,4 @@
-"""LinuxCNC RS274NGC program: one inverse-time G1 block per sampling interval (DESIGN §7).
+"""LinuxCNC RS274NGC program: one inverse-time G1 block per sampling interval.
 
 The blocks are formatted ``WRITE_CHUNK`` rows at a time: one printf-style template per row
 (``"G1 X%.6f Y%.6f F12000.000\\n"``) repeated over the chunk and applied to the chunk's
@@ -10,19 +10,22 @@ formatting every value on its own.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-from .. import __version__
-from ..pipeline import blocks
+from .._version import __version__
+from ..analysis import quantization_bound_mm
+from ..sampling import blocks
 
-__all__ = ["WRITE_CHUNK", "program_chunks", "program_lines", "quantization_bound_mm"]
+__all__ = ["BLEND_FRACTION", "DWELL", "WRITE_CHUNK", "program_chunks", "quantization_bound_mm"]
 
 #: Rows (blocks of the program, lines of the CSV) formatted at once: bounds the writers'
 #: memory (≈ 15 MB per chunk of CSV: values, text); the text does not depend on it, and
 #: the speed hardly does above ~10⁴ rows (the float conversions dominate).
 WRITE_CHUNK = 20_000
+#: LinuxCNC's blending tolerance (G64 P) as a fraction of the chord tolerance.
+BLEND_FRACTION = 0.5
+#: A zero dwell: LinuxCNC stops there (exact stop), around plunges and retracts.
+DWELL = "G4 P0\n"
 
 
 def _fmt(value: float, decimals: int) -> str:
@@ -58,31 +61,6 @@ def format_rows(template: str, columns, strip: tuple = ()) -> str:
     return text
 
 
-def _max_radius_mm(plan) -> float:
-    """Largest distance of a sample point from the table centre (mm), cached on the plan."""
-    if "max_radius_mm" not in plan._cache:
-        radius = 0.0
-        center = plan.machine.table_center_mm
-        for cp in plan.contours:
-            for lo, hi in blocks(len(cp.s_mm)):
-                if hi > lo:
-                    radius = max(radius, float(np.hypot(*(cp.points_at(slice(lo, hi)) - center).T).max()))
-        plan._cache["max_radius_mm"] = radius
-    return plan._cache["max_radius_mm"]
-
-
-def quantization_bound_mm(plan) -> float:
-    """Largest path displacement (mm) caused by rounding the joint words to the machine's
-    decimals: half a unit of the last digit per linear axis (combined in quadrature for X, Y),
-    plus the rounding of C (half a unit in degrees) times the largest radius turned."""
-    unit = 0.5 * 10.0 ** (-plan.machine.decimals)
-    linear = [n for n in plan.joint_names if not plan.machine.axes[n].rotary]
-    bound = unit * math.sqrt(len(linear))
-    if "C" in plan.joint_names:
-        bound += math.radians(unit) * (_max_radius_mm(plan) if plan.contours else 0.0)
-    return bound
-
-
 def _display_columns(plan, joints: np.ndarray) -> list[np.ndarray]:
     """Joint rows (m, J) in mm / rad → one column per joint, C in degrees (unwrapped)."""
     return [
@@ -111,20 +89,27 @@ def program_chunks(plan, title: str = "part"):
             f"({_feed_words(plan)}, sampling period {period * 1e3:g} ms, "
             f"{plan.intervals} intervals, cutting time {plan.cycle_time_s:.3f} s)",
             f"(joint words rounded to {decimals} decimals: path error <= {quantization_bound_mm(plan):.3g} mm)",
-            "G21 G90 G17 G94 G40 G49",
+            "G21 G90 G17 G94 G40 G49 G61.1",
             f"G0 Z{_fmt(safe_z, decimals)}",
         ]
-    ) + "\n"
+    ) + "\n" + DWELL
+    # LinuxCNC modes (docs/linuxcnc.md): the blocks blend within half the chord tolerance
+    # (G64 P; the blend leaves the path at a block's end, where the plan's error is ~0; Q0: no
+    # merging of near-collinear blocks); every other move is an exact stop (G61.1), and a
+    # dwell (G4 P0: the controller stops there) ends every rapid, cut and retract, but not the
+    # plunge (the blocks queue behind it, so the planner sees them all from the first). No XY
+    # motion is blended into Z motion.
+    blend = f"G93 G64 P{_fmt(BLEND_FRACTION * plan.tolerance_mm, max(decimals, 9))} Q0\n"
     for cp in plan.contours:
         yield (
             f"(contour {cp.index}: {cp.intervals} intervals, length {cp.contour.length:.6f} mm)\n"
             + format_rows(rapid, _display_columns(plan, cp.joints[:1]), strip)
-            + f"G1 Z{_fmt(cp.contour.z_mm, decimals)} F{_fmt(plunge_f, 3)}\nG93\n"
+            + f"{DWELL}G1 Z{_fmt(cp.contour.z_mm, decimals)} F{_fmt(plunge_f, 3)}\n{blend}"
         )
         for lo, hi in blocks(cp.intervals, WRITE_CHUNK):  # the blocks end at samples 1..N
             if hi > lo:
                 yield format_rows(block, _display_columns(plan, cp.joints[1 + lo : 1 + hi]), strip)
-        yield f"G94\nG0 Z{_fmt(safe_z, decimals)}\n"
+        yield f"{DWELL}G94 G61.1\nG0 Z{_fmt(safe_z, decimals)}\n{DWELL}"
     yield "M2\n"
 
 
@@ -134,10 +119,4 @@ def _feed_words(plan) -> str:
         return f"feed {plan.feed_mm_s:g} mm/s"
     feeds = plan.feeds_mm_s
     low, high = (float(feeds.min()), float(feeds.max())) if len(feeds) else (0.0, 0.0)
-    return f"feed schedule {low:.4g}-{high:.4g} mm/s (cap {plan.feed_cap_mm_s:g} mm/s)"
-
-
-def program_lines(plan, title: str = "part"):
-    """Yield the program's lines (no newlines)."""
-    for chunk in program_chunks(plan, title):
-        yield from chunk.split("\n")[:-1]
+    return f"feed schedule {low:.4g}-{high:.4g} mm/s, cap {plan.feed_cap_mm_s:g} mm/s"
