@@ -31,6 +31,7 @@ first): that order is one of the candidates, and another wins only if shorter by
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -428,4 +429,4 @@ def order_contours(part: Part, *, direction: str = "keep", keep_order: bool = Fa
         direction=direction,
         kept=keep_order,
     )
-    return Part(tuple(new), part.source), report
+    return dataclasses.replace(part, contours=tuple(new)), report  # other fields (drill points) kept

@@ -82,7 +82,12 @@ def rotated(part: Part, angle_deg: float | None) -> Part:
     the part itself for None or a whole number of turns."""
     if angle_deg is None or rotation(angle_deg) == (1.0, 0.0):
         return part
-    return Part(tuple(rotated_contour(c, angle_deg) for c in part.contours), part.source)
+    changes = {"contours": tuple(rotated_contour(c, angle_deg) for c in part.contours)}
+    drill = getattr(part, "drill_points_mm", None)
+    if drill is not None and len(drill):  # the holes of skipped drilling cycles turn with the part
+        c, s = rotation(angle_deg)
+        changes["drill_points_mm"] = np.column_stack([_rotate_points(drill[:, :2], c, s), drill[:, 2]])
+    return dataclasses.replace(part, **changes)
 
 
 def placed(machine, table_center_mm) -> object:

@@ -106,3 +106,12 @@ def test_cli_bad_table_center_is_status_2(tmp_path, capsys, bad):
         main([SAMPLE, "-m", "polar", f"--table-center={bad}", "-o", str(tmp_path)])
     assert done.value.code == 2
     assert capsys.readouterr().err.startswith("postproc: --table-center must be two finite numbers X,Y in mm")
+
+
+def test_other_part_fields_survive_rotation_and_ordering():
+    from postproc.ordering import order_contours
+
+    part = Part(_part().contours, "p.ngc", drill_points_mm=[(2.0, 3.0, -1.0)])
+    assert rotated(part, 90).drill_points_mm.tolist() == [[-3.0, 2.0, -1.0]]
+    assert order_contours(part)[0].drill_points_mm.tolist() == [[2.0, 3.0, -1.0]]
+    assert rotated(part, 90).source == "p.ngc"

@@ -87,7 +87,7 @@ def test_stream_text_has_the_rows_and_their_numbers():
 
 def test_cli_writes_the_stream_and_its_hal_file(tmp_path):
     with pytest.raises(SystemExit) as done:
-        main([str(SAMPLE), "-m", "cartesian", "-o", str(tmp_path), "--stream", "hal", "--no-feedrates", "-q", "-j", "1"])
+        main([str(SAMPLE), "-m", "cartesian", "-o", str(tmp_path), "--stream", "hal", "--no-feedrates", "-q", "-j", "1", "--keep-order"])
     assert done.value.code == 0
     hal = (tmp_path / "watch_plate.stream.hal").read_text()
     assert "loadrt streamer depth=8192 cfg=fffs" in hal and "halstreamer -c 0 watch_plate.stream.txt" in hal
