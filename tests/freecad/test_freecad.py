@@ -186,7 +186,7 @@ def test_posted_program_loads_in_rs274_and_cuts_freecads_toolpath(posted, machin
     # the report equals the CLI's on that file with the same options
     with pytest.raises(SystemExit) as done:
         cli_main([str(folder / "plate.part.ngc"), "--machine", machine, "--feed", "auto", "--tolerance", "0.0001",
-                  "--report", "json", "-o", str(tmp_path / "cli"), "--jobs", "1", "--quiet"])
+                  "--report", "json", "-o", str(tmp_path / "cli"), "--jobs", "1", "--quiet", "--keep-order"])  # the job's order, as the post
     assert done.value.code == 0
     ours = json.loads((folder / "plate.report.json").read_text())
     cli = json.loads((tmp_path / "cli" / "plate.part.report.json").read_text())
