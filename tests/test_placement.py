@@ -115,3 +115,14 @@ def test_other_part_fields_survive_rotation_and_ordering():
     assert rotated(part, 90).drill_points_mm.tolist() == [[-3.0, 2.0, -1.0]]
     assert order_contours(part)[0].drill_points_mm.tolist() == [[2.0, 3.0, -1.0]]
     assert rotated(part, 90).source == "p.ngc"
+
+
+def test_a_spiral_arc_rotates_with_the_part():
+    from postproc.geometry import SpiralArc
+
+    part = Part((Contour((SpiralArc((1.0, 0.0), 1.0, 1.2, 0.0, 2.0),)),))
+    turned = rotated(part, 25.0)
+    a = math.radians(25.0)
+    rot = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
+    s = np.linspace(0.0, part.length, 21)
+    np.testing.assert_allclose(turned.contours[0].point(s), part.contours[0].point(s) @ rot.T, atol=1e-12)
