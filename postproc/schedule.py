@@ -88,7 +88,10 @@ MAX_REPAIRS = 12
 #: A repaired bound is lowered by the measured ratio times this (chord: the square root of it).
 REPAIR_FACTOR = 0.97
 CHORD_REPAIR_FACTOR = 0.995
-#: Slowest speed the grid is planned at (mm/s): a path through the centre of a polar table.
+#: A path this close to the table centre cannot be followed by the polar increments (the table
+#: would turn through 180° at once): refused on the polar machine (mm).
+CENTRE_FLOOR_MM = 2e-6
+#: Slowest speed the grid is planned at (mm/s).
 MIN_SPEED_MM_S = 1e-6
 
 #: Codes of what binds an interval; joint j has velocity 2 + 3j, acceleration 3 + 3j, jerk 4 + 3j.
@@ -176,9 +179,17 @@ def _segment_spacing(contour, step_mm: float, center: np.ndarray, on_table: bool
         t = np.clip(-np.sum(p0 * d, axis=1) / np.maximum(np.sum(d * d, axis=1), 1e-300), 0.0, 1.0)
         foot = p0 + t[:, None] * d
         near[lines] = np.hypot(foot[lines, 0], foot[lines, 1])
-        centers = contour.arc_centers[:, :2] - center
-        # an arc: at least | |c| − r | from the table centre (the whole circle's nearest point)
-        near[arcs] = np.minimum(np.abs(np.hypot(centers[arcs, 0], centers[arcs, 1]) - radii[arcs]), np.minimum(np.hypot(*p0[arcs].T), np.hypot(*p1[arcs].T)))
+        # an arc: its circle's point nearest the table centre when the arc covers it (or the
+        # farthest, on the far side), else its nearer end
+        table = contour._table[arcs]
+        c = table[:, 0:2] - center
+        radius, start, sense = table[:, 4], table[:, 5], table[:, 6]
+        sweep = lengths[arcs] / radius
+        d = np.hypot(c[:, 0], c[:, 1])
+        toward = np.arctan2(-c[:, 1], -c[:, 0])
+        along = np.mod(sense * (toward - start), 2 * np.pi)  # angle from the start, in the arc's sense
+        ends = np.minimum(np.hypot(*p0[arcs].T), np.hypot(*p1[arcs].T))
+        near[arcs] = np.where(along <= sweep, np.abs(d - radius), ends)
     for j in np.flatnonzero(np.isnan(radii)):
         seg = contour.segments[j]
         probe = np.linspace(0.0, lengths[j], max(3, min(2000, int(math.ceil(lengths[j] / base)) + 1)))
@@ -189,6 +200,12 @@ def _segment_spacing(contour, step_mm: float, center: np.ndarray, on_table: bool
         if on_table:
             near[j] = float(np.min(np.hypot(p[:, 0] - center[0], p[:, 1] - center[1])))
     if on_table:
+        if float(near.min()) < CENTRE_FLOOR_MM:
+            j = int(np.argmin(near))
+            raise LimitError(
+                f"segment {j} passes through the table centre (within {CENTRE_FLOOR_MM:g} mm): the table would have "
+                "to turn through 180° at once; move the part off the centre (--table-center)"
+            )
         spacing = np.minimum(spacing, np.maximum(GRID_PER_RADIUS * near, GRID_FLOOR_MM))
     return np.maximum(spacing, np.maximum(GRID_FLOOR_MM, lengths / 2e6))
 
@@ -497,6 +514,14 @@ class _Planner:
         self.plan_limits = (self.vmax * LIMIT_MARGIN, self.amax * LIMIT_MARGIN)
         on_table = mode in ("polar", "polar-increments")
         self.grid = grid = _grid(contour, _corners(contour), cap * period, center, on_table)
+        if on_table:
+            r = np.hypot(grid.point[:, 0], grid.point[:, 1])
+            if float(r.min()) < CENTRE_FLOOR_MM:
+                where = float(grid.s[int(np.argmin(r))])
+                raise LimitError(
+                    f"the path passes through the table centre (within {CENTRE_FLOOR_MM:g} mm, at s = {where:.6g} mm): "
+                    "the table would have to turn through 180° at once; move the part off the centre (--table-center)"
+                )
         self.slope, self.curve, cut = _derivatives(grid, mode, phi_start)
         mismatch = np.abs(grid.kappa - cut)
         with np.errstate(divide="ignore"):
@@ -637,7 +662,11 @@ def schedule_contour(contour, machine, center, tolerance_mm: float, cap_mm_s: fl
         return _Planner(contour, machine, mode, center, tolerance_mm, cap_mm_s, phi_start)
 
     # one way of moving at a time in memory: the other's first profile is kept as its count
-    polar_count = len(planner("polar-increments").s)
+    # (none through the table centre, which only the locked table can cross)
+    try:
+        polar_count = len(planner("polar-increments").s)
+    except LimitError:
+        polar_count = math.inf
     locked = planner("locked")
     if len(locked.s) > polar_count:  # the polar increments' first profile is the shorter
         del locked
