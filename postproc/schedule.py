@@ -311,7 +311,7 @@ class _Bounds:
 
 def _profile(grid, slope, curve, bounds, limits, period, cap, corner_x):
     """The TOPP-RA profile under the current bounds: x (M,), step codes (M,), times (M,)."""
-    from . import _schedule_kernels as kern
+    from ._kernels import schedule as kern
 
     vmax, amax = limits
     m = len(grid.s)
@@ -374,7 +374,7 @@ def _corner_bounds(grid, slope, limits, period) -> np.ndarray:
 def _samples(grid, x, times, period) -> np.ndarray:
     """Sample arc lengths: each piece's duration rounded up to whole periods, its profile
     slowed uniformly to fit (a sample on every corner). (N+1,)"""
-    from . import _schedule_kernels as kern
+    from ._kernels import schedule as kern
 
     out = [grid.s[:1]]
     for lo, hi in zip(grid.piece[:-1], grid.piece[1:]):
@@ -503,7 +503,7 @@ class _Planner:
     """One contour on one way of moving: its grid and bounds, the profile, the verification."""
 
     def __init__(self, contour, machine, mode, center, tolerance, cap, phi_start):
-        from . import _schedule_kernels as kern
+        from ._kernels import schedule as kern
 
         self.contour, self.mode, self.center, self.tolerance, self.cap, self.phi_start = contour, mode, center, tolerance, cap, phi_start
         self.period = period = machine.sampling_period_s

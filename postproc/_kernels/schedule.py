@@ -1,4 +1,4 @@
-"""Compiled passes of the feed scheduler (``postproc.schedule``).
+"""Compiled passes of the feed scheduler (``postproc.schedule``); none allocates.
 
 The path is a grid of arc lengths s_i (contour order; a corner appears twice, once per side,
 joined by a step of length 0). At every grid point the joints' path derivatives
@@ -13,13 +13,14 @@ profile into positions at given times (constant u per step: exact along the prof
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from ._jit import bare
 
 #: |dq/ds| below this is a joint the path does not move at first order (pure x bound).
 SLOPE_FLOOR = 1e-12
 
 
-@njit(cache=True)
+@bare
 def backward(ds, slope, curve, max_accel, xcap, cap_code, controllable, code):
     """Controllable sets [0, controllable_i], and the code of what bounds each.
 
@@ -87,7 +88,7 @@ def backward(ds, slope, curve, max_accel, xcap, cap_code, controllable, code):
         code[i] = which
 
 
-@njit(cache=True)
+@bare
 def forward(ds, slope, curve, max_accel, xcap, cap_code, controllable, code, x, step_code):
     """Greedy profile from rest: x_0 = 0, each step the largest u the joints and the next
     controllable set allow. x : (M,) out; step_code : (M,) out, what binds at each point."""
@@ -123,7 +124,7 @@ def forward(ds, slope, curve, max_accel, xcap, cap_code, controllable, code, x, 
     step_code[m - 1] = cap_code[m - 1]
 
 
-@njit(cache=True)
+@bare
 def step_times(ds, x, times):
     """Time at every grid point from the start (constant u per step: Δt = 2Δs/(v_i + v_{i+1})).
     times : (M,) out; a step between two points at rest takes +inf."""
@@ -136,7 +137,7 @@ def step_times(ds, x, times):
         times[i + 1] = times[i] + (2.0 * ds[i] / v if v > 0.0 else np.inf)
 
 
-@njit(cache=True)
+@bare
 def sample(grid, ds, x, times, lo, hi, query, out):
     """Arc length at each of the increasing times ``query`` along the profile between grid
     points lo and hi (inclusive): constant u per step, s = s_i + v_i τ + u τ²/2."""
@@ -159,7 +160,7 @@ def sample(grid, ds, x, times, lo, hi, query, out):
         out[k] = s
 
 
-@njit(cache=True)
+@bare
 def reach_min(grid, values, spread, out):
     """out_i = min over j of max(values_j, |grid_i − grid_j| − spread_j): a bound H_j on the
     length of any interval that touches the grid steps next to point j (of length spread_j)
