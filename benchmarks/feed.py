@@ -14,6 +14,7 @@ longer involute) and a seeded synthetic part, on the three bundled machines:
   speeds as its boundary speeds: its (continuous-time) duration, as a ratio.
 
     python benchmarks/feed.py [--synthetic 100000] [--no-toppra] [--no-constant]
+    python benchmarks/feed.py --memory 1000000    # peak RSS of one plan per machine
 
 Run on one core (``taskset -c 0``); the machine and commit are printed with the results.
 """
@@ -202,10 +203,40 @@ def main(synthetic: int, use_toppra: bool, use_constant: bool) -> None:
     print(f"\npeak RSS {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB")
 
 
+_MEMORY_CHILD = """
+import sys, time
+sys.path.insert(0, {bench!r})
+from throughput import synthetic_contour
+import postproc
+from postproc.geometry import Part
+part = Part((synthetic_contour({n}, seed=5, kinds=("line", "arc")),))
+machine = postproc.load_machine({name!r})
+t = time.perf_counter()
+plan = postproc.plan(part, machine, feed_mm_s="auto", feedrates=False)
+dt = time.perf_counter() - t
+hwm = int([l for l in open("/proc/self/status") if l.startswith("VmHWM")][0].split()[1]) // 1024
+over = int((plan.chord_error_mm > plan.tolerance_mm).sum())
+print(f"| {{machine.kinematics}} | {{plan.intervals}} | {{dt:.1f}} | {{plan.intervals / dt:.3g}} | {{hwm}} | {{len(plan.violations)}} | {{over}} |")
+"""
+
+
+def memory(intervals: int) -> None:
+    """Peak RSS (VmHWM) of planning a seeded part of lines and arcs with --feed auto, one
+    fresh process per machine (the kernels compiled beforehand)."""
+    print("| machine | intervals | plan s | intervals/s | peak RSS MiB | violations | over tolerance |\n|---|---|---|---|---|---|---|")
+    for name in MACHINES:
+        code = _MEMORY_CHILD.format(bench=str(ROOT / "benchmarks"), n=intervals, name=name)
+        subprocess.run([sys.executable, "-c", code], check=True)
+
+
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--synthetic", type=int, default=100_000)
     parser.add_argument("--no-toppra", action="store_true")
     parser.add_argument("--no-constant", action="store_true")
+    parser.add_argument("--memory", type=int, default=0, help="only: peak RSS of one plan of this many intervals per machine")
     args = parser.parse_args()
-    main(args.synthetic, not args.no_toppra, not args.no_constant)
+    if args.memory:
+        memory(args.memory)
+    else:
+        main(args.synthetic, not args.no_toppra, not args.no_constant)

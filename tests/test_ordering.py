@@ -6,11 +6,12 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings, strategies as st
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 import postproc
 from postproc.geometry import Arc, Contour, Line, Part
-from postproc.ordering import _signed_area, _polyline, order_contours, rapid_distance_mm
+from postproc.ordering import _polyline, _signed_area, order_contours, rapid_distance_mm
 
 
 def rectangle(x0, y0, x1, y1, ccw=True):
