@@ -104,7 +104,7 @@ def _readme_block(title: str) -> list[str]:
 
 
 def test_ci_runs_the_readme_test_command():
-    readme = _readme_block("Run the tests:")
+    readme = _readme_block("Install and run the tests (what CI runs, `.ci/run`):")
     ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8").splitlines()
     marker = ci.index("# --- the README's test command, verbatim ---")
     assert ci[marker + 1 :] == [line for line in readme if not line.startswith(("python -m venv", ". "))]
