@@ -41,10 +41,15 @@ FEED_RESOLUTION_REDUNDANT = 1e-2
 BRACKET_MARGIN = 1e-4
 #: Pairs of consecutive intervals per segment that a trial feed is evaluated on (spread
 #: evenly, with the interval across the segment's end); the feed found is then verified on
-#: every interval of the segment (``VERIFY_ROUNDS``).
+#: up to VERIFY_PAIRS pairs (every interval of a segment of up to 2·VERIFY_PAIRS intervals:
+#: all but the longest segments at their feed), again with the one across its end.
 TRIAL_PAIRS = 6
+VERIFY_PAIRS = 16
+#: Fewer for the optimised redundant machine (a redundancy search per interval).
+TRIAL_PAIRS_REDUNDANT = 3
+VERIFY_PAIRS_REDUNDANT = 6
 #: Rounds of that verification, each lowering a segment that misses by its measured ratio.
-VERIFY_ROUNDS = 6
+VERIFY_ROUNDS = 3
 VERIFY_FACTOR = 0.995
 #: Search floor (mm/s): a segment that needs less is reported at this feed as infeasible.
 MIN_FEED_MM_S = 1e-4
@@ -268,7 +273,10 @@ def _search(contour, machine, kin_name, axes, start_feed, tolerance, cap, policy
         # only the segments still searching are sampled again (each is sampled on its own,
         # so any subset of them makes a contour); the others keep their last evaluation
         active = np.flatnonzero(~done)
-        sub_errors, sub_model, sub_scales = _evaluate_some(contour, active, feeds, follows, machine, kin_name, tolerance, axes, policy, TRIAL_PAIRS)
+        optimise = kin_name == "redundant" and policy == "optimize"  # a redundancy search per interval
+        sub_errors, sub_model, sub_scales = _evaluate_some(
+            contour, active, feeds, follows, machine, kin_name, tolerance, axes, policy, TRIAL_PAIRS_REDUNDANT if optimise else TRIAL_PAIRS
+        )
         errors, model = errors.copy(), model.copy()
         errors[active], model[active] = sub_errors, sub_model
         for name, value in sub_scales.items():
@@ -322,7 +330,10 @@ def _search(contour, machine, kin_name, axes, start_feed, tolerance, cap, policy
         found = np.flatnonzero(np.isfinite(best_error) & (best > MIN_FEED_MM_S))
         if not found.size:
             break
-        v_errors, v_model, v_scales = _evaluate_some(contour, found, best, follows, machine, kin_name, tolerance, axes, policy, None)
+        optimise = kin_name == "redundant" and policy == "optimize"
+        v_errors, v_model, v_scales = _evaluate_some(
+            contour, found, best, follows, machine, kin_name, tolerance, axes, policy, VERIFY_PAIRS_REDUNDANT if optimise else VERIFY_PAIRS
+        )
         scale = np.full(found.size, np.inf)
         for value in v_scales.values():
             scale = np.minimum(scale, value)
