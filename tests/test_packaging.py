@@ -33,7 +33,7 @@ def installed(tmp_path_factory) -> Path:
     # a copy of the tree: setuptools' build/ folder would keep modules deleted since
     source = work / "src"
     shutil.copytree(ROOT, source, ignore=shutil.ignore_patterns(
-        ".git", "build", "dist", "*.egg-info", "__pycache__", ".venv", "venv", "out", ".pytest_cache", ".hypothesis"))
+        ".git", "build", "dist", "*.egg-info", "__pycache__", ".venv", "venv", "out", ".pytest_cache", ".hypothesis", "freecad-venv"))
     command = [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(work / "dist"), str(source)]
     if all(importlib.util.find_spec(name) is not None for name in ("setuptools", "wheel")):
         command.insert(4, "--no-build-isolation")  # this environment's build tools: no download
