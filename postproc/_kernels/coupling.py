@@ -14,62 +14,72 @@ from .search import _xy_ok, _xy_ok_turned
 
 
 @bare
-def _score(px, py, qx, qy, a, lo, hi, pieces, graph, taus, max_xy, e, g):
+def _score(interval, a, pieces, graph, taus, max_xy, work):
     """The coupling's cost of increment a: max |normal deviation| at ``taus``; inf where the
-    gantry's move breaks the XY limit (except a = 0, the table still, always allowed)."""
+    gantry's move breaks the XY limit (except a = 0, the table still, always allowed).
+    ``interval``: (px, py, qx, qy, lo, hi); ``work``: the deviations' arrays (e, g)."""
+    px, py, qx, qy = interval[0], interval[1], interval[2], interval[3]
     if a != 0.0 and not _xy_ok(px, py, qx, qy, a, max_xy):
         return math.inf
-    return _interval_deviations(px, py, qx, qy, a, lo, hi, pieces, graph, taus, e, g)
+    return _interval_deviations(interval, a, pieces, graph, taus, work[0], work[1])
 
 
 @kernel
-def scores(p, q, first, pieces, graphs, taus, cands, max_xy, out):
-    """``_score`` of every candidate cands[j, k] of every interval k into out (G, n)."""
-    e, g = np.empty(len(taus) + JOINT_TERMS), np.empty(len(taus) + JOINT_TERMS)
+def scores(intervals, pieces, graphs, taus, cands, max_xy, out):
+    """``_score`` of every candidate cands[j, k] of every interval k into out (G, n);
+    ``intervals`` (p, q, first) as for ``search.search``."""
+    p, q, first = intervals
+    work = (np.empty(len(taus) + JOINT_TERMS), np.empty(len(taus) + JOINT_TERMS))
     for k in range(cands.shape[1]):
+        interval = (p[k, 0], p[k, 1], q[k, 0], q[k, 1], first[k], first[k + 1])
         for j in range(cands.shape[0]):
-            out[j, k] = _score(p[k, 0], p[k, 1], q[k, 0], q[k, 1], cands[j, k], first[k], first[k + 1],
-                               pieces, graphs[k], taus, max_xy, e, g)
+            out[j, k] = _score(interval, cands[j, k], pieces, graphs[k], taus, max_xy, work)
 
 
 @bare
-def _level_costs(px, py, qx, qy, lo, hi, pieces, graph, taus, levels, turns, uniform, max_xy, e, g, cost):
+def _level_costs(interval, pieces, graph, taus, grid, max_xy, work, cost):
     """``_score`` of every grid level for one interval into cost[:len(levels)], from the
-    levels' rotations computed once for all intervals (``turns``: ``_rotations`` of each)."""
+    levels' rotations computed once for all intervals: ``grid`` (levels, turns, uniform),
+    ``turns`` and ``uniform`` holding ``_rotations`` of each level."""
+    levels, turns, uniform = grid
+    px, py, qx, qy = interval[0], interval[1], interval[2], interval[3]
+    e, g = work
     for j in range(len(levels)):
         a = levels[j]
         c_a, s_a = turns[j, 0], turns[j, 1]
         if a != 0.0 and math.isfinite(max_xy) and not _xy_ok_turned(px, py, qx, qy, c_a, s_a, max_xy):
             cost[j] = math.inf  # as ``_score``
         else:
-            cost[j] = _rotated_deviations_inline(px, py, qx, qy, a, c_a, s_a, turns[j, 2], turns[j, 3], turns[j, 4], turns[j, 5], uniform[j],
-                                          lo, hi, pieces, graph, taus, e, g)
+            rotations = (c_a, s_a, turns[j, 2], turns[j, 3], turns[j, 4], turns[j, 5], uniform[j])
+            cost[j] = _rotated_deviations_inline(interval, a, rotations, pieces, graph, taus, e, g)
 
 
 @kernel
-def couple(p, q, first, pieces, graphs, taus, levels, preferred, max_xy, reach, out):
+def couple(intervals, pieces, graphs, taus, levels, preferred, max_xy, reach, out):
     """Increments with |α_{k+1} − α_k| ≤ reach from rest to rest minimising Σ ``_score``, by
     dynamic programming (Viterbi) into out (n,); returns False if no sequence is feasible.
+    ``intervals`` (p, q, first): as for ``search.search``.
     Each interval k's candidates are the increasing ``levels`` (L,), the same for every
     interval, then ``preferred[k]``. The levels reachable from a level form a window that
     slides as the level rises, so the best predecessor among them is a sliding minimum
     (a deque of increasing totals: O(L) per interval, not O(L²)), with the first of equal
     totals kept, as a scan in index order picks it. Memory: back pointers, n × (L + 1) int16."""
+    p, q, first = intervals
     n_level, n = len(levels), len(preferred)
     n_cand = n_level + 1
     total, new_total, cost = np.empty(n_cand), np.empty(n_cand), np.empty(n_cand)
     back = np.empty((n, n_cand), dtype=np.int16)
     window = np.empty(n_level, dtype=np.int64)  # the deque
-    e, g = np.empty(len(taus) + JOINT_TERMS), np.empty(len(taus) + JOINT_TERMS)
+    work = (np.empty(len(taus) + JOINT_TERMS), np.empty(len(taus) + JOINT_TERMS))
     turns, uniform = np.empty((n_level, 6)), np.empty(n_level, dtype=np.bool_)  # every level's rotations, once
     for j in range(n_level):
         c_a, s_a, c_first, s_first, c_step, s_step, uniform[j] = _rotations(levels[j], taus)
         turns[j, 0], turns[j, 1], turns[j, 2], turns[j, 3], turns[j, 4], turns[j, 5] = c_a, s_a, c_first, s_first, c_step, s_step
+    grid = (levels, turns, uniform)
     for k in range(n):
-        _level_costs(p[k, 0], p[k, 1], q[k, 0], q[k, 1], first[k], first[k + 1], pieces, graphs[k],
-                     taus, levels, turns, uniform, max_xy, e, g, cost)
-        cost[n_level] = _score(p[k, 0], p[k, 1], q[k, 0], q[k, 1], preferred[k], first[k], first[k + 1],
-                               pieces, graphs[k], taus, max_xy, e, g)
+        interval = (p[k, 0], p[k, 1], q[k, 0], q[k, 1], first[k], first[k + 1])
+        _level_costs(interval, pieces, graphs[k], taus, grid, max_xy, work, cost)
+        cost[n_level] = _score(interval, preferred[k], pieces, graphs[k], taus, max_xy, work)
         if k == 0:
             for j in range(n_cand):
                 a = levels[j] if j < n_level else preferred[0]

@@ -60,20 +60,19 @@ JOINT_TERMS = 2
 
 
 @bare
-def _interval_deviations(px, py, qx, qy, a, lo, hi, pieces, graph, taus, signed, gradient):
-    """Signed deviations of A(τ) at ``taus`` and their α-derivatives (one interval) into
-    signed, gradient (len(taus) + JOINT_TERMS,): after the taus' come the distances of the
-    interval's joints from the path (0 where it has none); returns max |signed|. On the
-    interval's row ``graph`` where it is valid and the point within its reach, else by
-    projection on the pieces from the nearest sample."""
-    c_a, s_a, c_first, s_first, c_step, s_step, uniform = _rotations(a, taus)
-    return _rotated_deviations(px, py, qx, qy, a, c_a, s_a, c_first, s_first, c_step, s_step, uniform,
-                               lo, hi, pieces, graph, taus, signed, gradient)
+def _interval_deviations(interval, a, pieces, graph, taus, signed, gradient):
+    """Signed deviations of A(τ) at ``taus`` and their α-derivatives (one interval, the
+    tuple (px, py, qx, qy, lo, hi): its end points in the table's frame and its pieces
+    lo … hi − 1) into signed, gradient (len(taus) + JOINT_TERMS,): after the taus' come the
+    distances of the interval's joints from the path (0 where it has none); returns
+    max |signed|. On the interval's row ``graph`` where it is valid and the point within
+    its reach, else by projection on the pieces from the nearest sample."""
+    return _rotated_deviations(interval, a, _rotations(a, taus), pieces, graph, taus, signed, gradient)
 
 
 @bare
 def _rotations(a, taus):
-    """The rotations ``_rotated_deviations`` needs: cos and sin of a, of a·τ₀ and, where the
+    """The rotations ``_rotated_deviations`` needs (a tuple): cos and sin of a, of a·τ₀ and, where the
     taus are equally spaced (``uniform``, a ≠ 0: R(−ατ) by one rotation per step, rounding
     ~1e-16 per step), of a·(τ₁ − τ₀) → (c_a, s_a, c_first, s_first, c_step, s_step, uniform)."""
     n_tau = len(taus)
@@ -85,11 +84,12 @@ def _rotations(a, taus):
 
 
 @bare
-def _rotated_deviations(px, py, qx, qy, a, c_a, s_a, c_first, s_first, c_step, s_step, uniform,
-                        lo, hi, pieces, graph, taus, signed, gradient):
+def _rotated_deviations(interval, a, rotations, pieces, graph, taus, signed, gradient):
     """``_interval_deviations`` given its rotations (``_rotations(a, taus)``: the coupling
     computes them once per grid level, for every interval)."""
-    coeffs, d1, d2, degree, desired, piece_speed, grid = pieces
+    px, py, qx, qy, lo, hi = interval
+    c_a, s_a, c_first, s_first, c_step, s_step, uniform = rotations
+    desired = pieces[4]
     dx, dy = c_a * qx - s_a * qy - px, s_a * qx + c_a * qy - py
     jx, jy = -dy, dx  # J (R(α) q − p)
     kind = graph[_G_OK]
@@ -122,15 +122,16 @@ def _rotated_deviations(px, py, qx, qy, a, c_a, s_a, c_first, s_first, c_step, s
     signed[n_tau:] = 0.0
     gradient[n_tau:] = 0.0
     if kind == LOCAL_PAIR or ((kind == LOCAL_NONE or kind == LOCAL_GRAPHS) and hi - lo > 1):
-        worst = max(worst, _joint_terms(px, py, qx, qy, dx, dy, a, lo, hi, desired, graph, signed, gradient, n_tau))
+        worst = max(worst, _joint_terms(interval, dx, dy, a, desired, graph, signed, gradient, n_tau))
     return worst
 
 
 @bare
-def _joint_terms(px, py, qx, qy, dx, dy, a, lo, hi, desired, graph, signed, gradient, n_tau):
+def _joint_terms(interval, dx, dy, a, desired, graph, signed, gradient, n_tau):
     """Each joint vertex's distance to the path and its α-derivative (the foot is
     stationary) into signed, gradient from n_tau on: where the desired path has a corner,
     the samples of the other direction miss the vertex. Returns the largest."""
+    px, py, qx, qy, lo, hi = interval
     jx, jy = -dy, dx
     worst = 0.0
     terms = 1 if graph[_G_OK] == LOCAL_PAIR else min(hi - lo - 1, len(signed) - n_tau)
@@ -165,7 +166,6 @@ def deviations(p, q, alpha, first, pieces, graphs, taus, signed, gradient):
     e, g = np.empty(len(taus) + JOINT_TERMS), np.empty(len(taus) + JOINT_TERMS)
     for i in range(len(alpha)):
         _interval_deviations(
-            p[i, 0], p[i, 1], q[i, 0], q[i, 1], alpha[i], first[i], first[i + 1],
-            pieces, graphs[i], taus, e, g,
+            (p[i, 0], p[i, 1], q[i, 0], q[i, 1], first[i], first[i + 1]), alpha[i], pieces, graphs[i], taus, e, g,
         )
         signed[i, :], gradient[i, :] = e[: len(taus)], g[: len(taus)]

@@ -58,10 +58,15 @@ FOOT_STEP = 1e-4
 
 
 @bare
-def _build_graph(px, py, qx, qy, j, coeffs, d1, degree, nodes, from_values, values, row, o):
-    """Piece j as a series graph over the chord from (px, py) to (qx, qy), into the block
-    of ``row`` from column o (the LOCAL_GRAPH layout, kind slot untouched) → whether it is
-    one (the piece is a graph over that chord and its series converges)."""
+def _build_graph(chord, j, series, fit, values, row, o):
+    """Piece j as a series graph over the chord (px, py, qx, qy) from (px, py) to (qx, qy),
+    into the block of ``row`` from column o (the LOCAL_GRAPH layout, kind slot untouched)
+    → whether it is one (the piece is a graph over that chord and its series converges).
+    ``series``: the pieces' (coeffs, d1, degree); ``fit``: the graph nodes and the matrix
+    from values at them to the series (nodes, from_values); values: a work array."""
+    px, py, qx, qy = chord
+    coeffs, d1, degree = series
+    nodes, from_values = fit
     k_nodes = len(nodes)
     cx, cy = qx - px, qy - py
     c = _norm(cx, cy)
@@ -125,6 +130,7 @@ def build_graphs(p, q, first, coeffs, d1, d2, degree, nodes, from_values, out):
     chord; with the wide table, LOCAL_GRAPHS where it has two across a smooth joint and
     each is a graph over its own chord; LOCAL_NONE (0) otherwise."""
     values = np.empty(len(nodes))
+    series, fit = (coeffs, d1, degree), (nodes, from_values)
     wide = out.shape[1] >= GRAPHS_WIDTH
     for i in range(len(first) - 1):
         row = out[i]
@@ -132,7 +138,7 @@ def build_graphs(p, q, first, coeffs, d1, d2, degree, nodes, from_values, out):
         lo, count = first[i], first[i + 1] - first[i]
         px, py, qx, qy = p[i, 0], p[i, 1], q[i, 0], q[i, 1]
         if count == 1:
-            if _build_graph(px, py, qx, qy, lo, coeffs, d1, degree, nodes, from_values, values, row, _B1):
+            if _build_graph((px, py, qx, qy), lo, series, fit, values, row, _B1):
                 row[_G_OK] = LOCAL_GRAPH
         elif count == 2 and wide:
             t1x, t1y = _clenshaw(d1, lo, degree[lo], 1.0)  # the tangents at the joint
@@ -142,8 +148,8 @@ def build_graphs(p, q, first, coeffs, d1, d2, degree, nodes, from_values, out):
                 continue
             jx, jy = _piece_point(coeffs, degree, lo, 1.0)
             kx, ky = _piece_point(coeffs, degree, lo + 1, 0.0)
-            if _build_graph(px, py, jx, jy, lo, coeffs, d1, degree, nodes, from_values, values, row, _B1) and \
-                    _build_graph(kx, ky, qx, qy, lo + 1, coeffs, d1, degree, nodes, from_values, values, row, _B2):
+            if _build_graph((px, py, jx, jy), lo, series, fit, values, row, _B1) and \
+                    _build_graph((kx, ky, qx, qy), lo + 1, series, fit, values, row, _B2):
                 row[_G_OK], row[_J_X], row[_J_Y] = LOCAL_GRAPHS, kx, ky
             else:
                 row[:] = 0.0

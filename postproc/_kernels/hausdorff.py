@@ -63,10 +63,13 @@ _FORWARD, _BACKWARD, _GRAPH_FORWARD, _GRAPH_BACKWARD, _ANALYTIC_FORWARD, _ANALYT
 
 
 @bare
-def _value(mode, u, j, lo, hi, path, actual, pieces, path_speed, graph):
+def _value(mode, u, j, lo, hi, cut, pieces, graph):
     """Forward: distance from desired piece j at σ = u (on the graph: at x = u·c) to the
     path; backward: distance from A(τ = u) to the nearest of pieces lo … hi − 1 (to the
-    graph, where its foot point is within reach)."""
+    graph, where its foot point is within reach). ``cut``: the path cut, (path, actual,
+    path_speed): its tuple (px, py, dx, dy, α), its points at the grid, its speed at τ = ½
+    (the forward projections' start and scale)."""
+    path, actual, path_speed = cut
     px, py, dx, dy, alpha = path
     coeffs, d1, d2, degree, desired, piece_speed, grid = pieces
     if mode == _FORWARD or mode == _GRAPH_FORWARD or mode == _ANALYTIC_FORWARD:
@@ -112,17 +115,17 @@ def _backward_distance(mode, graph, path, u):
 
 
 @bare
-def _refine(values, steps, mode, j, lo, hi, path, actual, pieces, path_speed, graph):
+def _refine(values, steps, mode, j, lo, hi, cut, pieces, graph):
     """Max over [0, 1] from samples ``values`` at ``grid``: the two largest sampled local
     maxima refined by successive parabolic interpolation inside their bracket."""
-    coeffs, d1, d2, degree, desired, piece_speed, grid = pieces
-    return _refine_at(values, grid, steps, mode, j, lo, hi, path, actual, pieces, path_speed, graph)
+    return _refine_at(values, pieces[6], steps, mode, j, lo, hi, cut, pieces, graph)
 
 
 @bare
-def _refine_at(values, times, steps, mode, j, lo, hi, path, actual, pieces, path_speed, graph):
+def _refine_at(values, times, steps, mode, j, lo, hi, cut, pieces, graph):
     """``_refine`` of samples at ``times`` (increasing, any spacing; ``grid`` stays the
     pieces' sample grid, which ``_value`` needs)."""
+    path = cut[0]
     m = len(times) - 1
     first = 0
     for l in range(1, m + 1):
@@ -153,7 +156,7 @@ def _refine_at(values, times, steps, mode, j, lo, hi, path, actual, pieces, path
                 xv = x1 + 0.381966 * (x2 - x1) if (x2 - x1) > (x1 - x0) else x1 - 0.381966 * (x1 - x0)
             fv = _backward_distance(mode, graph, path, xv)
             if fv < 0.0:  # not a backward mode, or the foot out of the graph's reach
-                fv = _value(mode, xv, j, lo, hi, path, actual, pieces, path_speed, graph)
+                fv = _value(mode, xv, j, lo, hi, cut, pieces, graph)
             moved = abs(xv - x1)
             if xv > x1:
                 if fv >= f1:
@@ -172,10 +175,11 @@ def _refine_at(values, times, steps, mode, j, lo, hi, path, actual, pieces, path
 
 
 @bare
-def _interval_error(px, py, qx, qy, a, lo, hi, pieces, graph, steps, both, actual, values, times):
-    """Chord error (Hausdorff distance) of one interval at increment a; pieces lo … hi − 1,
-    ``graph`` the interval's row (a series graph or a closed form, used where valid);
-    actual, values, times: work arrays (m + 1, 2), (m + 1,), (m + 1,).
+def _interval_error(interval, a, pieces, graph, steps, both, work):
+    """Chord error (Hausdorff distance) of one interval at increment a; ``interval``:
+    (px, py, qx, qy, lo, hi), its end points in the table's frame and its pieces
+    lo … hi − 1; ``graph`` the interval's row (a series graph or a closed form, used where
+    valid); ``work``: the arrays actual, values, times, (m + 1, 2), (m + 1,), (m + 1,).
 
     Where every point of the path cut has one nearest point on the desired piece, varying
     continuously (``_unique_foot``; unless ``both``), the error is the actual→desired
@@ -184,7 +188,9 @@ def _interval_error(px, py, qx, qy, a, lo, hi, pieces, graph, steps, both, actua
     is within |A(τ) − D(σ(τ))| = dist(A(τ), D) of the path; desired→actual ≤ actual→desired.
     Otherwise both directions are computed (on the closed forms where the row has them).
     """
-    coeffs, d1, d2, degree, desired, piece_speed, grid = pieces
+    px, py, qx, qy, lo, hi = interval
+    actual, values, times = work
+    desired, grid = pieces[4], pieces[6]
     m = len(grid) - 1
     c, s = math.cos(a), math.sin(a)
     dx, dy = c * qx - s * qy - px, s * qx + c * qy - py
@@ -192,17 +198,18 @@ def _interval_error(px, py, qx, qy, a, lo, hi, pieces, graph, steps, both, actua
     kind = graph[_G_OK]
     unique = not both and _unique_foot(graph, px, py, qx, qy, a)
     if unique and (kind == LOCAL_PAIR or kind == LOCAL_GRAPHS):
-        return _joint_backward(px, py, qx, qy, dx, dy, a, lo, hi, pieces, graph, steps, actual, values, times)
+        return _joint_backward(interval, dx, dy, a, pieces, graph, steps, work)
     if _closed_row(kind) and unique:
         for l in range(m + 1):
             values[l] = _backward_distance(_ANALYTIC_BACKWARD, graph, path, grid[l])
-        return _refine(values, steps, _ANALYTIC_BACKWARD, lo, lo, hi, path, actual, pieces, 0.0, graph)
+        return _refine(values, steps, _ANALYTIC_BACKWARD, lo, lo, hi, (path, actual, 0.0), pieces, graph)
     path_speed = 0.0
     if not unique:  # the path's samples and speed start the forward projections
         for l in range(m + 1):
             actual[l, 0], actual[l, 1] = _path_point(path, grid[l])
         _, _, sx, sy, _, _ = _path(path, 0.5)
         path_speed = _norm(sx, sy)
+    cut = (path, actual, path_speed)
     on_graph = kind == LOCAL_GRAPH
     fwd = 0.0
     if unique:
@@ -213,38 +220,41 @@ def _interval_error(px, py, qx, qy, a, lo, hi, pieces, graph, steps, both, actua
             for l in range(m + 1):
                 x, y = _closed_point(graph, o, grid[l])
                 values[l] = _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, path, pieces, _NO_PIECE)
-            fwd = max(fwd, _refine(values, steps, _ANALYTIC_FORWARD, j, lo, hi, path, actual, pieces, path_speed, graph))
+            fwd = max(fwd, _refine(values, steps, _ANALYTIC_FORWARD, j, lo, hi, cut, pieces, graph))
     elif on_graph:
         for l in range(m + 1):
             x, y = _graph_point(graph, px, py, grid[l])
             values[l] = _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, path, pieces, _NO_PIECE)
-        fwd = _refine(values, steps, _GRAPH_FORWARD, lo, lo, hi, path, actual, pieces, path_speed, graph)
+        fwd = _refine(values, steps, _GRAPH_FORWARD, lo, lo, hi, cut, pieces, graph)
     else:
         for j in range(lo, hi):
             for l in range(m + 1):
                 x, y = desired[j, l, 0], desired[j, l, 1]
                 values[l] = _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, path, pieces, _NO_PIECE)
-            fwd = max(fwd, _refine(values, steps, _FORWARD, j, lo, hi, path, actual, pieces, path_speed, graph))
+            fwd = max(fwd, _refine(values, steps, _FORWARD, j, lo, hi, cut, pieces, graph))
     mode = _ANALYTIC_BACKWARD if _closed_row(kind) else _GRAPH_BACKWARD if on_graph else _GRAPHS_BACKWARD if kind == LOCAL_GRAPHS else _BACKWARD
     for l in range(m + 1):
         values[l] = _backward_distance(mode, graph, path, grid[l])
         if values[l] < 0.0:
-            values[l] = _value(mode, grid[l], lo, lo, hi, path, actual, pieces, path_speed, graph)
-    bwd = _refine(values, steps, mode, lo, lo, hi, path, actual, pieces, path_speed, graph)
+            values[l] = _value(mode, grid[l], lo, lo, hi, cut, pieces, graph)
+    bwd = _refine(values, steps, mode, lo, lo, hi, cut, pieces, graph)
     return max(fwd, bwd)
 
 
 @bare
-def _joint_backward(px, py, qx, qy, dx, dy, a, lo, hi, pieces, graph, steps, actual, values, times):
+def _joint_backward(interval, dx, dy, a, pieces, graph, steps, work):
     """The actual→desired distance of a certified interval across a joint (the Hausdorff
     distance, ``_joint_certified``), sampled and refined on each side of τ*, the path time
     whose foot point is the joint ((A(τ*) − J)·T_J = 0, Newton): on either side the foot
     stays on one piece and the distance is smooth, while across τ* its curvature jumps
     and a short piece near an end of the interval makes a peak too narrow for the
-    interval's own sample times; a maximum at τ* itself is a sample. values, times: work
-    arrays (m + 1,)."""
-    coeffs, d1, d2, degree, desired, piece_speed, grid = pieces
+    interval's own sample times; a maximum at τ* itself is a sample. ``work`` as for
+    ``_interval_error``."""
+    px, py, qx, qy, lo, hi = interval
+    actual, values, times = work
+    grid = pieces[6]
     path = (px, py, dx, dy, a)
+    cut = (path, actual, 0.0)
     m = len(grid) - 1
     jx, jy = _joint_point(graph)
     tx, ty = _joint_tangent(graph)
@@ -265,19 +275,21 @@ def _joint_backward(px, py, qx, qy, dx, dy, a, lo, hi, pieces, graph, steps, act
             times[l] = t * grid[l] if side == 0 else t + (1.0 - t) * grid[l]
             values[l] = _backward_distance(mode, graph, path, times[l])
             if values[l] < 0.0:
-                values[l] = _value(mode, times[l], lo, lo, hi, path, actual, pieces, 0.0, graph)
-        best = max(best, _refine_at(values, times, steps, mode, lo, lo, hi, path, actual, pieces, 0.0, graph))
+                values[l] = _value(mode, times[l], lo, lo, hi, cut, pieces, graph)
+        best = max(best, _refine_at(values, times, steps, mode, lo, lo, hi, cut, pieces, graph))
     return best
 
 
 @bare
-def _error_from_samples(px, py, qx, qy, a, lo, hi, pieces, graph, steps, actual, values, samples):
+def _error_from_samples(interval, a, pieces, graph, steps, work, samples):
     """``_interval_error`` at increment a where the signed distances of A(τ) from the desired
     piece at the interior grid times are known (``samples``: ``_interval_deviations`` at
     ``grid[1:-1]``, the search's last polish): only the ends and the refinement of the
     maxima are computed. −1 where that is not the error: a row without a graph or closed
     form, a pair, or no one-direction certificate (``_unique_foot``)."""
-    coeffs, d1, d2, degree, desired, piece_speed, grid = pieces
+    px, py, qx, qy, lo, hi = interval
+    actual, values, times = work
+    grid = pieces[6]
     kind = graph[_G_OK]
     if not (kind == LOCAL_GRAPH or kind == LOCAL_LINE or kind == LOCAL_ARC) or not _unique_foot(graph, px, py, qx, qy, a):
         return -1.0
@@ -292,7 +304,7 @@ def _error_from_samples(px, py, qx, qy, a, lo, hi, pieces, graph, steps, actual,
             return -1.0
     for l in range(1, m):
         values[l] = abs(samples[l - 1])
-    return _refine(values, steps, mode, lo, lo, hi, path, actual, pieces, 0.0, graph)
+    return _refine(values, steps, mode, lo, lo, hi, (path, actual, 0.0), pieces, graph)
 
 
 @kernel
@@ -304,12 +316,8 @@ def errors(p, q, alpha, first, pieces, graphs, steps, both, out):
     first[i] … first[i + 1] − 1; desired (P, m + 1, 2): piece points at ``grid``;
     piece_speed (P,): |dD/dσ| at σ = ½ (the scale of the stationary-point test).
     """
-    coeffs, d1, d2, degree, desired, piece_speed, grid = pieces
-    m = len(grid) - 1
-    actual = np.empty((m + 1, 2))
-    values, times = np.empty(m + 1), np.empty(m + 1)
+    m = len(pieces[6]) - 1
+    work = (np.empty((m + 1, 2)), np.empty(m + 1), np.empty(m + 1))
     for i in range(len(alpha)):
-        out[i] = _interval_error(
-            p[i, 0], p[i, 1], q[i, 0], q[i, 1], alpha[i], first[i], first[i + 1],
-            pieces, graphs[i], steps, both, actual, values, times,
-        )
+        interval = (p[i, 0], p[i, 1], q[i, 0], q[i, 1], first[i], first[i + 1])
+        out[i] = _interval_error(interval, alpha[i], pieces, graphs[i], steps, both, work)

@@ -55,10 +55,14 @@ MAX_CANDIDATES = 24
 
 
 @bare
-def _model_at(px, py, qx, qy, mx, my, tx, ty, kappa, c2, s2):
+def _model_at(ends, frame, c2, s2):
     """Bracketing model at increment a, given cos(a/2), sin(a/2): the offset of A(½; a)
     from the desired curve's osculating parabola at the interval's middle, η − κξ²/2 in
-    the (tangent, normal) frame there (mm)."""
+    the (tangent, normal) frame there (mm). ``ends``: (px, py, qx, qy), the interval's end
+    points in the table's frame; ``frame``: (mx, my, tx, ty, κ), the desired curve's
+    point, unit tangent and curvature at the interval's middle."""
+    px, py, qx, qy = ends
+    mx, my, tx, ty, kappa = frame
     c, s = c2 * c2 - s2 * s2, 2.0 * s2 * c2
     wx, wy = 0.5 * (px + c * qx - s * qy), 0.5 * (py + s * qx + c * qy)
     ax, ay = c2 * wx + s2 * wy - mx, -s2 * wx + c2 * wy - my
@@ -68,9 +72,11 @@ def _model_at(px, py, qx, qy, mx, my, tx, ty, kappa, c2, s2):
 
 
 @bare
-def _model_slope(px, py, qx, qy, mx, my, tx, ty, kappa, a):
+def _model_slope(ends, frame, a):
     """The bracketing model (``_model_at``) at a and its a-derivative: with d = R(a) q − p,
     the point moves by dA/da = ¼ R(−a/2) J d, so h' = η' − κ ξ ξ'."""
+    px, py, qx, qy = ends
+    mx, my, tx, ty, kappa = frame
     c2, s2 = math.cos(0.5 * a), math.sin(0.5 * a)
     c, s = c2 * c2 - s2 * s2, 2.0 * s2 * c2
     wx, wy = 0.5 * (px + c * qx - s * qy), 0.5 * (py + s * qx + c * qy)
@@ -144,15 +150,19 @@ def _minimax(e, g, width):
 
 
 @bare
-def _polish(alpha, s_alpha, width, limit, max_xy, px, py, qx, qy, lo, hi, pieces, graph, taus, e, g, e_trial, g_trial):
+def _polish(alpha, s_alpha, width, bounds, interval, pieces, graph, taus, work):
     """Minimax steps on the linearised deviations at ``taus`` from ``alpha``, in a trust
     region ``width`` that shrinks when a step does not lower the sampled error, until the
-    linear model promises less than POLISH_GAIN of it → (α, sampled error); e, g, e_trial,
-    g_trial: work arrays (len(taus) + JOINT_TERMS,); e and g end holding the deviations at
-    the α returned. s_alpha ≥ 0: e and g already hold them at ``alpha`` (s_alpha their
-    largest |e|), else they are computed."""
+    linear model promises less than POLISH_GAIN of it → (α, sampled error). ``bounds``:
+    (|α| limit, gantry move limit); ``interval``: (px, py, qx, qy, lo, hi); ``work``: the
+    arrays e, g, e_trial, g_trial (len(taus) + JOINT_TERMS,); e and g end holding the
+    deviations at the α returned. s_alpha ≥ 0: e and g already hold them at ``alpha``
+    (s_alpha their largest |e|), else they are computed."""
+    limit, max_xy = bounds
+    px, py, qx, qy, lo, hi = interval
+    e, g, e_trial, g_trial = work
     if s_alpha < 0.0:
-        s_alpha = _interval_deviations(px, py, qx, qy, alpha, lo, hi, pieces, graph, taus, e, g)
+        s_alpha = _interval_deviations(interval, alpha, pieces, graph, taus, e, g)
     swapped = False
     for _ in range(POLISH_STEPS):
         if s_alpha <= POLISH_FLOOR_MM:
@@ -167,7 +177,7 @@ def _polish(alpha, s_alpha, width, limit, max_xy, px, py, qx, qy, lo, hi, pieces
         if trial == alpha or not _xy_ok(px, py, qx, qy, trial, max_xy):
             width *= 0.25
             continue
-        s_trial = _interval_deviations_inline(px, py, qx, qy, trial, lo, hi, pieces, graph, taus, e_trial, g_trial)
+        s_trial = _interval_deviations_inline(interval, trial, pieces, graph, taus, e_trial, g_trial)
         if s_trial < s_alpha:
             moved = abs(trial - alpha)
             alpha, s_alpha = trial, s_trial
@@ -189,14 +199,17 @@ def _polish(alpha, s_alpha, width, limit, max_xy, px, py, qx, qy, lo, hi, pieces
 
 
 @bare
-def _interleaved(px, py, qx, qy, a, lo, hi, pieces, graph, taus_even, e_odd, g_odd, n_odd,
-                 e_even, g_even, e, g):
+def _interleaved(interval, a, pieces, graph, taus_even, odd, n_odd, even, out):
     """``_interval_deviations`` at times t_0 < t_1 < … whose odd ones (t_1, t_3, …: n_odd of
-    them) are known at the same increment (e_odd, g_odd): the even ones (``taus_even``) are
-    computed into the work arrays e_even, g_even (at least n_even + JOINT_TERMS long), and
-    both merged into e, g with the joint terms → max |e|."""
+    them) are known at the same increment (``odd``: their e, g): the even ones
+    (``taus_even``) are computed into the work arrays ``even`` (e, g, at least
+    n_even + JOINT_TERMS long), and both merged into ``out`` (e, g) with the joint terms
+    → max |e|."""
+    e_odd, g_odd = odd
+    e_even, g_even = even
+    e, g = out
     n_even = len(taus_even)
-    worst = _interval_deviations(px, py, qx, qy, a, lo, hi, pieces, graph, taus_even, e_even, g_even)
+    worst = _interval_deviations(interval, a, pieces, graph, taus_even, e_even, g_even)
     for l in range(n_even):
         e[2 * l], g[2 * l] = e_even[l], g_even[l]
     for l in range(n_odd):
@@ -209,9 +222,12 @@ def _interleaved(px, py, qx, qy, a, lo, hi, pieces, graph, taus_even, e_odd, g_o
 
 
 @kernel
-def search(p, q, mid, tangent, kappa, scale, first, pieces, graphs, taus,
-           limit, max_xy, steps, out_alpha, out_error):
-    """Min-error table increment of every interval, |α| ≤ limit, gantry move ≤ max_xy.
+def search(intervals, frames, pieces, graphs, taus, bounds, steps, out):
+    """Min-error table increment of every interval, |α| ≤ limit, gantry move ≤ max_xy:
+    ``intervals`` (p, q, first): the intervals' end points in the table's frame (n, 2) and
+    their pieces first[i] … first[i + 1] − 1; ``frames`` (mid, tangent, kappa, scale): the
+    desired curve's point, unit tangent and curvature at each interval's middle, and the
+    natural scale of α (n,); ``bounds``: (limit, max_xy); ``out``: (alpha, error) (n,).
 
     1. bracket: the sign changes (and touching minima) of the bracketing model on a
        multi-scale scan mark the basins; each root is refined by Newton (``_model_slope``);
@@ -226,20 +242,22 @@ def search(p, q, mid, tangent, kappa, scale, first, pieces, graphs, taus,
        interval is worse than the cartesian or polar machine.
     Infeasible everywhere (the XY limit): α = 0, the table still.
     """
-    coeffs, d1, d2, degree, desired, piece_speed, grid = pieces
+    p, q, first = intervals
+    mid, tangent, kappa, scale = frames
+    limit, max_xy = bounds
+    out_alpha, out_error = out
+    grid = pieces[6]
     m = len(grid) - 1
-    actual = np.empty((m + 1, 2))
-    values, times = np.empty(m + 1), np.empty(m + 1)
+    work = (np.empty((m + 1, 2)), np.empty(m + 1), np.empty(m + 1))  # _interval_error's
     nj = JOINT_TERMS
     # the sample times of the three levels, and of what each adds to the one before
     coarse_taus, fine_rest = np.ascontiguousarray(taus[1::2]), np.ascontiguousarray(taus[0::2])
     score_taus, coarse_rest = np.ascontiguousarray(coarse_taus[1::2]), np.ascontiguousarray(coarse_taus[0::2])
     corner_taus = np.linspace(0.0, 1.0, CORNER_TAUS + 2)[1:-1]
-    e_corner, g_corner = np.empty(CORNER_TAUS + nj), np.empty(CORNER_TAUS + nj)
-    e_corner_trial, g_corner_trial = np.empty(CORNER_TAUS + nj), np.empty(CORNER_TAUS + nj)
+    corner_work = (np.empty(CORNER_TAUS + nj), np.empty(CORNER_TAUS + nj), np.empty(CORNER_TAUS + nj), np.empty(CORNER_TAUS + nj))
     e, g = np.empty(len(taus) + nj), np.empty(len(taus) + nj)
     e_trial, g_trial = np.empty(len(taus) + nj), np.empty(len(taus) + nj)
-    e_rest, g_rest = np.empty(len(fine_rest) + nj), np.empty(len(fine_rest) + nj)
+    rest = (np.empty(len(fine_rest) + nj), np.empty(len(fine_rest) + nj))
     e_score, g_score = np.empty((MAX_CANDIDATES, len(score_taus) + nj)), np.empty((MAX_CANDIDATES, len(score_taus) + nj))
     e_coarse, g_coarse = np.empty(len(coarse_taus) + nj), np.empty(len(coarse_taus) + nj)
     e_coarse_trial, g_coarse_trial = np.empty(len(coarse_taus) + nj), np.empty(len(coarse_taus) + nj)
@@ -264,8 +282,9 @@ def search(p, q, mid, tangent, kappa, scale, first, pieces, graphs, taus,
             out_alpha[i], out_error[i] = 0.0, 0.0
             continue
         px, py, qx, qy = p[i, 0], p[i, 1], q[i, 0], q[i, 1]
-        lo, hi = first[i], first[i + 1]
-        mx, my, tx, ty, k = mid[i, 0], mid[i, 1], tangent[i, 0], tangent[i, 1], kappa[i]
+        ends = (px, py, qx, qy)
+        interval = (px, py, qx, qy, first[i], first[i + 1])
+        frame = (mid[i, 0], mid[i, 1], tangent[i, 0], tangent[i, 1], kappa[i])
         dtheta = math.atan2(qy, qx) - math.atan2(py, px)
         dtheta = math.atan2(math.sin(dtheta), math.cos(dtheta))
         polar = min(max(-dtheta, -limit), limit)
@@ -297,7 +316,7 @@ def search(p, q, mid, tangent, kappa, scale, first, pieces, graphs, taus,
                 scan[l], scan_c[l], scan_s[l] = linear[i_b], linear_c[i_b], linear_s[i_b]
                 i_b += 1
         for l in range(g_scan):
-            h[l] = _model_at(px, py, qx, qy, mx, my, tx, ty, k, scan_c[l], scan_s[l])
+            h[l] = _model_at(ends, frame, scan_c[l], scan_s[l])
         count = 0
         cand[count], cand[count + 1] = 0.0, polar
         count = 2
@@ -311,7 +330,7 @@ def search(p, q, mid, tangent, kappa, scale, first, pieces, graphs, taus,
                 if not (a_lo < x < a_hi):
                     x = 0.5 * (a_lo + a_hi)
                 for _ in range(ROOT_STEPS):
-                    fx, slope = _model_slope(px, py, qx, qy, mx, my, tx, ty, k, x)
+                    fx, slope = _model_slope(ends, frame, x)
                     if (fx < 0.0) == (f_lo < 0.0):
                         a_lo, f_lo = x, fx
                     else:
@@ -331,10 +350,7 @@ def search(p, q, mid, tangent, kappa, scale, first, pieces, graphs, taus,
         # 2. scores
         for c_i in range(count):
             if _xy_ok(px, py, qx, qy, cand[c_i], max_xy):
-                score[c_i] = _interval_deviations(
-                    px, py, qx, qy, cand[c_i], lo, hi, pieces, graphs[i], score_taus,
-                    e_score[c_i], g_score[c_i],
-                )
+                score[c_i] = _interval_deviations(interval, cand[c_i], pieces, graphs[i], score_taus, e_score[c_i], g_score[c_i])
             else:
                 score[c_i] = math.inf
         score_zero, score_polar = score[0], score[1]
@@ -350,12 +366,12 @@ def search(p, q, mid, tangent, kappa, scale, first, pieces, graphs, taus,
             alpha = cand[pick]
             score[pick] = math.inf  # taken
             s_alpha = _interleaved(
-                px, py, qx, qy, alpha, lo, hi, pieces, graphs[i], coarse_rest,
-                e_score[pick], g_score[pick], len(score_taus), e_rest, g_rest, e_coarse, g_coarse,
+                interval, alpha, pieces, graphs[i], coarse_rest,
+                (e_score[pick], g_score[pick]), len(score_taus), rest, (e_coarse, g_coarse),
             )
             alpha, s_alpha = _polish(
-                alpha, s_alpha, 0.5 * max(abs(alpha), scale[i]), limit, max_xy, px, py, qx, qy, lo, hi,
-                pieces, graphs[i], coarse_taus, e_coarse, g_coarse, e_coarse_trial, g_coarse_trial,
+                alpha, s_alpha, 0.5 * max(abs(alpha), scale[i]), bounds, interval, pieces, graphs[i], coarse_taus,
+                (e_coarse, g_coarse, e_coarse_trial, g_coarse_trial),
             )
             if s_alpha < best_score:
                 best_alpha, best_score = alpha, s_alpha
@@ -367,34 +383,33 @@ def search(p, q, mid, tangent, kappa, scale, first, pieces, graphs, taus,
         if math.isfinite(best_score):  # the winner once more on the fine sample times
             fine = True
             best_score = _interleaved(
-                px, py, qx, qy, best_alpha, lo, hi, pieces, graphs[i], fine_rest,
-                e_best, g_best, len(coarse_taus), e_rest, g_rest, e, g,
+                interval, best_alpha, pieces, graphs[i], fine_rest, (e_best, g_best), len(coarse_taus), rest, (e, g),
             )
             best_alpha, best_score = _polish(
-                best_alpha, best_score, FINE_WIDTH * max(abs(best_alpha), scale[i]), limit, max_xy, px, py, qx, qy, lo, hi,
-                pieces, graphs[i], taus, e, g, e_trial, g_trial,
+                best_alpha, best_score, FINE_WIDTH * max(abs(best_alpha), scale[i]), bounds, interval, pieces, graphs[i],
+                taus, (e, g, e_trial, g_trial),
             )
             if graphs[i, _G_TURN] > CORNER_TURN:
                 fine = False
                 # across a joint the exact error has a kink in α that falls between the
                 # fine sample times: once more on CORNER_TAUS of them, in a tenth of the region
                 best_alpha, best_score = _polish(
-                    best_alpha, -1.0, 0.1 * FINE_WIDTH * max(abs(best_alpha), scale[i]), limit, max_xy, px, py, qx, qy, lo, hi,
-                    pieces, graphs[i], corner_taus, e_corner, g_corner, e_corner_trial, g_corner_trial,
+                    best_alpha, -1.0, 0.1 * FINE_WIDTH * max(abs(best_alpha), scale[i]), bounds, interval, pieces, graphs[i],
+                    corner_taus, corner_work,
                 )
         # 4. exact error of the winner against the fixed machines
         if not math.isfinite(best_score):  # nothing feasible: keep the table still
             out_alpha[i] = 0.0
-            out_error[i] = _interval_error(px, py, qx, qy, 0.0, lo, hi, pieces, graphs[i], steps, _ONE_WAY, actual, values, times)
+            out_error[i] = _interval_error(interval, 0.0, pieces, graphs[i], steps, _ONE_WAY, work)
             continue
         error = -1.0
         if fine and len(taus) == m - 1:
-            error = _error_from_samples(px, py, qx, qy, best_alpha, lo, hi, pieces, graphs[i], steps, actual, values, e)
+            error = _error_from_samples(interval, best_alpha, pieces, graphs[i], steps, work, e)
         if error < 0.0:
-            error = _interval_error(px, py, qx, qy, best_alpha, lo, hi, pieces, graphs[i], steps, _ONE_WAY, actual, values, times)
+            error = _interval_error(interval, best_alpha, pieces, graphs[i], steps, _ONE_WAY, work)
         for fixed, s_fixed in ((0.0, score_zero), (polar, score_polar)):
             if fixed != best_alpha and s_fixed <= error * (1.0 + 1e-9) + 1e-15:
-                fixed_error = _interval_error(px, py, qx, qy, fixed, lo, hi, pieces, graphs[i], steps, _ONE_WAY, actual, values, times)
+                fixed_error = _interval_error(interval, fixed, pieces, graphs[i], steps, _ONE_WAY, work)
                 if fixed_error < error:
                     best_alpha, error = fixed, fixed_error
         out_alpha[i], out_error[i] = best_alpha, error

@@ -88,13 +88,17 @@ def _spline_speed(knots, coefs, n, p, x, work):
 
 
 @kernel
-def spline_parameters(knots, coefs, degree, u_breaks, s_breaks, du_ds, nodes, weights, tolerance, max_steps, s, out):
-    """u(s) of one B-spline at arc lengths s (n,) into out (n,): ``ArcLengthCurve._invert``
-    compiled (the same steps, one arc length at a time). A breakpoint of the arc-length
-    table (u_breaks, s_breaks, du/ds there) within ``tolerance`` of s gives its u; else
-    safeguarded Newton on S(u) − s from the cubic Hermite interpolant of u(s) in s's piece,
-    S by Gauss–Legendre (``nodes``, ``weights``) from the piece's start, until |S(u) − s| ≤
-    tolerance or the bracket is at rounding (at most ``max_steps``)."""
+def spline_parameters(spline, table, rule, tolerance, max_steps, s, out):
+    """u(s) of one B-spline ``spline`` (knots, coefs, degree) at arc lengths s (n,) into out
+    (n,): ``ArcLengthCurve._invert`` compiled (the same steps, one arc length at a time). A
+    breakpoint of the arc-length ``table`` (u_breaks, s_breaks, du/ds there) within
+    ``tolerance`` of s gives its u; else safeguarded Newton on S(u) − s from the cubic
+    Hermite interpolant of u(s) in s's piece, S by the Gauss–Legendre ``rule`` (nodes,
+    weights) from the piece's start, until |S(u) − s| ≤ tolerance or the bracket is at
+    rounding (at most ``max_steps``)."""
+    knots, coefs, degree = spline
+    u_breaks, s_breaks, du_ds = table
+    nodes, weights = rule
     n, p = len(coefs), degree
     work = np.empty((p + 1, 3))
     last = len(u_breaks) - 1

@@ -109,8 +109,8 @@ class Spline(ArcLengthCurve):
 
         out = np.empty(s.size)
         splines.spline_parameters(
-            self.knots, self.homogeneous, self.degree, self._u_breaks, self._s_breaks, self._du_ds_breaks,
-            _GL_NODES, _GL_WEIGHTS, INVERSION_TOLERANCE_MM, _MAX_INVERSION_STEPS, np.ascontiguousarray(s, dtype=np.float64), out,
+            (self.knots, self.homogeneous, self.degree), (self._u_breaks, self._s_breaks, self._du_ds_breaks),
+            (_GL_NODES, _GL_WEIGHTS), INVERSION_TOLERANCE_MM, _MAX_INVERSION_STEPS, np.ascontiguousarray(s, dtype=np.float64), out,
         )
         return out
 

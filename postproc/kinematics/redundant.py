@@ -177,9 +177,9 @@ def _search(evaluator: ChordEvaluator, limit: float, max_xy_step_mm: float | Non
     point, tangent, kappa = evaluator.middle_frame()
     alpha, error = np.empty(n), np.empty(n)
     search.search(
-        evaluator.start_points, evaluator.end_points, point, tangent, kappa, _natural_scale(evaluator, kappa), evaluator._first,
-        evaluator._kernel_pieces, evaluator.graphs, _interior(evaluator.grid, 1), float(limit),
-        _xy_limit(max_xy_step_mm), evaluator.refine_steps, alpha, error,
+        (evaluator.start_points, evaluator.end_points, evaluator._first), (point, tangent, kappa, _natural_scale(evaluator, kappa)),
+        evaluator._kernel_pieces, evaluator.graphs, _interior(evaluator.grid, 1), (float(limit), _xy_limit(max_xy_step_mm)),
+        evaluator.refine_steps, (alpha, error),
     )
     return alpha, error
 
@@ -218,7 +218,7 @@ def couple_increments(
     n = len(evaluator)
     out = np.empty(n)
     feasible = coupling.couple(
-        evaluator.start_points, evaluator.end_points, evaluator._first, evaluator._kernel_pieces, evaluator.graphs,
+        (evaluator.start_points, evaluator.end_points, evaluator._first), evaluator._kernel_pieces, evaluator.graphs,
         _interior(evaluator.grid, SCORE_STRIDE),
         _coupling_levels(limit, step), np.ascontiguousarray(preferred, dtype=np.float64),
         _xy_limit(max_xy_step_mm), step * (1.0 + STEP_SLACK), out,
@@ -244,7 +244,7 @@ def _sampled_grid(evaluator: ChordEvaluator, alpha: np.ndarray, max_xy_step_mm: 
 
     out = np.empty(np.shape(alpha))
     coupling.scores(
-        evaluator.start_points, evaluator.end_points, evaluator._first, evaluator._kernel_pieces, evaluator.graphs,
+        (evaluator.start_points, evaluator.end_points, evaluator._first), evaluator._kernel_pieces, evaluator.graphs,
         _interior(evaluator.grid, SCORE_STRIDE),
         np.ascontiguousarray(alpha, dtype=np.float64), _xy_limit(max_xy_step_mm), out,
     )

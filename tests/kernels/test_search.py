@@ -43,8 +43,8 @@ def test_model_slope_is_the_models_derivative():
         tx, ty, kappa, a = tx / norm, ty / norm, rng.uniform(-3.0, 3.0), rng.uniform(-1.0, 1.0)
 
         def model(x):
-            return _model_at(px, py, qx, qy, mx, my, tx, ty, kappa, math.cos(0.5 * x), math.sin(0.5 * x))
+            return _model_at((px, py, qx, qy), (mx, my, tx, ty, kappa), math.cos(0.5 * x), math.sin(0.5 * x))
 
-        value, slope = _model_slope(px, py, qx, qy, mx, my, tx, ty, kappa, a)
+        value, slope = _model_slope((px, py, qx, qy), (mx, my, tx, ty, kappa), a)
         assert value == pytest.approx(model(a), rel=1e-12, abs=1e-12)
         assert slope == pytest.approx((model(a + 1e-6) - model(a - 1e-6)) / 2e-6, rel=1e-7, abs=1e-7)
