@@ -12,6 +12,8 @@ XY-rotation offsets applied, as AXIS draws it), full double precision:
     ["feed", line, x, y, z]
     ["arc", line, x, y, cx, cy, rotation, z]      (G17 only; rotation as LinuxCNC: sign = sense)
     ["tap", line, x, y, z]                         (rigid tapping: skipped, a drill point)
+    ["drill", line, x, y, z]                       (a canned drilling cycle's hole: its XY, its
+                                                    deepest Z; after the cycle's own moves)
     ["refuse", line, message]                      (a motion postproc cannot cut)
     ["error", line, message]                       (the interpreter refused the program)
     ["done", line]
@@ -36,6 +38,9 @@ TOOLS = 1000
 #: A rotary or extra axis moving by more than this (its units) is a motion postproc cannot cut.
 _AXIS_TOLERANCE = 1e-9
 _PLANES = {1: "XY plane (G17)", 2: "YZ plane (G19)", 3: "XZ plane (G18)"}
+#: The motion modes (LinuxCNC's G code × 10) of the canned drilling cycles G73, G81–G89.
+_DRILL_CYCLES = frozenset((730, 810, 820, 830, 840, 850, 860, 870, 880, 890))
+_DRILL_WORD = re.compile(r"G0*(73|8[1-9])(?![\d.])")
 
 
 def import_gcode():
@@ -83,11 +88,33 @@ class Canon:
         self.extra = [0.0] * 6  # A B C U V W where the last move ended
         self.xy_feeds_on_line = 0  # straight XY feeds since the last next_line
         self.last_xy = None
+        self.feeds_on_line = []  # every straight feed's end point since the last next_line
 
     # -- state ---------------------------------------------------------------------
     def next_line(self, state):
+        # the state is the one the previous block left: its motion mode tells whether that
+        # block's feeds were a canned drilling cycle (the callbacks do not say so)
+        self.drill_points(state.gcodes[1] in _DRILL_CYCLES)
         self.line = state.sequence_number
         self.xy_feeds_on_line = 0
+
+    def drill_points(self, cycle: bool) -> None:
+        """Emit the holes of the block just executed when it was a drilling cycle: one per XY
+        its feeds went down at (a repeat count L drills several), at the deepest Z."""
+        if cycle and self.feeds_on_line:
+            holes: dict[tuple[float, float], float] = {}
+            for x, y, z in self.feeds_on_line:
+                holes[(x, y)] = min(z, holes.get((x, y), math.inf))
+            for (x, y), z in holes.items():
+                self.emit(["drill", self.line, x, y, z])
+        self.feeds_on_line = []
+
+    def cycle_on_line(self) -> bool:
+        """Whether the program's current line names a drilling cycle (comments stripped)."""
+        if 0 < self.line <= len(self.source):
+            text = re.sub(r"\([^)]*\)|;.*", "", self.source[self.line - 1]).replace(" ", "").upper()
+            return _DRILL_WORD.search(text) is not None
+        return False
 
     def set_g5x_offset(self, index, x, y, z, a=0.0, b=0.0, c=0.0, u=0.0, v=0.0, w=0.0):
         self.g5x = [x, y, z, a, b, c, u or 0.0, v or 0.0, w or 0.0]
@@ -141,6 +168,7 @@ class Canon:
                 self.emit(["refuse", self.line, "a spline or NURBS block (G5, G5.1, G5.2), which LinuxCNC's "
                                                 "preview interpreter turns into lines, is not cut"])
         self.last_xy = (point[0], point[1])
+        self.feeds_on_line.append(point)
         self.emit(["feed", self.line, *point])
 
     def arc_feed(self, first_end, second_end, first_axis, second_axis, rotation, axis_end, a=0.0, b=0.0, c=0.0,
@@ -200,6 +228,7 @@ def main(argv: list[str]) -> int:
     if result > gcode.MIN_ERROR:
         emit(["error", max(last - 1, 0), gcode.strerror(result)])  # it reports the line after the error
     else:
+        canon.drill_points(canon.cycle_on_line())  # the last block has no next_line after it
         emit(["done", last])
     out.close()
     return 0

@@ -13,8 +13,9 @@ own, an arc whose end radius differs from its start radius is a ``SpiralArc``.
 
 Coordinates are LinuxCNC's machine frame with a fresh parameter file (all offsets zero until
 the program sets them) and a tool table of tools 1–999 with zero offsets. Arcs outside the XY
-plane, probing and moves of A B C U V W are refused by name and line; rigid tapping (G33.1)
-is skipped with one warning, its holes kept as ``Part.drill_points_mm``.
+plane, probing and moves of A B C U V W are refused by name and line; canned drilling cycles
+(G73, G81–G89: interpreted, their moves only in Z) and rigid tapping (G33.1) are skipped with
+one warning each, their holes kept as ``Part.drill_points_mm``, as the built-in reader does.
 """
 
 from __future__ import annotations
@@ -112,6 +113,7 @@ def read_gcode_linuxcnc(path: str | os.PathLike, *, fit_tolerance_mm: float | No
         raise ReaderError("LinuxCNC's G-code interpreter is not installed (Debian: apt install linuxcnc-uspace); "
                           "use --gcode-interpreter builtin", text_path)
     program = _Program(text_path, fit_tolerance_mm, corner_angle_deg)
+    tap_lines: list[int] = []
     for record in _motion(path):
         kind, line = record[0], record[1]
         program.line = line
@@ -119,10 +121,10 @@ def read_gcode_linuxcnc(path: str | os.PathLike, *, fit_tolerance_mm: float | No
             raise ReaderError(("LinuxCNC: " if kind == "error" else "") + record[2], text_path, line if line > 0 else None)
         if kind == "done":
             break
-        if kind == "tap":
+        if kind in ("tap", "drill"):
             program.flush()
             program.drill_points.append(tuple(record[2:5]))
-            program.cycle_lines.append(line)
+            (tap_lines if kind == "tap" else program.cycle_lines).append(line)
             continue
         if kind == "traverse":
             program.flush()
@@ -151,13 +153,21 @@ def read_gcode_linuxcnc(path: str | os.PathLike, *, fit_tolerance_mm: float | No
             program.add(lambda s: _arc_or_spiral(s, end, center, clockwise, turns - 1), target[2], ramp)
         program.position = target
     program.flush()
-    holes = len(program.drill_points)
-    if holes:
-        warnings.warn(f"{text_path}: {holes} rigid tapping move{'s' if holes > 1 else ''} skipped (first at line "
-                      f"{program.cycle_lines[0]}): postproc plans contours, not holes; listed as drill points",
+    if tap_lines:
+        taps = len(tap_lines)
+        warnings.warn(f"{text_path}: {taps} rigid tapping move{'s' if taps > 1 else ''} skipped (first at line "
+                      f"{tap_lines[0]}): postproc plans contours, not holes; listed as drill points",
                       stacklevel=2)
+    if program.cycle_lines:  # the built-in reader's words (one cycle block may drill several holes)
+        lines = sorted(set(program.cycle_lines))
+        warnings.warn(f"{text_path}: {len(lines)} canned drilling cycle{'s' if len(lines) > 1 else ''} skipped "
+                      f"(first at line {lines[0]}): postproc plans contours, not holes; their "
+                      f"{len(program.cycle_lines)} drill points are listed in the report", stacklevel=2)
     if not program.contours:
-        raise ReaderError("no contours to cut (no feed moves in the XY plane)", text_path)
+        holes = len(program.drill_points)
+        why = (f"only drilling cycles ({holes} drill point{'s' if holes > 1 else ''})" if holes
+               else "no feed moves in the XY plane")
+        raise ReaderError(f"no contours to cut ({why})", text_path)
     if program.ramps:
         warnings.warn(
             f"{text_path}: {program.ramps} feed moves change Z together with XY (ramps/helices); "

@@ -75,6 +75,7 @@ def assert_same_part(a, b) -> None:
                 np.testing.assert_allclose(sa.center, sb.center, rtol=0, atol=ATOL_MM)
                 assert sa.sweep_rad == pytest.approx(sb.sweep_rad, abs=1e-9)
     assert a.length == pytest.approx(b.length, abs=ATOL_MM * max(1, sum(len(c.segments) for c in a.contours)))
+    np.testing.assert_allclose(a.drill_points_mm, b.drill_points_mm, rtol=0, atol=ATOL_MM)
 
 
 def _cases():
@@ -184,6 +185,40 @@ M2
     # the same file through the built-in reader only: refused, naming the O-word
     with pytest.raises(ReaderError, match=r"loop\.ngc:2: O-words"):
         read(path, gcode_interpreter="builtin")
+
+
+def test_canned_drilling_cycles_through_linuxcnc_are_drill_points(tmp_path):
+    path = tmp_path / "drill.ngc"
+    path.write_text("G21 G17 G90 G0 X0 Y0 Z5\n"
+                    "G98 G81 X1 Y2 Z-1 R1 F100\n"  # one hole
+                    "X3 (a modal repeat)\n"
+                    "G83 X4 Y2 Z-3 R1 Q0.5\n"  # pecks: several feeds down, one hole at the bottom
+                    "G73 X5 Y2 Z-2 R1 Q0.4\n"
+                    "G80\n"
+                    "G1 Z-0.5\n"
+                    "G1 X6\n"  # a feed after the cycles: a contour, no hole
+                    "G91 G0 Z5.5\n"  # back to Z 5
+                    "G81 X1 Y0 Z-3 R-4 L3\n"  # incremental: R at Z 1, 3 holes at X 7, 8, 9 down to Z -2
+                    "G80 G90 G0 Z5\n"
+                    "G81 X10 Y3 Z-1 R1 M2\n")  # the program's last block: no next line after it
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        part = read_gcode_linuxcnc(path)
+    assert [str(w.message) for w in caught] == [
+        f"{path}: 6 canned drilling cycles skipped (first at line 2): postproc plans contours, not holes; "
+        "their 8 drill points are listed in the report"]
+    np.testing.assert_allclose(part.drill_points_mm, [[1, 2, -1], [3, 2, -1], [4, 2, -3], [5, 2, -2], [7, 2, -2],
+                                                      [8, 2, -2], [9, 2, -2], [10, 3, -1]], rtol=0, atol=ATOL_MM)
+    (contour,) = part.contours
+    assert contour.length == pytest.approx(1.0, abs=ATOL_MM)
+    # what the built-in reader also reads: the same holes
+    path.write_text("\n".join(path.read_text().splitlines()[:8]) + "\nM2\n")
+    assert_same_part(_quiet(read_gcode, path), _quiet(read_gcode_linuxcnc, path))
+    only = tmp_path / "only.ngc"
+    only.write_text("G21 G0 X0 Y0 Z5\nG81 X1 Y1 Z-1 R1 F100\nX2\nG80\nM2\n")
+    for reader in (read_gcode, read_gcode_linuxcnc):
+        with pytest.raises(ReaderError, match=r"only\.ngc: no contours to cut \(only drilling cycles \(2 drill points\)\)"):
+            _quiet(reader, only)
 
 
 def test_spiral_arc_through_linuxcnc_ends_on_its_end_point(tmp_path):

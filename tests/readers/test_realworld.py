@@ -1,5 +1,10 @@
 """Real-world files (tests/corpus/realworld/, sources and licences in SOURCES.md), each with
-its expected outcome; G-code lengths against rs274's where rs274 is installed."""
+its expected outcome; G-code lengths against rs274's where rs274 is installed, DXF lengths
+against ezdxf's own entity data and closed forms of what was drawn.
+
+The files made here by the real tools (FreeCAD 0.20's CAM posts and DXF writer, Inkscape
+1.2's DXF outputs) are committed as those tools wrote them; tests/corpus/realworld/make/ has
+the scripts that made them."""
 
 from __future__ import annotations
 
@@ -10,10 +15,15 @@ import warnings
 from pathlib import Path
 
 import pytest
+import ezdxf
+import numpy as np
 from ezdxf import recover
 
+import postproc
+from postproc.batch import run_batch
 from postproc.errors import ReaderError
 from postproc.readers import read
+from postproc.readers.linuxcnc import available as linuxcnc_available
 
 HERE = Path(__file__).resolve().parent
 REALWORLD = HERE.parent / "corpus" / "realworld"
@@ -28,7 +38,7 @@ def _read(name, **options):
 
 def test_every_file_has_a_source_and_a_test():
     sources = (REALWORLD / "SOURCES.md").read_text(encoding="utf-8")
-    files = sorted(p.name for p in REALWORLD.iterdir() if p.name != "SOURCES.md")
+    files = sorted(p.name for p in REALWORLD.iterdir() if p.is_file() and p.name != "SOURCES.md")
     assert files and all(f"`{name}`" in sources for name in files)
     text = Path(__file__).read_text(encoding="utf-8")
     assert all(f'"{name}"' in text for name in files)
@@ -87,3 +97,250 @@ def test_gcode_toolpath_arc_xy_plane_and_rs274s_length(tmp_path):
     path.write_bytes((REALWORLD / "gcode-toolpath_arc-xy-plane.nc").read_bytes() + b"M2\r\n")
     moves, scale = run_rs274(path, tmp_path)
     assert abs(part.length - scale * sum(m.length() for m in moves)) <= scale * sum(m.length_bound() for m in moves)
+
+
+# -- helpers ---------------------------------------------------------------------------
+
+
+def _rs274(path: Path, tmp_path: Path):
+    """(XY feed moves, mm per program unit) that ``rs274 -g`` prints for ``path``."""
+    if shutil.which("rs274") is None:
+        pytest.skip("rs274 not installed")
+    sys.path.insert(0, str(HERE))
+    try:
+        from test_gcode_rs274 import run_rs274
+    finally:
+        sys.path.remove(str(HERE))
+    return run_rs274(path, tmp_path)
+
+
+def _assert_rs274s_moves(part, path: Path, tmp_path: Path) -> None:
+    """Every XY feed move rs274 prints is one segment of ``part``, in order, ending where
+    rs274's ends (to its 4 printed decimals); the total length within the rounding bound."""
+    moves, scale = _rs274(path, tmp_path)
+    segments = [s for c in part.contours for s in c.segments]
+    assert len(segments) == len(moves) > 0
+    atol = scale * (0.5e-4 + 1e-9)
+    for index, (segment, move) in enumerate(zip(segments, moves)):
+        np.testing.assert_allclose(segment.end, scale * move.end, rtol=0, atol=atol, err_msg=f"move {index}")
+    expected = scale * sum(m.length() for m in moves)
+    bound = scale * sum(m.length_bound() for m in moves)
+    assert abs(part.length - expected) <= bound, (part.length, expected, bound)
+
+
+def _polyline_length(points) -> float:
+    """Length of (x, y, bulge) vertices, each bulge an arc: chord / (2 sin(θ/2)) · θ, θ = 4 atan(b)."""
+    total = 0.0
+    for (x0, y0, bulge), (x1, y1, _) in zip(points, points[1:]):
+        chord = math.hypot(x1 - x0, y1 - y0)
+        theta = 4.0 * math.atan(abs(bulge))
+        total += chord if theta == 0.0 else chord / (2.0 * math.sin(theta / 2.0)) * theta
+    return total
+
+
+def _entity_length(entity) -> float:
+    """An entity's length from ezdxf's own data: closed forms for lines, arcs, circles and
+    polylines; a SPLINE flattened by ezdxf to 1e-10 mm (its length to ~1e-12)."""
+    kind = entity.dxftype()
+    if kind == "LINE":
+        return (entity.dxf.end - entity.dxf.start).magnitude
+    if kind == "CIRCLE":
+        return 2.0 * math.pi * entity.dxf.radius
+    if kind == "ARC":
+        span = (entity.dxf.end_angle - entity.dxf.start_angle) % 360.0 or 360.0
+        return entity.dxf.radius * math.radians(span)
+    if kind == "LWPOLYLINE":
+        points = [tuple(p) for p in entity.get_points("xyb")]
+    elif kind == "POLYLINE":
+        points = [(v.dxf.location.x, v.dxf.location.y, v.dxf.bulge) for v in entity.vertices]
+    elif kind == "SPLINE":
+        flat = list(entity.construction_tool().flattening(1e-10, segments=16))
+        return sum((b - a).magnitude for a, b in zip(flat, flat[1:]))
+    else:
+        raise AssertionError(f"no length for {kind}")
+    if entity.is_closed:
+        points.append(points[0])
+    return _polyline_length(points)
+
+
+def _drawing_length(path: Path) -> float:
+    return sum(_entity_length(e) for e in ezdxf.readfile(path).modelspace())
+
+
+def _bezier_length(p0, p1, p2, p3) -> float:
+    """A cubic Bézier's length by 64-point Gauss–Legendre quadrature on 64 pieces."""
+    nodes, weights = np.polynomial.legendre.leggauss(64)
+    p = np.array([p0, p1, p2, p3], dtype=float)
+    total = 0.0
+    for a in range(64):
+        t = (a + (nodes + 1.0) / 2.0) / 64.0
+        d = (3 * (1 - t) ** 2)[:, None] * (p[1] - p[0]) + (6 * (1 - t) * t)[:, None] * (p[2] - p[1]) \
+            + (3 * t ** 2)[:, None] * (p[3] - p[2])
+        total += float(np.sum(weights * np.hypot(d[:, 0], d[:, 1]))) / 128.0
+    return total
+
+
+# -- FreeCAD 0.20: CAM jobs posted by its own post processors ------------------------------
+
+FREECAD_JOB_WARNINGS = [
+    "2 canned drilling cycles skipped (first at line {line}): postproc plans contours, not holes; their 2 drill "
+    "points are listed in the report",
+    "133 feed moves change Z together with XY (ramps/helices); each became a contour of its own (its XY "
+    "projection at its end Z)",
+]
+#: the Job's Profile, Pocket, Adaptive and Helix in 141 contours of 764 segments
+FREECAD_JOB_CONTOURS, FREECAD_JOB_SEGMENTS = 141, 764
+
+
+@pytest.mark.parametrize("name, drill_line", [("freecad_linuxcnc_job.nc", 854), ("freecad_mach3_mach4_job.nc", 864)])
+def test_freecad_job_read_by_both_front_ends_with_rs274s_moves(tmp_path, name, drill_line):
+    part, messages = _read(name, gcode_interpreter="builtin")
+    assert messages == [m.format(line=drill_line) for m in FREECAD_JOB_WARNINGS]
+    assert len(part.contours) == FREECAD_JOB_CONTOURS
+    assert sum(len(c.segments) for c in part.contours) == FREECAD_JOB_SEGMENTS
+    np.testing.assert_array_equal(part.drill_points_mm, [[2.5, 8.5, 0.0], [6.5, 8.5, 0.0]])  # the Ø 1 holes
+    _assert_rs274s_moves(part, REALWORLD / name, tmp_path)
+    if not linuxcnc_available():
+        pytest.skip("LinuxCNC's gcode module not installed")
+    other, other_messages = _read(name, gcode_interpreter="linuxcnc")
+    assert other_messages == messages
+    sys.path.insert(0, str(HERE))
+    try:
+        from test_linuxcnc import assert_same_part
+    finally:
+        sys.path.remove(str(HERE))
+    assert_same_part(part, other)
+
+
+def test_freecad_grbl_job_k0_arcs_read_with_one_warning_and_refused_by_linuxcnc(tmp_path):
+    name = "freecad_grbl_job.nc"
+    part, messages = _read(name)
+    assert messages == [
+        "K word ignored on 14 G17 arcs (first at line 27; K is the Z offset of the centre, unused in the XY plane)",
+        FREECAD_JOB_WARNINGS[1],
+    ]
+    # grbl_post --translate_drill: the cycles became G0/G1 moves in Z, no drill points
+    assert part.drill_points_mm.shape == (0, 3)
+    linuxcnc_job, _ = _read("freecad_linuxcnc_job.nc", gcode_interpreter="builtin")
+    assert len(part.contours) == FREECAD_JOB_CONTOURS
+    assert part.length == pytest.approx(linuxcnc_job.length, abs=1e-9)  # the same Job, another post
+    # LinuxCNC refuses K on a G17 arc (rs274 too): its length from rs274 without the K words
+    if linuxcnc_available():
+        with pytest.raises(ReaderError, match=r"freecad_grbl_job\.nc:26: LinuxCNC: K word given for arc in xy plane"):
+            _read(name, gcode_interpreter="linuxcnc")
+    text = (REALWORLD / name).read_text(encoding="ascii")
+    assert text.count(" K0.000 ") == 14
+    stripped = tmp_path / name
+    stripped.write_text(text.replace(" K0.000 ", " "), encoding="ascii")
+    _assert_rs274s_moves(part, stripped, tmp_path)
+
+
+def test_freecad_inch_profile_with_rs274s_moves(tmp_path):
+    name = "freecad_linuxcnc_inches_profile.nc"
+    part, messages = _read(name)
+    assert messages == []
+    # 2 passes round the plate's outline offset by the tool radius 0.5: 2 × (2·16 + 2·10 + π),
+    # less what 4 decimals of an inch change (the arcs' end radii differ: spiral arcs)
+    assert len(part.contours) == 2
+    assert part.length == pytest.approx(2 * (52 + math.pi), abs=2e-3)
+    assert {s.kind for c in part.contours for s in c.segments} == {"line", "arc", "spiral"}
+    _assert_rs274s_moves(part, REALWORLD / name, tmp_path)
+
+
+def test_freecad_drilling_alone_is_nothing_to_cut_for_both_front_ends():
+    interpreters = ("builtin", "linuxcnc") if linuxcnc_available() else ("builtin",)
+    for interpreter in interpreters:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            with pytest.raises(ReaderError) as error:
+                read(REALWORLD / "freecad_linuxcnc_drilling.nc", gcode_interpreter=interpreter)
+        assert str(error.value) == f"{REALWORLD / 'freecad_linuxcnc_drilling.nc'}: no contours to cut (only drilling " \
+                                   "cycles (2 drill points))"
+        assert [str(w.message).split(": ", 1)[1] for w in caught] == [
+            "2 canned drilling cycles skipped (first at line 29): postproc plans contours, not holes; their 2 drill "
+            "points are listed in the report"]
+
+
+# -- FreeCAD 0.20: a sketch through its DXF writer -----------------------------------------
+
+#: the sketch: rounded rectangle 2·16 + 2·8 + 2π·2, circle 2π·1.5, slot 2·4 + 2π·1, the
+#: B-spline's closing line 6 (the B-spline's own length from the drawing)
+FREECAD_SKETCH_CLOSED_FORM = 48 + 4 * math.pi + 3 * math.pi + 8 + 2 * math.pi + 6
+
+
+@pytest.mark.parametrize("name, messages, segments", [
+    ("freecad_sketch_r14.dxf", [], 15),  # the B-spline a SPLINE
+    ("freecad_sketch_r14_lwpoly.dxf", [], 16),  # the B-spline a LWPOLYLINE of 2 lines
+    ("freecad_sketch_r12.dxf", ["$INSUNITS is 0 (unitless) or missing; assuming mm"], 16),  # a POLYLINE
+])
+def test_freecad_sketch_dxf(name, messages, segments):
+    part, got = _read(name)
+    assert got == messages
+    assert len(part.contours) == 4 and all(c.closed for c in part.contours)
+    assert sum(len(c.segments) for c in part.contours) == segments
+    expected = _drawing_length(REALWORLD / name)
+    assert part.length == pytest.approx(expected, abs=1e-9)
+    doc = ezdxf.readfile(REALWORLD / name)
+    curve = [e for e in doc.modelspace() if e.dxftype() in ("SPLINE", "LWPOLYLINE", "POLYLINE")]
+    assert len(curve) == 1
+    assert expected == pytest.approx(FREECAD_SKETCH_CLOSED_FORM + _entity_length(curve[0]), abs=1e-9)
+
+
+# -- Inkscape 1.2: an SVG through its DXF outputs ------------------------------------------
+
+#: make/inkscape_shapes.svg in closed form: rectangle 32, circle 6π, half disc 4π + 8, the
+#: Bézier and its 3 lines 2 + 12 + 6; Inkscape draws circles and arcs as Béziers (within ~3e-4 of
+#: the radius), so the drawing is within 0.02 mm of this
+INKSCAPE_SVG_LENGTH = 32 + 6 * math.pi + 4 * math.pi + 8 + 20 + _bezier_length((14, 12), (16, 18), (22, 8), (26, 16))
+
+
+@pytest.mark.parametrize("name, messages, segments, closed_form_atol", [
+    ("inkscape_r14_lwpoly.dxf", ["dropped zero-length LWPOLYLINE entity (handle 10a)"], 18, 0.02),
+    ("inkscape_r14_lines.dxf", ["dropped zero-length LINE entity (handle 10a)"], 18, 0.02),
+    # ROBO-Master splines have zero curvature at their ends: the shapes distorted (Inkscape says so)
+    ("inkscape_r14_robo.dxf", ["dropped zero-length LINE entity (handle 104)"], 11, 1.0),
+])
+def test_inkscape_r14_dxf(name, messages, segments, closed_form_atol):
+    part, got = _read(name)
+    assert got == messages
+    assert len(part.contours) == 4 and all(c.closed for c in part.contours)
+    assert sum(len(c.segments) for c in part.contours) == segments
+    assert part.length == pytest.approx(_drawing_length(REALWORLD / name), abs=1e-9)
+    assert part.length == pytest.approx(INKSCAPE_SVG_LENGTH, abs=closed_form_atol)
+    # $INSUNITS 4 (mm), the SVG's mm with Y up: x from 2 to 26, y from 20 − 18 to 20 − 2
+    starts = np.array([s.start for c in part.contours for s in c.segments])
+    np.testing.assert_allclose([starts[:, 0].min(), starts[:, 0].max(), starts[:, 1].min(), starts[:, 1].max()],
+                               [2, 26, 2, 18], rtol=0, atol=1e-6)
+
+
+def test_inkscape_r12_dxf_has_the_paths_only():
+    part, messages = _read("inkscape_r12.dxf")
+    assert messages == ["$INSUNITS is 0 (unitless) or missing; assuming mm"]
+    # Inkscape's R12 writer exports <path> elements only (the <circle> is not in the file),
+    # each flattened into LINEs
+    doc = ezdxf.readfile(REALWORLD / "inkscape_r12.dxf")
+    assert {e.dxftype() for e in doc.modelspace()} == {"LINE"}
+    assert len(part.contours) == 3 and all(c.closed for c in part.contours)
+    assert sum(len(c.segments) for c in part.contours) == 33
+    assert part.length == pytest.approx(_drawing_length(REALWORLD / "inkscape_r12.dxf"), abs=1e-9)
+    assert part.length == pytest.approx(INKSCAPE_SVG_LENGTH - 6 * math.pi, abs=0.1)  # chords of the curves
+
+
+# -- readable files planned on the bundled machines (--feed auto --no-feedrates) ----------
+# (at a fixed feed the chord error is whatever the feed gives: over the tolerance at corners)
+
+SMOKE = ["freecad_linuxcnc_inches_profile.nc", "freecad_sketch_r14.dxf", "inkscape_r14_lwpoly.dxf"]
+
+
+@pytest.mark.parametrize("machine", ["cartesian", "polar", "redundant"])
+@pytest.mark.parametrize("name", SMOKE)
+def test_planned_within_the_tolerance(tmp_path, name, machine):
+    loaded = postproc.load_machine(machine)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        batch = run_batch([REALWORLD / name], loaded, tmp_path, jobs=1, feedrates=False, feed_mm_s="auto")
+    (result,) = batch.files
+    assert result.status == "ok", result.error
+    summary = result.summary
+    assert summary["intervals_over_tolerance"] == 0
+    assert 0 < summary["chord_error_max_mm"] <= summary["tolerance_mm"] == loaded.chord_tolerance_mm
