@@ -326,10 +326,37 @@ def test_inkscape_r12_dxf_has_the_paths_only():
     assert part.length == pytest.approx(INKSCAPE_SVG_LENGTH - 6 * math.pi, abs=0.1)  # chords of the curves
 
 
+# -- Fusion 360: an adaptive clearing program from a public project --------------------------
+
+
+def test_fusion360_adaptive_read_by_both_front_ends_with_rs274s_moves(tmp_path):
+    name = "fusion360_3018-mill_adaptive_slot.nc"
+    assert (REALWORLD / name).read_bytes().count(b"\r\n") == 1167  # CRLF, as published
+    part, messages = _read(name, gcode_interpreter="builtin")
+    # G28 G91 Z0 / G28 G91 X0 Y0 (through the reference point), G94, T3, S5000 M3, G54 read;
+    # the helical ramps (G3 with Z) each a contour of its own
+    assert messages == ["114 feed moves change Z together with XY (ramps/helices); each became a contour of its "
+                        "own (its XY projection at its end Z)"]
+    assert len(part.contours) == 187
+    assert sum(len(c.segments) for c in part.contours) == 1133
+    _assert_rs274s_moves(part, REALWORLD / name, tmp_path)
+    if not linuxcnc_available():
+        pytest.skip("LinuxCNC's gcode module not installed")
+    other, other_messages = _read(name, gcode_interpreter="linuxcnc")
+    assert other_messages == messages
+    sys.path.insert(0, str(HERE))
+    try:
+        from test_linuxcnc import assert_same_part
+    finally:
+        sys.path.remove(str(HERE))
+    assert_same_part(part, other)
+
+
 # -- readable files planned on the bundled machines (--feed auto --no-feedrates) ----------
 # (at a fixed feed the chord error is whatever the feed gives: over the tolerance at corners)
 
-SMOKE = ["freecad_linuxcnc_inches_profile.nc", "freecad_sketch_r14.dxf", "inkscape_r14_lwpoly.dxf"]
+SMOKE = ["freecad_linuxcnc_inches_profile.nc", "freecad_sketch_r14.dxf", "inkscape_r14_lwpoly.dxf",
+         "fusion360_3018-mill_adaptive_slot.nc"]
 
 
 @pytest.mark.parametrize("machine", ["cartesian", "polar", "redundant"])
