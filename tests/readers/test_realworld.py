@@ -32,7 +32,7 @@ REALWORLD = HERE.parent / "corpus" / "realworld"
 def _read(name, **options):
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        part = read(REALWORLD / name, **options)
+        part = read(REALWORLD / name, **options)  # an absolute path stays itself
     return part, [str(w.message).split(": ", 1)[1] for w in caught]
 
 
@@ -324,6 +324,75 @@ def test_inkscape_r12_dxf_has_the_paths_only():
     assert sum(len(c.segments) for c in part.contours) == 33
     assert part.length == pytest.approx(_drawing_length(REALWORLD / "inkscape_r12.dxf"), abs=1e-9)
     assert part.length == pytest.approx(INKSCAPE_SVG_LENGTH - 6 * math.pi, abs=0.1)  # chords of the curves
+
+
+def test_ezdxf_cc_dxflib_3d_polyline_projected():
+    # written by CloudCompare through dxflib 3.17 (QCAD's DXF library): a closed 3D POLYLINE
+    part, messages = _read("ezdxf_cc_dxflib.dxf")
+    assert messages == [
+        "ezdxf: Found non-unique entity handle #C, data validation is required. (and 5 more like it)",
+        "$INSUNITS is 0 (unitless) or missing; assuming mm",
+        "contour 1 is not planar (z 0.476763 … 0.494414 mm); projected onto z = 0.480393 mm",
+    ]
+    (contour,) = part.contours
+    assert contour.closed and len(contour.segments) == 4
+    # the XY projection of ezdxf's vertices
+    assert part.length == pytest.approx(_drawing_length(REALWORLD / "ezdxf_cc_dxflib.dxf"), abs=1e-12)
+    (polyline,) = ezdxf.readfile(REALWORLD / "ezdxf_cc_dxflib.dxf").modelspace()
+    assert polyline.is_3d_polyline and len(polyline.vertices) == 5
+
+
+# -- installed copies (not in the tree): FreeCAD's drawing templates, written by LibreCAD ----
+# FreeCAD (LGPL-2+) installs its Drawing workbench's page templates, DXF files written by
+# LibreCAD's libdxfrw 0.5.11 (their first line), and its OpenSCAD tests' Square.dxf, written
+# by FreeCAD 0.20 itself; read where Debian's freecad is installed.
+
+FREECAD_SHARE = Path("/usr/share/freecad/Mod")
+TEMPLATES = sorted((FREECAD_SHARE / "Drawing" / "Templates").glob("*.dxf")) if FREECAD_SHARE.is_dir() else []
+
+
+@pytest.mark.skipif(not TEMPLATES, reason="FreeCAD's drawing templates not installed")
+@pytest.mark.parametrize("path", TEMPLATES, ids=[p.name for p in TEMPLATES])
+def test_freecad_templates_written_by_librecad(path):
+    assert path.read_text(encoding="utf-8").startswith("999\ndxfrw 0.5.11\n")
+    part, messages = _read(path)
+    doc = ezdxf.readfile(path)
+    cut = [e for e in doc.modelspace() if e.dxftype() != "TEXT"]
+    texts = len(doc.modelspace()) - len(cut)
+    assert part.length == pytest.approx(sum(_entity_length(e) for e in cut), abs=1e-9)
+    for message in messages:  # only these kinds, each once
+        assert message.startswith(("dropped zero-length LINE entity", "dropped 1 zero-length segment(s) of LWPOLYLINE",
+                                   "skipped TEXT entity", "contour ")), message
+        assert not message.startswith("contour ") or "bridged by straight segments (no end point is moved by " \
+                                                      "more than 1e-06 mm)" in message
+    skipped = [m for m in messages if m.startswith("skipped TEXT entity")]
+    if texts:
+        (line,) = skipped
+        assert line.endswith(f"(and {texts - 1} more like it)")
+    else:
+        assert skipped == []
+
+
+@pytest.mark.skipif(not TEMPLATES, reason="FreeCAD's drawing templates not installed")
+def test_a4_template_cannot_fit_the_machine_and_says_so_before_planning(tmp_path):
+    path = FREECAD_SHARE / "Drawing" / "Templates" / "A4_Landscape.dxf"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        batch = run_batch([path], postproc.load_machine("cartesian"), tmp_path, jobs=1, feedrates=False)
+    (result,) = batch.files
+    assert result.status == "failed" and result.error_kind == "planning"
+    assert result.error == (f"{path}: the part is 297 × 210 mm, the X travel is 50 mm: it cannot fit in any "
+                            "placement (a drawing in other units? check $INSUNITS or G20/G21)")
+
+
+@pytest.mark.skipif(not (FREECAD_SHARE / "OpenSCAD").is_dir(), reason="FreeCAD not installed")
+def test_freecad_openscad_square_dxf():
+    path = FREECAD_SHARE / "OpenSCAD" / "OpenSCADTest" / "data" / "Square.dxf"
+    assert path.read_text(encoding="utf-8").startswith("999\nFreeCAD v0.20")
+    part, messages = _read(path)
+    assert messages == ["$INSUNITS is 0 (unitless) or missing; assuming mm"]
+    (contour,) = part.contours
+    assert contour.closed and len(contour.segments) == 4 and part.length == pytest.approx(40.0, abs=1e-12)
 
 
 # -- Fusion 360: an adaptive clearing program from a public project --------------------------
