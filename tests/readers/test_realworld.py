@@ -14,9 +14,9 @@ import sys
 import warnings
 from pathlib import Path
 
-import pytest
 import ezdxf
 import numpy as np
+import pytest
 from ezdxf import recover
 
 import postproc
@@ -422,19 +422,24 @@ def test_fusion360_adaptive_read_by_both_front_ends_with_rs274s_moves(tmp_path):
 
 
 # -- readable files planned on the bundled machines (--feed auto --no-feedrates) ----------
-# (at a fixed feed the chord error is whatever the feed gives: over the tolerance at corners)
+# At a fixed feed the chord error is whatever the feed gives (over the tolerance at corners),
+# so --feed auto. CAM programs keep their order (--keep-order: the CAM system ordered them,
+# and the contour ordering's search takes minutes on their 141-187 contours); drawings are
+# ordered by postproc.
 
-SMOKE = ["freecad_linuxcnc_inches_profile.nc", "freecad_sketch_r14.dxf", "inkscape_r14_lwpoly.dxf",
-         "fusion360_3018-mill_adaptive_slot.nc"]
+SMOKE = {"freecad_linuxcnc_job.nc": True, "fusion360_3018-mill_adaptive_slot.nc": True,
+         "freecad_linuxcnc_inches_profile.nc": False, "freecad_sketch_r14.dxf": False,
+         "inkscape_r14_lwpoly.dxf": False}
 
 
 @pytest.mark.parametrize("machine", ["cartesian", "polar", "redundant"])
-@pytest.mark.parametrize("name", SMOKE)
+@pytest.mark.parametrize("name", sorted(SMOKE))
 def test_planned_within_the_tolerance(tmp_path, name, machine):
     loaded = postproc.load_machine(machine)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        batch = run_batch([REALWORLD / name], loaded, tmp_path, jobs=1, feedrates=False, feed_mm_s="auto")
+        batch = run_batch([REALWORLD / name], loaded, tmp_path, jobs=1, feedrates=False, feed_mm_s="auto",
+                          keep_order=SMOKE[name])
     (result,) = batch.files
     assert result.status == "ok", result.error
     summary = result.summary
