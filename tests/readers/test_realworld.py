@@ -261,6 +261,26 @@ def test_freecad_drilling_alone_is_nothing_to_cut_for_both_front_ends():
             "points are listed in the report"]
 
 
+@pytest.mark.parametrize("name, line, builtin, linuxcnc", [
+    # Centroid's M25 (Z to its home) in the postamble, after the cut
+    ("freecad_centroid_profile_pocket.nc", 73, "unknown M code M25", "LinuxCNC: Unknown m code used: M25"),
+    # UCCNC's program name on the opening % line
+    ("freecad_uccnc_profile_pocket.nc", 1, "malformed word: expected a letter at '%PROG1'",
+     "LinuxCNC: Bad character '%' used"),
+])
+def test_freecad_posts_for_other_controllers_refused_at_the_line_like_linuxcnc(name, line, builtin, linuxcnc):
+    with pytest.raises(ReaderError) as error:
+        _read(name, gcode_interpreter="builtin")
+    assert str(error.value) == f"{REALWORLD / name}:{line}: {builtin}"
+    if linuxcnc_available():
+        with pytest.raises(ReaderError) as error:
+            _read(name, gcode_interpreter="linuxcnc")
+        assert str(error.value) == f"{REALWORLD / name}:{line}: {linuxcnc}"
+        with pytest.raises(ReaderError) as error:  # auto: both messages on one line
+            _read(name)
+        assert str(error.value) == f"{REALWORLD / name}:{line}: {builtin} (LinuxCNC's interpreter: {linuxcnc})"
+
+
 # -- FreeCAD 0.20: a sketch through its DXF writer -----------------------------------------
 
 #: the sketch: rounded rectangle 2·16 + 2·8 + 2π·2, circle 2π·1.5, slot 2·4 + 2π·1, the

@@ -11,7 +11,9 @@ mill Ø 1 mm. One Job, operations Profile (the outline), Pocket (PocketShape, th
 Adaptive (the round pocket), Helix (the Ø 3 hole) and Drilling (the Ø 1 holes, G81), posted
 as the Job by ``linuxcnc_post``, ``grbl_post`` (``--translate_drill``: the cycles as G0/G1
 moves) and ``mach3_mach4_post``; the Profile alone by ``linuxcnc_post --inches``, the
-Drilling alone by ``linuxcnc_post``. Each file is as the post writes it (FreeCAD puts the
+Drilling alone by ``linuxcnc_post``; the Profile and Pocket by ``centroid_post`` and ``uccnc_post``
+(``fanuc_post`` of FreeCAD 0.20.2 fails on a tool bit: ``'FeaturePython' object has no
+attribute 'ToolType'``). Each file is as the post writes it (FreeCAD puts the
 time of the export in its header).
 
 ``freecadcmd`` exits 0 even when a script raises, so this one ends with ``sys.exit``.
@@ -114,7 +116,12 @@ def main():
         ("freecad_mach3_mach4_job.nc", "mach3_mach4", "--no-show-editor", ops),
         ("freecad_linuxcnc_inches_profile.nc", "linuxcnc", "--no-show-editor --inches --precision 4", ops[:1]),
         ("freecad_linuxcnc_drilling.nc", "linuxcnc", "--no-show-editor", ops[-1:]),
+        ("freecad_centroid_profile_pocket.nc", "centroid", "--no-show-editor", ops[:2]),
+        ("freecad_uccnc_profile_pocket.nc", "uccnc", "--no-show-editor", ops[:2]),
     ]
+    only = os.environ.get("POSTPROC_FC_ONLY")  # optional: a comma-separated list of files to write
+    if only:
+        posts = [p for p in posts if p[0] in only.split(",")]
     for name, post, args, posted in posts:
         processor = PathPostProcessor.PostProcessor.load(post)
         processor.export([*tool_controllers, *posted], os.path.join(out, name), args)
