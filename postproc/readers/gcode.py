@@ -150,6 +150,7 @@ class _Program:
         self.drill_points: list[tuple[float, float, float]] = []
         self.cycle_lines: list[int] = []  # lines of skipped canned cycles
         self.k_lines: list[int] = []  # lines of G17 arcs whose K word was ignored
+        self.dwell_s_lines: list[int] = []  # lines of G4 S… (Marlin's dwell in seconds)
         self.reference = {280: np.zeros(3), 300: np.zeros(3)}
 
     # -- errors ------------------------------------------------------------------
@@ -240,7 +241,11 @@ class _Program:
         if 911 in codes:
             self.arc_centre_absolute = False
         if 40 in codes and "P" not in words:
-            raise self.error("G4 dwell needs a P word (seconds)")
+            if "S" not in words:
+                raise self.error("G4 dwell needs a P word (seconds)")
+            # Marlin's, RepRapFirmware's and Smoothieware's dwell in seconds (their posts
+            # write it): a pause, no motion; LinuxCNC would take S for the spindle speed
+            self.dwell_s_lines.append(self.line)
         previous_motion = self.motion
         motion_codes = codes & (_MOTION | _CYCLES)
         moving_codes = motion_codes - {800}
@@ -536,6 +541,10 @@ def read_gcode(path: str | os.PathLike, *, fit_tolerance_mm: float | None = None
         warnings.warn(f"{text_path}: K word ignored on {len(lines)} G17 arc{'s' if len(lines) > 1 else ''} "
                       f"(first at line {lines[0]}; K is the Z offset of the centre, unused in the XY plane)",
                       stacklevel=2)
+    if program.dwell_s_lines:
+        lines = program.dwell_s_lines
+        warnings.warn(f"{text_path}: G4 S… read as a dwell in seconds on {len(lines)} line{'s' if len(lines) > 1 else ''} "
+                      f"(first at line {lines[0]}; Marlin's and RepRapFirmware's form, refused by LinuxCNC)", stacklevel=2)
     if program.cycle_lines:
         lines = program.cycle_lines
         warnings.warn(f"{text_path}: {len(lines)} canned drilling cycle{'s' if len(lines) > 1 else ''} skipped "

@@ -238,3 +238,19 @@ def test_freecad_style_program_reads_and_matches_rs274_without_its_k_words(tmp_p
     moves, scale = run_rs274(stripped, tmp_path)
     assert len(moves) == len(contour.segments)
     assert abs(part.length - scale * sum(mv.length() for mv in moves)) <= scale * sum(mv.length_bound() for mv in moves)
+
+
+def test_g4_s_is_a_dwell_in_seconds_with_one_warning(tmp_path):
+    # Marlin, RepRapFirmware and Smoothieware posts (FreeCAD's) write G4 S<seconds>
+    path = tmp_path / "dwell.gcode"
+    path.write_text("G21 G90\nG0 X0 Y0\nG4 S3\nG1 X2 F300\nG4 S1\nG4 P0.5\nG1 Y1\nM2\n")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        part = read_gcode(path)
+    assert [str(w.message) for w in caught] == [
+        f"{path}: G4 S… read as a dwell in seconds on 2 lines (first at line 3; Marlin's and RepRapFirmware's form, "
+        "refused by LinuxCNC)"]
+    assert part.length == pytest.approx(3.0, abs=1e-12)
+    path.write_text("G21 G0 X0 Y0\nG4\nG1 X1 F60\nM2\n")
+    with pytest.raises(ReaderError, match=r"dwell\.gcode:2: G4 dwell needs a P word \(seconds\)"):
+        read_gcode(path)

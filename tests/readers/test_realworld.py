@@ -281,6 +281,74 @@ def test_freecad_posts_for_other_controllers_refused_at_the_line_like_linuxcnc(n
         assert str(error.value) == f"{REALWORLD / name}:{line}: {builtin} (LinuxCNC's interpreter: {linuxcnc})"
 
 
+#: the Profile and the Pocket: 3 contours of 32 segments (2 passes round the plate, the pocket)
+PROFILE_POCKET_SEGMENTS = 32
+
+
+@pytest.mark.parametrize("name", ["freecad_dynapath_profile_pocket.nc", "freecad_smoothie_profile_pocket.nc"])
+def test_freecad_dynapath_and_smoothie_posts_read_by_both_front_ends(tmp_path, name):
+    part, messages = _read(name, gcode_interpreter="builtin")
+    assert messages == []
+    assert len(part.contours) == 3 and sum(len(c.segments) for c in part.contours) == PROFILE_POCKET_SEGMENTS
+    _assert_rs274s_moves(part, REALWORLD / name, tmp_path)
+    if linuxcnc_available():
+        other, _ = _read(name, gcode_interpreter="linuxcnc")
+        sys.path.insert(0, str(HERE))
+        try:
+            from test_linuxcnc import assert_same_part
+        finally:
+            sys.path.remove(str(HERE))
+        assert_same_part(part, other)
+
+
+@pytest.mark.parametrize("name", ["freecad_marlin_profile_pocket.nc", "freecad_rrf_profile_pocket.nc"])
+def test_freecad_marlin_and_rrf_posts_dwell_in_seconds(tmp_path, name):
+    part, messages = _read(name)
+    assert messages == [
+        "K word ignored on 14 G17 arcs (first at line 25; K is the Z offset of the centre, unused in the XY plane)",
+        "G4 S… read as a dwell in seconds on 1 line (first at line 17; Marlin's and RepRapFirmware's form, refused "
+        "by LinuxCNC)",
+    ]
+    assert len(part.contours) == 3 and sum(len(c.segments) for c in part.contours) == PROFILE_POCKET_SEGMENTS
+    dynapath, _ = _read("freecad_dynapath_profile_pocket.nc")  # the same 3 decimals, another post
+    assert part.length == pytest.approx(dynapath.length, abs=1e-12)
+    if linuxcnc_available():
+        with pytest.raises(ReaderError, match=rf"{name}:17: LinuxCNC: Dwell time missing with g4"):
+            _read(name, gcode_interpreter="linuxcnc")
+    # rs274 on the same program in LinuxCNC's words: G4 P3, no K on the G17 arcs, and an M2
+    # (neither post ends the program; the built-in reader ends it with the file)
+    text = (REALWORLD / name).read_text(encoding="ascii")
+    assert text.count("\nG4 S3\n") == 1 and text.count(" K0.000 ") == 14 and "M2" not in text
+    same = tmp_path / name
+    same.write_text(text.replace("\nG4 S3\n", "\nG4 P3\n").replace(" K0.000 ", " ") + "M2\n", encoding="ascii")
+    _assert_rs274s_moves(part, same, tmp_path)
+
+
+def test_freecad_fablin_post_without_program_end(tmp_path):
+    name = "freecad_fablin_profile_pocket.nc"
+    part, messages = _read(name)  # the built-in reader: the end of the file ends the program
+    assert messages == []
+    assert len(part.contours) == 3 and sum(len(c.segments) for c in part.contours) == PROFILE_POCKET_SEGMENTS
+    if linuxcnc_available():
+        with pytest.raises(ReaderError, match=rf"{name}:52: LinuxCNC: File ended with no percent sign or program end"):
+            _read(name, gcode_interpreter="linuxcnc")
+    ended = tmp_path / name
+    ended.write_bytes((REALWORLD / name).read_bytes() + b"M2\n")
+    _assert_rs274s_moves(part, ended, tmp_path)
+
+
+def test_freecad_nccad_post_refused_at_its_g77():
+    name = "freecad_nccad_profile_pocket.nc"
+    with pytest.raises(ReaderError) as error:
+        _read(name, gcode_interpreter="builtin")
+    assert str(error.value) == f"{REALWORLD / name}:8: unknown G code G77"  # nccad's "move to release position"
+    if linuxcnc_available():
+        with pytest.raises(ReaderError) as error:
+            _read(name)
+        assert str(error.value) == (f"{REALWORLD / name}:8: unknown G code G77 "
+                                    "(LinuxCNC's interpreter: LinuxCNC: Unknown g code used)")
+
+
 # -- FreeCAD 0.20: a sketch through its DXF writer -----------------------------------------
 
 #: the sketch: rounded rectangle 2·16 + 2·8 + 2π·2, circle 2π·1.5, slot 2·4 + 2π·1, the

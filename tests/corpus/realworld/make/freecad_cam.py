@@ -11,8 +11,10 @@ mill Ø 1 mm. One Job, operations Profile (the outline), Pocket (PocketShape, th
 Adaptive (the round pocket), Helix (the Ø 3 hole) and Drilling (the Ø 1 holes, G81), posted
 as the Job by ``linuxcnc_post``, ``grbl_post`` (``--translate_drill``: the cycles as G0/G1
 moves) and ``mach3_mach4_post``; the Profile alone by ``linuxcnc_post --inches``, the
-Drilling alone by ``linuxcnc_post``; the Profile and Pocket by ``centroid_post`` and ``uccnc_post``
-(``fanuc_post`` of FreeCAD 0.20.2 fails on a tool bit: ``'FeaturePython' object has no
+Drilling alone by ``linuxcnc_post``; the Profile and Pocket by ``centroid_post``, ``uccnc_post``, ``dynapath_post``,
+``smoothie_post``, ``marlin_post``, ``rrf_post``, ``fablin_post`` and ``nccad_post``
+(``KineticNCBeamicon2_post``, ``philips_post``, ``comparams_post`` and ``jtech_post`` fail
+headless in 0.20.2; ``fanuc_post`` of FreeCAD 0.20.2 fails on a tool bit: ``'FeaturePython' object has no
 attribute 'ToolType'``). Each file is as the post writes it (FreeCAD puts the
 time of the export in its header).
 
@@ -118,6 +120,12 @@ def main():
         ("freecad_linuxcnc_drilling.nc", "linuxcnc", "--no-show-editor", ops[-1:]),
         ("freecad_centroid_profile_pocket.nc", "centroid", "--no-show-editor", ops[:2]),
         ("freecad_uccnc_profile_pocket.nc", "uccnc", "--no-show-editor", ops[:2]),
+        ("freecad_dynapath_profile_pocket.nc", "dynapath", "--no-show-editor", ops[:2]),
+        ("freecad_smoothie_profile_pocket.nc", "smoothie", "--no-show-editor", ops[:2]),
+        ("freecad_marlin_profile_pocket.nc", "marlin", "--no-show-editor", ops[:2]),
+        ("freecad_rrf_profile_pocket.nc", "rrf", "--no-show-editor", ops[:2]),
+        ("freecad_fablin_profile_pocket.nc", "fablin", "--no-show-editor", ops[:2]),
+        ("freecad_nccad_profile_pocket.nc", "nccad", "--no-show-editor", ops[:2]),
     ]
     only = os.environ.get("POSTPROC_FC_ONLY")  # optional: a comma-separated list of files to write
     if only:
