@@ -138,9 +138,24 @@ def _polyline_length(points) -> float:
     return total
 
 
+def _spline_length(spline) -> float:
+    """An ezdxf B-spline's length: 32-point Gauss–Legendre quadrature of |C'(t)| (ezdxf's own
+    derivatives) on every knot span; a rational one flattened by ezdxf to 1e-10 mm."""
+    if spline.is_rational:
+        flat = list(spline.flattening(1e-10, segments=16))
+        return sum((b - a).magnitude for a, b in zip(flat, flat[1:]))
+    nodes, weights = np.polynomial.legendre.leggauss(32)
+    knots = sorted(set(spline.knots()))
+    total = 0.0
+    for a, b in zip(knots, knots[1:]):
+        derivatives = [d[1] for d in spline.derivatives((a + b) / 2 + (b - a) / 2 * nodes, n=1)]
+        total += (b - a) / 2 * sum(w * math.hypot(d.x, d.y) for w, d in zip(weights, derivatives))
+    return total
+
+
 def _entity_length(entity) -> float:
     """An entity's length from ezdxf's own data: closed forms for lines, arcs, circles and
-    polylines; a SPLINE flattened by ezdxf to 1e-10 mm (its length to ~1e-12)."""
+    polylines; a SPLINE by quadrature (``_spline_length``)."""
     kind = entity.dxftype()
     if kind == "LINE":
         return (entity.dxf.end - entity.dxf.start).magnitude
@@ -154,8 +169,7 @@ def _entity_length(entity) -> float:
     elif kind == "POLYLINE":
         points = [(v.dxf.location.x, v.dxf.location.y, v.dxf.bulge) for v in entity.vertices]
     elif kind == "SPLINE":
-        flat = list(entity.construction_tool().flattening(1e-10, segments=16))
-        return sum((b - a).magnitude for a, b in zip(flat, flat[1:]))
+        return _spline_length(entity.construction_tool())
     else:
         raise AssertionError(f"no length for {kind}")
     if entity.is_closed:
@@ -465,8 +479,9 @@ def test_freecad_templates_written_by_librecad(path):
 def test_a4_template_cannot_fit_the_machine_and_says_so_before_planning(tmp_path):
     path = FREECAD_SHARE / "Drawing" / "Templates" / "A4_Landscape.dxf"
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        batch = run_batch([path], postproc.load_machine("cartesian"), tmp_path, jobs=1, feedrates=False)
+        warnings.simplefilter("ignore")  # --keep-order: ordering its 62 contours first takes ~50 s
+        batch = run_batch([path], postproc.load_machine("cartesian"), tmp_path, jobs=1, feedrates=False,
+                          keep_order=True)
     (result,) = batch.files
     assert result.status == "failed" and result.error_kind == "planning"
     assert result.error == (f"{path}: the part is 297 × 210 mm, the X travel is 50 mm: it cannot fit in any "
