@@ -1,5 +1,10 @@
 """Real-world files (tests/corpus/realworld/, sources and licences in SOURCES.md), each with
-its expected outcome; G-code lengths against rs274's where rs274 is installed."""
+its expected outcome; G-code lengths against rs274's where rs274 is installed, DXF lengths
+against ezdxf's own entity data and closed forms of what was drawn.
+
+The files made here by the real tools (FreeCAD 0.20's CAM posts and DXF writer, Inkscape
+1.2's DXF outputs) are committed as those tools wrote them; tests/corpus/realworld/make/ has
+the scripts that made them."""
 
 from __future__ import annotations
 
@@ -9,11 +14,16 @@ import sys
 import warnings
 from pathlib import Path
 
+import ezdxf
+import numpy as np
 import pytest
 from ezdxf import recover
 
+import postproc
+from postproc.batch import run_batch
 from postproc.errors import ReaderError
 from postproc.readers import read
+from postproc.readers.linuxcnc import available as linuxcnc_available
 
 HERE = Path(__file__).resolve().parent
 REALWORLD = HERE.parent / "corpus" / "realworld"
@@ -22,13 +32,13 @@ REALWORLD = HERE.parent / "corpus" / "realworld"
 def _read(name, **options):
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        part = read(REALWORLD / name, **options)
+        part = read(REALWORLD / name, **options)  # an absolute path stays itself
     return part, [str(w.message).split(": ", 1)[1] for w in caught]
 
 
 def test_every_file_has_a_source_and_a_test():
     sources = (REALWORLD / "SOURCES.md").read_text(encoding="utf-8")
-    files = sorted(p.name for p in REALWORLD.iterdir() if p.name != "SOURCES.md")
+    files = sorted(p.name for p in REALWORLD.iterdir() if p.is_file() and p.name != "SOURCES.md")
     assert files and all(f"`{name}`" in sources for name in files)
     text = Path(__file__).read_text(encoding="utf-8")
     assert all(f'"{name}"' in text for name in files)
@@ -87,3 +97,454 @@ def test_gcode_toolpath_arc_xy_plane_and_rs274s_length(tmp_path):
     path.write_bytes((REALWORLD / "gcode-toolpath_arc-xy-plane.nc").read_bytes() + b"M2\r\n")
     moves, scale = run_rs274(path, tmp_path)
     assert abs(part.length - scale * sum(m.length() for m in moves)) <= scale * sum(m.length_bound() for m in moves)
+
+
+# -- helpers ---------------------------------------------------------------------------
+
+
+def _rs274(path: Path, tmp_path: Path):
+    """(XY feed moves, mm per program unit) that ``rs274 -g`` prints for ``path``."""
+    if shutil.which("rs274") is None:
+        pytest.skip("rs274 not installed")
+    sys.path.insert(0, str(HERE))
+    try:
+        from test_gcode_rs274 import run_rs274
+    finally:
+        sys.path.remove(str(HERE))
+    return run_rs274(path, tmp_path)
+
+
+def _assert_rs274s_moves(part, path: Path, tmp_path: Path) -> None:
+    """Every XY feed move rs274 prints is one segment of ``part``, in order, ending where
+    rs274's ends (to its 4 printed decimals); the total length within the rounding bound."""
+    moves, scale = _rs274(path, tmp_path)
+    segments = [s for c in part.contours for s in c.segments]
+    assert len(segments) == len(moves) > 0
+    atol = scale * (0.5e-4 + 1e-9)
+    for index, (segment, move) in enumerate(zip(segments, moves)):
+        np.testing.assert_allclose(segment.end, scale * move.end, rtol=0, atol=atol, err_msg=f"move {index}")
+    expected = scale * sum(m.length() for m in moves)
+    bound = scale * sum(m.length_bound() for m in moves)
+    assert abs(part.length - expected) <= bound, (part.length, expected, bound)
+
+
+def _polyline_length(points) -> float:
+    """Length of (x, y, bulge) vertices, each bulge an arc: chord / (2 sin(θ/2)) · θ, θ = 4 atan(b)."""
+    total = 0.0
+    for (x0, y0, bulge), (x1, y1, _) in zip(points, points[1:]):
+        chord = math.hypot(x1 - x0, y1 - y0)
+        theta = 4.0 * math.atan(abs(bulge))
+        total += chord if theta == 0.0 else chord / (2.0 * math.sin(theta / 2.0)) * theta
+    return total
+
+
+def _spline_length(spline) -> float:
+    """An ezdxf B-spline's length: 32-point Gauss–Legendre quadrature of |C'(t)| (ezdxf's own
+    derivatives) on every knot span; a rational one flattened by ezdxf to 1e-10 mm."""
+    if spline.is_rational:
+        flat = list(spline.flattening(1e-10, segments=16))
+        return sum((b - a).magnitude for a, b in zip(flat, flat[1:]))
+    nodes, weights = np.polynomial.legendre.leggauss(32)
+    knots = sorted(set(spline.knots()))
+    total = 0.0
+    for a, b in zip(knots, knots[1:]):
+        derivatives = [d[1] for d in spline.derivatives((a + b) / 2 + (b - a) / 2 * nodes, n=1)]
+        total += (b - a) / 2 * sum(w * math.hypot(d.x, d.y) for w, d in zip(weights, derivatives))
+    return total
+
+
+def _entity_length(entity) -> float:
+    """An entity's length from ezdxf's own data: closed forms for lines, arcs, circles and
+    polylines; a SPLINE by quadrature (``_spline_length``)."""
+    kind = entity.dxftype()
+    if kind == "LINE":
+        return (entity.dxf.end - entity.dxf.start).magnitude
+    if kind == "CIRCLE":
+        return 2.0 * math.pi * entity.dxf.radius
+    if kind == "ARC":
+        span = (entity.dxf.end_angle - entity.dxf.start_angle) % 360.0 or 360.0
+        return entity.dxf.radius * math.radians(span)
+    if kind == "LWPOLYLINE":
+        points = [tuple(p) for p in entity.get_points("xyb")]
+    elif kind == "POLYLINE":
+        points = [(v.dxf.location.x, v.dxf.location.y, v.dxf.bulge) for v in entity.vertices]
+    elif kind == "SPLINE":
+        return _spline_length(entity.construction_tool())
+    else:
+        raise AssertionError(f"no length for {kind}")
+    if entity.is_closed:
+        points.append(points[0])
+    return _polyline_length(points)
+
+
+def _drawing_length(path: Path) -> float:
+    return sum(_entity_length(e) for e in ezdxf.readfile(path).modelspace())
+
+
+def _bezier_length(p0, p1, p2, p3) -> float:
+    """A cubic Bézier's length by 64-point Gauss–Legendre quadrature on 64 pieces."""
+    nodes, weights = np.polynomial.legendre.leggauss(64)
+    p = np.array([p0, p1, p2, p3], dtype=float)
+    total = 0.0
+    for a in range(64):
+        t = (a + (nodes + 1.0) / 2.0) / 64.0
+        d = (3 * (1 - t) ** 2)[:, None] * (p[1] - p[0]) + (6 * (1 - t) * t)[:, None] * (p[2] - p[1]) \
+            + (3 * t ** 2)[:, None] * (p[3] - p[2])
+        total += float(np.sum(weights * np.hypot(d[:, 0], d[:, 1]))) / 128.0
+    return total
+
+
+# -- FreeCAD 0.20: CAM jobs posted by its own post processors ------------------------------
+
+FREECAD_JOB_WARNINGS = [
+    "2 canned drilling cycles skipped (first at line {line}): postproc plans contours, not holes; their 2 drill "
+    "points are listed in the report",
+    "133 feed moves change Z together with XY (ramps/helices); each became a contour of its own (its XY "
+    "projection at its end Z)",
+]
+#: the Job's Profile, Pocket, Adaptive and Helix in 141 contours of 764 segments
+FREECAD_JOB_CONTOURS, FREECAD_JOB_SEGMENTS = 141, 764
+
+
+@pytest.mark.parametrize("name, drill_line", [("freecad_linuxcnc_job.nc", 854), ("freecad_mach3_mach4_job.nc", 864)])
+def test_freecad_job_read_by_both_front_ends_with_rs274s_moves(tmp_path, name, drill_line):
+    part, messages = _read(name, gcode_interpreter="builtin")
+    assert messages == [m.format(line=drill_line) for m in FREECAD_JOB_WARNINGS]
+    assert len(part.contours) == FREECAD_JOB_CONTOURS
+    assert sum(len(c.segments) for c in part.contours) == FREECAD_JOB_SEGMENTS
+    np.testing.assert_array_equal(part.drill_points_mm, [[2.5, 8.5, 0.0], [6.5, 8.5, 0.0]])  # the Ø 1 holes
+    _assert_rs274s_moves(part, REALWORLD / name, tmp_path)
+    if not linuxcnc_available():
+        pytest.skip("LinuxCNC's gcode module not installed")
+    other, other_messages = _read(name, gcode_interpreter="linuxcnc")
+    assert other_messages == messages
+    sys.path.insert(0, str(HERE))
+    try:
+        from test_linuxcnc import assert_same_part
+    finally:
+        sys.path.remove(str(HERE))
+    assert_same_part(part, other)
+
+
+def test_freecad_grbl_job_k0_arcs_read_with_one_warning_and_refused_by_linuxcnc(tmp_path):
+    name = "freecad_grbl_job.nc"
+    part, messages = _read(name)
+    assert messages == [
+        "K word ignored on 14 G17 arcs (first at line 27; K is the Z offset of the centre, unused in the XY plane)",
+        FREECAD_JOB_WARNINGS[1],
+    ]
+    # grbl_post --translate_drill: the cycles became G0/G1 moves in Z, no drill points
+    assert part.drill_points_mm.shape == (0, 3)
+    linuxcnc_job, _ = _read("freecad_linuxcnc_job.nc", gcode_interpreter="builtin")
+    assert len(part.contours) == FREECAD_JOB_CONTOURS
+    assert part.length == pytest.approx(linuxcnc_job.length, abs=1e-9)  # the same Job, another post
+    # LinuxCNC refuses K on a G17 arc (rs274 too): its length from rs274 without the K words
+    if linuxcnc_available():
+        with pytest.raises(ReaderError, match=r"freecad_grbl_job\.nc:26: LinuxCNC: K word given for arc in xy plane"):
+            _read(name, gcode_interpreter="linuxcnc")
+    text = (REALWORLD / name).read_text(encoding="ascii")
+    assert text.count(" K0.000 ") == 14
+    stripped = tmp_path / name
+    stripped.write_text(text.replace(" K0.000 ", " "), encoding="ascii")
+    _assert_rs274s_moves(part, stripped, tmp_path)
+
+
+def test_freecad_inch_profile_with_rs274s_moves(tmp_path):
+    name = "freecad_linuxcnc_inches_profile.nc"
+    part, messages = _read(name)
+    assert messages == []
+    # 2 passes round the plate's outline offset by the tool radius 0.5: 2 × (2·16 + 2·10 + π),
+    # less what 4 decimals of an inch change (the arcs' end radii differ: spiral arcs)
+    assert len(part.contours) == 2
+    assert part.length == pytest.approx(2 * (52 + math.pi), abs=2e-3)
+    assert {s.kind for c in part.contours for s in c.segments} == {"line", "arc", "spiral"}
+    _assert_rs274s_moves(part, REALWORLD / name, tmp_path)
+
+
+def test_freecad_drilling_alone_is_nothing_to_cut_for_both_front_ends():
+    interpreters = ("builtin", "linuxcnc") if linuxcnc_available() else ("builtin",)
+    for interpreter in interpreters:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            with pytest.raises(ReaderError) as error:
+                read(REALWORLD / "freecad_linuxcnc_drilling.nc", gcode_interpreter=interpreter)
+        assert str(error.value) == f"{REALWORLD / 'freecad_linuxcnc_drilling.nc'}: no contours to cut (only drilling " \
+                                   "cycles (2 drill points))"
+        assert [str(w.message).split(": ", 1)[1] for w in caught] == [
+            "2 canned drilling cycles skipped (first at line 29): postproc plans contours, not holes; their 2 drill "
+            "points are listed in the report"]
+
+
+@pytest.mark.parametrize("name, line, builtin, linuxcnc", [
+    # Centroid's M25 (Z to its home) in the postamble, after the cut
+    ("freecad_centroid_profile_pocket.nc", 73, "unknown M code M25", "LinuxCNC: Unknown m code used: M25"),
+    # UCCNC's program name on the opening % line
+    ("freecad_uccnc_profile_pocket.nc", 1, "malformed word: expected a letter at '%PROG1'",
+     "LinuxCNC: Bad character '%' used"),
+])
+def test_freecad_posts_for_other_controllers_refused_at_the_line_like_linuxcnc(name, line, builtin, linuxcnc):
+    with pytest.raises(ReaderError) as error:
+        _read(name, gcode_interpreter="builtin")
+    assert str(error.value) == f"{REALWORLD / name}:{line}: {builtin}"
+    if linuxcnc_available():
+        with pytest.raises(ReaderError) as error:
+            _read(name, gcode_interpreter="linuxcnc")
+        assert str(error.value) == f"{REALWORLD / name}:{line}: {linuxcnc}"
+        with pytest.raises(ReaderError) as error:  # auto: both messages on one line
+            _read(name)
+        assert str(error.value) == f"{REALWORLD / name}:{line}: {builtin} (LinuxCNC's interpreter: {linuxcnc})"
+
+
+#: the Profile and the Pocket: 3 contours of 32 segments (2 passes round the plate, the pocket)
+PROFILE_POCKET_SEGMENTS = 32
+
+
+@pytest.mark.parametrize("name", ["freecad_dynapath_profile_pocket.nc", "freecad_smoothie_profile_pocket.nc"])
+def test_freecad_dynapath_and_smoothie_posts_read_by_both_front_ends(tmp_path, name):
+    part, messages = _read(name, gcode_interpreter="builtin")
+    assert messages == []
+    assert len(part.contours) == 3 and sum(len(c.segments) for c in part.contours) == PROFILE_POCKET_SEGMENTS
+    _assert_rs274s_moves(part, REALWORLD / name, tmp_path)
+    if linuxcnc_available():
+        other, _ = _read(name, gcode_interpreter="linuxcnc")
+        sys.path.insert(0, str(HERE))
+        try:
+            from test_linuxcnc import assert_same_part
+        finally:
+            sys.path.remove(str(HERE))
+        assert_same_part(part, other)
+
+
+@pytest.mark.parametrize("name", ["freecad_marlin_profile_pocket.nc", "freecad_rrf_profile_pocket.nc"])
+def test_freecad_marlin_and_rrf_posts_dwell_in_seconds(tmp_path, name):
+    part, messages = _read(name)
+    assert messages == [
+        "K word ignored on 14 G17 arcs (first at line 25; K is the Z offset of the centre, unused in the XY plane)",
+        "G4 S… read as a dwell in seconds on 1 line (first at line 17; Marlin's and RepRapFirmware's form, refused "
+        "by LinuxCNC)",
+    ]
+    assert len(part.contours) == 3 and sum(len(c.segments) for c in part.contours) == PROFILE_POCKET_SEGMENTS
+    dynapath, _ = _read("freecad_dynapath_profile_pocket.nc")  # the same 3 decimals, another post
+    assert part.length == pytest.approx(dynapath.length, abs=1e-12)
+    if linuxcnc_available():
+        with pytest.raises(ReaderError, match=rf"{name}:17: LinuxCNC: Dwell time missing with g4"):
+            _read(name, gcode_interpreter="linuxcnc")
+    # rs274 on the same program in LinuxCNC's words: G4 P3, no K on the G17 arcs, and an M2
+    # (neither post ends the program; the built-in reader ends it with the file)
+    text = (REALWORLD / name).read_text(encoding="ascii")
+    assert text.count("\nG4 S3\n") == 1 and text.count(" K0.000 ") == 14 and "M2" not in text
+    same = tmp_path / name
+    same.write_text(text.replace("\nG4 S3\n", "\nG4 P3\n").replace(" K0.000 ", " ") + "M2\n", encoding="ascii")
+    _assert_rs274s_moves(part, same, tmp_path)
+
+
+def test_freecad_fablin_post_without_program_end(tmp_path):
+    name = "freecad_fablin_profile_pocket.nc"
+    part, messages = _read(name)  # the built-in reader: the end of the file ends the program
+    assert messages == []
+    assert len(part.contours) == 3 and sum(len(c.segments) for c in part.contours) == PROFILE_POCKET_SEGMENTS
+    if linuxcnc_available():
+        with pytest.raises(ReaderError, match=rf"{name}:52: LinuxCNC: File ended with no percent sign or program end"):
+            _read(name, gcode_interpreter="linuxcnc")
+    ended = tmp_path / name
+    ended.write_bytes((REALWORLD / name).read_bytes() + b"M2\n")
+    _assert_rs274s_moves(part, ended, tmp_path)
+
+
+def test_freecad_nccad_post_refused_at_its_g77():
+    name = "freecad_nccad_profile_pocket.nc"
+    with pytest.raises(ReaderError) as error:
+        _read(name, gcode_interpreter="builtin")
+    assert str(error.value) == f"{REALWORLD / name}:8: unknown G code G77"  # nccad's "move to release position"
+    if linuxcnc_available():
+        with pytest.raises(ReaderError) as error:
+            _read(name)
+        assert str(error.value) == (f"{REALWORLD / name}:8: unknown G code G77 "
+                                    "(LinuxCNC's interpreter: LinuxCNC: Unknown g code used)")
+
+
+# -- FreeCAD 0.20: a sketch through its DXF writer -----------------------------------------
+
+#: the sketch: rounded rectangle 2·16 + 2·8 + 2π·2, circle 2π·1.5, slot 2·4 + 2π·1, the
+#: B-spline's closing line 6 (the B-spline's own length from the drawing)
+FREECAD_SKETCH_CLOSED_FORM = 48 + 4 * math.pi + 3 * math.pi + 8 + 2 * math.pi + 6
+
+
+@pytest.mark.parametrize("name, messages, segments", [
+    ("freecad_sketch_r14.dxf", [], 15),  # the B-spline a SPLINE
+    ("freecad_sketch_r14_lwpoly.dxf", [], 16),  # the B-spline a LWPOLYLINE of 2 lines
+    ("freecad_sketch_r12.dxf", ["$INSUNITS is 0 (unitless) or missing; assuming mm"], 16),  # a POLYLINE
+])
+def test_freecad_sketch_dxf(name, messages, segments):
+    part, got = _read(name)
+    assert got == messages
+    assert len(part.contours) == 4 and all(c.closed for c in part.contours)
+    assert sum(len(c.segments) for c in part.contours) == segments
+    expected = _drawing_length(REALWORLD / name)
+    assert part.length == pytest.approx(expected, abs=1e-9)
+    doc = ezdxf.readfile(REALWORLD / name)
+    curve = [e for e in doc.modelspace() if e.dxftype() in ("SPLINE", "LWPOLYLINE", "POLYLINE")]
+    assert len(curve) == 1
+    assert expected == pytest.approx(FREECAD_SKETCH_CLOSED_FORM + _entity_length(curve[0]), abs=1e-9)
+
+
+# -- Inkscape 1.2: an SVG through its DXF outputs ------------------------------------------
+
+#: make/inkscape_shapes.svg in closed form: rectangle 32, circle 6π, half disc 4π + 8, the
+#: Bézier and its 3 lines 2 + 12 + 6; Inkscape draws circles and arcs as Béziers (within ~3e-4 of
+#: the radius), so the drawing is within 0.02 mm of this
+INKSCAPE_SVG_LENGTH = 32 + 6 * math.pi + 4 * math.pi + 8 + 20 + _bezier_length((14, 12), (16, 18), (22, 8), (26, 16))
+
+
+@pytest.mark.parametrize("name, messages, segments, closed_form_atol", [
+    ("inkscape_r14_lwpoly.dxf", ["dropped zero-length LWPOLYLINE entity (handle 10a)"], 18, 0.02),
+    ("inkscape_r14_lines.dxf", ["dropped zero-length LINE entity (handle 10a)"], 18, 0.02),
+    # ROBO-Master splines have zero curvature at their ends: the shapes distorted (Inkscape says so)
+    ("inkscape_r14_robo.dxf", ["dropped zero-length LINE entity (handle 104)"], 11, 1.0),
+])
+def test_inkscape_r14_dxf(name, messages, segments, closed_form_atol):
+    part, got = _read(name)
+    assert got == messages
+    assert len(part.contours) == 4 and all(c.closed for c in part.contours)
+    assert sum(len(c.segments) for c in part.contours) == segments
+    assert part.length == pytest.approx(_drawing_length(REALWORLD / name), abs=1e-9)
+    assert part.length == pytest.approx(INKSCAPE_SVG_LENGTH, abs=closed_form_atol)
+    # $INSUNITS 4 (mm), the SVG's mm with Y up: x from 2 to 26, y from 20 − 18 to 20 − 2
+    starts = np.array([s.start for c in part.contours for s in c.segments])
+    np.testing.assert_allclose([starts[:, 0].min(), starts[:, 0].max(), starts[:, 1].min(), starts[:, 1].max()],
+                               [2, 26, 2, 18], rtol=0, atol=1e-6)
+
+
+def test_inkscape_r12_dxf_has_the_paths_only():
+    part, messages = _read("inkscape_r12.dxf")
+    assert messages == ["$INSUNITS is 0 (unitless) or missing; assuming mm"]
+    # Inkscape's R12 writer exports <path> elements only (the <circle> is not in the file),
+    # each flattened into LINEs
+    doc = ezdxf.readfile(REALWORLD / "inkscape_r12.dxf")
+    assert {e.dxftype() for e in doc.modelspace()} == {"LINE"}
+    assert len(part.contours) == 3 and all(c.closed for c in part.contours)
+    assert sum(len(c.segments) for c in part.contours) == 33
+    assert part.length == pytest.approx(_drawing_length(REALWORLD / "inkscape_r12.dxf"), abs=1e-9)
+    assert part.length == pytest.approx(INKSCAPE_SVG_LENGTH - 6 * math.pi, abs=0.1)  # chords of the curves
+
+
+def test_ezdxf_cc_dxflib_3d_polyline_projected():
+    # written by CloudCompare through dxflib 3.17 (QCAD's DXF library): a closed 3D POLYLINE
+    part, messages = _read("ezdxf_cc_dxflib.dxf")
+    assert messages == [
+        "ezdxf: Found non-unique entity handle #C, data validation is required. (and 5 more like it)",
+        "$INSUNITS is 0 (unitless) or missing; assuming mm",
+        "contour 1 is not planar (z 0.476763 … 0.494414 mm); projected onto z = 0.480393 mm",
+    ]
+    (contour,) = part.contours
+    assert contour.closed and len(contour.segments) == 4
+    # the XY projection of ezdxf's vertices
+    assert part.length == pytest.approx(_drawing_length(REALWORLD / "ezdxf_cc_dxflib.dxf"), abs=1e-12)
+    (polyline,) = ezdxf.readfile(REALWORLD / "ezdxf_cc_dxflib.dxf").modelspace()
+    assert polyline.is_3d_polyline and len(polyline.vertices) == 5
+
+
+# -- installed copies (not in the tree): FreeCAD's drawing templates, written by LibreCAD ----
+# FreeCAD (LGPL-2+) installs its Drawing workbench's page templates, DXF files written by
+# LibreCAD's libdxfrw 0.5.11 (their first line), and its OpenSCAD tests' Square.dxf, written
+# by FreeCAD 0.20 itself; read where Debian's freecad is installed.
+
+FREECAD_SHARE = Path("/usr/share/freecad/Mod")
+TEMPLATES = sorted((FREECAD_SHARE / "Drawing" / "Templates").glob("*.dxf")) if FREECAD_SHARE.is_dir() else []
+
+
+@pytest.mark.skipif(not TEMPLATES, reason="FreeCAD's drawing templates not installed")
+@pytest.mark.parametrize("path", TEMPLATES, ids=[p.name for p in TEMPLATES])
+def test_freecad_templates_written_by_librecad(path):
+    assert path.read_text(encoding="utf-8").startswith("999\ndxfrw 0.5.11\n")
+    part, messages = _read(path)
+    doc = ezdxf.readfile(path)
+    cut = [e for e in doc.modelspace() if e.dxftype() != "TEXT"]
+    texts = len(doc.modelspace()) - len(cut)
+    assert part.length == pytest.approx(sum(_entity_length(e) for e in cut), abs=1e-9)
+    for message in messages:  # only these kinds, each once
+        assert message.startswith(("dropped zero-length LINE entity", "dropped 1 zero-length segment(s) of LWPOLYLINE",
+                                   "skipped TEXT entity", "contour ")), message
+        assert not message.startswith("contour ") or "bridged by straight segments (no end point is moved by " \
+                                                      "more than 1e-06 mm)" in message
+    skipped = [m for m in messages if m.startswith("skipped TEXT entity")]
+    if texts:
+        (line,) = skipped
+        assert line.endswith(f"(and {texts - 1} more like it)")
+    else:
+        assert skipped == []
+
+
+@pytest.mark.skipif(not TEMPLATES, reason="FreeCAD's drawing templates not installed")
+def test_a4_template_cannot_fit_the_machine_and_says_so_before_planning(tmp_path):
+    path = FREECAD_SHARE / "Drawing" / "Templates" / "A4_Landscape.dxf"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # --keep-order: ordering its 62 contours first takes ~50 s
+        batch = run_batch([path], postproc.load_machine("cartesian"), tmp_path, jobs=1, feedrates=False,
+                          keep_order=True)
+    (result,) = batch.files
+    assert result.status == "failed" and result.error_kind == "planning"
+    assert result.error == (f"{path}: the part is 297 × 210 mm, the X travel is 50 mm: it cannot fit in any "
+                            "placement (a drawing in other units? check $INSUNITS or G20/G21)")
+
+
+@pytest.mark.skipif(not (FREECAD_SHARE / "OpenSCAD").is_dir(), reason="FreeCAD not installed")
+def test_freecad_openscad_square_dxf():
+    path = FREECAD_SHARE / "OpenSCAD" / "OpenSCADTest" / "data" / "Square.dxf"
+    assert path.read_text(encoding="utf-8").startswith("999\nFreeCAD v0.20")
+    part, messages = _read(path)
+    assert messages == ["$INSUNITS is 0 (unitless) or missing; assuming mm"]
+    (contour,) = part.contours
+    assert contour.closed and len(contour.segments) == 4 and part.length == pytest.approx(40.0, abs=1e-12)
+
+
+# -- Fusion 360: an adaptive clearing program from a public project --------------------------
+
+
+def test_fusion360_adaptive_read_by_both_front_ends_with_rs274s_moves(tmp_path):
+    name = "fusion360_3018-mill_adaptive_slot.nc"
+    assert (REALWORLD / name).read_bytes().count(b"\r\n") == 1167  # CRLF, as published
+    part, messages = _read(name, gcode_interpreter="builtin")
+    # G28 G91 Z0 / G28 G91 X0 Y0 (through the reference point), G94, T3, S5000 M3, G54 read;
+    # the helical ramps (G3 with Z) each a contour of its own
+    assert messages == ["114 feed moves change Z together with XY (ramps/helices); each became a contour of its "
+                        "own (its XY projection at its end Z)"]
+    assert len(part.contours) == 187
+    assert sum(len(c.segments) for c in part.contours) == 1133
+    _assert_rs274s_moves(part, REALWORLD / name, tmp_path)
+    if not linuxcnc_available():
+        pytest.skip("LinuxCNC's gcode module not installed")
+    other, other_messages = _read(name, gcode_interpreter="linuxcnc")
+    assert other_messages == messages
+    sys.path.insert(0, str(HERE))
+    try:
+        from test_linuxcnc import assert_same_part
+    finally:
+        sys.path.remove(str(HERE))
+    assert_same_part(part, other)
+
+
+# -- readable files planned on the bundled machines (--feed auto --no-feedrates) ----------
+# At a fixed feed the chord error is whatever the feed gives (over the tolerance at corners),
+# so --feed auto. CAM programs keep their order (--keep-order: the CAM system ordered them,
+# and the contour ordering's search takes minutes on their 141-187 contours); drawings are
+# ordered by postproc.
+
+SMOKE = {"freecad_linuxcnc_job.nc": True, "fusion360_3018-mill_adaptive_slot.nc": True,
+         "freecad_linuxcnc_inches_profile.nc": False, "freecad_sketch_r14.dxf": False,
+         "inkscape_r14_lwpoly.dxf": False}
+
+
+@pytest.mark.parametrize("machine", ["cartesian", "polar", "redundant"])
+@pytest.mark.parametrize("name", sorted(SMOKE))
+def test_planned_within_the_tolerance(tmp_path, name, machine):
+    loaded = postproc.load_machine(machine)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        batch = run_batch([REALWORLD / name], loaded, tmp_path, jobs=1, feedrates=False, feed_mm_s="auto",
+                          keep_order=SMOKE[name])
+    (result,) = batch.files
+    assert result.status == "ok", result.error
+    summary = result.summary
+    assert summary["intervals_over_tolerance"] == 0
+    assert 0 < summary["chord_error_max_mm"] <= summary["tolerance_mm"] == loaded.chord_tolerance_mm
