@@ -222,6 +222,15 @@ def _interleaved(interval, a, pieces, graph, taus_even, odd, n_odd, even, out):
 
 
 @kernel
+def _every_second(values, start):
+    """values[start::2], contiguous (a loop: np.ascontiguousarray compiles its own copy)."""
+    out = np.empty((len(values) - start + 1) // 2)
+    for l in range(len(out)):
+        out[l] = values[start + 2 * l]
+    return out
+
+
+@kernel
 def search(intervals, frames, pieces, graphs, taus, bounds, steps, out):
     """Min-error table increment of every interval, |α| ≤ limit, gantry move ≤ max_xy:
     ``intervals`` (p, q, first): the intervals' end points in the table's frame (n, 2) and
@@ -251,9 +260,12 @@ def search(intervals, frames, pieces, graphs, taus, bounds, steps, out):
     work = (np.empty((m + 1, 2)), np.empty(m + 1), np.empty(m + 1))  # _interval_error's
     nj = JOINT_TERMS
     # the sample times of the three levels, and of what each adds to the one before
-    coarse_taus, fine_rest = np.ascontiguousarray(taus[1::2]), np.ascontiguousarray(taus[0::2])
-    score_taus, coarse_rest = np.ascontiguousarray(coarse_taus[1::2]), np.ascontiguousarray(coarse_taus[0::2])
-    corner_taus = np.linspace(0.0, 1.0, CORNER_TAUS + 2)[1:-1]
+    coarse_taus, fine_rest = _every_second(taus, 1), _every_second(taus, 0)
+    score_taus, coarse_rest = _every_second(coarse_taus, 1), _every_second(coarse_taus, 0)
+    corner_taus = np.empty(CORNER_TAUS)  # np.linspace(0, 1, CORNER_TAUS + 2)[1:-1], its rounding
+    corner_step = 1.0 / (CORNER_TAUS + 1)
+    for l in range(CORNER_TAUS):
+        corner_taus[l] = 0.0 + (l + 1) * corner_step
     corner_work = (np.empty(CORNER_TAUS + nj), np.empty(CORNER_TAUS + nj), np.empty(CORNER_TAUS + nj), np.empty(CORNER_TAUS + nj))
     e, g = np.empty(len(taus) + nj), np.empty(len(taus) + nj)
     e_trial, g_trial = np.empty(len(taus) + nj), np.empty(len(taus) + nj)

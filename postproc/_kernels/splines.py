@@ -29,6 +29,20 @@ def _span(knots, t0, p, n, x):
     return a
 
 
+@bare
+def _first_above(values, x, right):
+    """np.searchsorted(values, x, side="right" if right else "left") for increasing values,
+    by bisection (numba's own compiles a generic sort comparator, ~2 s on a cold cache)."""
+    a, b = 0, len(values)
+    while a < b:
+        mid = (a + b) // 2
+        if values[mid] < x or (right and values[mid] == x):
+            a = mid + 1
+        else:
+            b = mid
+    return a
+
+
 @kernel
 def spline_points(knots, coefs, knot_start, coef_start, count, degree, segment, u, out):
     """Points of B-spline segments by de Boor's algorithm: piece i of ``segment`` (P,) at
@@ -36,7 +50,10 @@ def spline_points(knots, coefs, knot_start, coef_start, count, degree, segment, 
     coefficients coefs[coef_start[s]:] (x·w, y·w, w; w = 1 for a polynomial spline) and its
     knots from knots[knot_start[s]:], degree[s]; it is evaluated on
     [t[degree], t[count]] (u clipped there), at the right end from its last span."""
-    work = np.empty((int(degree.max()) + 1 if len(degree) else 1, 3))
+    top = 0  # the highest degree (a loop: ndarray.max compiles numba's generic reduction)
+    for i in range(len(degree)):
+        top = max(top, degree[i])
+    work = np.empty((top + 1, 3))
     for i in range(len(segment)):
         sg = segment[i]
         t0, c0, n, p = knot_start[sg], coef_start[sg], count[sg], degree[sg]
@@ -104,13 +121,13 @@ def spline_parameters(spline, table, rule, tolerance, max_steps, s, out):
     last = len(u_breaks) - 1
     for i in range(len(s)):
         si = s[i]
-        at = min(max(np.searchsorted(s_breaks, si), 1), last)
+        at = min(max(_first_above(s_breaks, si, False), 1), last)
         if si - s_breaks[at - 1] < s_breaks[at] - si:
             at -= 1
         if abs(s_breaks[at] - si) <= tolerance:
             out[i] = u_breaks[at]
             continue
-        piece = min(max(np.searchsorted(s_breaks, si, side="right") - 1, 0), last - 1)
+        piece = min(max(_first_above(s_breaks, si, True) - 1, 0), last - 1)
         lo_u, hi_u, lo_s, hi_s = u_breaks[piece], u_breaks[piece + 1], s_breaks[piece], s_breaks[piece + 1]
         start_u = lo_u
         width = hi_s - lo_s if hi_s > lo_s else 1.0
