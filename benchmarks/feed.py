@@ -33,7 +33,8 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "benchmarks"))
+# this checkout's postproc, not an installed copy that a site directory may put first
+sys.path[:0] = [str(ROOT), str(ROOT / "benchmarks")]
 
 import postproc  # noqa: E402
 from postproc.geometry import Part, parametric  # noqa: E402

@@ -68,12 +68,20 @@ LIMIT_MARGIN = 0.995
 #: Share of a joint's acceleration limit (times T) that the jump of its mean velocity at a
 #: corner's sample may take (the rest for the curvature of the segments around it).
 CORNER_SHARE = 0.9
-#: The redundant machine's search with the feeds: rounds, the room it takes (intervals below
-#: this fraction of δ, lengthened toward the target by at most SEARCH_STEP a round), and the
-#: share of the cycle time a round must promise to be tried.
+#: The redundant machine's search with the feeds: rounds that lengthen the chord bound, the
+#: room they take (intervals below this fraction of δ, lengthened toward the target by at most
+#: SEARCH_STEP a round), and the share of the cycle time a round must promise to be tried.
 SEARCH_ROUNDS = 6
-#: ... and it stops after this many rounds in a row that miss.
+#: ... it stops after this many rounds in a row that miss no less often than the best of them
+#: (or after MAX_REPAIRS missing rounds), and lengthens no more once it has searched this many
+#: times the contour's intervals and SEARCH_BUDGET_FLOOR more (a round searches only what moved);
 SEARCH_MISSES = 3
+SEARCH_BUDGET = 1.6
+SEARCH_BUDGET_FLOOR = 20_000
+#: ... it remembers the intervals of up to this many times the contour;
+SEARCH_REMEMBER = 4
+#: ... and a coupling window that cannot join its neighbours is widened this many times.
+WINDOW_TRIES = 3
 SEARCH_BELOW = 0.9
 SEARCH_TARGET = 0.99
 SEARCH_STEP = 1.3
@@ -487,13 +495,6 @@ def _ranges(lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return index, owner
 
 
-def _interval_codes(grid, step_code, s) -> np.ndarray:
-    """What binds each interval: the code at the grid step holding its midpoint."""
-    mid = 0.5 * (s[:-1] + s[1:])
-    i = np.clip(np.searchsorted(grid.s, mid, side="right") - 1, 0, len(grid.s) - 1)
-    return step_code[i].astype(np.int8)
-
-
 #: The joints each way of moving plans (the redundant machine's table locked or following the
 #: polar increments).
 _MODE_JOINTS = {"cartesian": ("X", "Y"), "polar": ("X", "C"), "locked": ("X", "Y", "C"), "polar-increments": ("X", "Y", "C")}
@@ -567,78 +568,250 @@ class _Planner:
         )
 
 
+class _FreeSearch:
+    """The redundancy search of single intervals (C velocity and the gantry's move per period,
+    no coupling), remembered: an interval searched before (the same start and end, bit for
+    bit) is not searched again. A round that lowers or lengthens the bounds moves the samples
+    of the pieces it touches only (pieces join at corners, where the speed is bounded), so
+    after the first round most of a contour is found here."""
+
+    def __init__(self, contour, center, limit_rad, tolerance, xy_step_mm):
+        self.contour, self.center, self.limit, self.tolerance, self.xy_step = contour, center, limit_rad, tolerance, xy_step_mm
+        self.starts = self.ends = self.alpha = self.error = np.empty(0)
+        self.searched = 0
+
+    def run(self, starts: np.ndarray, ends: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(α, exact chord error) of the intervals [starts_k, ends_k], (n,) each."""
+        from .chord import ChordEvaluator
+        from .kinematics import resolve_redundancy
+
+        n = len(starts)
+        alpha, error = np.empty(n), np.empty(n)
+        hit = np.zeros(n, dtype=bool)
+        where = np.zeros(n, dtype=np.int64)
+        if len(self.starts):
+            where = np.minimum(np.searchsorted(self.starts, starts), len(self.starts) - 1)
+            hit = (self.starts[where] == starts) & (self.ends[where] == ends)
+        alpha[hit], error[hit] = self.alpha[where[hit]], self.error[where[hit]]
+        miss = np.flatnonzero(~hit)
+        if len(miss):
+            result = resolve_redundancy(
+                ChordEvaluator(self.contour, starts[miss], self.center, ends=ends[miss]), max_alpha_rad=self.limit,
+                objective="min-error", tolerance_mm=self.tolerance, max_xy_step_mm=self.xy_step,
+            )
+            alpha[miss], error[miss] = result.alpha_rad, result.chord_error_mm
+            self.searched += len(miss)
+            # remembered: this round's intervals and the previous rounds' (at most a few times
+            # the contour), sorted by start
+            keep = slice(None) if len(self.starts) + len(miss) <= SEARCH_REMEMBER * n else slice(0, 0)
+            s0 = np.concatenate([self.starts[keep], starts[miss]])
+            order = np.argsort(s0, kind="stable")
+            self.starts = s0[order]
+            self.ends = np.concatenate([self.ends[keep], ends[miss]])[order]
+            self.alpha = np.concatenate([self.alpha[keep], alpha[miss]])[order]
+            self.error = np.concatenate([self.error[keep], error[miss]])[order]
+        return alpha, error
+
+
+def _couple_windows(contour, s, center, free, free_error, limit_rad, step_rad, xy_step_mm, memo=None):
+    """Increments meeting the C-acceleration coupling |α_{k+1} − α_k| ≤ step (from rest to
+    rest) near ``free`` (the single intervals' optima, whose exact chord errors are
+    ``free_error``), and their exact chord errors: (α, error), (n,) each. Only where a step
+    of ``free`` breaks the coupling are the increments changed, by dynamic programming
+    (``_kernels.schedule.couple_window``; the costs of ``couple_increments``, the sampled
+    deviations) on a window around each such step, its neighbours kept, over the levels of
+    ``couple_increments``'s grid within a step of the window's free increments and its
+    neighbours', and the free ones. A window that cannot join its neighbours is widened
+    (twice as wide, WINDOW_TRIES times in all); then the whole contour is coupled as one
+    (``couple_increments``). ``memo`` (a dict) remembers the windows coupled, by their
+    samples and neighbours."""
+    from ._kernels import schedule as kern
+    from .chord import ChordEvaluator
+    from .kinematics.redundant import STEP_SLACK, _coupling_levels, _sampled_grid, couple_increments
+
+    n = len(free)
+    reach = step_rad * (1.0 + STEP_SLACK)
+    alpha, errors = free.copy(), free_error.copy()
+    steps = np.abs(np.diff(np.concatenate([[0.0], free, [0.0]])))  # step j: intervals j-1 → j
+    bad = np.flatnonzero(steps > reach)
+    if not len(bad):
+        return alpha, errors
+    levels = _coupling_levels(limit_rad, step_rad)
+    # a step of d spreads over about d/step intervals: so many (and two more) each side
+    margin = np.ceil(steps[bad] / step_rad).astype(np.int64) + 2
+    for _ in range(WINDOW_TRIES):
+        lo = np.clip(bad - margin, 0, n)
+        hi = np.clip(bad + margin, 0, n)
+        order = np.argsort(lo, kind="stable")
+        lo, hi = lo[order], hi[order]
+        # merge the windows that overlap or touch (a window's neighbours must be final)
+        start = np.concatenate([[True], lo[1:] > np.maximum.accumulate(hi)[:-1]])
+        hi = np.maximum.reduceat(hi, np.flatnonzero(start))
+        lo = lo[start]
+        before = np.where(lo > 0, alpha[np.maximum(lo - 1, 0)], 0.0)
+        after = np.where(hi < n, alpha[np.minimum(hi, n - 1)], 0.0)
+        todo = []
+        for w, (a, b, x, y) in enumerate(zip(lo.tolist(), hi.tolist(), before.tolist(), after.tolist())):
+            seen = memo.get((s[a], b - a, x, y)) if memo is not None else None
+            if seen is not None and np.array_equal(seen[0], s[a:b + 1]):
+                alpha[a:b], errors[a:b] = seen[1], seen[2]
+            else:
+                todo.append(w)
+        failed = []
+        todo = np.array(todo, dtype=np.int64)
+        if len(todo):
+            # each window's levels: those within a step of its free increments and neighbours'
+            low = np.minimum(np.array([free[a:b].min() for a, b in zip(lo[todo], hi[todo])]), np.minimum(before[todo], after[todo]))
+            high = np.maximum(np.array([free[a:b].max() for a, b in zip(lo[todo], hi[todo])]), np.maximum(before[todo], after[todo]))
+            i0 = np.searchsorted(levels, low - step_rad, side="left")
+            i1 = np.maximum(np.searchsorted(levels, high + step_rad, side="right"), i0 + 1)
+            count = i1 - i0
+            bucket = np.maximum(2, np.ceil(np.log2(count))).astype(np.int64)  # windows grouped by 2^bucket levels
+            for size in np.unique(bucket):
+                ws = todo[bucket == size]
+                wi = np.flatnonzero(bucket == size)
+                rows = 1 << int(size)
+                index, owner = _ranges(lo[ws], hi[ws])
+                pick = i0[wi][owner][None, :] + np.minimum(np.arange(rows)[:, None], count[wi][owner][None, :] - 1)
+                pick = np.minimum(pick, len(levels) - 1)
+                cands = np.vstack([levels[pick], free[index][None, :]])
+                sub = ChordEvaluator(contour, s[index], center, ends=s[index + 1])
+                costs = _sampled_grid(sub, cands, xy_step_mm)
+                first = np.concatenate([[0], np.cumsum(hi[ws] - lo[ws])])
+                total, new_total = np.empty(len(cands)), np.empty(len(cands))
+                back = np.empty((int(np.max(hi[ws] - lo[ws])), len(cands)), dtype=np.int64)
+                done = []
+                for i, w in enumerate(ws.tolist()):
+                    a, b = int(lo[w]), int(hi[w])
+                    x = alpha[a - 1] if a > 0 else 0.0  # as ``before``, unless a widened window overlaps
+                    y = alpha[b] if b < n else 0.0
+                    out = np.empty(b - a)
+                    part = slice(first[i], first[i + 1])
+                    if kern.couple_window(np.ascontiguousarray(cands[:, part]), np.ascontiguousarray(costs[:, part]), x, y, reach,
+                                          total, new_total, back, out):
+                        alpha[a:b] = out
+                        done.append((a, b, x, y))
+                    else:
+                        failed.append(w)
+                errors[index] = sub.errors(alpha[index])  # the exact errors of the chosen increments
+                for a, b, x, y in done:
+                    if memo is not None and len(memo) < SEARCH_REMEMBER * n:
+                        memo[(s[a], b - a, x, y)] = (s[a:b + 1].copy(), alpha[a:b].copy(), errors[a:b].copy())
+        if not failed:
+            return alpha, errors
+        # the failed windows, twice as wide about their middles
+        failed = np.array(failed)
+        bad = (lo[failed] + hi[failed]) // 2
+        margin = 2 * ((hi[failed] - lo[failed]) // 2 + 1)
+    evaluator = ChordEvaluator(contour, s, center)
+    alpha = couple_increments(evaluator, free, limit_rad, step_rad, xy_step_mm)
+    return alpha, evaluator.errors(alpha)
+
+
+def _lengthen(planner, s, pick, room, gain) -> None:
+    """Lengthen the chord bound where the table leaves room below δ: over every grid step an
+    interval of ``pick`` (indices into the samples s) in ``room`` spans, to its length times
+    its ``gain``; between such intervals (when ``pick`` is a selection), to the shorter of
+    the two targets around, none where either has no room."""
+    grid = planner.grid.s
+    steps = s[pick + 1] - s[pick]
+    target = np.where(room, steps * gain, 0.0)
+    a = np.searchsorted(grid, s[pick], side="left")
+    b = np.searchsorted(grid, s[pick + 1], side="right")
+    points, owner = _ranges(a, b)
+    bound = np.zeros(len(grid))
+    np.maximum.at(bound, points, target[owner])
+    if len(pick) < len(s) - 1 and len(pick) > 1:
+        mid = 0.5 * (s[pick] + s[pick + 1])
+        j = np.clip(np.searchsorted(mid, grid), 1, len(mid) - 1)
+        between = np.minimum(target[j - 1], target[j])
+        bound = np.maximum(bound, between)
+    planner.bounds.chord_h = np.maximum(planner.bounds.chord_h, bound)
+
+
 def _searched(planner: "_Planner", base: ContourSchedule, machine) -> ContourSchedule:
     """The redundant machine choosing its table increments with the feeds: from ``base`` (a
-    verified schedule of the locked table), the redundancy search (C velocity, the gantry's
-    move per period, the C acceleration coupled from rest to rest) picks the increments of the
-    current samples; where the table lowers the chord error below δ the chord bound is
-    lengthened (by the fourth root of the room: the optimised error grows faster than the
-    chord's square law), the profile planned again and the new samples searched again. Every
-    round is verified whole (chord errors of the chosen increments; every joint, XY included);
-    a miss lowers the bounds as in ``_Planner.run``. The fastest verified round is kept."""
-    from .chord import ChordEvaluator
-    from .kinematics import kinematics_for, resolve_redundancy
+    verified schedule of the locked table), the redundancy search of single intervals
+    (``_FreeSearch``: C velocity, the gantry's move per period) estimates on an even
+    selection of its intervals where the table lowers the chord error below δ; there the
+    chord bound is lengthened (by the fourth root of the room: the optimised error grows
+    faster than the chord's square law, at most SEARCH_STEP a round) and the profile planned
+    again. Each round searches the intervals not searched before, couples the increments
+    around the steps that break the C acceleration (``_couple_windows``), and is verified
+    whole: the exact chord errors of the chosen increments on the whole contour, every joint
+    (XY included) from rest to rest. A miss lowers the bounds as in ``_Planner.run`` (a chord
+    miss to at most the last verified round's bound there); a verified round is lengthened
+    again where room is left, while the rounds promise SEARCH_MIN_GAIN and have searched at
+    most SEARCH_BUDGET times the contour. The fastest verified round is kept."""
+    from .kinematics import kinematics_for
 
     period = planner.period
     c_axis = machine.axes["C"]
+    limit = c_axis.max_velocity * LIMIT_MARGIN * period
+    step = c_axis.max_acceleration * LIMIT_MARGIN * period * period
     xy_step = min(machine.axes["X"].max_velocity, machine.axes["Y"].max_velocity) * period
     redundant = kinematics_for("redundant")
+    contour, center, tolerance = planner.contour, planner.center, planner.tolerance
     best = base
     s = base.s_mm
-    if len(s) - 1 > SEARCH_MAX_INTERVALS:
-        return base  # the coupled search holds the whole contour: its memory is bounded here
-    # first the search without the acceleration coupling (several times cheaper), on an even
-    # selection of the intervals: where it leaves no room below δ, the coupled search cannot
     n = len(s) - 1
+    if n > SEARCH_MAX_INTERVALS:
+        return base  # the rounds hold the whole contour: their memory is bounded here
+    search = _FreeSearch(contour, center, limit, tolerance, xy_step)
+    memo = {}
     pick = np.unique(np.linspace(0, n - 1, min(n, SEARCH_ESTIMATE_INTERVALS)).astype(np.int64))
-    free = resolve_redundancy(
-        ChordEvaluator(planner.contour, s[pick], planner.center, ends=s[pick + 1]),
-        max_alpha_rad=c_axis.max_velocity * period, objective="min-error", tolerance_mm=planner.tolerance,
-        max_xy_step_mm=xy_step,
-    ).chord_error_mm
+    free = search.run(s[pick], s[pick + 1])[1]
     codes = _interval_codes(planner.grid, planner.step_code, s)[pick]
-    room = (codes == CHORD) & (free < SEARCH_BELOW * planner.tolerance)
-    gain = np.clip((SEARCH_TARGET * planner.tolerance / np.maximum(free, 1e-300)) ** 0.25, 1.0, SEARCH_STEP)
+    room = (codes == CHORD) & (free < SEARCH_BELOW * tolerance)
+    gain = np.clip((SEARCH_TARGET * tolerance / np.maximum(free, 1e-300)) ** 0.25, 1.0, SEARCH_STEP)
     if np.sum(np.where(room, 1.0 - 1.0 / gain, 0.0)) < SEARCH_MIN_GAIN * len(free):
-        return base
-    missed = 0
-    for _ in range(SEARCH_ROUNDS):
-        evaluator = ChordEvaluator(planner.contour, s, planner.center)
-        result = resolve_redundancy(
-            evaluator, max_alpha_rad=c_axis.max_velocity * LIMIT_MARGIN * period, objective="min-error", tolerance_mm=planner.tolerance,
-            max_alpha_step_rad=c_axis.max_acceleration * LIMIT_MARGIN * period * period, max_xy_step_mm=xy_step,
-        )
-        alpha, errors = result.alpha_rad, result.chord_error_mm
-        table_points = evaluator.points
-        del evaluator, result
-        joints = redundant.inverse(table_points, alpha, planner.center, start_angle_rad=planner.phi_start)
-        kind, _, index, ratio = _misses(joints, errors, (planner.vmax, planner.amax), planner.jerks, period, planner.tolerance)
+        return base  # where the single intervals leave no room below δ, the coupled ones cannot
+    verified_h = planner.bounds.chord_h.copy()
+    _lengthen(planner, s, pick, room, gain)
+    budget = SEARCH_BUDGET * n + SEARCH_BUDGET_FLOOR
+    lengthened, missed, missing, fewest = 1, 0, 0, math.inf
+    s = planner.samples()
+    while True:
+        free_alpha, free_error = search.run(s[:-1], s[1:])
+        # every round verified whole: the exact chord error of every interval's increment
+        alpha, errors = _couple_windows(contour, s, center, free_alpha, free_error, limit, step, xy_step, memo)
+        table_points = contour.point(s) - center
+        joints = redundant.inverse(table_points, alpha, center, start_angle_rad=planner.phi_start)
+        kind, _, index, ratio = _misses(joints, errors, (planner.vmax, planner.amax), planner.jerks, period, tolerance)
         codes = _interval_codes(planner.grid, planner.step_code, s)
-        room = (codes == CHORD) & (errors < SEARCH_BELOW * planner.tolerance)
-        gain = np.clip((SEARCH_TARGET * planner.tolerance / np.maximum(errors, 1e-300)) ** 0.25, 1.0, SEARCH_STEP)
-        if best is base and np.sum(np.where(room, 1.0 - 1.0 / gain, 0.0)) < SEARCH_MIN_GAIN * len(errors):
-            break  # with the coupling the table leaves too little room to be worth more rounds
         if len(index):
-            missed += 1
-            if missed >= SEARCH_MISSES:
+            # stop after SEARCH_MISSES missing rounds in a row that do not miss less often
+            missed = missed + 1 if len(index) >= fewest else 0
+            fewest = min(fewest, len(index))
+            missing += 1
+            if missed >= SEARCH_MISSES or missing > MAX_REPAIRS:
                 break
+            chord = kind == 0
+            if chord.any():
+                # a chord miss: the bound there goes back to (at most) the last verified round's
+                k = index[chord]
+                width = s[k + 1] - s[k]
+                a = np.maximum(np.searchsorted(planner.grid.s, s[k] - width, side="left") - 1, 0)
+                b = np.minimum(np.searchsorted(planner.grid.s, s[k + 1] + width, side="right") + 1, len(planner.grid.s))
+                points, owner = _ranges(a, b)
+                h = planner.bounds.chord_h
+                h[points] = np.minimum(h[points], verified_h[points])
             _repair(planner.grid, planner.bounds, s, kind, index, ratio)
         else:
-            missed = 0
+            missed, fewest = 0, math.inf
             if len(s) < len(best.s_mm):
                 best = ContourSchedule(
                     s, alpha, table_points, joints, errors, codes, "searched", best.repairs, 0, planner.grid.s, np.sqrt(planner.xcap)
                 )
+            verified_h = planner.bounds.chord_h.copy()
+            room = (codes == CHORD) & (errors < SEARCH_BELOW * tolerance)
+            gain = np.clip((SEARCH_TARGET * tolerance / np.maximum(errors, 1e-300)) ** 0.25, 1.0, SEARCH_STEP)
             if np.sum(np.where(room, 1.0 - 1.0 / gain, 0.0)) < SEARCH_MIN_GAIN * len(errors):
                 break
-            steps = np.diff(s)
-            pick = np.flatnonzero(room)
-            a = np.searchsorted(planner.grid.s, s[pick], side="left")
-            b = np.searchsorted(planner.grid.s, s[pick + 1], side="right")
-            points, owner = _ranges(a, b)
-            target = np.zeros(len(planner.grid.s))
-            np.maximum.at(target, points, steps[pick][owner] * gain[pick][owner])
-            planner.bounds.chord_h = np.maximum(planner.bounds.chord_h, target)
+            if lengthened >= SEARCH_ROUNDS or search.searched + int(room.sum()) > budget:
+                break  # (a lengthening round searches about the intervals with room again)
+            _lengthen(planner, s, np.arange(len(s) - 1), room, gain)
+            lengthened += 1
         s = planner.samples()
     return best
 

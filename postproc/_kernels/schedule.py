@@ -188,3 +188,39 @@ def reach_min(grid, values, spread, out):
                 best = c
             j += 1
         out[i] = best
+
+
+@bare
+def couple_window(cands, costs, before, after, reach, total, new_total, back, out):
+    """The C-acceleration coupling of one window of W consecutive intervals whose neighbours
+    keep their increments: the least Σ cost sequence with |α_{k+1} − α_k| ≤ reach, from the
+    increment ``before`` (the interval before the window; 0: rest) to ``after`` (the one after
+    it), by dynamic programming over each interval's candidates (Viterbi, O(W·C²)).
+
+    cands, costs : (C, W) candidate increments and their costs (inf: not allowed)
+    total, new_total : (C,) work; back : (W, C) int64 work; out : (W,) the chosen increments.
+    Returns False when no finite-cost sequence joins ``before`` to ``after``."""
+    n_cand, w = cands.shape
+    for j in range(n_cand):
+        total[j] = costs[j, 0] if abs(cands[j, 0] - before) <= reach else np.inf
+    for k in range(1, w):
+        for j in range(n_cand):
+            a = cands[j, k]
+            best, arg = np.inf, 0
+            for i in range(n_cand):
+                if total[i] < best and abs(a - cands[i, k - 1]) <= reach:
+                    best, arg = total[i], i
+            new_total[j] = best + costs[j, k]
+            back[k, j] = arg
+        for j in range(n_cand):
+            total[j] = new_total[j]
+    best, arg = np.inf, 0
+    for j in range(n_cand):
+        if total[j] < best and abs(cands[j, w - 1] - after) <= reach:
+            best, arg = total[j], j
+    if not best < np.inf:
+        return False
+    for k in range(w - 1, -1, -1):
+        out[k] = cands[arg, k]
+        arg = back[k, arg]
+    return True
