@@ -304,6 +304,36 @@ def _derivatives(grid: _Grid, mode: str, phi_start: float):
     return slope, curve, cut
 
 
+def _integral_bound(s, mismatch, h, tolerance, longest) -> np.ndarray:
+    """The chord bound h (M,) raised where the curvature mismatch m = |κ − κ_cut| peaks far
+    above its mean nearby (a cusp, as at the start of an involute, where the point estimate
+    h²m/8 ≤ δ takes the peak for the whole interval): an interval of length h deviates
+    from its chord by at most (h/4)·∫m over it (the chord's deflection under the load m; its
+    Green's function is at most h/4), and every interval of length ≤ h through s_i lies in
+    [s_i − h, s_i + h]; so the largest h of a geometric ladder (ratio √2, from the point
+    estimate) whose (h/4)·∫m over that window is within δ bounds them too. Only where m at
+    the point exceeds twice its mean over that window at the point estimate (elsewhere the
+    window's bound is the weaker one). ∫m by the trapezoid rule on the grid."""
+    m = np.where(np.isfinite(mismatch), mismatch, 0.0)
+    cum = np.concatenate([[0.0], np.cumsum(0.5 * (m[1:] + m[:-1]) * np.diff(s))])
+    hp = np.minimum(h, longest)
+
+    def integral(i, width):
+        return np.interp(s[i] + width, s, cum) - np.interp(s[i] - width, s, cum)
+
+    every = np.arange(len(s))
+    span = np.minimum(s + hp, s[-1]) - np.maximum(s - hp, s[0])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        peak = np.flatnonzero((hp < longest) & (span > 0) & (m * span > 2.0 * integral(every, hp)))
+    out = h.copy()
+    alive = np.ones(len(peak), dtype=bool)
+    for k in range(1, 25):
+        width = np.minimum(hp[peak] * 2.0 ** (0.5 * k), longest)
+        alive &= 0.25 * width * integral(peak, width) <= tolerance
+        out[peak] = np.where(alive, np.maximum(out[peak], width), out[peak])
+    return out
+
+
 # --------------------------------------------------------------------------- one profile
 
 
@@ -527,6 +557,7 @@ class _Planner:
         mismatch = np.abs(grid.kappa - cut)
         with np.errstate(divide="ignore"):
             h = np.where(mismatch > 0, np.sqrt(8.0 * CHORD_MARGIN * tolerance / np.where(mismatch > 0, mismatch, 1.0)), np.inf)
+        h = _integral_bound(grid.s, mismatch, h, CHORD_MARGIN * tolerance, cap * period)
         h = np.minimum(h, cap * period)
         # an interval through a point may reach a tighter place nearby: the bound is the least
         # H an interval of that length could touch
