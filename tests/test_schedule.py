@@ -255,3 +255,73 @@ def test_jerk_limit_when_the_machine_file_gives_one(tmp_path):
         a = np.diff(np.vstack([zero, v, zero]), axis=0) / period
         j = np.diff(np.vstack([zero, a, zero]), axis=0) / period
         assert np.abs(j).max() <= jerk * (1 + 1e-9)
+
+
+def test_searched_table_errors_are_the_whole_contour_evaluators():
+    """The redundant machine's search remembers single intervals and couples in windows: the
+    chord errors it reports are, on every interval, those of an evaluator of the whole
+    written contour at the written increments; the increments meet the C acceleration from
+    rest to rest."""
+    from postproc.chord import ChordEvaluator
+
+    machine = postproc.load_machine("redundant")
+    plan = postproc.plan(PARTS["watch plate"](), machine, feed_mm_s="auto", feedrates=False)
+    searched = [cp for cp in plan.contours if cp.mode == "searched"]
+    assert searched
+    step = machine.axes["C"].max_acceleration * machine.sampling_period_s**2
+    for cp in searched:
+        whole = ChordEvaluator(cp.contour, cp.s_mm, cp.table_center_mm).errors(cp.alpha_rad)
+        np.testing.assert_allclose(cp.chord_error_mm, whole, rtol=0, atol=1e-12)
+        assert np.abs(np.diff(np.concatenate([[0.0], cp.alpha_rad, [0.0]]))).max() <= step * (1 + 1e-9)
+
+
+def test_window_coupling_is_the_least_cost_sequence():
+    """``couple_window`` against every sequence of a small window: the least total cost that
+    joins its neighbours with steps ≤ reach, and False when none does."""
+    import itertools
+
+    from postproc._kernels.schedule import couple_window
+
+    rng = np.random.default_rng(7)
+    for trial in range(40):
+        c, w = 4, 5
+        cands = np.sort(rng.uniform(-1.0, 1.0, (c, w)), axis=0)
+        costs = rng.uniform(0.0, 1.0, (c, w))
+        costs[rng.uniform(size=(c, w)) < 0.1] = np.inf
+        before, after, reach = rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(0.3, 1.0)
+        best, arg = np.inf, None
+        for seq in itertools.product(range(c), repeat=w):
+            a = cands[list(seq), np.arange(w)]
+            path = np.concatenate([[before], a, [after]])
+            if np.all(np.abs(np.diff(path)) <= reach):
+                total = costs[list(seq), np.arange(w)].sum()
+                if total < best:
+                    best, arg = total, a
+        out = np.empty(w)
+        ok = couple_window(cands, costs, before, after, reach, np.empty(c), np.empty(c), np.empty((w, c), dtype=np.int64), out)
+        assert ok == np.isfinite(best), trial
+        if ok:
+            chosen = [int(np.flatnonzero(cands[:, k] == out[k])[0]) for k in range(w)]
+            assert costs[chosen, np.arange(w)].sum() == pytest.approx(best, rel=1e-12), trial
+            assert np.all(np.abs(np.diff(np.concatenate([[before], out, [after]]))) <= reach)
+
+
+def test_chord_bound_at_a_cusp_from_the_deflection_integral():
+    """At a cusp of the curvature mismatch m(s) = 1/√(2as) (an involute's start, a = 2) the
+    bound at s = 0 is the closed-form h* with (h/4)·∫₀ʰ m = δ, i.e. h*^{3/2} = 4δ·√(a/2), to
+    the ladder's √2 (at the grid's first point past the cusp, 1e-12 mm from it; m is 0 on
+    the cusp itself, as the involute's frame gives); where m is constant the point estimate
+    stays."""
+    from postproc.schedule import _integral_bound
+
+    a, delta = 2.0, 1e-4
+    s = np.concatenate([[0.0], np.geomspace(1e-12, 1.0, 6000)])
+    m = np.concatenate([[0.0], 1.0 / np.sqrt(2 * a * s[1:])])
+    point = np.where(m > 0, np.sqrt(8 * delta / np.where(m > 0, m, 1.0)), np.inf)
+    h = _integral_bound(s, m, point, delta, 0.25)
+    exact = (4 * delta * math.sqrt(a / 2)) ** (2 / 3)
+    assert exact / math.sqrt(2) * 0.999 <= h[1] <= exact * 1.001
+    assert h[1] > 10 * point[1]
+    flat = np.full(len(s), 3.0)
+    level = np.full(len(s), math.sqrt(8 * delta / 3.0))
+    np.testing.assert_array_equal(_integral_bound(s, flat, level, delta, 0.25), level)
