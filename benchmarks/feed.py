@@ -4,8 +4,9 @@ For the bundled sample, the thesis curves (involute a = 2 and log spiral, first 
 longer involute) and a seeded synthetic part, on the three bundled machines:
 
 - ours: ``postproc.plan(part, machine, feed_mm_s="auto")``, its cycle time (intervals × T),
-  whether it is verified (violations, intervals over tolerance), scheduling speed (intervals/s,
-  chord errors and verification included) and peak RSS;
+  whether it is verified (violations, intervals over tolerance), scheduling speed (intervals
+  written per second of wall time and of the process's CPU time, chord errors and
+  verification included: on a shared machine the CPU time is the fairer one) and peak RSS;
 - (a) the best constant feed that meets the tolerance and every limit (bisection on
   ``postproc.plan`` at a constant feed, to 0.1 %): its cycle time, as a ratio;
 - (b) TOPP-RA (PyPI ``toppra``, a benchmark-only extra) on the same joint-space path with the
@@ -167,15 +168,15 @@ def main(synthetic: int, use_toppra: bool, use_constant: bool) -> None:
     warm = postproc.read(str(ROOT / "samples" / "watch_plate.dxf"))
     for name in MACHINES:
         postproc.plan(warm, postproc.load_machine(name), feed_mm_s="auto", feedrates=False)
-    print("| part | machine | intervals | cycle time (s) | verified | scheduling (intervals/s) | best constant feed: time, ours ÷ it | TOPP-RA: time, ours ÷ it |")
+    print("| part | machine | intervals | cycle time (s) | verified | scheduling (intervals/s: wall / CPU) | best constant feed: time, ours ÷ it | TOPP-RA: time, ours ÷ it |")
     print("|---|---|---|---|---|---|---|---|")
     times = {}
     for label, part in parts(synthetic).items():
         for name in MACHINES:
             machine = postproc.load_machine(name)
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             plan = postproc.plan(part, machine, feed_mm_s="auto", feedrates=False)
-            elapsed = time.perf_counter() - t0
+            elapsed, cpu = time.perf_counter() - t0, time.process_time() - c0
             over = int((plan.chord_error_mm > plan.tolerance_mm).sum())
             verified = "yes" if not plan.violations and not over else f"NO ({len(plan.violations)} violations, {over} over)"
             times[label, name] = plan.cycle_time_s
@@ -197,7 +198,7 @@ def main(synthetic: int, use_toppra: bool, use_constant: bool) -> None:
                     t, n = toppra_time(contour, machine, sched)
                     total, splits = total + t, splits + n
                 topp = f"{total:.4g} s: ×{plan.cycle_time_s / total:.4f}" + (f" ({splits} pieces split)" if splits else "")
-            print(f"| {label} | {name} | {plan.intervals} | {plan.cycle_time_s:.4f} | {verified} | {plan.intervals / elapsed:.3g} | {constant} | {topp} |", flush=True)
+            print(f"| {label} | {name} | {plan.intervals} | {plan.cycle_time_s:.4f} | {verified} | {plan.intervals / elapsed:.3g} / {plan.intervals / cpu:.3g} | {constant} | {topp} |", flush=True)
         if (label, "redundant") in times:
             gain = times[label, "cartesian"] / times[label, "redundant"]
             print(f"|  | redundant gain over cartesian | | ×{gain:.3f} | | | | |")
@@ -206,7 +207,7 @@ def main(synthetic: int, use_toppra: bool, use_constant: bool) -> None:
 
 _MEMORY_CHILD = """
 import sys, time
-sys.path.insert(0, {bench!r})
+sys.path[:0] = [{root!r}, {bench!r}]
 from throughput import synthetic_contour
 import postproc
 from postproc.geometry import Part
@@ -226,7 +227,7 @@ def memory(intervals: int) -> None:
     fresh process per machine (the kernels compiled beforehand)."""
     print("| machine | intervals | plan s | intervals/s | peak RSS MiB | violations | over tolerance |\n|---|---|---|---|---|---|---|")
     for name in MACHINES:
-        code = _MEMORY_CHILD.format(bench=str(ROOT / "benchmarks"), n=intervals, name=name)
+        code = _MEMORY_CHILD.format(root=str(ROOT), bench=str(ROOT / "benchmarks"), n=intervals, name=name)
         subprocess.run([sys.executable, "-c", code], check=True)
 
 
