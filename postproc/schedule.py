@@ -14,9 +14,10 @@ grid point the joint path derivatives dq/ds, d²q/ds² of the machine's kinemati
 x = (ds/dt)², velocity bounds on x and acceleration constraints linear in (du/dt, x); the chord
 bound is x ≤ (H(s)/T)², H the longest interval meeting δ there — first from the curvature the
 kinematics cuts (a cartesian chord: 0; a polar spiral piece: (1 + cos²ψ)·sinψ/r) against the
-desired one, e ≈ h²|κ − κ_cut|/8 (Sun 2006), then corrected by the exact chord errors. The
-speed at a corner is bounded so the velocity jump of every joint is at most half its
-acceleration limit times T. (3) A backward pass (the controllable sets) and a forward pass
+desired one, e ≈ h²|κ − κ_cut|/8 (Sun 2006; at a peak of the mismatch, as at a cusp, from
+the chord's deflection (h/4)·∫|κ − κ_cut|: ``_integral_bound``), then corrected by the exact
+chord errors. The speed at a corner is bounded so the velocity jump of every joint is at
+most half its acceleration limit times T. (3) A backward pass (the controllable sets) and a forward pass
 (the greedy profile from rest) of TOPP-RA (Pham & Pham 2018) give the time-optimal continuous
 profile under these constraints on the grid. (4) Each piece's duration is rounded up to whole
 periods (a uniform slow-down ≤ 1 of that piece, which scales velocities by λ ≤ 1 and
@@ -35,7 +36,8 @@ distance to TOPP-RA's own solution.
 
 The redundant machine is scheduled twice, with its table locked (the XY gantry cuts chords, as
 a cartesian machine) and following the polar increments (its XY axes carry the radius), and
-takes the faster schedule that meets every limit: never slower than the cartesian machine.
+takes the faster schedule that meets every limit: never slower than the cartesian machine;
+from the locked table it then searches its increments with the feeds (``_searched``).
 """
 
 from __future__ import annotations
