@@ -289,14 +289,13 @@ def test_window_coupling_is_the_least_cost_sequence():
         costs = rng.uniform(0.0, 1.0, (c, w))
         costs[rng.uniform(size=(c, w)) < 0.1] = np.inf
         before, after, reach = rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(0.3, 1.0)
-        best, arg = np.inf, None
+        best = np.inf
         for seq in itertools.product(range(c), repeat=w):
             a = cands[list(seq), np.arange(w)]
             path = np.concatenate([[before], a, [after]])
             if np.all(np.abs(np.diff(path)) <= reach):
                 total = costs[list(seq), np.arange(w)].sum()
-                if total < best:
-                    best, arg = total, a
+                best = min(best, total)
         out = np.empty(w)
         ok = couple_window(cands, costs, before, after, reach, np.empty(c), np.empty(c), np.empty((w, c), dtype=np.int64), out)
         assert ok == np.isfinite(best), trial
