@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -180,6 +180,10 @@ class _Item:
     s: np.ndarray  # candidate entry arc lengths (closed), [0] for open
     points: np.ndarray  # (k, 2) their points; row 0 is the contour's own start
     end: np.ndarray  # exit of an open contour
+    #: greedy entries found, kept (the local search evaluates thousands of orders that share
+    #: neighbours): by the next contour's index (the first entry, nearest to that contour's
+    #: candidates) and by (previous contour, its entry) (the entry nearest to its exit)
+    first_entry: dict = field(default_factory=dict)
 
 
 def _entries(contour: Contour) -> tuple[np.ndarray, np.ndarray]:
@@ -255,12 +259,19 @@ def _evaluate(order, items, refine: bool = False):
             continue
         if pos == 0:
             if n > 1:  # the first entry: nearest to the next contour's candidates
-                other = items[order[1]].points
-                d = np.min(np.hypot(item.points[:, None, 0] - other[None, :, 0], item.points[:, None, 1] - other[None, :, 1]), axis=1)
-                entries[pos] = int(np.argmin(d))
+                known = item.first_entry.get(order[1])
+                if known is None:
+                    other = items[order[1]].points
+                    d = np.min(np.hypot(item.points[:, None, 0] - other[None, :, 0], item.points[:, None, 1] - other[None, :, 1]), axis=1)
+                    known = item.first_entry[order[1]] = int(np.argmin(d))
+                entries[pos] = known
         else:
-            x = exits[pos - 1]
-            entries[pos] = int(np.argmin(np.hypot(item.points[:, 0] - x[0], item.points[:, 1] - x[1])))
+            key = (order[pos - 1], entries[pos - 1])  # the previous contour and its entry: its exit
+            known = item.first_entry.get(key)
+            if known is None:
+                x = exits[pos - 1]
+                known = item.first_entry[key] = int(np.argmin(np.hypot(item.points[:, 0] - x[0], item.points[:, 1] - x[1])))
+            entries[pos] = known
         exits[pos] = item.points[entries[pos]]
     if refine:
         for _ in range(2):
