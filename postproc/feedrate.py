@@ -247,16 +247,36 @@ def _evaluate_some(contour, active, feeds, follows, machine, kin_name, tolerance
     Returns their errors, model errors and scales, (len(active),) each."""
     n = len(contour.segments)
     take = np.union1d(active, active[follows[active]] + 1)
-    sub = contour if take.size == n else Contour(tuple(contour.segments[i] for i in take))
+    sub = contour if take.size == n else _sub_contour(contour, take)
     sub_follows = follows[take] & np.append(np.diff(take) == 1, False)
     errors, model, scales = _evaluate(sub, machine, kin_name, feeds[take], tolerance, axes, policy, sub_follows, pairs)
     mine = np.isin(take, active)
     return errors[mine], model[mine], {name: value[mine] for name, value in scales.items()}
 
 
+def _sub_contour(contour, take: np.ndarray) -> Contour:
+    """``Contour(tuple(contour.segments[i] for i in take))``, made from ``contour``'s own
+    tables instead of each segment's properties (the same arrays, bit for bit: the offsets
+    are the cumulative sums of the same lengths): the search makes one per trial, and
+    ``Contour`` asks every segment for its length, direction, centre … in Python."""
+    sub = object.__new__(Contour)
+    lengths = contour.__dict__.get("_feed_lengths")
+    if lengths is None:
+        lengths = np.array([seg.length for seg in contour.segments], dtype=np.float64)
+        object.__setattr__(contour, "_feed_lengths", lengths)
+    object.__setattr__(sub, "segments", tuple(contour.segments[i] for i in take))
+    object.__setattr__(sub, "z_mm", contour.z_mm)
+    object.__setattr__(sub, "_offsets", np.concatenate([[0.0], np.cumsum(lengths[take])]))
+    object.__setattr__(sub, "_kinds", contour._kinds[take])
+    object.__setattr__(sub, "_table", contour._table[take])
+    return sub
+
+
 def _search(contour, machine, kin_name, axes, start_feed, tolerance, cap, policy="optimize", follows=None):
     """Largest feasible feed per segment of ``contour`` (power-law iteration, see module)."""
-    lengths = np.array([seg.length for seg in contour.segments])
+    lengths = contour.__dict__.get("_feed_lengths")
+    if lengths is None:
+        lengths = np.array([seg.length for seg in contour.segments])
     follows = np.zeros(len(lengths), dtype=bool) if follows is None else follows
     feeds = np.full(len(lengths), start_feed)
     best = np.full(len(lengths), MIN_FEED_MM_S)
@@ -378,7 +398,8 @@ def allowable_feeds(plan_or_part, machine=None, *, tolerance_mm: float | None = 
     if not ids:
         return []
     contour = Contour(tuple(seg for c in part.contours for seg in c.segments))
-    lengths = np.array([seg.length for seg in contour.segments])
+    lengths = np.array([seg.length for seg in contour.segments], dtype=np.float64)
+    object.__setattr__(contour, "_feed_lengths", lengths)  # for _sub_contour and _search
     # a segment followed by the next of its own contour: its last interval runs across the joint
     follows = np.concatenate([np.arange(len(c.segments)) < len(c.segments) - 1 for c in part.contours])
     by_kinematics = {}

@@ -110,3 +110,20 @@ def test_allowable_feed_holds_on_every_interval_of_its_segment_and_across_its_jo
     # (but the last ones, whose interval across the joint stops where the contour ends)
     facets = allowable_feeds(Part((faceted_circle(),)), machine, tolerance_mm=1e-4, kinematics=("cartesian",))
     assert max(r.feed_mm_s for r in facets[:600]) < 10.0
+
+
+def test_sub_contour_is_the_contour_of_those_segments_bit_for_bit():
+    """The search's sub-contours (made from the whole contour's tables) hold the arrays
+    ``Contour`` itself computes for the same segments: the search sees the same numbers."""
+    from postproc.feedrate import _sub_contour
+
+    spline = Spline(np.array([[1.0, 0.5], [1.6, 2.0], [2.2, 0.2], [2.6, 1.8]]), np.array([0.0] * 4 + [1.0] * 4), 3)
+    whole = Contour(faceted_circle(12).segments + (Arc((3.0, 3.0), 0.7, 0.2, -2.0), spline, Line((5.0, 1.0), (2.0, 9.0))))
+    take = np.array([0, 3, 4, 11, 12, 13, 14])
+    got, want = _sub_contour(whole, take), Contour(tuple(whole.segments[i] for i in take), whole.z_mm)
+    assert got.segments == want.segments and got.z_mm == want.z_mm
+    for name in ("_offsets", "_kinds", "_table"):
+        assert np.array_equal(getattr(got, name), getattr(want, name)), name
+    assert set(want.__dict__) <= set(got.__dict__) | {"_feed_lengths"}
+    s = np.linspace(0.0, want.length, 41)
+    assert np.array_equal(got.point(s), want.point(s))
