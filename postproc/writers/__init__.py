@@ -10,7 +10,7 @@ from pathlib import Path
 from ._atomic import atomic_open
 from .blocks import block_chunks, block_header
 from .gcode import program_chunks, quantization_bound_mm
-from .report import SCHEMA, report_dict, segment_table
+from .report import SCHEMA, SEGMENTS_LISTED, report_dict, segment_csv_chunks, segment_table
 
 __all__ = [
     "FORMATS",
@@ -22,6 +22,7 @@ __all__ = [
     "program_chunks",
     "quantization_bound_mm",
     "report_dict",
+    "segment_csv_chunks",
     "segment_table",
     "write_outputs",
 ]
@@ -30,6 +31,9 @@ __all__ = [
 FORMATS = {"ngc": ".ngc", "csv": ".blocks.csv", "json": ".report.json", "html": ".report.html", "hal": ".stream.txt"}
 #: The HAL file written beside a HAL stream (``hal``).
 HAL_FILE_SUFFIX = ".stream.hal"
+#: The whole segment table, written beside the JSON report when the report lists only
+#: the first ``SEGMENTS_LISTED`` rows.
+SEGMENTS_SUFFIX = ".segments.csv"
 
 
 def output_stem(source) -> str:
@@ -66,7 +70,15 @@ def write_outputs(plan, outdir, stem: str | None = None, formats=("ngc", "csv", 
                     hal_file.write(stream_hal(plan, path.name))
                 written.append(outdir / f"{stem}{HAL_FILE_SUFFIX}")
             elif kind == "json":
-                json.dump(report_dict(plan), handle, indent=2, allow_nan=False)
+                csv_name = None
+                if len(plan.analysis.segment_table) > SEGMENTS_LISTED:  # the report lists the first rows
+                    csv_path = outdir / f"{stem}{SEGMENTS_SUFFIX}"
+                    with atomic_open(csv_path) as table:
+                        for chunk in segment_csv_chunks(plan):
+                            table.write(chunk)
+                    written.append(csv_path)
+                    csv_name = csv_path.name
+                json.dump(report_dict(plan, segments_csv=csv_name), handle, indent=2, allow_nan=False)
                 handle.write("\n")
             else:
                 from .html import render_html  # imports matplotlib: only when a page is made

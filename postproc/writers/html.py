@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._version import __version__
-from ..analysis import REDUNDANT_COMPARISON_MAX_INTERVALS, allowable_cycle_time_s
+from ..analysis import REDUNDANT_COMPARISON_MAX_INTERVALS, allowable_cycle_time_s, violation_summary
 from ..analysis import row_feeds as segment_feeds
 from ..sampling import blocks
 from ..vocabulary import KINEMATICS as KINEMATICS_ORDER
@@ -56,8 +56,10 @@ __all__ = [
 
 #: Largest number of points drawn per line (beyond it, a min/max envelope).
 MAX_PLOT_POINTS = 4000
-#: Largest number of rows in the segment and violation tables (the JSON report has all).
+#: Largest number of rows in the segment table (the segment CSV has all of them).
 MAX_TABLE_ROWS = 500
+#: Violations listed one by one (after their summary per axis and kind).
+MAX_VIOLATION_ROWS = 100
 _COLOURS = {"cartesian": "#1f77b4", "polar": "#ff7f0e", "redundant": "#2ca02c"}
 
 
@@ -598,8 +600,13 @@ def render_html(plan, *, report: dict | None = None, data: FigureData | None = N
         else f'<span class="bad">{over} of {plan.intervals} intervals over tolerance</span>'
     )
 
+    # the segment rows: the report's, or all of them where the report lists only the first
+    segments = report.get("segments", [])
+    if (report.get("segment_summary") or {}).get("count", len(segments)) > len(segments):
+        segments = plan.analysis.segment_table
+
     # summary
-    feeds = [f for row in report.get("segments", []) for f in segment_feeds(row).values() if f]
+    feeds = [f for row in segments for f in segment_feeds(row).values() if f]
     allowable = allowable_cycle_time_s(report)
     summary_rows = [
         ("Machine", f"{machine.name} ({plan.kinematics}, joints {' '.join(plan.joint_names)})"),
@@ -669,7 +676,6 @@ def render_html(plan, *, report: dict | None = None, data: FigureData | None = N
         )
 
     # segment table
-    segments = report.get("segments", [])
     kin_names = sorted({k for row in segments for k in segment_feeds(row)}, key=lambda k: (KINEMATICS_ORDER + ("",)).index(k) if k in KINEMATICS_ORDER + ("",) else 9)
     feed_headers = [f"allowable feed {k} (mm/s)" if k else "allowable feed (mm/s)" for k in kin_names] or ["allowable feed (mm/s)"]
     seg_rows = []
@@ -683,7 +689,8 @@ def render_html(plan, *, report: dict | None = None, data: FigureData | None = N
             + [_limit(row)]
         )
     seg_note = (
-        f"<p>Showing the first {MAX_TABLE_ROWS} of {len(segments)} segments; the JSON report lists all.</p>"
+        f"<p>Showing the first {MAX_TABLE_ROWS} of {len(segments)} segments; "
+        f"{html.escape((report.get('segment_summary') or {}).get('csv') or 'the segment table CSV (PART.segments.csv)')} lists all.</p>"
         if len(segments) > MAX_TABLE_ROWS else f"<p>{len(segments)} segments.</p>"
     )
     seg_table = _table(
@@ -694,16 +701,27 @@ def render_html(plan, *, report: dict | None = None, data: FigureData | None = N
     # violations
     violations = plan.violations
     if violations:
+        # per axis and kind first (count, worst, first samples), then the first ones one by one
+        by_kind = [
+            [row["axis"], row["kind"], row["count"], f"{row['worst']:.6g} {row['unit']}", f"{row['limit']:.6g} {row['unit']}",
+             ", ".join(f"{f['contour']}:{f['sample']}" for f in row["first"])]
+            for row in violation_summary(violations)
+        ]
+        listed = min(len(violations), MAX_VIOLATION_ROWS)
         vio_rows = [
             [v.contour, v.sample, v.axis, v.kind, f"{v.value:.6g} {v.unit}", f"{v.limit:.6g} {v.unit}"]
-            for v in violations[:MAX_TABLE_ROWS]
+            for v in violations[:listed]
         ]
         vio_note = (
             f"<p class=\"bad\">{len(violations)} axis-limit violations"
-            + (f"; showing the first {MAX_TABLE_ROWS} (the JSON report lists all)" if len(violations) > MAX_TABLE_ROWS else "")
+            + (f"; the first {listed} below, {len(violations) - listed} more not listed" if len(violations) > listed else "")
             + ".</p>"
         )
-        vio_html = vio_note + _table(["contour", "sample", "axis", "kind", "value", "limit"], vio_rows, left=(2, 3))
+        vio_html = (
+            vio_note
+            + _table(["axis", "kind", "count", "worst", "limit", "first (contour:sample)"], by_kind, left=(0, 1, 5))
+            + _table(["contour", "sample", "axis", "kind", "value", "limit"], vio_rows, left=(2, 3))
+        )
     else:
         vio_html = '<p class="ok">No axis-limit violations.</p>'
 

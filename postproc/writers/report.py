@@ -8,7 +8,15 @@ import numpy as np
 from .._version import __version__
 from ..analysis import quantization_bound_mm, violation_summary
 
-__all__ = ["SCHEMA", "VIOLATIONS_LISTED", "report_dict", "segment_table"]
+__all__ = [
+    "CONTOURS_LISTED",
+    "SCHEMA",
+    "SEGMENTS_LISTED",
+    "VIOLATIONS_LISTED",
+    "report_dict",
+    "segment_csv_chunks",
+    "segment_table",
+]
 
 SCHEMA = "postproc.report/1"
 
@@ -24,6 +32,86 @@ def segment_table(plan) -> list[dict]:
     return [dict(row) for row in plan.analysis.segment_table]
 
 
+def _feed_kinematics(rows) -> list[str]:
+    """The kinematics the rows give an allowable feed for ("" for a single number), in
+    ``KINEMATICS`` order."""
+    from ..vocabulary import KINEMATICS
+
+    names = []
+    for row in rows:
+        value = row.get("max_feed_mm_s")
+        for name in (value if isinstance(value, dict) else ({"": value} if value is not None else {})):
+            if name not in names:
+                names.append(name)
+    order = list(KINEMATICS) + [""]
+    return sorted(names, key=lambda k: order.index(k) if k in order else len(order))
+
+
+def _cell(value) -> str:
+    """A CSV cell: floats as ``repr`` (read back bit for bit, as the JSON has them), None empty."""
+    if value is None:
+        return ""
+    if isinstance(value, float):
+        return repr(value)
+    return str(value)
+
+
+def segment_csv_chunks(plan, rows: list[dict] | None = None, chunk_rows: int = 20_000):
+    """The whole segment table as CSV text chunks (header first): contour, index, type,
+    length_mm, min_radius_mm (empty: a line), max_chord_error_mm, the schedule's
+    feed_range_min_mm_s / feed_range_max_mm_s (``--feed auto``), and per kinematics
+    max_feed_mm_s_<kinematics> and limit_<kinematics> (when the allowable feeds were computed).
+    Numbers as in the JSON report (``repr`` of the same floats)."""
+    rows = plan.analysis.segment_table if rows is None else rows
+    kinematics = _feed_kinematics(rows)
+    auto = any("feed_range_mm_s" in row for row in rows)
+    header = ["contour", "index", "type", "length_mm", "min_radius_mm", "max_chord_error_mm"]
+    if auto:
+        header += ["feed_range_min_mm_s", "feed_range_max_mm_s"]
+    for name in kinematics:
+        suffix = f"_{name}" if name else ""
+        header += [f"max_feed_mm_s{suffix}", f"limit{suffix}"]
+    yield ",".join(header) + "\n"
+    lines = []
+    for row in rows:
+        cells = [row["contour"], row["index"], row["type"], row["length_mm"], row["min_radius_mm"], row["max_chord_error_mm"]]
+        if auto:
+            span = row.get("feed_range_mm_s") or (None, None)
+            cells += [span[0], span[1]]
+        feeds, limits = row.get("max_feed_mm_s"), row.get("limit")
+        for name in kinematics:
+            if isinstance(feeds, dict):
+                cells += [feeds.get(name), (limits or {}).get(name)]
+            else:
+                cells += [feeds, limits]
+        # a limit names a constraint (``X acceleration (C locked)``): never a comma, but quoted if so
+        lines.append(",".join(f'"{c}"' if "," in c else c for c in map(_cell, cells)))
+        if len(lines) >= chunk_rows:
+            yield "\n".join(lines) + "\n"
+            lines = []
+    if lines:
+        yield "\n".join(lines) + "\n"
+
+
+def _segment_summary(rows: list[dict], csv_name: str | None) -> dict:
+    """How many segments, how many the report lists, the CSV that holds them all, and the
+    allowable feed range per kinematics over all of them."""
+    ranges = {}
+    for row in rows:
+        value = row.get("max_feed_mm_s")
+        for name, feed in (value.items() if isinstance(value, dict) else ((("", value),) if value is not None else ())):
+            if feed is None:
+                continue
+            lo, hi = ranges.get(name, (feed, feed))
+            ranges[name] = (min(lo, feed), max(hi, feed))
+    return {
+        "count": len(rows),
+        "listed": min(len(rows), SEGMENTS_LISTED),
+        "csv": csv_name,
+        "allowable_feed_mm_s": {name: [float(lo), float(hi)] for name, (lo, hi) in ranges.items()} or None,
+    }
+
+
 def _axis(axis) -> dict:
     unit = axis.unit
     travel = axis.travel_display
@@ -35,9 +123,17 @@ def _axis(axis) -> dict:
     }
 
 
-def report_dict(plan) -> dict:
-    """The report as plain JSON types, keys in a fixed order."""
+def report_dict(plan, segments_csv: str | None = None) -> dict:
+    """The report as plain JSON types, keys in a fixed order: a summary, whatever the size
+    of the part (the first SEGMENTS_LISTED segments, CONTOURS_LISTED contours and
+    VIOLATIONS_LISTED violations one by one; ``segment_summary`` and ``contour_count`` /
+    ``violation_summary`` count them all).
+
+    segments_csv : the name of the CSV holding every segment row (``segment_csv_chunks``),
+        written beside the report when the rows are more than the report lists
+    """
     machine = plan.machine
+    rows = plan.analysis.segment_table
     errors = plan.chord_error_mm
     over = int(np.count_nonzero(errors > plan.tolerance_mm))
     return {
@@ -73,9 +169,11 @@ def report_dict(plan) -> dict:
                 "intervals": cp.intervals,
                 "chord_error_mm": _stats(cp.chord_error_mm),
             }
-            for cp in plan.contours
+            for cp in plan.contours[:CONTOURS_LISTED]
         ],
-        "segments": segment_table(plan),
+        "contour_count": len(plan.contours),
+        "segments": [dict(row) for row in rows[:SEGMENTS_LISTED]],
+        "segment_summary": _segment_summary(rows, segments_csv),
         # holes of skipped drilling cycles (postproc plans contours, not holes): X Y and bottom Z
         "drill_points_mm": np.asarray(getattr(plan.part, "drill_points_mm", np.empty((0, 3)))).tolist(),
         "violation_count": len(plan.violations),
@@ -98,3 +196,8 @@ def report_dict(plan) -> dict:
 #: The report lists the first this many violations one by one (``violation_summary`` has
 #: them all, per axis and kind).
 VIOLATIONS_LISTED = 100
+#: Segment rows listed in the report (all of them in ``<stem>.segments.csv`` when more: a
+#: row is ~0.5 kB of JSON, more than the program's blocks of a short segment).
+SEGMENTS_LISTED = 100
+#: Contours listed one by one (``contour_count`` counts them all).
+CONTOURS_LISTED = 100

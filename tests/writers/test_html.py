@@ -166,13 +166,22 @@ def test_tables_are_capped(plans, monkeypatch):
     import postproc.writers.html as html_writer
 
     plan = plans["polar"]
+    from postproc.analysis import violation_summary
+
     monkeypatch.setattr(html_writer, "MAX_TABLE_ROWS", 2)
+    monkeypatch.setattr(html_writer, "MAX_VIOLATION_ROWS", 2)
     page = render_html(plan, compare=False)
     segments = page[page.index('id="segments"') : page.index('id="violations"')]
     total = sum(len(cp.contour.segments) for cp in plan.contours)
     assert segments.count("<tr>") == 1 + 2 and f"Showing the first 2 of {total} segments" in segments
     violations = page[page.index('id="violations"') :]
-    assert violations.count("<tr>") == 1 + 2 and f"{len(plan.violations)} axis-limit violations; showing the first 2" in violations
+    kinds = violation_summary(plan.violations)
+    assert len(plan.violations) > 2 and kinds
+    # a row per axis and kind (with its count), then the first two one by one
+    assert violations.count("<tr>") == (1 + len(kinds)) + (1 + 2)
+    assert f"{len(plan.violations)} axis-limit violations; the first 2 below, {len(plan.violations) - 2} more not listed" in violations
+    for row in kinds:
+        assert f"<td>{row['count']}</td>" in violations
 
 
 def test_violations_are_listed(part):
@@ -181,7 +190,8 @@ def test_violations_are_listed(part):
     page = render_html(plan, compare=False)
     section = page[page.index('id="violations"') :]
     assert f"{len(plan.violations)} axis-limit violations." in section
-    assert section.count("<tr>") == len(plan.violations) + 1
+    kinds = {(v.axis, v.kind) for v in plan.violations}
+    assert section.count("<tr>") == (len(kinds) + 1) + (len(plan.violations) + 1)
 
 
 def test_write_outputs_html_and_formats(tmp_path, plans):
