@@ -76,7 +76,11 @@ class Event:
 @dataclass
 class FileResult:
     """What happened to one input. ``outputs`` are file names inside the output folder;
-    ``timings`` in seconds (``read_s``, ``plan_s``, ``write_s``, ``total_s``)."""
+    ``timings`` in seconds, per stage: ``read_s`` (the reader), ``order_s`` (placement and
+    contour order), ``plan_s`` (sampling, kinematics, chord errors, limit checks; with
+    ``--feed auto`` the schedule, whose share is ``schedule_s``), ``analysis_s`` (the
+    report's analysis: the allowable feed per segment, whose share is ``feedrates_s``, and
+    the segment table), ``write_s`` (every output), ``total_s`` (the file, end to end)."""
 
     input: str
     stem: str
@@ -231,8 +235,10 @@ def _process(index: int, path: str, stem: str, machine, outdir: str, options: di
     stage = "read"
     try:
         part = read(path, fit_tolerance_mm=options.get("fit_tolerance_mm"), **options.get("reader", {}))
-        part, ordering = _prepare(part, options)
         result.timings["read_s"] = round(time.perf_counter() - clock, 6)
+        clock = time.perf_counter()
+        part, ordering = _prepare(part, options)
+        result.timings["order_s"] = round(time.perf_counter() - clock, 6)
         stage = "plan"
         clock = time.perf_counter()
         feed = options.get("feed_mm_s")
@@ -253,6 +259,7 @@ def _process(index: int, path: str, stem: str, machine, outdir: str, options: di
         def progress(contours_done: int, contours_total: int) -> None:
             _send(Event("contour", index, done[contours_done], total))
 
+        stages: dict = {}
         planned = make_plan(
             part,
             machine,
@@ -261,6 +268,7 @@ def _process(index: int, path: str, stem: str, machine, outdir: str, options: di
             progress=progress,
             feedrates=options.get("feedrates", True),
             max_feed_mm_s=options.get("max_feed_mm_s"),
+            timings=stages,
             **({"max_intervals": options["max_intervals"]} if options.get("max_intervals") else {}),
         )
         result.intervals = planned.intervals
@@ -268,6 +276,16 @@ def _process(index: int, path: str, stem: str, machine, outdir: str, options: di
             first = planned.violations[0]
             raise LimitError(f"{len(planned.violations)} axis-limit violations (--strict), first: {first.describe()}")
         result.timings["plan_s"] = round(time.perf_counter() - clock, 6)
+        if "schedule_s" in stages:  # --feed auto: the feed schedule's share of plan_s
+            result.timings["schedule_s"] = round(stages["schedule_s"], 6)
+        # the report's analysis (the allowable feed per segment, the segment table), made
+        # here rather than on first use by a writer so that write_s is the writing
+        clock = time.perf_counter()
+        planned.analysis.segment_feeds
+        result.timings["feedrates_s"] = round(time.perf_counter() - clock, 6)
+        planned.analysis.segment_table
+        planned.analysis.machining_times
+        result.timings["analysis_s"] = round(time.perf_counter() - clock, 6)
         stage = "write"
         clock = time.perf_counter()
         written = planned.write(outdir, stem=stem, formats=tuple(options.get("formats", ("ngc", "csv", "json"))))

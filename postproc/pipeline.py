@@ -10,6 +10,7 @@ limits (``postproc.limits``). The records returned are in ``postproc.records``.
 from __future__ import annotations
 
 import math
+import time
 from typing import Callable
 
 import numpy as np
@@ -95,6 +96,7 @@ def plan(
     max_intervals: int = DEFAULT_MAX_INTERVALS,
     feedrates: bool = True,
     max_feed_mm_s: float | None = None,
+    timings: dict | None = None,
 ) -> Plan:
     """Plan ``part`` on ``machine``.
 
@@ -109,6 +111,7 @@ def plan(
     progress : optional callback(contours_done, contours_total)
     max_intervals : refuse (LimitError) a part whose sampling needs more intervals
     feedrates : compute the allowable feed per segment for the report (postproc.feedrate)
+    timings : a dict to add the feed schedule's seconds to (``schedule_s``, ``"auto"``)
     """
     auto = isinstance(feed_mm_s, str) and feed_mm_s == "auto"
     if isinstance(feed_mm_s, str) and not auto:
@@ -142,7 +145,10 @@ def plan(
         if auto:
             from .schedule import schedule_contour
 
+            clock = time.perf_counter()
             sched = schedule_contour(contour, machine, center, tolerance, cap, phi_start)
+            if timings is not None:
+                timings["schedule_s"] = timings.get("schedule_s", 0.0) + time.perf_counter() - clock
             s, alpha, errors, joints, table_points = sched.s_mm, sched.alpha_rad, sched.chord_error_mm, sched.joints, sched.table_points
             limit_code, mode = sched.limit_code, sched.mode
             total += len(s) - 1

@@ -83,7 +83,7 @@ def test_bad_file_is_isolated_and_recorded(tmp_path, inputs, cartesian):
     assert [f["input"] for f in files] == [str(inputs[k]) for k in ("a", "b", "broken", "square")]
     assert files[0]["outputs"] == ["part.ngc", "part.blocks.csv", "part.report.json"]
     assert files[2]["error"] == broken.error and files[2]["outputs"] == [] and files[2]["summary"] is None
-    assert set(files[0]["timings"]) == {"read_s", "plan_s", "write_s", "total_s"}
+    assert set(files[0]["timings"]) == {"read_s", "order_s", "plan_s", "feedrates_s", "analysis_s", "write_s", "total_s"}
     summary = files[3]["summary"]
     plan = postproc.plan(postproc.read(inputs["square"]), cartesian)
     assert summary["intervals"] == plan.intervals == files[3]["intervals"]
@@ -171,3 +171,20 @@ def test_bad_arguments(tmp_path, cartesian):
     with pytest.raises(ValueError, match="jobs must be >= 1, got 0"):
         run_batch([], cartesian, tmp_path, jobs=0)
     assert run_batch([], cartesian, tmp_path).exit_status == 0
+
+
+@pytest.mark.parametrize("feed", [None, "auto"])
+def test_timings_name_every_stage_and_add_up_to_the_file(tmp_path, inputs, cartesian, feed):
+    """Per-stage seconds in the batch record (and ``postproc --json``): the stages follow one
+    another, so they add up to no more than the file's total; the schedule is part of the
+    plan, the allowable feeds part of the analysis."""
+    result = run_batch([inputs["square"]], cartesian, tmp_path / "out", jobs=1, feed_mm_s=feed)
+    timings = result.files[0].timings
+    stages = ["read_s", "order_s", "plan_s", "analysis_s", "write_s"]
+    assert set(timings) == set(stages) | {"feedrates_s", "total_s"} | ({"schedule_s"} if feed == "auto" else set())
+    assert all(timings[k] >= 0.0 for k in timings)
+    assert sum(timings[k] for k in stages) <= timings["total_s"] + 1e-5  # each rounded to 1 µs
+    assert timings["feedrates_s"] <= timings["analysis_s"] + 1e-6
+    if feed == "auto":
+        assert 0.0 < timings["schedule_s"] <= timings["plan_s"] + 1e-6
+    assert json.loads((tmp_path / "out" / BATCH_FILE).read_text())["files"][0]["timings"] == timings
