@@ -42,6 +42,7 @@ __all__ = [
     "Event",
     "FileResult",
     "assign_stems",
+    "condense",
     "error_line",
     "part_summary",
     "run_batch",
@@ -76,6 +77,9 @@ class Event:
 @dataclass
 class FileResult:
     """What happened to one input. ``outputs`` are file names inside the output folder;
+    ``warnings`` the library's warnings while handling it (one line each, the same message
+    repeated once with ``(×N)``), kept here and in the JSON report, never printed by the
+    library (the command line shows them on stderr unless ``--quiet``);
     ``timings`` in seconds, per stage: ``read_s`` (the reader), ``order_s`` (placement and
     contour order), ``plan_s`` (sampling, kinematics, chord errors, limit checks; with
     ``--feed auto`` the schedule, whose share is ``schedule_s``), ``analysis_s`` (the
@@ -91,6 +95,7 @@ class FileResult:
     intervals: int | None = None
     timings: dict = field(default_factory=dict)
     summary: dict | None = None
+    warnings: list = field(default_factory=list)
 
 
 @dataclass
@@ -223,11 +228,33 @@ def _placement_summary(plan, options: dict, ordering) -> dict:
     }
 
 
+def condense(messages) -> list[str]:
+    """Warning lines in order of first occurrence, each once: a line repeated N times once
+    as ``line (×N)``."""
+    counts: dict = {}
+    for message in messages:
+        line = " ".join(str(message).split())
+        counts[line] = counts.get(line, 0) + 1
+    return [line if n == 1 else f"{line} (×{n})" for line, n in counts.items()]
+
+
 def _process(index: int, path: str, stem: str, machine, outdir: str, options: dict, debug: bool) -> FileResult:
-    """Read, plan and write one input; every failure becomes a FileResult."""
+    """Read, plan and write one input; every failure becomes a FileResult, every warning a
+    line of its ``warnings`` (recorded, not shown)."""
+    import warnings
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        result = _process_file(index, path, stem, machine, outdir, options, debug, caught)
+        result.warnings = condense(w.message for w in caught)
+    return result
+
+
+def _process_file(index: int, path: str, stem: str, machine, outdir: str, options: dict, debug: bool, caught: list) -> FileResult:
     from .pipeline import plan as make_plan
     from .readers import read
     from .sampling import interval_count
+    from .writers import write_outputs
 
     result = FileResult(input=path, stem=stem)
     clock = time.perf_counter()
@@ -288,7 +315,10 @@ def _process(index: int, path: str, stem: str, machine, outdir: str, options: di
         result.timings["analysis_s"] = round(time.perf_counter() - clock, 6)
         stage = "write"
         clock = time.perf_counter()
-        written = planned.write(outdir, stem=stem, formats=tuple(options.get("formats", ("ngc", "csv", "json"))))
+        written = write_outputs(
+            planned, outdir, stem=stem, formats=tuple(options.get("formats", ("ngc", "csv", "json"))),
+            warnings=condense(w.message for w in caught),
+        )
         result.timings["write_s"] = round(time.perf_counter() - clock, 6)
         result.outputs = [p.name for p in written]
         result.summary = planned.analysis.summary()

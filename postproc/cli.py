@@ -174,8 +174,9 @@ class _Progress:
     planned (contour by contour), so one long part moves the bar too.
     """
 
-    def __init__(self, total_files: int, enabled: bool):
+    def __init__(self, total_files: int, enabled: bool, show_warnings: bool = True):
         self.enabled = enabled
+        self.show_warnings = show_warnings
         self.total_files = total_files
         self.finished: set[int] = set()
         self.running: dict[int, tuple[int, int]] = {}
@@ -209,9 +210,9 @@ class _Progress:
         if self.enabled:
             self.progress.__exit__(*exc)
 
-    def echo_error(self, line: str) -> None:
+    def echo_error(self, line: str, style: str = "red") -> None:
         if self.enabled:
-            self.progress.console.print(line, markup=False, highlight=False, soft_wrap=True, style="red")
+            self.progress.console.print(line, markup=False, highlight=False, soft_wrap=True, style=style)
         else:
             typer.echo(line, err=True)
 
@@ -221,6 +222,9 @@ class _Progress:
             self.finished.add(event.index)
             if event.result.status == "ok":
                 self.intervals_done += event.result.intervals or 0
+            if self.show_warnings:  # the file's warnings (kept in batch.json and its report either way)
+                for line in event.result.warnings:
+                    self.echo_error(line, style="yellow")
             if event.result.error:
                 self.echo_error(event.result.error)
         elif event.index not in self.finished:
@@ -284,7 +288,10 @@ def run(
     strict: bool = typer.Option(False, "--strict", help="Axis-limit violations are an error: no outputs for that part."),
     jobs: Optional[int] = typer.Option(None, "--jobs", "-j", min=1, help="Worker processes (default: CPU count; 1 = in-process)."),
     fail_fast: bool = typer.Option(False, "--fail-fast", help="Start no further file after the first failure."),
-    quiet: bool = typer.Option(False, "--quiet", "-q", help="Print nothing but errors."),
+    quiet: bool = typer.Option(
+        False, "--quiet", "-q",
+        help="Print nothing but errors: no warnings (they stay in batch.json and the JSON report), no tables, no progress.",
+    ),
     json_summary: bool = typer.Option(False, "--json", help="Print the batch record (as in batch.json) on stdout instead of tables."),
     debug: bool = typer.Option(False, "--debug", help="Show tracebacks (runs in-process)."),
     version: bool = typer.Option(
@@ -322,7 +329,7 @@ def run(
             raise _BadOption(f"postproc: --direction must be keep, climb or conventional; got {direction!r}")
         machine_def = placed(load_machine(machine), center)
         show_progress = not quiet and sys.stdout.isatty() and sys.stderr.isatty()
-        with _Progress(len(parts), show_progress) as progress:
+        with _Progress(len(parts), show_progress, show_warnings=not quiet) as progress:
             result = run_batch(
                 parts, machine_def, outdir, feed_mm_s=feed_value, tolerance_mm=tolerance, fit_tolerance_mm=fit_tolerance,
                 feedrates=feedrates, max_feed_mm_s=max_feed, gcode_interpreter=gcode_interpreter, recover=recover,

@@ -43,8 +43,11 @@ def output_stem(source) -> str:
     return stem
 
 
-def write_outputs(plan, outdir, stem: str | None = None, formats=("ngc", "csv", "json")) -> list[Path]:
-    """Write the chosen outputs of ``plan`` into ``outdir``; returns the paths written."""
+def write_outputs(plan, outdir, stem: str | None = None, formats=("ngc", "csv", "json"), warnings=None) -> list[Path]:
+    """Write the chosen outputs of ``plan`` into ``outdir``; returns the paths written.
+
+    warnings : lines to keep in the JSON report (``warnings``: what the reader or the
+        planner warned of while making ``plan``)"""
     unknown = [f for f in formats if f not in FORMATS]
     if unknown:
         raise ValueError(f"output format must be one of {', '.join(FORMATS)}; got {', '.join(unknown)}")
@@ -78,7 +81,7 @@ def write_outputs(plan, outdir, stem: str | None = None, formats=("ngc", "csv", 
                             table.write(chunk)
                     written.append(csv_path)
                     csv_name = csv_path.name
-                json.dump(report_dict(plan, segments_csv=csv_name), handle, indent=2, allow_nan=False)
+                json.dump(report_dict(plan, segments_csv=csv_name, warnings=warnings), handle, indent=2, allow_nan=False)
                 handle.write("\n")
             else:
                 from .html import render_html  # imports matplotlib: only when a page is made

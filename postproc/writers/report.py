@@ -123,7 +123,7 @@ def _axis(axis) -> dict:
     }
 
 
-def report_dict(plan, segments_csv: str | None = None) -> dict:
+def report_dict(plan, segments_csv: str | None = None, warnings=None) -> dict:
     """The report as plain JSON types, keys in a fixed order: a summary, whatever the size
     of the part (the first SEGMENTS_LISTED segments, CONTOURS_LISTED contours and
     VIOLATIONS_LISTED violations one by one; ``segment_summary`` and ``contour_count`` /
@@ -131,6 +131,7 @@ def report_dict(plan, segments_csv: str | None = None) -> dict:
 
     segments_csv : the name of the CSV holding every segment row (``segment_csv_chunks``),
         written beside the report when the rows are more than the report lists
+    warnings : the warnings of reading and planning the part (lines), kept in the report
     """
     machine = plan.machine
     rows = plan.analysis.segment_table
@@ -140,6 +141,7 @@ def report_dict(plan, segments_csv: str | None = None) -> dict:
         "schema": SCHEMA,
         "postproc_version": __version__,
         "source": plan.part.source,
+        "warnings": list(warnings or []),
         "machine": {
             "name": machine.name,
             "kinematics": machine.kinematics,
