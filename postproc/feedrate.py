@@ -95,40 +95,44 @@ def _limits_for(machine, kinematics: str):
     return axes
 
 
-def _segment_intervals(contour, feeds: np.ndarray, period_s: float, follows: np.ndarray, every: np.ndarray, pairs=None):
-    """The intervals of every segment sampled from its start at its own step feeds[j]·T.
+def _segment_intervals(contour, feeds: np.ndarray, period_s: float, follows: np.ndarray, every: np.ndarray, pairs=None, active=None):
+    """The intervals of every segment (of ``active`` ones, by index: all by default) sampled
+    from its start at its own step feeds[j]·T.
 
     Every full interval of the segment (only the first where ``every[j]`` is False: a
     cartesian chord on a line or an arc, all of whose full intervals are congruent), and,
     where ``follows[j]`` (the next segment continues the same contour), the interval that
-    starts at the segment's last sample and runs on across its end: the joint is inside an
-    interval there, as when the contour is cut at that feed. Where nothing follows, the
-    segment's last, shorter interval is left out (it has no more error, and would fake an
-    acceleration). A segment shorter than two steps and followed by nothing gives two
-    half-length intervals.
+    starts at the segment's last sample and runs on across its end, over as many segments as
+    it takes (to the contour's end at most): the joint is inside an interval there, as when
+    the contour is cut at that feed. Where nothing follows, the segment's last, shorter
+    interval is left out (it has no more error, and would fake an acceleration). A segment
+    shorter than two steps and followed by nothing gives two half-length intervals.
 
     pairs : None for every interval; a number for that many pairs of consecutive intervals
         per segment, spread evenly (the search's trials; the result is then verified on
         every interval)
 
-    Returns starts, ends (m,), the segment of each interval (m,), and ``pair`` (m,) bool: the
-    interval and the next one are consecutive samples of one segment (an acceleration).
+    Returns starts, ends (m,), the segment of each interval (m,: its position in
+    ``active``), and ``pair`` (m,) bool: the interval and the next one are consecutive
+    samples of one segment (an acceleration).
     """
     offsets = np.append(contour.segment_offsets, contour.length)
-    lengths = np.diff(offsets)
-    steps = feeds * period_s
+    index = np.arange(len(follows)) if active is None else np.asarray(active)
+    lengths = (offsets[1:] - offsets[:-1])[index]
+    steps = feeds[index] * period_s
+    own_follows, own_every = follows[index], every[index]
     full = np.floor(lengths / steps * (1.0 + 1e-12)).astype(np.int64)
-    lone = (full < 2) & ~follows
+    lone = (full < 2) & ~own_follows
     steps = np.where(lone, lengths / 2.0, steps)
     full = np.where(lone, 2, full)
     # a segment whose intervals are all congruent needs only its first two (and the crossing
     # one); with ``pairs``, at most that many pairs of consecutive intervals, spread evenly
-    count = np.where(every, full, np.minimum(full, 2))
+    count = np.where(own_every, full, np.minimum(full, 2))
     if pairs is not None:
         count = np.minimum(count, 2 * pairs)
-    across = follows.astype(np.int64)
+    across = own_follows.astype(np.int64)
     total = count + across
-    seg = np.repeat(np.arange(len(lengths)), total)
+    seg = np.repeat(np.arange(len(index)), total)
     j = np.arange(total.sum()) - np.repeat(np.cumsum(total) - total, total)
     k = j
     if pairs is not None:  # pair i of a segment: intervals (k_i, k_i + 1), k_i spread over 0 … full − 2
@@ -137,11 +141,12 @@ def _segment_intervals(contour, feeds: np.ndarray, period_s: float, follows: np.
         k = np.where(count[seg] >= 2, first + (j % 2), j)
     # the crossing interval is the segment's interval number ``full`` (from its last sample)
     k = np.where(j >= count[seg], full[seg], k)
-    starts = offsets[seg] + k * steps[seg]
+    where = index[seg]
+    starts = offsets[where] + k * steps[seg]
     # an interval ends within its contour: the crossing one at most where the contour ends
-    contour_end = offsets[np.searchsorted(np.append(~follows, True), True, side="left") if False else _contour_ends(follows)[seg] + 1]
+    contour_end = offsets[_contour_ends(follows)[where] + 1]
     ends = np.minimum(starts + steps[seg], contour_end)
-    ends = np.where(k < full[seg], np.minimum(ends, offsets[seg + 1]), ends)
+    ends = np.where(k < full[seg], np.minimum(ends, offsets[where + 1]), ends)
     pair = np.append((seg[1:] == seg[:-1]) & (k[1:] == k[:-1] + 1), False)
     return starts, ends, seg, pair
 
@@ -152,10 +157,12 @@ def _contour_ends(follows: np.ndarray) -> np.ndarray:
     return last[np.searchsorted(last, np.arange(len(follows)))]
 
 
-def _evaluate(contour, machine, kinematics: str, feeds: np.ndarray, tolerance_mm: float, axes, policy: str = "optimize", follows=None, pairs=None):
-    """Per segment: max chord error, the error the feed model follows (the least achievable
-    one on the optimised redundant machine, else the same), and the feed scale factors
-    allowed by each axis limit."""
+def _evaluate(contour, machine, kinematics: str, feeds: np.ndarray, tolerance_mm: float, axes, policy: str = "optimize", follows=None, pairs=None, active=None):
+    """Per segment (of ``active``, by index; all by default): max chord error, the error the
+    feed model follows (the least achievable one on the optimised redundant machine, else
+    the same), and the feed scale factors allowed by each axis limit. Each segment is
+    sampled on its own (``_segment_intervals``), so any subset gives each of them the
+    numbers it has in the whole."""
     period = machine.sampling_period_s
     center = np.asarray(machine.table_center_mm, dtype=np.float64)
     if follows is None:
@@ -163,7 +170,7 @@ def _evaluate(contour, machine, kinematics: str, feeds: np.ndarray, tolerance_mm
     every = np.ones(len(contour.segments), dtype=bool)
     if kinematics == "cartesian":  # a chord of a line or an arc: all full intervals congruent
         every = ~contour.closed_form
-    starts, ends, seg, pair = _segment_intervals(contour, feeds, period, follows, every, pairs)
+    starts, ends, seg, pair = _segment_intervals(contour, feeds, period, follows, every, pairs, active)
     least = None
     keep = ends > starts
     evaluator = ChordEvaluator(contour, starts, center, ends=ends)
@@ -187,7 +194,7 @@ def _evaluate(contour, machine, kinematics: str, feeds: np.ndarray, tolerance_mm
         alpha = np.zeros(len(p))
         errors = evaluator.errors(alpha)
     errors = np.where(keep, errors, 0.0)
-    nseg = len(contour.segments)
+    nseg = len(contour.segments) if active is None else len(active)
     worst = np.zeros(nseg)
     np.maximum.at(worst, seg, errors)
     # the chord model of the feed search: the least error at this feed (the ``tolerance``
@@ -242,34 +249,9 @@ def _evaluate(contour, machine, kinematics: str, feeds: np.ndarray, tolerance_mm
 
 
 def _evaluate_some(contour, active, feeds, follows, machine, kin_name, tolerance, axes, policy, pairs):
-    """``_evaluate`` on the segments ``active`` only (and the segment after each, which the
-    interval across its joint runs on into): a contour whose joints are the original ones.
-    Returns their errors, model errors and scales, (len(active),) each."""
-    n = len(contour.segments)
-    take = np.union1d(active, active[follows[active]] + 1)
-    sub = contour if take.size == n else _sub_contour(contour, take)
-    sub_follows = follows[take] & np.append(np.diff(take) == 1, False)
-    errors, model, scales = _evaluate(sub, machine, kin_name, feeds[take], tolerance, axes, policy, sub_follows, pairs)
-    mine = np.isin(take, active)
-    return errors[mine], model[mine], {name: value[mine] for name, value in scales.items()}
-
-
-def _sub_contour(contour, take: np.ndarray) -> Contour:
-    """``Contour(tuple(contour.segments[i] for i in take))``, made from ``contour``'s own
-    tables instead of each segment's properties (the same arrays, bit for bit: the offsets
-    are the cumulative sums of the same lengths): the search makes one per trial, and
-    ``Contour`` asks every segment for its length, direction, centre … in Python."""
-    sub = object.__new__(Contour)
-    lengths = contour.__dict__.get("_feed_lengths")
-    if lengths is None:
-        lengths = np.array([seg.length for seg in contour.segments], dtype=np.float64)
-        object.__setattr__(contour, "_feed_lengths", lengths)
-    object.__setattr__(sub, "segments", tuple(contour.segments[i] for i in take))
-    object.__setattr__(sub, "z_mm", contour.z_mm)
-    object.__setattr__(sub, "_offsets", np.concatenate([[0.0], np.cumsum(lengths[take])]))
-    object.__setattr__(sub, "_kinds", contour._kinds[take])
-    object.__setattr__(sub, "_table", contour._table[take])
-    return sub
+    """``_evaluate`` on the segments ``active`` only: their errors, model errors and scales,
+    (len(active),) each."""
+    return _evaluate(contour, machine, kin_name, feeds, tolerance, axes, policy, follows, pairs, active)
 
 
 def _search(contour, machine, kin_name, axes, start_feed, tolerance, cap, policy="optimize", follows=None):
@@ -346,8 +328,10 @@ def _search(contour, machine, kin_name, axes, start_feed, tolerance, cap, policy
     # the trials saw pairs of intervals; the feed found must hold on every interval of the
     # segment and on the one across its end: verified, and lowered by the measured ratio where
     # an interval between the pairs misses
+    # (a segment's intervals do not depend on which others are evaluated with it: after the
+    # first round only the segments lowered in the last one are verified again)
+    found = np.flatnonzero(np.isfinite(best_error) & (best > MIN_FEED_MM_S))
     for _ in range(VERIFY_ROUNDS):
-        found = np.flatnonzero(np.isfinite(best_error) & (best > MIN_FEED_MM_S))
         if not found.size:
             break
         optimise = kin_name == "redundant" and policy == "optimize"
@@ -368,6 +352,7 @@ def _search(contour, machine, kin_name, axes, start_feed, tolerance, cap, policy
         lowered = found[misses]
         best[lowered] = np.maximum(best[lowered] * factor[misses], MIN_FEED_MM_S)
         best_error[lowered] = np.where(best[lowered] > MIN_FEED_MM_S, v_errors[misses], np.nan)
+        found, misses = lowered[best[lowered] > MIN_FEED_MM_S], misses[misses][best[lowered] > MIN_FEED_MM_S]
     else:
         # still missing after the last round: not a verified feed
         best_error[found[misses]] = np.nan
@@ -399,7 +384,7 @@ def allowable_feeds(plan_or_part, machine=None, *, tolerance_mm: float | None = 
         return []
     contour = Contour(tuple(seg for c in part.contours for seg in c.segments))
     lengths = np.array([seg.length for seg in contour.segments], dtype=np.float64)
-    object.__setattr__(contour, "_feed_lengths", lengths)  # for _sub_contour and _search
+    object.__setattr__(contour, "_feed_lengths", lengths)  # for _search
     # a segment followed by the next of its own contour: its last interval runs across the joint
     follows = np.concatenate([np.arange(len(c.segments)) < len(c.segments) - 1 for c in part.contours])
     by_kinematics = {}

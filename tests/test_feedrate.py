@@ -112,18 +112,85 @@ def test_allowable_feed_holds_on_every_interval_of_its_segment_and_across_its_jo
     assert max(r.feed_mm_s for r in facets[:600]) < 10.0
 
 
-def test_sub_contour_is_the_contour_of_those_segments_bit_for_bit():
-    """The search's sub-contours (made from the whole contour's tables) hold the arrays
-    ``Contour`` itself computes for the same segments: the search sees the same numbers."""
-    from postproc.feedrate import _sub_contour
+@pytest.mark.parametrize("kinematics, policy", [("cartesian", "optimize"), ("polar", "optimize"), ("redundant", "optimize"), ("redundant", "polar")])
+def test_a_segment_has_the_same_numbers_evaluated_alone_or_with_the_others(kinematics, policy):
+    """The search evaluates only the segments still searching (and verifies again only those
+    it lowered): each segment's errors and limit scales are the ones it has when every
+    segment is evaluated, bit for bit — its interval across its joint included, which runs
+    on over the short facets after it."""
+    from postproc.feedrate import _evaluate, _limits_for
 
+    machine = postproc.load_machine("redundant")
     spline = Spline(np.array([[1.0, 0.5], [1.6, 2.0], [2.2, 0.2], [2.6, 1.8]]), np.array([0.0] * 4 + [1.0] * 4), 3)
-    whole = Contour(faceted_circle(12).segments + (Arc((3.0, 3.0), 0.7, 0.2, -2.0), spline, Line((5.0, 1.0), (2.0, 9.0))))
-    take = np.array([0, 3, 4, 11, 12, 13, 14])
-    got, want = _sub_contour(whole, take), Contour(tuple(whole.segments[i] for i in take), whole.z_mm)
-    assert got.segments == want.segments and got.z_mm == want.z_mm
-    for name in ("_offsets", "_kinds", "_table"):
-        assert np.array_equal(getattr(got, name), getattr(want, name)), name
-    assert set(want.__dict__) <= set(got.__dict__) | {"_feed_lengths"}
-    s = np.linspace(0.0, want.length, 41)
-    assert np.array_equal(got.point(s), want.point(s))
+    circle = faceted_circle(40)  # a contour of its own, then a line, an arc and a spline
+    whole = Contour(circle.segments + (Line((5.0, 1.0), (5.0, 1.4)), Arc((5.5, 1.4), 0.5, math.pi, -1.5), spline))
+    n = len(whole.segments)
+    follows = np.ones(n, dtype=bool)
+    follows[[len(circle.segments) - 1, n - 1]] = False
+    rng = np.random.default_rng(7)
+    feeds = rng.uniform(2.0, 40.0, n)
+    axes = _limits_for(machine, kinematics)
+    for pairs in (6, None):
+        all_errors, all_model, all_scales = _evaluate(whole, machine, kinematics, feeds, 1e-4, axes, policy, follows, pairs)
+        some = np.array([0, 3, 4, 17, 39, 40, 42, n - 1])
+        errors, model, scales = _evaluate(whole, machine, kinematics, feeds, 1e-4, axes, policy, follows, pairs, some)
+        assert np.array_equal(errors, all_errors[some]) and np.array_equal(model, all_model[some])
+        assert scales.keys() == all_scales.keys()
+        for name in scales:
+            if kinematics == "redundant":
+                # X, Y turned with the table by the angle so far: the same to rounding, 1e-9 (an XY
+                # acceleration of rounding noise, 1e-12 mm/s², is a scale of 1e7 or none at all)
+                cap = 1e6
+                np.testing.assert_allclose(np.minimum(scales[name], cap), np.minimum(all_scales[name][some], cap), rtol=1e-9, atol=0.0, err_msg=name)
+            else:
+                assert np.array_equal(scales[name], all_scales[name][some]), name
+
+
+def oracle_part() -> Part:
+    """Sharp corners (a star), lines and arcs tangent (a rounded rectangle), a spline, and a
+    pass close by the table centre: every segment longer than an interval at the feed cap
+    (0.25 mm), so each interval across a joint ends on the next segment."""
+    a = np.linspace(0.0, 2 * math.pi, 11)[:-1]
+    r = np.where(np.arange(10) % 2 == 0, 2.0, 0.9)
+    star = np.column_stack([4 + r * np.cos(a), 4 + r * np.sin(a)])
+    star_contour = Contour(tuple(Line(star[i], star[(i + 1) % 10]) for i in range(10)))
+    w, h, q = 2.0, 1.0, 0.5
+    rounded = Contour((
+        Line((-3 + q, -3), (-3 + w - q, -3)), Arc((-3 + w - q, -3 + q), q, -math.pi / 2, math.pi / 2),
+        Line((-3 + w, -3 + q), (-3 + w, -3 + h - q + 0.6)), Arc((-3 + w - q, -3 + h - q + 0.6), q, 0.0, math.pi / 2),
+        Line((-3 + w - q, -3 + h + 0.6), (-3 + q, -3 + h + 0.6)),
+    ))
+    spline = Contour((Spline(np.array([[1.0, -2.5], [1.6, -1.0], [2.2, -2.8], [2.6, -1.2], [3.4, -2.6]]),
+                             np.concatenate([[0.0] * 4, [0.5], [1.0] * 4]), 3),))
+    centre = Contour((Line((-1.0, 0.05), (1.0, 0.05)), Arc((1.0, 0.55), 0.5, -math.pi / 2, math.pi)))
+    return Part((star_contour, rounded, spline, centre))
+
+
+@pytest.mark.parametrize("tolerance_mm", [1e-4, 1e-2])
+def test_the_fast_analysis_gives_the_numbers_of_the_slow_reference(tolerance_mm):
+    """The analysis as it was (tests/feedrate_reference.py: every trial on a contour of the
+    segments still searching, every verification round on every segment) and the fast one
+    (each segment's intervals on the whole contour, only the lowered segments verified
+    again) give every segment the same allowable feed to 1e-9 and the same binding limit, on
+    the three kinematics of the redundant machine (its three ways of moving the table); at
+    the looser tolerance the axis limits bind at the corners and near the table centre."""
+    import feedrate_reference
+
+    machine = postproc.load_machine("redundant")
+    part = oracle_part()
+    fast = allowable_feeds(part, machine, tolerance_mm=tolerance_mm)
+    slow = feedrate_reference.allowable_feeds(part, machine, tolerance_mm=tolerance_mm)
+    assert len(fast) == len(slow) == 3 * sum(len(c.segments) for c in part.contours)
+    limits = set()
+    for f, s in zip(fast, slow):
+        assert (f.contour, f.index, f.kinematics) == (s.contour, s.index, s.kinematics)
+        assert f.feed_mm_s == pytest.approx(s.feed_mm_s, rel=1e-9, abs=0.0), (f, s)
+        assert f.limit == s.limit
+        if math.isnan(s.chord_error_mm):  # infeasible: no verified feed
+            assert math.isnan(f.chord_error_mm) and f.feed_mm_s == 0.0
+        else:
+            assert f.chord_error_mm == pytest.approx(s.chord_error_mm, rel=1e-9, abs=1e-15)
+        limits.add(f.limit.split(" (")[0])
+    assert {"chord", "max feed"} <= limits
+    if tolerance_mm > 1e-3:
+        assert any("acceleration" in x or "velocity" in x for x in limits), limits
