@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -77,13 +78,19 @@ class Arc(ClosedFormSegment):
     def end_angle_rad(self) -> float:
         return self.start_angle_rad + self.sweep_rad
 
-    @property
+    # computed once (a frozen segment; read-only arrays): readers and contours ask a
+    # drawing's 10⁵ segments for their ends many times
+    @cached_property
     def start(self) -> np.ndarray:
-        return self.point(0.0)
+        point = self.point(0.0)
+        point.flags.writeable = False
+        return point
 
-    @property
+    @cached_property
     def end(self) -> np.ndarray:
-        return self._at_angle(np.asarray(self.end_angle_rad))
+        point = self._at_angle(np.asarray(self.end_angle_rad))
+        point.flags.writeable = False
+        return point
 
     def _angle(self, s) -> np.ndarray:
         s = np.asarray(s, dtype=np.float64)

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -16,7 +18,7 @@ def as_point(value, name: str) -> np.ndarray:
     point = np.asarray(value, dtype=np.float64).reshape(-1)
     if point.shape != (2,):
         raise GeometryError(f"{name} must be a 2D point (shape (2,)), got shape {point.shape}")
-    if not np.all(np.isfinite(point)):
+    if not (math.isfinite(point[0]) and math.isfinite(point[1])):  # np.all(np.isfinite): 10x slower
         raise GeometryError(f"{name} must be finite, got {point.tolist()}")
     return point
 
@@ -58,17 +60,19 @@ class Line(ClosedFormSegment):
         object.__setattr__(self, "start", as_point(self.start, "Line start"))
         object.__setattr__(self, "end", as_point(self.end, "Line end"))
 
-    @property
+    # computed once (a frozen segment): readers, contours and the analyses ask a drawing's
+    # 10⁵ segments for them millions of times
+    @cached_property
     def length(self) -> float:
         return float(np.hypot(*(self.end - self.start)))
 
-    @property
+    @cached_property
     def direction(self) -> np.ndarray:
-        """Unit direction, (2,) float; (1, 0) for a zero-length line."""
+        """Unit direction, (2,) float; (1, 0) for a zero-length line (read-only)."""
         length = self.length
-        if length == 0.0:
-            return np.array([1.0, 0.0])
-        return (self.end - self.start) / length
+        direction = np.array([1.0, 0.0]) if length == 0.0 else (self.end - self.start) / length
+        direction.flags.writeable = False
+        return direction
 
     def point(self, s) -> np.ndarray:
         """Points at arc lengths ``s`` (any shape), returns ``s.shape + (2,)``, mm."""
