@@ -125,15 +125,39 @@ def _segment_grid(segment) -> np.ndarray:
     return np.linspace(0.0, length, n + 1)
 
 
+def _grid_counts(contour) -> np.ndarray:
+    """Polyline intervals per segment (``_segment_grid``'s n)."""
+    return np.array([
+        1 if seg.kind == "line" else (max(2, math.ceil(abs(seg.sweep_rad) / ARC_STEP_RAD)) if seg.kind == "arc" else CURVE_POINTS)
+        for seg in contour.segments
+    ], dtype=np.int64)
+
+
+def _linspace_rows(lengths: np.ndarray, counts: np.ndarray, first: int, stop: int):
+    """Per segment j, ``np.linspace(0, lengths[j], counts[j] + 1)[first : counts[j] + 1 + stop]``
+    for all segments at once (the same floats: k · (L / n), the last one L): (segment of
+    each value, values)."""
+    take = counts + 1 - first + stop
+    take = np.maximum(take, 0)
+    seg = np.repeat(np.arange(len(counts)), take)
+    k = first + np.arange(take.sum()) - np.repeat(np.cumsum(take) - take, take)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        step = lengths / counts
+    local = k * step[seg]
+    local = np.where(k == counts[seg], lengths[seg], local)  # linspace's last point is its stop
+    return seg, local
+
+
 def _polyline(contour) -> np.ndarray:
-    offsets = contour.segment_offsets
-    pieces = []
-    for j, segment in enumerate(contour.segments):
-        local = _segment_grid(segment)
-        index = np.full(local.shape, j)
-        pieces.append(contour.frame_on(index, local)[0][(1 if j else 0) :])
-    del offsets
-    return np.concatenate(pieces)
+    """The contour's polyline points (``_segment_grid`` on every segment, each joint once),
+    every segment in one ``frame_on`` call."""
+    lengths = np.array([seg.length for seg in contour.segments], dtype=np.float64)
+    counts = _grid_counts(contour)
+    index, local = _linspace_rows(lengths, counts, 0, 0)
+    keep = np.ones(len(index), dtype=bool)
+    starts = np.cumsum(counts + 1) - (counts + 1)
+    keep[starts[1:]] = False  # a segment's first point is the last one's end
+    return contour.frame_on(index[keep], local[keep])[0]
 
 
 def _signed_area(points: np.ndarray) -> float:
@@ -190,17 +214,20 @@ def _entries(contour: Contour) -> tuple[np.ndarray, np.ndarray]:
     """Candidate entries of a closed contour: its joints and points inside its lines and
     arcs, (s, points); s = 0 first, with the contour's own start point."""
     offsets = contour.segment_offsets
-    s = [0.0]
     splittable = math.hypot(*(contour.end - contour.start)) <= SEAM_MM
-    for j, segment in enumerate(contour.segments):
-        if j:
-            s.append(float(offsets[j]))
-        if splittable and segment.kind in ("line", "arc") and segment.length > 2 * SPLIT_MARGIN_MM:
-            count = ENTRIES_PER_SEGMENT if segment.kind == "line" else max(ENTRIES_PER_SEGMENT, math.ceil(abs(segment.sweep_rad) / ARC_STEP_RAD))
-            local = np.linspace(0.0, segment.length, count + 1)[1:-1]
-            local = local[(local > SPLIT_MARGIN_MM) & (local < segment.length - SPLIT_MARGIN_MM)]
-            s.extend((offsets[j] + local).tolist())
-    s = np.asarray(s)
+    lengths = np.array([seg.length for seg in contour.segments], dtype=np.float64)
+    counts = np.zeros(len(lengths), dtype=np.int64)
+    if splittable:
+        counts = np.array([
+            (ENTRIES_PER_SEGMENT if seg.kind == "line" else max(ENTRIES_PER_SEGMENT, math.ceil(abs(seg.sweep_rad) / ARC_STEP_RAD)))
+            if seg.kind in ("line", "arc") and seg.length > 2 * SPLIT_MARGIN_MM else 0
+            for seg in contour.segments
+        ], dtype=np.int64)
+    # per segment, np.linspace(0, L, count + 1)[1:-1] inside the margins (all at once), after
+    # its joint: every value lies strictly between its segment's joints, so sorting orders them
+    seg, local = _linspace_rows(lengths, counts, 1, -1)
+    inner = (local > SPLIT_MARGIN_MM) & (local < lengths[seg] - SPLIT_MARGIN_MM)
+    s = np.sort(np.concatenate([[0.0], offsets[1:], offsets[seg[inner]] + local[inner]]))
     if len(s) > MAX_ENTRIES:
         keep = np.unique(np.round(np.linspace(0, len(s) - 1, MAX_ENTRIES)).astype(int))
         s = s[keep]
