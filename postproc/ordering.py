@@ -59,6 +59,9 @@ MAX_ENTRIES = 512
 #: relocation moves are tried.
 MAX_PASSES = 50
 TWO_OPT_MAX = 120
+#: Contours evaluated by one local search at most (candidate orders × contours each):
+#: 20 contours need ~10⁵, 100 contours ~10⁷ (minutes) — the search stops at this budget.
+SEARCH_BUDGET = 2_000_000
 #: Nearest-neighbour tours tried (one per possible first contour, at most), and how many of
 #: the shortest are improved by the local search (besides the drawing's order).
 NN_STARTS = 20
@@ -329,6 +332,13 @@ def _cost(order, items, entries) -> float:
 
 
 def _valid(order, before) -> bool:
+    """Every (a, b) of ``before`` (a list of pairs, or an (m, 2) array) has a before b."""
+    if len(before) == 0:
+        return True
+    if isinstance(before, np.ndarray):  # nested drawings have ~n²/2 pairs: one numpy pass
+        position = np.empty(len(order), dtype=np.int64)
+        position[np.asarray(order)] = np.arange(len(order))
+        return bool(np.all(position[before[:, 0]] < position[before[:, 1]]))
     position = {i: p for p, i in enumerate(order)}
     return all(position[a] < position[b] for a, b in before)
 
@@ -368,14 +378,21 @@ def _nearest_neighbour(first: int, items, waiting) -> list:
 
 
 def _improve(order, items, before):
+    before = np.asarray(before, dtype=np.int64).reshape(-1, 2)
     cost, _ = _evaluate(order, items)
     n = len(order)
+    # a work budget (n per candidate order tried, valid or not: each costs O(n)), a pass
+    # O(n²) candidates; above ~60 contours the search stops when it is spent
+    budget = SEARCH_BUDGET
     for _ in range(MAX_PASSES):
         improved = False
         if n <= TWO_OPT_MAX:
             for i in range(n - 1):
                 for j in range(i + 1, n):
                     candidate = order[:i] + order[i : j + 1][::-1] + order[j + 1 :]
+                    budget -= n
+                    if budget <= 0:
+                        return order
                     if not _valid(candidate, before):
                         continue
                     c, _ = _evaluate(candidate, items)
@@ -387,6 +404,9 @@ def _improve(order, items, before):
                     continue
                 rest = order[:i] + order[i + 1 :]
                 candidate = rest[:j] + [order[i]] + rest[j:]
+                budget -= n
+                if budget <= 0:
+                    return order
                 if candidate == order or not _valid(candidate, before):
                     continue
                 c, _ = _evaluate(candidate, items)

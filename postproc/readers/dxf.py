@@ -482,7 +482,8 @@ def _check_range(piece: Piece | None) -> None:
             values += [segment.center, [segment.radius]]
         elif hasattr(segment, "control_points"):
             values.append(segment.control_points.reshape(-1))
-    worst = max(float(np.max(np.abs(np.asarray(v, dtype=np.float64)))) for v in values)
+    # one reduction over all of them (not one per value: 10⁵ segments)
+    worst = float(np.max(np.abs(np.concatenate([np.asarray(v, dtype=np.float64).reshape(-1) for v in values]))))
     if not worst <= MAX_COORDINATE_MM:
         raise BadGeometry(f"coordinate {worst:.10g} mm is out of range (|value| ≤ {MAX_COORDINATE_MM:g} mm)")
 
