@@ -12,6 +12,11 @@ The baseline is a straightforward per-interval ``scipy.optimize.minimize_scalar`
 ratio measured in this run, with the error each method reaches.
 
     python benchmarks/throughput.py [--intervals 20000] [--baseline 100] [--end-to-end 100000]
+    python benchmarks/throughput.py --dxf-only [--dxf-segments 100000] [--machines cartesian,polar,redundant]
+
+The DXF case is a generated drawing of 10⁵ short segments (``dxf_part``: 100 closed
+polylines of 1000 lines and arcs) run through ``postproc`` with default options on each
+bundled machine, with the per-stage seconds it prints under ``--json``.
 
 The process (and the end-to-end subprocesses) runs pinned to one CPU, as the targets are
 stated. Kernels are compiled (numba) before timing, on small contours with every segment kind; the
@@ -119,6 +124,29 @@ def gcode_part(path: Path, target_intervals: int) -> None:
         lines.append("G0 Z1")
     lines.append("M2")
     path.write_text("\n".join(lines) + "\n")
+
+
+def dxf_part(path: Path, segments: int = 100_000, per_contour: int = 1000, seed: int = 3) -> None:
+    """A DXF drawing of ``segments`` segments: closed LWPOLYLINEs of ``per_contour``
+    segments each (wavy outlines about the table centre, radii 3–20 mm, nested; every fourth
+    segment an arc by its bulge), segments of 0.02–0.13 mm — a drawing exported from a
+    curve as many short pieces, as CAD tools write them. Generated, never committed."""
+    import ezdxf
+
+    rng = np.random.default_rng(seed)
+    doc = ezdxf.new("R2010", units=4)  # millimetres
+    msp = doc.modelspace()
+    count = max(1, segments // per_contour)
+    for c in range(count):
+        r0 = 3.0 + 17.0 * (c + 0.5) / count
+        k = int(rng.integers(3, 9))
+        th = np.linspace(0, 2 * math.pi, per_contour, endpoint=False)
+        r = r0 * (1 + 0.05 * np.sin(k * th))
+        msp.add_lwpolyline(
+            [(ri * math.cos(t), ri * math.sin(t), 0.05 if i % 4 == 3 else 0.0) for i, (ri, t) in enumerate(zip(r, th))],
+            format="xyb", close=True,
+        )
+    doc.saveas(path)
 
 
 #: ``python -m postproc.cli`` that reports its own peak RSS on exit (VmHWM: a child's
@@ -231,6 +259,43 @@ def warm_up() -> float:
     return time.perf_counter() - t0
 
 
+def _this_checkout() -> dict:
+    """The environment of a subprocess that imports this checkout's postproc (not another
+    installed copy)."""
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([str(ROOT)] + ([env["PYTHONPATH"]] if env.get("PYTHONPATH") else []))
+    return env
+
+
+STAGES = ("read_s", "order_s", "plan_s", "analysis_s", "feedrates_s", "write_s", "total_s")
+
+
+def end_to_end_dxf(segments: int, machines=("cartesian", "polar", "redundant"), flags=()) -> None:
+    """``postproc`` on a generated DXF of ``segments`` segments (``dxf_part``), default
+    options, each machine: wall time, the per-stage seconds of ``--json``, peak RSS."""
+    with tempfile.TemporaryDirectory() as tmp:
+        source = Path(tmp) / "segments.dxf"
+        t0 = time.perf_counter()
+        dxf_part(source, segments)
+        print(f"-- DXF of {segments} segments ({source.stat().st_size / 1e6:.1f} MB) generated in {time.perf_counter() - t0:.1f} s")
+        print(f"{'machine':10s} {'wall':>8s} " + " ".join(f"{k:>11s}" for k in STAGES) + "   intervals  peak RSS")
+        for machine_name in machines:
+            out = Path(tmp) / f"out-{machine_name}"
+            cmd = [sys.executable, "-c", _PEAK_REPORTING_CLI, str(source), "--machine", machine_name, "-o", str(out), "--quiet", "--json", *flags]
+            t0 = time.perf_counter()
+            done = subprocess.run(cmd, capture_output=True, text=True, env=_this_checkout())
+            wall = time.perf_counter() - t0
+            peak = [int(line.split()[1]) / 1024 for line in done.stderr.splitlines() if line.startswith("peak-rss-kB ")]
+            record = json.loads(done.stdout) if done.stdout.strip() else {"files": [{}]}
+            entry = record["files"][0]
+            timings = entry.get("timings", {})
+            sizes = {p.name.split(".", 1)[1]: p.stat().st_size for p in out.glob("segments.*")}
+            print(f"{machine_name:10s} {wall:7.1f}s " + " ".join(f"{timings.get(k, float('nan')):10.2f}s" for k in STAGES)
+                  + f"   {entry.get('intervals')}  {max(peak) if peak else float('nan'):.0f} MB  exit {done.returncode}"
+                  + (f"  {entry.get('error')}" if entry.get("error") else ""), flush=True)
+            print(f"{'':10s} outputs: " + ", ".join(f"{k} {v / 1e6:.2f} MB" for k, v in sorted(sizes.items())), flush=True)
+
+
 def main(intervals: int, baseline_count: int, end_to_end: int) -> None:
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=ROOT).stdout.strip()
     pinned = f", pinned to CPU {min(os.sched_getaffinity(0))}" if hasattr(os, "sched_getaffinity") and len(os.sched_getaffinity(0)) == 1 else ""
@@ -322,7 +387,7 @@ def main(intervals: int, baseline_count: int, end_to_end: int) -> None:
             cmd = [sys.executable, "-c", _PEAK_REPORTING_CLI, str(source), "--machine", machine_name, "-o", str(Path(tmp) / "out"),
                    "--quiet", "--json", *flags]
             t0 = time.perf_counter()
-            done = subprocess.run(cmd, capture_output=True, text=True)
+            done = subprocess.run(cmd, capture_output=True, text=True, env=_this_checkout())
             wall = time.perf_counter() - t0
             if done.returncode not in (0, 1):
                 print(done.stderr)
@@ -345,5 +410,12 @@ if __name__ == "__main__":
     parser.add_argument("--intervals", type=int, default=20000)
     parser.add_argument("--baseline", type=int, default=100)
     parser.add_argument("--end-to-end", type=int, default=100000)
+    parser.add_argument("--dxf-segments", type=int, default=100000, help="segments of the generated DXF run end to end (0: none)")
+    parser.add_argument("--dxf-only", action="store_true", help="only the DXF end to end (the other stages take minutes)")
+    parser.add_argument("--machines", default="cartesian,polar,redundant", help="machines of the DXF run")
+    parser.add_argument("--flags", default="", help="more postproc options for the DXF run, e.g. --no-feedrates")
     args = parser.parse_args()
-    main(args.intervals, args.baseline, args.end_to_end)
+    if not args.dxf_only:
+        main(args.intervals, args.baseline, args.end_to_end)
+    if args.dxf_segments:
+        end_to_end_dxf(args.dxf_segments, tuple(args.machines.split(",")), tuple(args.flags.split()))
