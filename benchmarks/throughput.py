@@ -13,6 +13,7 @@ ratio measured in this run, with the error each method reaches.
 
     python benchmarks/throughput.py [--intervals 20000] [--baseline 100] [--end-to-end 100000]
     python benchmarks/throughput.py --dxf-only [--dxf-segments 100000] [--machines cartesian,polar,redundant]
+    python benchmarks/throughput.py --dxf-only --dxf-segments 0 --feed-analysis 2000
 
 The DXF case is a generated drawing of 10⁵ short segments (``dxf_part``: 100 closed
 polylines of 1000 lines and arcs) run through ``postproc`` with default options on each
@@ -296,6 +297,37 @@ def end_to_end_dxf(segments: int, machines=("cartesian", "polar", "redundant"), 
             print(f"{'':10s} outputs: " + ", ".join(f"{k} {v / 1e6:.2f} MB" for k, v in sorted(sizes.items())), flush=True)
 
 
+def feed_analysis_against_reference(segments: int, per_contour: int = 100) -> None:
+    """The allowable-feed analysis on a generated DXF (``dxf_part``) per kinematics, timed
+    against the analysis as it was (``tests/feedrate_reference.py``) in the same run, with
+    how many segments' feeds differ by more than 1e-9 (relative) and by how much."""
+    sys.path.insert(0, str(ROOT / "tests"))
+    import feedrate_reference
+
+    from postproc.readers import read
+
+    machine = postproc.load_machine("redundant")
+    with tempfile.TemporaryDirectory() as tmp:
+        source = Path(tmp) / "segments.dxf"
+        dxf_part(source, segments, per_contour)
+        part = read(source)
+    allowable_feeds(Part(part.contours[:1]), machine)  # kernels loaded before timing
+    print(f"-- allowable feed per segment, {segments} segments ({len(part.contours)} contours of {per_contour})")
+    for kinematics in ("cartesian", "polar", "redundant"):
+        t0 = time.perf_counter()
+        slow = feedrate_reference.allowable_feeds(part, machine, kinematics=(kinematics,))
+        t_slow = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        fast = allowable_feeds(part, machine, kinematics=(kinematics,))
+        t_fast = time.perf_counter() - t0
+        a = np.array([r.feed_mm_s for r in slow])
+        b = np.array([r.feed_mm_s for r in fast])
+        rel = np.abs(b - a) / np.maximum(a, 1e-300)
+        print(f"{kinematics:10s} reference {t_slow:7.2f} s ({segments / t_slow:6.0f} /s), now {t_fast:7.2f} s ({segments / t_fast:6.0f} /s): "
+              f"x{t_slow / t_fast:.2f}; {np.sum(rel > 1e-9)} feeds differ > 1e-9 (largest {rel.max():.1e}: "
+              f"{np.sum(b < a * (1 - 1e-9))} lower, {np.sum(b > a * (1 + 1e-9))} higher)", flush=True)
+
+
 def main(intervals: int, baseline_count: int, end_to_end: int) -> None:
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=ROOT).stdout.strip()
     pinned = f", pinned to CPU {min(os.sched_getaffinity(0))}" if hasattr(os, "sched_getaffinity") and len(os.sched_getaffinity(0)) == 1 else ""
@@ -414,7 +446,10 @@ if __name__ == "__main__":
     parser.add_argument("--dxf-only", action="store_true", help="only the DXF end to end (the other stages take minutes)")
     parser.add_argument("--machines", default="cartesian,polar,redundant", help="machines of the DXF run")
     parser.add_argument("--flags", default="", help="more postproc options for the DXF run, e.g. --no-feedrates")
+    parser.add_argument("--feed-analysis", type=int, default=0, help="segments of a DXF to time the allowable-feed analysis on, against the reference (0: none)")
     args = parser.parse_args()
+    if args.feed_analysis:
+        feed_analysis_against_reference(args.feed_analysis)
     if not args.dxf_only:
         main(args.intervals, args.baseline, args.end_to_end)
     if args.dxf_segments:

@@ -388,16 +388,26 @@ def allowable_feeds(plan_or_part, machine=None, *, tolerance_mm: float | None = 
     # a segment followed by the next of its own contour: its last interval runs across the joint
     follows = np.concatenate([np.arange(len(c.segments)) < len(c.segments) - 1 for c in part.contours])
     by_kinematics = {}
+    start = min(machine.default_feed_mm_s, cap)
+    searches: dict = {}
+
+    def search(kin_name, axes, policy="optimize"):
+        # the same search on the same axes is made once: the redundant machine's table
+        # locked is the cartesian kinematics on its X, Y (the same axes, the same numbers)
+        key = (kin_name, policy, tuple((name, id(axis)) for name, axis in sorted(axes.items())))
+        if key not in searches:
+            searches[key] = _search(contour, machine, kin_name, axes, start, tolerance, cap, policy=policy, follows=follows)
+        return searches[key]
+
     for kin_name in kinematics:
         axes = _limits_for(machine, kin_name)
-        best, best_limit, best_error = _search(contour, machine, kin_name, axes, min(machine.default_feed_mm_s, cap), tolerance, cap, follows=follows)
+        best, best_limit, best_error = search(kin_name, axes)
         if kin_name == "redundant":
             # the redundant machine can also lock its table (cartesian on X, Y) or follow
             # the polar increments: its allowable feed is the best of the three policies
-            start = min(machine.default_feed_mm_s, cap)
             alternatives = [
-                (_search(contour, machine, "cartesian", {"X": axes["X"], "Y": axes["Y"]}, start, tolerance, cap, follows=follows), " (C locked)"),
-                (_search(contour, machine, "redundant", axes, start, tolerance, cap, policy="polar", follows=follows), " (polar increments)"),
+                (search("cartesian", {"X": axes["X"], "Y": axes["Y"]}), " (C locked)"),
+                (search("redundant", axes, policy="polar"), " (polar increments)"),
             ]
             for (feed, limit, error), label in alternatives:
                 take = feed > best * (1.0 + 1e-9)
