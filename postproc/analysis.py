@@ -198,6 +198,17 @@ def part_summary(plan, report: dict | None = None) -> dict:
     }
 
 
+def _range_reduce(ufunc, values: np.ndarray, first: np.ndarray, last: np.ndarray, empty: float) -> np.ndarray:
+    """``ufunc.reduce(values[first[i]:last[i]])`` for every i (``empty`` where the range is
+    empty): ranges that overlap or leave gaps, in one ``reduceat`` (its even results)."""
+    if len(first) == 0:
+        return np.zeros(0)
+    padded = np.append(values, 0.0)  # an index may be len(values): the end
+    index = np.column_stack([first, last]).reshape(-1)
+    out = ufunc.reduceat(padded, index)[::2] if len(values) else np.full(len(first), empty)
+    return np.where(last > first, out, empty)
+
+
 class Analysis:
     """The analyses of one plan, each computed on first use and kept."""
 
@@ -228,9 +239,16 @@ class Analysis:
         for cp in plan.contours:
             offsets = np.append(cp.contour.segment_offsets, cp.contour.length)
             s = cp.s_mm
+            # the intervals touching each segment, [first, last), all segments at once
+            first = np.maximum(0, np.searchsorted(s, offsets[:-1], side="right") - 1)
+            last = np.minimum(cp.intervals, np.maximum(first + 1, np.searchsorted(s, offsets[1:], side="left")))
+            touching = last > first
+            worst = _range_reduce(np.maximum, cp.chord_error_mm, first, last, 0.0)
+            if plan.auto:  # the schedule's feed range over the intervals touching the segment
+                speeds = np.diff(s) / plan.period_s
+                slowest = _range_reduce(np.minimum, speeds, first, last, 0.0)
+                fastest = _range_reduce(np.maximum, speeds, first, last, 0.0)
             for j, seg in enumerate(cp.contour.segments):
-                first = max(0, int(np.searchsorted(s, offsets[j], side="right")) - 1)
-                last = min(cp.intervals, max(first + 1, int(np.searchsorted(s, offsets[j + 1], side="left"))))
                 rows.append(
                     {
                         "contour": cp.index,
@@ -238,12 +256,11 @@ class Analysis:
                         "type": seg.kind,
                         "length_mm": float(seg.length),
                         "min_radius_mm": _min_radius_mm(seg),
-                        "max_chord_error_mm": float(cp.chord_error_mm[first:last].max()) if last > first else 0.0,
+                        "max_chord_error_mm": float(worst[j]),
                     }
                 )
-                if plan.auto:  # the schedule's feed range over the intervals touching the segment
-                    speeds = np.diff(s[first : last + 1]) / plan.period_s
-                    rows[-1]["feed_range_mm_s"] = [float(speeds.min()), float(speeds.max())] if len(speeds) else None
+                if plan.auto:
+                    rows[-1]["feed_range_mm_s"] = [float(slowest[j]), float(fastest[j])] if touching[j] else None
                 if (cp.index, j) in by_segment:
                     rows[-1]["max_feed_mm_s"], rows[-1]["limit"] = by_segment[(cp.index, j)]
         return rows

@@ -76,3 +76,31 @@ def test_summary_and_allowable_times(square):
         if all(f > 0 for f in feeds):
             assert times[kinematics] == pytest.approx(sum(L / f for L, f in zip(lengths, feeds)), rel=1e-12)
     assert row_feeds({"max_feed_mm_s": 3.0}) == {"": 3.0} and row_feeds({}) == {}
+
+
+@pytest.mark.parametrize("feed", [None, "auto"])
+def test_segment_rows_are_those_of_the_per_segment_loop(feed):
+    """The segment table (made for all segments of a contour at once) holds, segment by
+    segment, the numbers of a plain loop over its intervals: the max chord error of the
+    intervals touching it and, with --feed auto, their speed range — on segments far shorter
+    than an interval (a faceted circle) and longer ones."""
+    a = np.linspace(0.0, 2 * math.pi, 301)
+    facets = Contour(tuple(Line((2 + np.cos(u), np.sin(u)), (2 + np.cos(v), np.sin(v))) for u, v in zip(a[:-1], a[1:])))
+    long = Contour((Line((-3.0, -2.0), (-1.0, -2.0)), Arc((-1.0, -1.5), 0.5, -math.pi / 2, math.pi), Line((-1.0, -1.0), (-3.0, -1.0))))
+    plan = postproc.plan(Part((facets, long), source="rows.dxf"), "cartesian", feed_mm_s=feed, feedrates=False)
+    rows = iter(plan.analysis.segment_table)
+    for cp in plan.contours:
+        offsets = np.append(cp.contour.segment_offsets, cp.contour.length)
+        s = cp.s_mm
+        for j in range(len(cp.contour.segments)):
+            first = max(0, int(np.searchsorted(s, offsets[j], side="right")) - 1)
+            last = min(cp.intervals, max(first + 1, int(np.searchsorted(s, offsets[j + 1], side="left"))))
+            row = next(rows)
+            assert (row["contour"], row["index"]) == (cp.index, j)
+            assert row["max_chord_error_mm"] == (float(cp.chord_error_mm[first:last].max()) if last > first else 0.0)
+            if feed == "auto":
+                speeds = np.diff(s[first : last + 1]) / plan.period_s
+                assert row["feed_range_mm_s"] == ([float(speeds.min()), float(speeds.max())] if len(speeds) else None)
+            else:
+                assert "feed_range_mm_s" not in row
+    assert next(rows, None) is None
