@@ -243,6 +243,8 @@ def _process(index: int, path: str, stem: str, machine, outdir: str, options: di
     line of its ``warnings`` (recorded, not shown)."""
     import warnings
 
+    if debug:  # in-process with tracebacks: warnings shown as they come, as Python does
+        return _process_file(index, path, stem, machine, outdir, options, debug, [])
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         result = _process_file(index, path, stem, machine, outdir, options, debug, caught)
