@@ -148,7 +148,9 @@ def _cli(name: str, outdir: Path) -> subprocess.CompletedProcess:
     args = ["--machine", path, str(SAMPLE_PART)] if name.endswith(".yaml") else [path, "--machine", "cartesian"]
     args += ["--gcode-interpreter", "builtin"]  # the corpus documents the built-in reader's refusals
     env = dict(os.environ, PYTHONWARNINGS="default")
-    return subprocess.run([sys.executable, "-m", "postproc.cli", *args, "-o", str(outdir), "-q"],
+    # not --quiet: it prints errors only, and the corpus documents the warnings too (on stderr;
+    # the summary table goes to stdout, no progress display off a terminal)
+    return subprocess.run([sys.executable, "-m", "postproc.cli", *args, "-o", str(outdir)],
                           capture_output=True, text=True, timeout=120, env=env, cwd=str(ROOT))
 
 
