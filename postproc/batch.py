@@ -42,6 +42,7 @@ __all__ = [
     "Event",
     "FileResult",
     "assign_stems",
+    "condense",
     "error_line",
     "part_summary",
     "run_batch",
@@ -76,7 +77,14 @@ class Event:
 @dataclass
 class FileResult:
     """What happened to one input. ``outputs`` are file names inside the output folder;
-    ``timings`` in seconds (``read_s``, ``plan_s``, ``write_s``, ``total_s``)."""
+    ``warnings`` the library's warnings while handling it (one line each, the same message
+    repeated once with ``(×N)``), kept here and in the JSON report, never printed by the
+    library (the command line shows them on stderr unless ``--quiet``);
+    ``timings`` in seconds, per stage: ``read_s`` (the reader), ``order_s`` (placement and
+    contour order), ``plan_s`` (sampling, kinematics, chord errors, limit checks; with
+    ``--feed auto`` the schedule, whose share is ``schedule_s``), ``analysis_s`` (the
+    report's analysis: the allowable feed per segment, whose share is ``feedrates_s``, and
+    the segment table), ``write_s`` (every output), ``total_s`` (the file, end to end)."""
 
     input: str
     stem: str
@@ -87,6 +95,7 @@ class FileResult:
     intervals: int | None = None
     timings: dict = field(default_factory=dict)
     summary: dict | None = None
+    warnings: list = field(default_factory=list)
 
 
 @dataclass
@@ -219,11 +228,35 @@ def _placement_summary(plan, options: dict, ordering) -> dict:
     }
 
 
+def condense(messages) -> list[str]:
+    """Warning lines in order of first occurrence, each once: a line repeated N times once
+    as ``line (×N)``."""
+    counts: dict = {}
+    for message in messages:
+        line = " ".join(str(message).split())
+        counts[line] = counts.get(line, 0) + 1
+    return [line if n == 1 else f"{line} (×{n})" for line, n in counts.items()]
+
+
 def _process(index: int, path: str, stem: str, machine, outdir: str, options: dict, debug: bool) -> FileResult:
-    """Read, plan and write one input; every failure becomes a FileResult."""
+    """Read, plan and write one input; every failure becomes a FileResult, every warning a
+    line of its ``warnings`` (recorded, not shown)."""
+    import warnings
+
+    if debug:  # in-process with tracebacks: warnings shown as they come, as Python does
+        return _process_file(index, path, stem, machine, outdir, options, debug, [])
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        result = _process_file(index, path, stem, machine, outdir, options, debug, caught)
+        result.warnings = condense(w.message for w in caught)
+    return result
+
+
+def _process_file(index: int, path: str, stem: str, machine, outdir: str, options: dict, debug: bool, caught: list) -> FileResult:
     from .pipeline import plan as make_plan
     from .readers import read
     from .sampling import interval_count
+    from .writers import write_outputs
 
     result = FileResult(input=path, stem=stem)
     clock = time.perf_counter()
@@ -231,8 +264,10 @@ def _process(index: int, path: str, stem: str, machine, outdir: str, options: di
     stage = "read"
     try:
         part = read(path, fit_tolerance_mm=options.get("fit_tolerance_mm"), **options.get("reader", {}))
-        part, ordering = _prepare(part, options)
         result.timings["read_s"] = round(time.perf_counter() - clock, 6)
+        clock = time.perf_counter()
+        part, ordering = _prepare(part, options)
+        result.timings["order_s"] = round(time.perf_counter() - clock, 6)
         stage = "plan"
         clock = time.perf_counter()
         feed = options.get("feed_mm_s")
@@ -253,6 +288,7 @@ def _process(index: int, path: str, stem: str, machine, outdir: str, options: di
         def progress(contours_done: int, contours_total: int) -> None:
             _send(Event("contour", index, done[contours_done], total))
 
+        stages: dict = {}
         planned = make_plan(
             part,
             machine,
@@ -261,6 +297,7 @@ def _process(index: int, path: str, stem: str, machine, outdir: str, options: di
             progress=progress,
             feedrates=options.get("feedrates", True),
             max_feed_mm_s=options.get("max_feed_mm_s"),
+            timings=stages,
             **({"max_intervals": options["max_intervals"]} if options.get("max_intervals") else {}),
         )
         result.intervals = planned.intervals
@@ -268,9 +305,22 @@ def _process(index: int, path: str, stem: str, machine, outdir: str, options: di
             first = planned.violations[0]
             raise LimitError(f"{len(planned.violations)} axis-limit violations (--strict), first: {first.describe()}")
         result.timings["plan_s"] = round(time.perf_counter() - clock, 6)
+        if "schedule_s" in stages:  # --feed auto: the feed schedule's share of plan_s
+            result.timings["schedule_s"] = round(stages["schedule_s"], 6)
+        # the report's analysis (the allowable feed per segment, the segment table), made
+        # here rather than on first use by a writer so that write_s is the writing
+        clock = time.perf_counter()
+        planned.analysis.segment_feeds
+        result.timings["feedrates_s"] = round(time.perf_counter() - clock, 6)
+        planned.analysis.segment_table
+        planned.analysis.machining_times
+        result.timings["analysis_s"] = round(time.perf_counter() - clock, 6)
         stage = "write"
         clock = time.perf_counter()
-        written = planned.write(outdir, stem=stem, formats=tuple(options.get("formats", ("ngc", "csv", "json"))))
+        written = write_outputs(
+            planned, outdir, stem=stem, formats=tuple(options.get("formats", ("ngc", "csv", "json"))),
+            warnings=condense(w.message for w in caught),
+        )
         result.timings["write_s"] = round(time.perf_counter() - clock, 6)
         result.outputs = [p.name for p in written]
         result.summary = planned.analysis.summary()

@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -59,6 +59,9 @@ MAX_ENTRIES = 512
 #: relocation moves are tried.
 MAX_PASSES = 50
 TWO_OPT_MAX = 120
+#: Contours evaluated by one local search at most (candidate orders × contours each):
+#: 20 contours need ~10⁵, 100 contours ~10⁷ (minutes) — the search stops at this budget.
+SEARCH_BUDGET = 2_000_000
 #: Nearest-neighbour tours tried (one per possible first contour, at most), and how many of
 #: the shortest are improved by the local search (besides the drawing's order).
 NN_STARTS = 20
@@ -125,15 +128,39 @@ def _segment_grid(segment) -> np.ndarray:
     return np.linspace(0.0, length, n + 1)
 
 
+def _grid_counts(contour) -> np.ndarray:
+    """Polyline intervals per segment (``_segment_grid``'s n)."""
+    return np.array([
+        1 if seg.kind == "line" else (max(2, math.ceil(abs(seg.sweep_rad) / ARC_STEP_RAD)) if seg.kind == "arc" else CURVE_POINTS)
+        for seg in contour.segments
+    ], dtype=np.int64)
+
+
+def _linspace_rows(lengths: np.ndarray, counts: np.ndarray, first: int, stop: int):
+    """Per segment j, ``np.linspace(0, lengths[j], counts[j] + 1)[first : counts[j] + 1 + stop]``
+    for all segments at once (the same floats: k · (L / n), the last one L): (segment of
+    each value, values)."""
+    take = counts + 1 - first + stop
+    take = np.maximum(take, 0)
+    seg = np.repeat(np.arange(len(counts)), take)
+    k = first + np.arange(take.sum()) - np.repeat(np.cumsum(take) - take, take)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        step = lengths / counts
+    local = k * step[seg]
+    local = np.where(k == counts[seg], lengths[seg], local)  # linspace's last point is its stop
+    return seg, local
+
+
 def _polyline(contour) -> np.ndarray:
-    offsets = contour.segment_offsets
-    pieces = []
-    for j, segment in enumerate(contour.segments):
-        local = _segment_grid(segment)
-        index = np.full(local.shape, j)
-        pieces.append(contour.frame_on(index, local)[0][(1 if j else 0) :])
-    del offsets
-    return np.concatenate(pieces)
+    """The contour's polyline points (``_segment_grid`` on every segment, each joint once),
+    every segment in one ``frame_on`` call."""
+    lengths = np.array([seg.length for seg in contour.segments], dtype=np.float64)
+    counts = _grid_counts(contour)
+    index, local = _linspace_rows(lengths, counts, 0, 0)
+    keep = np.ones(len(index), dtype=bool)
+    starts = np.cumsum(counts + 1) - (counts + 1)
+    keep[starts[1:]] = False  # a segment's first point is the last one's end
+    return contour.frame_on(index[keep], local[keep])[0]
 
 
 def _signed_area(points: np.ndarray) -> float:
@@ -180,23 +207,30 @@ class _Item:
     s: np.ndarray  # candidate entry arc lengths (closed), [0] for open
     points: np.ndarray  # (k, 2) their points; row 0 is the contour's own start
     end: np.ndarray  # exit of an open contour
+    #: greedy entries found, kept (the local search evaluates thousands of orders that share
+    #: neighbours): by the next contour's index (the first entry, nearest to that contour's
+    #: candidates) and by (previous contour, its entry) (the entry nearest to its exit)
+    first_entry: dict = field(default_factory=dict)
 
 
 def _entries(contour: Contour) -> tuple[np.ndarray, np.ndarray]:
     """Candidate entries of a closed contour: its joints and points inside its lines and
     arcs, (s, points); s = 0 first, with the contour's own start point."""
     offsets = contour.segment_offsets
-    s = [0.0]
     splittable = math.hypot(*(contour.end - contour.start)) <= SEAM_MM
-    for j, segment in enumerate(contour.segments):
-        if j:
-            s.append(float(offsets[j]))
-        if splittable and segment.kind in ("line", "arc") and segment.length > 2 * SPLIT_MARGIN_MM:
-            count = ENTRIES_PER_SEGMENT if segment.kind == "line" else max(ENTRIES_PER_SEGMENT, math.ceil(abs(segment.sweep_rad) / ARC_STEP_RAD))
-            local = np.linspace(0.0, segment.length, count + 1)[1:-1]
-            local = local[(local > SPLIT_MARGIN_MM) & (local < segment.length - SPLIT_MARGIN_MM)]
-            s.extend((offsets[j] + local).tolist())
-    s = np.asarray(s)
+    lengths = np.array([seg.length for seg in contour.segments], dtype=np.float64)
+    counts = np.zeros(len(lengths), dtype=np.int64)
+    if splittable:
+        counts = np.array([
+            (ENTRIES_PER_SEGMENT if seg.kind == "line" else max(ENTRIES_PER_SEGMENT, math.ceil(abs(seg.sweep_rad) / ARC_STEP_RAD)))
+            if seg.kind in ("line", "arc") and seg.length > 2 * SPLIT_MARGIN_MM else 0
+            for seg in contour.segments
+        ], dtype=np.int64)
+    # per segment, np.linspace(0, L, count + 1)[1:-1] inside the margins (all at once), after
+    # its joint: every value lies strictly between its segment's joints, so sorting orders them
+    seg, local = _linspace_rows(lengths, counts, 1, -1)
+    inner = (local > SPLIT_MARGIN_MM) & (local < lengths[seg] - SPLIT_MARGIN_MM)
+    s = np.sort(np.concatenate([[0.0], offsets[1:], offsets[seg[inner]] + local[inner]]))
     if len(s) > MAX_ENTRIES:
         keep = np.unique(np.round(np.linspace(0, len(s) - 1, MAX_ENTRIES)).astype(int))
         s = s[keep]
@@ -255,12 +289,19 @@ def _evaluate(order, items, refine: bool = False):
             continue
         if pos == 0:
             if n > 1:  # the first entry: nearest to the next contour's candidates
-                other = items[order[1]].points
-                d = np.min(np.hypot(item.points[:, None, 0] - other[None, :, 0], item.points[:, None, 1] - other[None, :, 1]), axis=1)
-                entries[pos] = int(np.argmin(d))
+                known = item.first_entry.get(order[1])
+                if known is None:
+                    other = items[order[1]].points
+                    d = np.min(np.hypot(item.points[:, None, 0] - other[None, :, 0], item.points[:, None, 1] - other[None, :, 1]), axis=1)
+                    known = item.first_entry[order[1]] = int(np.argmin(d))
+                entries[pos] = known
         else:
-            x = exits[pos - 1]
-            entries[pos] = int(np.argmin(np.hypot(item.points[:, 0] - x[0], item.points[:, 1] - x[1])))
+            key = (order[pos - 1], entries[pos - 1])  # the previous contour and its entry: its exit
+            known = item.first_entry.get(key)
+            if known is None:
+                x = exits[pos - 1]
+                known = item.first_entry[key] = int(np.argmin(np.hypot(item.points[:, 0] - x[0], item.points[:, 1] - x[1])))
+            entries[pos] = known
         exits[pos] = item.points[entries[pos]]
     if refine:
         for _ in range(2):
@@ -291,6 +332,13 @@ def _cost(order, items, entries) -> float:
 
 
 def _valid(order, before) -> bool:
+    """Every (a, b) of ``before`` (a list of pairs, or an (m, 2) array) has a before b."""
+    if len(before) == 0:
+        return True
+    if isinstance(before, np.ndarray):  # nested drawings have ~n²/2 pairs: one numpy pass
+        position = np.empty(len(order), dtype=np.int64)
+        position[np.asarray(order)] = np.arange(len(order))
+        return bool(np.all(position[before[:, 0]] < position[before[:, 1]]))
     position = {i: p for p, i in enumerate(order)}
     return all(position[a] < position[b] for a, b in before)
 
@@ -330,14 +378,21 @@ def _nearest_neighbour(first: int, items, waiting) -> list:
 
 
 def _improve(order, items, before):
+    before = np.asarray(before, dtype=np.int64).reshape(-1, 2)
     cost, _ = _evaluate(order, items)
     n = len(order)
+    # a work budget (n per candidate order tried, valid or not: each costs O(n)), a pass
+    # O(n²) candidates; above ~60 contours the search stops when it is spent
+    budget = SEARCH_BUDGET
     for _ in range(MAX_PASSES):
         improved = False
         if n <= TWO_OPT_MAX:
             for i in range(n - 1):
                 for j in range(i + 1, n):
                     candidate = order[:i] + order[i : j + 1][::-1] + order[j + 1 :]
+                    budget -= n
+                    if budget <= 0:
+                        return order
                     if not _valid(candidate, before):
                         continue
                     c, _ = _evaluate(candidate, items)
@@ -349,6 +404,9 @@ def _improve(order, items, before):
                     continue
                 rest = order[:i] + order[i + 1 :]
                 candidate = rest[:j] + [order[i]] + rest[j:]
+                budget -= n
+                if budget <= 0:
+                    return order
                 if candidate == order or not _valid(candidate, before):
                     continue
                 c, _ = _evaluate(candidate, items)
