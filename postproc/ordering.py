@@ -5,11 +5,19 @@
 1. **inner before outer**: a contour that lies inside a closed contour (a hole, a slot, a
    groove inside the outline) is cut before it, so the outline, which frees the part, comes
    last. Containment is shapely's ``Polygon.contains`` on the contours drawn as polylines
-   (arcs every ≤ 2.8°, curves 64 points per segment).
-2. **ordered to shorten the rapids** under that precedence: nearest neighbour from every
-   possible first contour (up to 20), then, on the two shortest and the drawing's order, 2-opt (reverse a run of the order) and relocation moves until
-   none shortens, each order valued with every closed contour entered at its candidate
-   point nearest the previous exit (then each entry chosen between its two neighbours). A
+   (arcs every ≤ 2.8°, curves 64 points per segment), the pairs found through a shapely
+   STRtree of the polylines' boxes.
+2. **ordered to shorten the rapids** under that precedence: nearest-neighbour tours from
+   up to 10 possible first contours (2 above 300 contours); then, on the two shortest and
+   the drawing's order, or-opt (move a run of up to 3 contours) and 2-opt (reverse a run of up
+   to 64) moves on a distance between contours computed once per pair (16 sampled entries each;
+   every pair up to 400 contours, else each contour's 10 nearest and the pairs the moves
+   ask for), with O(1) gains (a reversal adds its run's
+   asymmetry: open contours), neighbour lists and don't-look bits. Every order found is
+   then valued exactly, each closed contour entered at its candidate point nearest the
+   previous exit (then each entry chosen between its two neighbours), and the shortest
+   kept; up to 12 contours it is then polished with every 2-opt and relocation move valued
+   exactly. A
    closed contour may start anywhere (its entry is its exit): at a joint of its segments, or
    inside a line or an arc, which is then split in two exactly (the same line; the same
    circle with the sweep divided) — never inside a spline or a parametric curve. An open
@@ -32,7 +40,9 @@ first): that order is one of the candidates, and another wins only if shorter by
 from __future__ import annotations
 
 import dataclasses
+import heapq
 import math
+from collections import deque
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -55,14 +65,28 @@ CURVE_POINTS = 64
 #: Candidate entry points per line or arc segment (besides its joints) and per contour.
 ENTRIES_PER_SEGMENT = 32
 MAX_ENTRIES = 512
-#: The local search stops after this many passes; above ``TWO_OPT_MAX`` contours only
-#: relocation moves are tried.
-MAX_PASSES = 50
-TWO_OPT_MAX = 120
-#: Nearest-neighbour tours tried (one per possible first contour, at most), and how many of
-#: the shortest are improved by the local search (besides the drawing's order).
-NN_STARTS = 20
+#: Nearest-neighbour tours tried (one per possible first contour, at most; fewer above
+#: ``NN_STARTS_ALL_MAX`` contours), and how many of the shortest are improved by the local
+#: search (besides the drawing's order).
+NN_STARTS = 10
+NN_STARTS_ALL_MAX = 300
+NN_STARTS_LARGE = 2
+#: Contours compared on all their candidates at each step of a nearest-neighbour tour.
+NN_CHECKED = 4
 IMPROVED_TOURS = 2
+#: The local search on the proxy distances: points per contour, neighbours per contour,
+#: longest run moved (or-opt) and reversed (2-opt), and at most this many moves per contour.
+PROXY_POINTS = 16
+#: Up to this many contours the proxy distances of every pair are computed at once.
+DENSE_MAX = 400
+NEIGHBOURS = 10
+CHAIN_MAX = 3
+SPAN_MAX = 64
+MAX_MOVES_PER_CONTOUR = 50
+#: Up to this many contours the best order is then polished with every move valued exactly
+#: (``_improve``), for at most ``MAX_PASSES`` passes.
+EXACT_MAX = 12
+MAX_PASSES = 50
 
 
 @dataclass(frozen=True)
@@ -183,14 +207,20 @@ def containment(part: Part) -> tuple[list, list]:
                 polygon = None
         polygons.append(polygon)
     inside = [[] for _ in part.contours]
-    for b, polygon in enumerate(polygons):
-        if polygon is None:
-            continue
-        for a, line in enumerate(lines):
-            if a != b and polygon.contains(line):
-                if polygons[a] is not None and polygons[a].contains(lines[b]):
-                    continue  # the same outline twice: neither contains the other
-                inside[a].append(b)
+    index = [b for b, polygon in enumerate(polygons) if polygon is not None]
+    if index and len(lines) > 1:
+        from shapely import STRtree
+
+        # (polygon, line) pairs with the polygon containing the line, found through the
+        # lines' bounding boxes: the same test as every pair, without n² of them
+        found = STRtree(lines).query([polygons[b] for b in index], predicate="contains")
+        pairs = sorted((index[k], int(a)) for k, a in zip(found[0].tolist(), found[1].tolist()))
+        for b, a in pairs:
+            if a == b:
+                continue
+            if polygons[a] is not None and polygons[a].contains(lines[b]):
+                continue  # the same outline twice: neither contains the other
+            inside[a].append(b)
     return inside, [len(x) for x in inside]
 
 
@@ -335,52 +365,341 @@ def _valid(order, before) -> bool:
 
 def _stable_repair(n: int, inside) -> list:
     """The drawing's order with every contour moved after what it contains: repeatedly
-    the first contour (drawing order) all of whose inner contours are done."""
-    waiting = {i: {a for a in range(n) if i in inside[a]} for i in range(n)}
-    done, order = set(), []
-    while len(order) < n:
-        for i in range(n):
-            if i not in done and waiting[i] <= done:
-                order.append(i)
-                done.add(i)
-                break
+    the first contour (drawing order) all of whose inner contours are done (a heap of the
+    contours whose inner contours are all done)."""
+    succs, waiting = _precedence(n, inside)
+    ready = [i for i in range(n) if not waiting[i]]
+    heapq.heapify(ready)
+    order = []
+    while ready:
+        i = heapq.heappop(ready)
+        order.append(i)
+        for b in succs[i]:
+            waiting[b] -= 1
+            if not waiting[b]:
+                heapq.heappush(ready, b)
     return order
 
 
-def _nearest_neighbour(first: int, items, waiting) -> list:
+def _precedence(n: int, inside):
+    """(succs, waiting): ``succs[a]`` the contours that must come after a (its containers),
+    ``waiting[b]`` how many contours must come before b."""
+    succs = [list(x) for x in inside]
+    waiting = [0] * n
+    for containers in inside:
+        for b in containers:
+            waiting[b] += 1
+    return succs, waiting
+
+
+class _Points:
+    """The nearest-neighbour tours' search: ``PROXY_POINTS`` of every contour's candidate
+    entries in one array (compacted without the contours done when they are half of it);
+    the contours whose sample comes nearest a point are then compared on all their
+    candidates."""
+
+    def __init__(self, items, proxy: "_Proxy"):
+        self.items = items
+        # the distinct sample points: an open contour's one start, a closed contour's
+        # subsample (the proxy repeats points to fill its rows)
+        self.sample = [item.points[0:1] if not item.closed else np.unique(row, axis=0) for item, row in zip(items, proxy.entries)]
+        self.alive = np.ones(len(items), dtype=bool)
+        self._build()
+
+    def _build(self):
+        keep = np.flatnonzero(self.alive)
+        self.keep = keep
+        sizes = np.array([len(self.sample[i]) for i in keep], dtype=np.int64)
+        self.starts = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
+        pts = np.vstack([self.sample[i] for i in keep])
+        self.x, self.y = pts[:, 0].copy(), pts[:, 1].copy()
+        self.stale = 0
+
+    def reset(self):
+        if not self.alive.all():
+            self.alive[:] = True
+            self._build()
+
+    def done(self, i: int):
+        self.alive[i] = False
+        self.stale += 1
+        if self.stale * 2 > len(self.keep) and self.alive.any():
+            self._build()
+
+    def nearest(self, x, available: np.ndarray):
+        """(contour, entry): of the ``NN_CHECKED`` available contours whose samples come
+        nearest x, the candidate nearest x on all their candidates (ties: the nearer
+        sample, then the lowest entry)."""
+        dx, dy = self.x - x[0], self.y - x[1]
+        near = np.minimum.reduceat(dx * dx + dy * dy, self.starts)
+        near[~available[self.keep]] = np.inf
+        m = min(NN_CHECKED, len(near))
+        pick = np.argpartition(near, m - 1)[:m] if m < len(near) else np.arange(len(near))
+        pick = pick[np.argsort(near[pick], kind="stable")]
+        best = (math.inf, -1, 0)
+        for k in pick.tolist():
+            if near[k] == np.inf:
+                break
+            i = int(self.keep[k])
+            pts = self.items[i].points
+            d = np.hypot(pts[:, 0] - x[0], pts[:, 1] - x[1])
+            e = int(np.argmin(d))
+            if d[e] < best[0]:
+                best = (float(d[e]), i, e)
+        return best[1], best[2]
+
+
+def _nearest_neighbour(first: int, items, succs, waiting, points: _Points) -> list:
+    """From ``first`` (entered at its own start), always the nearest candidate entry of a
+    contour whose inner contours are done."""
     n = len(items)
-    done, order = {first}, [first]
+    waiting = list(waiting)
+    available = np.zeros(n, dtype=bool)
+    available[[i for i in range(n) if not waiting[i]]] = True
+    order = []
+
+    points.reset()
+
+    def done(i):
+        order.append(i)
+        available[i] = False
+        points.done(i)
+        for b in succs[i]:
+            waiting[b] -= 1
+            if not waiting[b]:
+                available[b] = True
+
+    done(first)
     x = items[first].end if not items[first].closed else items[first].points[0]
     while len(order) < n:
-        best, best_d, best_k = None, math.inf, 0
-        for i in range(n):
-            if i in done or not waiting[i] <= done:
-                continue
-            pts = items[i].points
-            d = np.hypot(pts[:, 0] - x[0], pts[:, 1] - x[1])
-            k = int(np.argmin(d))
-            if d[k] < best_d:
-                best, best_d, best_k = i, float(d[k]), k
-        order.append(best)
-        done.add(best)
-        x = items[best].points[best_k] if items[best].closed else items[best].end
+        best, k = points.nearest(x, available)
+        done(best)
+        x = items[best].points[k] if items[best].closed else items[best].end
+    return order
+
+
+class _Proxy:
+    """Rapid distances between contours for the local search, computed once per pair: from
+    ``PROXY_POINTS`` of a contour's exits (its candidate entries, or an open contour's end)
+    to as many of the next one's entries (or an open contour's start), the nearest pair.
+    A lower bound of the greedy entries' distance up to the subsample's spacing; the orders
+    it finds are valued exactly (``_evaluate``) before one is taken."""
+
+    def __init__(self, items):
+        n, m = len(items), PROXY_POINTS
+        self.n = n
+        self.entries = np.empty((n, m, 2))
+        self.exits = np.empty((n, m, 2))
+        for i, item in enumerate(items):
+            if item.closed:
+                pts = item.points
+                pick = np.round(np.linspace(0, len(pts) - 1, m)).astype(int) if len(pts) > m else np.arange(m) % len(pts)
+                self.entries[i] = self.exits[i] = pts[pick]
+            else:
+                self.entries[i] = item.points[0]
+                self.exits[i] = item.end
+        self.single = [not item.closed for item in items]
+        self.cache: dict = {}
+        self.dense = None
+        if n <= DENSE_MAX:  # every pair at once, then looked up in lists
+            self.dense = self._all_pairs().tolist()
+
+    def _pairs(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """The proxy distances of the pairs (a[k], b[k]), computed at once."""
+        out = np.empty(len(a))
+        for lo in range(0, len(a), 4096):
+            x = self.exits[a[lo : lo + 4096]]
+            y = self.entries[b[lo : lo + 4096]]
+            dx = x[:, :, None, 0] - y[:, None, :, 0]
+            dy = x[:, :, None, 1] - y[:, None, :, 1]
+            out[lo : lo + 4096] = np.sqrt((dx * dx + dy * dy).min(axis=(1, 2)))
+        return out
+
+    def _all_pairs(self) -> np.ndarray:
+        """(n, n) proxy distances: every exit sample against every entry sample, in blocks
+        of rows, then the least per pair of contours."""
+        n, m = self.n, PROXY_POINTS
+        ex, ey = self.entries[:, :, 0].ravel(), self.entries[:, :, 1].ravel()
+        out = np.empty((n, n))
+        step = max(1, 4_000_000 // (n * m * m))
+        for lo in range(0, n, step):
+            x = self.exits[lo : lo + step].reshape(-1, 2)
+            dx = x[:, 0, None] - ex[None, :]
+            dy = x[:, 1, None] - ey[None, :]
+            sq = dx * dx + dy * dy
+            out[lo : lo + step] = sq.reshape(-1, m, n, m).min(axis=(1, 3))
+        return np.sqrt(out)
+
+    def fill(self, a: np.ndarray, b: np.ndarray) -> None:
+        """Compute the pairs (a[k], b[k]) at once, into the cache."""
+        keys = np.unique(a * self.n + b)
+        values = self._pairs(keys // self.n, keys % self.n)
+        self.cache.update(zip(keys.tolist(), values.tolist()))
+
+    def __call__(self, a: int, b: int) -> float:
+        if a < 0 or b < 0:
+            return 0.0
+        if self.dense is not None:
+            return self.dense[a][b]
+        key = a * self.n + b
+        v = self.cache.get(key)
+        if v is None:
+            x, y = self.exits[a], self.entries[b]
+            if self.single[a] and self.single[b]:  # open to open: one point each
+                v = math.hypot(y[0, 0] - x[0, 0], y[0, 1] - x[0, 1])
+            else:
+                if self.single[a]:
+                    x = x[:1]
+                if self.single[b]:
+                    y = y[:1]
+                dx = x[:, None, 0] - y[None, :, 0]
+                dy = x[:, None, 1] - y[None, :, 1]
+                v = float(np.sqrt((dx * dx + dy * dy).min()))
+            self.cache[key] = v
+        return v
+
+    def neighbours(self, k: int) -> list:
+        """Per contour, the ``k`` contours nearest it (by the distance between their
+        bounding circles, then their centres); their pairs computed in one go."""
+        pts = np.concatenate([self.entries, self.exits], axis=1)
+        low, high = pts.min(axis=1), pts.max(axis=1)
+        centre = 0.5 * (low + high)
+        radius = np.max(np.hypot(pts[:, :, 0] - centre[:, None, 0], pts[:, :, 1] - centre[:, None, 1]), axis=1)
+        k = min(k, self.n - 1)
+        rows = []
+        for lo in range(0, self.n, 512):
+            c = np.hypot(centre[lo : lo + 512, None, 0] - centre[None, :, 0], centre[lo : lo + 512, None, 1] - centre[None, :, 1])
+            gap = np.maximum(c - radius[lo : lo + 512, None] - radius[None, :], 0.0)
+            key = gap + 1e-6 * c
+            key[np.arange(len(key)), np.arange(lo, lo + len(key))] = np.inf
+            pick = np.argpartition(key, k - 1, axis=1)[:, :k] if k < self.n else np.argsort(key, axis=1)[:, :k]
+            order = np.argsort(np.take_along_axis(key, pick, axis=1), axis=1)
+            rows.append(np.take_along_axis(pick, order, axis=1))
+        near = np.vstack(rows)
+        if self.dense is None:
+            a = np.repeat(np.arange(self.n), k)
+            b = near.ravel()
+            self.fill(np.concatenate([a, b]), np.concatenate([b, a]))
+        return near.tolist()
+
+
+def _local_search(order, d: _Proxy, succs, preds, near) -> list:
+    """Or-opt (move a run of up to ``CHAIN_MAX`` contours next to a neighbour of its ends)
+    and 2-opt (reverse a run of up to ``SPAN_MAX``, the new link to a neighbour) on the
+    proxy distances, with O(1) gains for the moves and don't-look bits: a contour is looked
+    at again only when a move changed its links. Only moves that keep every contour after
+    what it contains are taken."""
+    order = list(order)
+    n = len(order)
+    pos = [0] * n
+    for p, i in enumerate(order):
+        pos[i] = p
+    queue = deque(order)
+    queued = [True] * n
+
+    def at(p):
+        return order[p] if 0 <= p < n else -1
+
+    def wake(*contours):
+        for c in contours:
+            if c >= 0 and not queued[c]:
+                queued[c] = True
+                queue.append(c)
+
+    def reindex(lo, hi):
+        for p in range(max(lo, 0), min(hi, n)):
+            pos[order[p]] = p
+
+    moves = 0
+    while queue and moves < MAX_MOVES_PER_CONTOUR * n:
+        x = queue.popleft()
+        queued[x] = False
+        best = None  # (gain, kind, ...)
+        p = pos[x]
+        # ---- or-opt: the run [start, end] holding x at one end, moved into the gap after q
+        for length in range(1, CHAIN_MAX + 1):
+            for start in {p, p - length + 1}:
+                end = start + length - 1
+                if start < 0 or end >= n:
+                    continue
+                first, last = order[start], order[end]
+                prev, nxt = at(start - 1), at(end + 1)
+                removed = d(prev, first) + d(last, nxt) - d(prev, nxt)
+                if removed <= GAIN_MM:
+                    continue
+                run = set(order[start : end + 1])
+                lo = max((pos[w] for c in run for w in preds[c] if w not in run), default=-1)
+                hi = min((pos[w] for c in run for w in succs[c] if w not in run), default=n)
+                gaps = {-1, n - 1}
+                for y in near[first]:
+                    gaps.add(pos[y])
+                for y in near[last]:
+                    gaps.add(pos[y] - 1)
+                for q in gaps:
+                    if start - 1 <= q <= end:
+                        continue
+                    if (q < start and q < lo) or (q > end and q >= hi):
+                        continue
+                    u, v = at(q), at(q + 1)
+                    gain = removed - (d(u, first) + d(last, v) - d(u, v))
+                    if gain > GAIN_MM and (best is None or gain > best[0]):
+                        best = (gain, "move", start, end, q)
+        # ---- 2-opt: reverse [i, j], x = order[i - 1] then linked to order[j]
+        i = p + 1
+        if i < n:
+            a, b = x, order[i]
+            for c in near[x]:
+                j = pos[c]
+                if j <= i or j - i >= SPAN_MAX:
+                    continue
+                e = at(j + 1)
+                gain = d(a, b) + d(c, e) - d(a, c) - d(b, e)
+                if gain <= GAIN_MM:  # the new links alone must be shorter
+                    continue
+                for t in range(i, j):
+                    gain += d(order[t], order[t + 1]) - d(order[t + 1], order[t])
+                if gain <= GAIN_MM or (best is not None and gain <= best[0]):
+                    continue
+                if any(pos[w] <= j for t in range(i, j + 1) for w in succs[order[t]]):
+                    continue
+                best = (gain, "reverse", i, j)
+        if best is None:
+            continue
+        moves += 1
+        if best[1] == "move":
+            _, _, start, end, q = best
+            run = order[start : end + 1]
+            touched = [at(start - 1), at(end + 1), at(q), at(q + 1)] + run
+            if q < start:
+                order[q + 1 : end + 1] = run + order[q + 1 : start]
+                reindex(q + 1, end + 1)
+            else:
+                order[start : q + 1] = order[end + 1 : q + 1] + run
+                reindex(start, q + 1)
+        else:
+            _, _, i, j = best
+            touched = [at(i - 1), order[i], order[j], at(j + 1)]
+            order[i : j + 1] = order[i : j + 1][::-1]
+            reindex(i, j + 1)
+        wake(*touched)
     return order
 
 
 def _improve(order, items, before):
+    """The exact local search (few contours): every 2-opt and relocation move valued with
+    ``_evaluate``, until none shortens."""
     cost, _ = _evaluate(order, items)
     n = len(order)
     for _ in range(MAX_PASSES):
         improved = False
-        if n <= TWO_OPT_MAX:
-            for i in range(n - 1):
-                for j in range(i + 1, n):
-                    candidate = order[:i] + order[i : j + 1][::-1] + order[j + 1 :]
-                    if not _valid(candidate, before):
-                        continue
-                    c, _ = _evaluate(candidate, items)
-                    if c < cost - GAIN_MM:
-                        order, cost, improved = candidate, c, True
+        for i in range(n - 1):
+            for j in range(i + 1, n):
+                candidate = order[:i] + order[i : j + 1][::-1] + order[j + 1 :]
+                if not _valid(candidate, before):
+                    continue
+                c, _ = _evaluate(candidate, items)
+                if c < cost - GAIN_MM:
+                    order, cost, improved = candidate, c, True
         for i in range(n):
             for j in range(n):
                 if i == j:
@@ -430,25 +749,37 @@ def order_contours(part: Part, *, direction: str = "keep", keep_order: bool = Fa
             else:
                 items.append(_Item(contour, False, np.zeros(1), contour.start[None, :].copy(), contour.end))
         before = [(a, b) for a in range(n) for b in inside[a]]
-        waiting = {i: {a for a in range(n) if i in inside[a]} for i in range(n)}
+        succs, waiting = _precedence(n, inside)
+        preds = [[] for _ in range(n)]
+        for a, b in before:
+            preds[b].append(a)
         baseline = _stable_repair(n, inside)
         base_entries = [0] * n
         base_cost = _cost(baseline, items, base_entries)
         best_order, best_entries, best_cost = baseline, base_entries, base_cost
+        proxy = _Proxy(items)
+        points = _Points(items, proxy)
         firsts = [i for i in range(n) if not waiting[i]]
-        tours = [_nearest_neighbour(first, items, waiting) for first in firsts[:NN_STARTS]]
-        tours.sort(key=lambda tour: _evaluate(tour, items)[0])
-        candidates = [baseline] + tours[:IMPROVED_TOURS]
+        starts_tried = NN_STARTS if n <= NN_STARTS_ALL_MAX else NN_STARTS_LARGE
+        tours = [_nearest_neighbour(first, items, succs, waiting, points) for first in firsts[:starts_tried]]
+        valued = sorted(((_evaluate(tour, items)[0], k) for k, tour in enumerate(tours)))
+        near = proxy.neighbours(NEIGHBOURS)
+        candidates = [baseline] + [tours[k] for _, k in valued[:IMPROVED_TOURS]]
         seen = set()
         for candidate in candidates:
-            key = tuple(candidate)
-            if key in seen:
-                continue
-            seen.add(key)
-            improved = _improve(list(candidate), items, before)
-            cost, entries = _evaluate(improved, items, refine=True)
+            for tour in (candidate, _local_search(candidate, proxy, succs, preds, near)):
+                key = tuple(tour)
+                if key in seen:
+                    continue
+                seen.add(key)
+                cost, entries = _evaluate(list(tour), items, refine=True)
+                if cost < best_cost - GAIN_MM:
+                    best_order, best_entries, best_cost = list(tour), entries, cost
+        if n <= EXACT_MAX:  # few contours: every move valued exactly, from the best found
+            polished = _improve(list(best_order), items, before)
+            cost, entries = _evaluate(polished, items, refine=True)
             if cost < best_cost - GAIN_MM:
-                best_order, best_entries, best_cost = improved, entries, cost
+                best_order, best_entries, best_cost = polished, entries, cost
         order = best_order
         starts = [float(items[i].s[k]) for i, k in zip(order, best_entries)]
         new = [_split_at(items[i].contour, s) for i, s in zip(order, starts)]

@@ -163,3 +163,118 @@ def test_rapids_never_longer_than_the_drawings_order(specs, direction):
 def test_rapid_distance_of_a_part():
     part = Part((Contour((Line((0, 0), (1, 0)),)), Contour((Line((1, 3), (1, 5)),)), Contour((Line((4, 9), (0, 0)),))))
     assert rapid_distance_mm(part.contours) == pytest.approx(3.0 + 5.0)
+
+
+# ----------------------------------------------------------------------------- search quality
+
+
+def _items(part):
+    """The candidate entries as ``order_contours`` makes them (direction ``keep``)."""
+    from postproc.ordering import _entries, _Item
+
+    items = []
+    for contour in part.contours:
+        if contour.closed:
+            s, points = _entries(contour)
+            items.append(_Item(contour, True, s, points, contour.end))
+        else:
+            items.append(_Item(contour, False, np.zeros(1), contour.start[None, :].copy(), contour.end))
+    return items
+
+
+def _random_part(rng, n):
+    specs = []
+    for _ in range(n):
+        kind = rng.choice(["circle", "rect", "line"])
+        a, b = rng.uniform(-10, 10, 2)
+        if kind == "circle":
+            specs.append(("circle", a, b, rng.uniform(0.2, 3), rng.uniform(0, 6.28), bool(rng.integers(2))))
+        elif kind == "rect":
+            specs.append(("rect", a, b, rng.uniform(0.2, 6), rng.uniform(0.2, 6), bool(rng.integers(2))))
+        else:
+            specs.append(("line", a, b, *rng.uniform(-10, 10, 2), False))
+    return Part(tuple(build(s) for s in specs))
+
+
+#: The heuristic's rapids against the best valid order (greedy entries): at most this factor
+#: (the worst of seeds 0–29 is seed 11, 1.149; all others within 1.001).
+BRUTE_FACTOR = 1.2
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_close_to_the_best_order_on_small_parts(seed):
+    """Every valid permutation of 5–7 contours valued with greedy entries (the search's own
+    valuation): the order found is one of them, so never below the best, and within
+    ``BRUTE_FACTOR`` of it."""
+    import itertools
+
+    from postproc.ordering import _evaluate, containment
+
+    rng = np.random.default_rng(seed)
+    part = _random_part(rng, 5 + seed % 3)
+    inside, _ = containment(part)
+    items = _items(part)
+    best = math.inf
+    for perm in itertools.permutations(range(len(items))):
+        position = {c: p for p, c in enumerate(perm)}
+        if all(position[a] < position[b] for a, cs in enumerate(inside) for b in cs):
+            best = min(best, _evaluate(list(perm), items, refine=True)[0])
+    _, report = order_contours(part)
+    assert report.rapid_after_mm >= best - 1e-9
+    assert report.rapid_after_mm <= BRUTE_FACTOR * best + 1e-9, (report.rapid_after_mm, best)
+
+
+def test_three_hundred_contours_keep_the_constraints_and_beat_baseline_and_nearest_neighbour():
+    """An outline holding 299 holes, slots and grooves in a shuffled order: the order keeps
+    every contour after what it contains and its rapids are no longer than the drawing's
+    order repaired (stable topological sort) nor than a plain nearest-neighbour tour
+    (greedy on the same candidate entries, written out here)."""
+    from postproc.ordering import containment
+
+    rng = np.random.default_rng(7)
+    contours = []
+    for k in range(299):
+        i, j = divmod(k, 18)
+        x, y = 3.0 * i + rng.uniform(0, 0.5), 3.0 * j + rng.uniform(0, 0.5)
+        kind = k % 3
+        if kind == 0:
+            contours.append(circle(x + 1, y + 1, rng.uniform(0.2, 0.9), rng.uniform(0, 6.28)))
+        elif kind == 1:
+            contours.append(rectangle(x, y, x + 2, y + 1.5, ccw=bool(k % 2)))
+        else:
+            contours.append(Contour((Line((x, y), (x + rng.uniform(0.5, 2), y + rng.uniform(0.5, 2))),)))
+    contours.append(rectangle(-2, -2, 56, 56))
+    shuffled = [contours[m] for m in rng.permutation(len(contours))]
+    part = Part(tuple(shuffled))
+    inside, _ = containment(part)
+    n = len(shuffled)
+    outline = next(i for i, c in enumerate(shuffled) if c.length > 200)
+    assert all(inside[i] == [outline] for i in range(n) if i != outline) and inside[outline] == []
+
+    new, report = order_contours(part)
+    position = {drawn: p for p, drawn in enumerate(report.order)}
+    assert sorted(report.order) == list(range(n))
+    for a, containers in enumerate(inside):
+        for b in containers:
+            assert position[a] < position[b]
+    assert report.order[-1] == outline
+    after = drawn_rapid(new.contours)
+    assert after == pytest.approx(report.rapid_after_mm, abs=1e-9)
+
+    # the drawing's order repaired: the outline moved after everything it contains
+    repaired = [c for i, c in enumerate(shuffled) if i != outline] + [shuffled[outline]]
+    assert after <= drawn_rapid(repaired) + 1e-9
+
+    # nearest neighbour from the first contour, on the candidate entries
+    items = _items(part)
+    first = 0 if outline != 0 else 1
+    left = set(range(n)) - {first}
+    x = items[first].points[0] if items[first].closed else items[first].end
+    nn = 0.0
+    while left:
+        choices = [i for i in left if i != outline or len(left) == 1]
+        d, i, k = min((float(np.min(np.hypot(*(items[i].points - x).T))), i, int(np.argmin(np.hypot(*(items[i].points - x).T)))) for i in choices)
+        nn += d
+        left.remove(i)
+        x = items[i].points[k] if items[i].closed else items[i].end
+    assert after <= nn + 1e-9, (after, nn)
