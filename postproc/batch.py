@@ -210,14 +210,33 @@ def _send(event: Event) -> None:
         _emit(event)
 
 
-def _prepare(part, options: dict):
-    """The part as cut: rotated about its origin (``rotate_deg``), then its contours
-    ordered and oriented (``postproc.ordering``; ``keep_order``, ``direction``)."""
+def _prepare(part, options: dict, machine=None, path: str = ""):
+    """The part as cut: rotated about its origin (``rotate_deg``), refused at once if it
+    cannot fit ``machine``'s travel in any placement (before the ordering, which takes
+    time on many contours), then its contours ordered and oriented (``postproc.ordering``;
+    ``keep_order``, ``direction``)."""
     from .ordering import order_contours
     from .placement import rotated
 
     part = rotated(part, options.get("rotate_deg"))
+    if machine is not None:
+        _refuse_if_it_cannot_fit(part, machine, options, path)
     return order_contours(part, direction=options.get("direction", "keep"), keep_order=options.get("keep_order", False))
+
+
+def _refuse_if_it_cannot_fit(part, machine, options: dict, path: str) -> None:
+    """LimitError if the part cannot fit the travel (``_extent.cannot_fit``); a part over
+    the interval limit is left to the planner's message (it names the limit's remedy)."""
+    from ._extent import cannot_fit
+    from .pipeline import DEFAULT_MAX_INTERVALS
+    from .sampling import interval_count
+
+    feed = options.get("feed_mm_s")
+    feed = machine.default_feed_mm_s if feed in (None, "auto") else feed
+    total = sum(interval_count(c.length, feed * machine.sampling_period_s) for c in part.contours)
+    too_large = cannot_fit(part, machine) if total <= (options.get("max_intervals") or DEFAULT_MAX_INTERVALS) else None
+    if too_large:  # said before minutes of ordering, planning and millions of travel violations
+        raise LimitError(f"{path}: {too_large}")
 
 
 def _placement_summary(plan, options: dict, ordering) -> dict:
@@ -264,7 +283,7 @@ def _process_file(index: int, path: str, stem: str, machine, outdir: str, option
         part = read(path, fit_tolerance_mm=options.get("fit_tolerance_mm"), **options.get("reader", {}))
         result.timings["read_s"] = round(time.perf_counter() - clock, 6)
         clock = time.perf_counter()
-        part, ordering = _prepare(part, options)
+        part, ordering = _prepare(part, options, machine, path)
         result.timings["order_s"] = round(time.perf_counter() - clock, 6)
         stage = "plan"
         clock = time.perf_counter()
@@ -275,12 +294,6 @@ def _process_file(index: int, path: str, stem: str, machine, outdir: str, option
         for c in counts:
             done.append(done[-1] + c)
         total = done[-1]
-        from ._extent import cannot_fit
-        from .pipeline import DEFAULT_MAX_INTERVALS
-
-        too_large = cannot_fit(part, machine) if total <= (options.get("max_intervals") or DEFAULT_MAX_INTERVALS) else None
-        if too_large:  # said before minutes of planning and millions of travel violations
-            raise LimitError(f"{path}: {too_large}")
         _send(Event("started", index, 0, total))
 
         def progress(contours_done: int, contours_total: int) -> None:

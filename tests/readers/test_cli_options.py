@@ -128,3 +128,30 @@ def test_drill_points_are_listed_in_the_report_and_the_summary(tmp_path):
     report = json.loads((tmp_path / "out" / "holes.report.json").read_text())
     assert report["drill_points_mm"] == [[2.0, 3.0, -1.0], [4.0, 5.0, -1.0]]
     assert result.summary["drill_points"] == 2
+
+
+def test_a_part_that_cannot_fit_is_refused_before_the_ordering(tmp_path, monkeypatch):
+    """A drawing in metres with 400 contours: the refusal comes before the contours are
+    ordered (the ordering is made to fail: it is never called)."""
+    import postproc.ordering
+
+    def never(*args, **kwargs):
+        raise AssertionError("ordered a part that cannot fit")
+
+    monkeypatch.setattr(postproc.ordering, "order_contours", never)
+    doc = ezdxf.new("R2010")
+    doc.header["$INSUNITS"] = 6  # metres: 20 x 20 holes 0.5 m apart in a 10.5 m square
+    msp = doc.modelspace()
+    msp.add_lwpolyline([(-0.25, -0.25), (10.25, -0.25), (10.25, 10.25), (-0.25, 10.25)], close=True)
+    for i in range(20):
+        for j in range(20):
+            msp.add_circle((0.5 * i, 0.5 * j), 0.1)
+    path = tmp_path / "many_metres.dxf"
+    doc.saveas(path)
+    machine = postproc.load_machine("polar")
+    batch = run_batch([path], machine, tmp_path / "out", jobs=1, feedrates=False)
+    (result,) = batch.files
+    assert result.status == "failed" and result.error_kind == "planning", result.error
+    assert result.error.startswith(f"{path}: the part is 10500 × 10500 mm, the linear axes reach ")
+    assert result.error.endswith("it cannot fit in any placement (a drawing in other units? check $INSUNITS or G20/G21)")
+    assert "order_s" not in result.timings and "plan_s" not in result.timings
