@@ -8,8 +8,8 @@
    (arcs every ≤ 2.8°, curves 64 points per segment), the pairs found through a shapely
    STRtree of the polylines' boxes.
 2. **ordered to shorten the rapids** under that precedence: nearest-neighbour tours from
-   up to 10 possible first contours (2 above 300 contours); then, on the two shortest and
-   the drawing's order, or-opt (move a run of up to 3 contours) and 2-opt (reverse a run of up
+   up to 10 possible first contours; then, on the two shortest and the drawing's order
+   (above 300 contours: 2 tours, the shortest only), or-opt (move a run of up to 3 contours) and 2-opt (reverse a run of up
    to 64) moves on a distance between contours computed once per pair (16 sampled entries each;
    every pair up to 400 contours, else each contour's 10 nearest and the pairs the moves
    ask for), with O(1) gains (a reversal adds its run's
@@ -65,9 +65,10 @@ CURVE_POINTS = 64
 #: Candidate entry points per line or arc segment (besides its joints) and per contour.
 ENTRIES_PER_SEGMENT = 32
 MAX_ENTRIES = 512
-#: Nearest-neighbour tours tried (one per possible first contour, at most; fewer above
-#: ``NN_STARTS_ALL_MAX`` contours), and how many of the shortest are improved by the local
-#: search (besides the drawing's order).
+#: Nearest-neighbour tours tried (one per possible first contour, at most), and how many of
+#: the shortest are improved by the local search besides the drawing's order; above
+#: ``NN_STARTS_ALL_MAX`` contours, fewer tours and only the shortest improved (the
+#: drawing's order is still a candidate, valued as it is).
 NN_STARTS = 10
 NN_STARTS_ALL_MAX = 300
 NN_STARTS_LARGE = 2
@@ -764,10 +765,12 @@ def order_contours(part: Part, *, direction: str = "keep", keep_order: bool = Fa
         tours = [_nearest_neighbour(first, items, succs, waiting, points) for first in firsts[:starts_tried]]
         valued = sorted(((_evaluate(tour, items)[0], k) for k, tour in enumerate(tours)))
         near = proxy.neighbours(NEIGHBOURS)
-        candidates = [baseline] + [tours[k] for _, k in valued[:IMPROVED_TOURS]]
+        large = n > NN_STARTS_ALL_MAX  # then only the shortest tour is improved
+        candidates = [baseline] + [tours[k] for _, k in valued[: 1 if large else IMPROVED_TOURS]]
         seen = set()
-        for candidate in candidates:
-            for tour in (candidate, _local_search(candidate, proxy, succs, preds, near)):
+        for number, candidate in enumerate(candidates):
+            improved = [] if large and number == 0 else [_local_search(candidate, proxy, succs, preds, near)]
+            for tour in [candidate] + improved:
                 key = tuple(tour)
                 if key in seen:
                     continue
