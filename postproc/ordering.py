@@ -72,8 +72,6 @@ MAX_ENTRIES = 512
 NN_STARTS = 10
 NN_STARTS_ALL_MAX = 300
 NN_STARTS_LARGE = 2
-#: Contours compared on all their candidates at each step of a nearest-neighbour tour.
-NN_CHECKED = 4
 IMPROVED_TOURS = 2
 #: The local search on the proxy distances: points per contour, neighbours per contour,
 #: longest run moved (or-opt) and reversed (2-opt), and at most this many moves per contour.
@@ -394,54 +392,31 @@ def _precedence(n: int, inside):
 
 
 class _Points:
-    """The nearest-neighbour tours' search: ``PROXY_POINTS`` of every contour's candidate
-    entries in one array (compacted without the contours done when they are half of it);
-    the contours whose sample comes nearest a point are then compared on all their
-    candidates."""
+    """The nearest-neighbour tours' search: each contour's candidate entries inside a
+    bounding circle; from a point, the contours whose circles come nearer than the nearest
+    farthest reach of an available one are searched, nearest circle first, on all their
+    candidates, until a circle lies beyond the best found: the exact nearest candidate."""
 
-    def __init__(self, items, proxy: "_Proxy"):
+    def __init__(self, items):
         self.items = items
-        # the distinct sample points: an open contour's one start, a closed contour's
-        # subsample (the proxy repeats points to fill its rows)
-        self.sample = [item.points[0:1] if not item.closed else np.unique(row, axis=0) for item, row in zip(items, proxy.entries)]
-        self.alive = np.ones(len(items), dtype=bool)
-        self._build()
-
-    def _build(self):
-        keep = np.flatnonzero(self.alive)
-        self.keep = keep
-        sizes = np.array([len(self.sample[i]) for i in keep], dtype=np.int64)
-        self.starts = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
-        pts = np.vstack([self.sample[i] for i in keep])
-        self.x, self.y = pts[:, 0].copy(), pts[:, 1].copy()
-        self.stale = 0
-
-    def reset(self):
-        if not self.alive.all():
-            self.alive[:] = True
-            self._build()
-
-    def done(self, i: int):
-        self.alive[i] = False
-        self.stale += 1
-        if self.stale * 2 > len(self.keep) and self.alive.any():
-            self._build()
+        low = np.array([item.points.min(axis=0) for item in items])
+        high = np.array([item.points.max(axis=0) for item in items])
+        centre = 0.5 * (low + high)
+        self.cx, self.cy = centre[:, 0].copy(), centre[:, 1].copy()
+        self.r = np.array([float(np.max(np.hypot(item.points[:, 0] - c[0], item.points[:, 1] - c[1]))) for item, c in zip(items, centre)])
 
     def nearest(self, x, available: np.ndarray):
-        """(contour, entry): of the ``NN_CHECKED`` available contours whose samples come
-        nearest x, the candidate nearest x on all their candidates (ties: the nearer
-        sample, then the lowest entry)."""
-        dx, dy = self.x - x[0], self.y - x[1]
-        near = np.minimum.reduceat(dx * dx + dy * dy, self.starts)
-        near[~available[self.keep]] = np.inf
-        m = min(NN_CHECKED, len(near))
-        pick = np.argpartition(near, m - 1)[:m] if m < len(near) else np.arange(len(near))
-        pick = pick[np.argsort(near[pick], kind="stable")]
+        """(contour, entry) of the candidate entry nearest x among the available contours
+        (ties: the contour with the nearer circle, then the lowest entry)."""
+        dc = np.hypot(self.cx - x[0], self.cy - x[1])
+        low = np.where(available, dc - self.r, np.inf)
+        bound = float(np.min(np.where(available, dc + self.r, np.inf)))
+        near = np.flatnonzero(low <= bound)
+        near = near[np.argsort(low[near], kind="stable")]
         best = (math.inf, -1, 0)
-        for k in pick.tolist():
-            if near[k] == np.inf:
+        for i in near.tolist():
+            if low[i] > best[0]:
                 break
-            i = int(self.keep[k])
             pts = self.items[i].points
             d = np.hypot(pts[:, 0] - x[0], pts[:, 1] - x[1])
             e = int(np.argmin(d))
@@ -459,12 +434,9 @@ def _nearest_neighbour(first: int, items, succs, waiting, points: _Points) -> li
     available[[i for i in range(n) if not waiting[i]]] = True
     order = []
 
-    points.reset()
-
     def done(i):
         order.append(i)
         available[i] = False
-        points.done(i)
         for b in succs[i]:
             waiting[b] -= 1
             if not waiting[b]:
@@ -759,7 +731,7 @@ def order_contours(part: Part, *, direction: str = "keep", keep_order: bool = Fa
         base_cost = _cost(baseline, items, base_entries)
         best_order, best_entries, best_cost = baseline, base_entries, base_cost
         proxy = _Proxy(items)
-        points = _Points(items, proxy)
+        points = _Points(items)
         firsts = [i for i in range(n) if not waiting[i]]
         starts_tried = NN_STARTS if n <= NN_STARTS_ALL_MAX else NN_STARTS_LARGE
         tours = [_nearest_neighbour(first, items, succs, waiting, points) for first in firsts[:starts_tried]]
