@@ -278,3 +278,35 @@ def test_three_hundred_contours_keep_the_constraints_and_beat_baseline_and_neare
         left.remove(i)
         x = items[i].points[k] if items[i].closed else items[i].end
     assert after <= nn + 1e-9, (after, nn)
+
+
+def test_containment_is_the_all_pairs_test():
+    """The STRtree's pairs are exactly those of ``Polygon.contains`` over every pair (the
+    reference loop written out), on random parts with nested shapes."""
+    from shapely.geometry import LineString, Point, Polygon
+
+    from postproc.ordering import containment
+
+    rng = np.random.default_rng(3)
+    total = 0
+    for _ in range(25):
+        part = _random_part(rng, 14)
+        part = Part(part.contours + (rectangle(-15, -15, 25, 25),))  # around them all
+        lines, polygons = [], []
+        for contour in part.contours:
+            points = _polyline(contour)
+            lines.append(LineString(points) if len(points) > 1 else Point(points[0]))
+            polygon = Polygon(points) if contour.closed and len(points) >= 4 else None
+            if polygon is not None and not polygon.is_valid:
+                polygon = polygon.buffer(0)
+            polygons.append(polygon if polygon is not None and not polygon.is_empty and polygon.area > 0 else None)
+        expected = [[] for _ in lines]
+        for b, polygon in enumerate(polygons):
+            for a, line in enumerate(lines):
+                if polygon is not None and a != b and polygon.contains(line):
+                    if not (polygons[a] is not None and polygons[a].contains(lines[b])):
+                        expected[a].append(b)
+        inside, depth = containment(part)
+        assert inside == expected and depth == [len(x) for x in expected]
+        total += sum(depth)
+    assert total >= 25 * 14  # the parts do nest
