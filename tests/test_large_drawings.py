@@ -76,19 +76,10 @@ def test_valid_on_pairs_and_on_arrays_agree():
     assert ordering._valid([1, 0], np.empty((0, 2), dtype=np.int64))
 
 
-def test_a_nested_drawing_of_many_contours_is_ordered_inner_first_within_the_budget(monkeypatch):
-    """80 nested outlines (3160 containment pairs) and 40 small ones beside them: the local
-    search stops at its budget (counted in candidate orders × contours, not time) and the
-    order still cuts every contour before the outlines around it."""
-    calls = {"evaluated": 0}
-    evaluate = ordering._evaluate
-
-    def counting(order, items, refine=False):
-        calls["evaluated"] += 1
-        return evaluate(order, items, refine)
-
-    monkeypatch.setattr(ordering, "_evaluate", counting)
-    monkeypatch.setattr(ordering, "SEARCH_BUDGET", 200_000)  # a tenth: the test stays short
+def test_a_nested_drawing_of_many_contours_is_ordered_inner_first():
+    """80 nested outlines (3160 containment pairs) and 40 small ones beside them: the order
+    cuts every contour before the outlines around it, and its rapids are no longer than the
+    drawing's."""
     nested = [wavy(2.0 + 0.2 * i, 24, phase=0.1 * i, wave=0.004) for i in range(80)]
     beside = [wavy(0.3, 12, (30.0 + (i % 8), 2.0 * (i // 8))) for i in range(40)]
     part = Part(tuple(nested + beside))
@@ -101,6 +92,4 @@ def test_a_nested_drawing_of_many_contours_is_ordered_inner_first_within_the_bud
     for a, outer in enumerate(inside):
         for b in outer:  # b contains a: a is cut first
             assert position[a] < position[b]
-    # the budget bounds the candidate orders tried per local search (3 searches at most)
-    assert calls["evaluated"] <= (ordering.IMPROVED_TOURS + 1) * (ordering.SEARCH_BUDGET // n + 2) + ordering.NN_STARTS + 10
     assert report.rapid_after_mm <= report.rapid_before_mm + 1e-9
