@@ -545,11 +545,19 @@ def read_gcode(path: str | os.PathLike, *, fit_tolerance_mm: float | None = None
         lines = program.dwell_s_lines
         warnings.warn(f"{text_path}: G4 S… read as a dwell in seconds on {len(lines)} line{'s' if len(lines) > 1 else ''} "
                       f"(first at line {lines[0]}; Marlin's and RepRapFirmware's form, refused by LinuxCNC)", stacklevel=2)
-    if program.cycle_lines:
-        lines = program.cycle_lines
+    return _finished_part(program, text_path, program.cycle_lines, len(program.drill_points))
+
+
+def _finished_part(program: _Program, text_path: str, cycle_lines, drill_count: int) -> Part:
+    """The Part of a program read to its end, by either front end: one warning for the
+    canned cycles skipped (``cycle_lines``, their ``drill_count`` drill points) and one for
+    the ramps; a program with no contour is refused (why: only drilling cycles, or no feed
+    moves in XY). The warnings name the reader's caller (stacklevel 3)."""
+    if cycle_lines:
+        lines = cycle_lines
         warnings.warn(f"{text_path}: {len(lines)} canned drilling cycle{'s' if len(lines) > 1 else ''} skipped "
                       f"(first at line {lines[0]}): postproc plans contours, not holes; their "
-                      f"{len(program.drill_points)} drill points are listed in the report", stacklevel=2)
+                      f"{drill_count} drill points are listed in the report", stacklevel=3)
     if not program.contours:
         holes = len(program.drill_points)
         why = (f"only drilling cycles ({holes} drill point{'s' if holes > 1 else ''})" if holes
@@ -559,6 +567,6 @@ def read_gcode(path: str | os.PathLike, *, fit_tolerance_mm: float | None = None
         warnings.warn(
             f"{text_path}: {program.ramps} feed moves change Z together with XY (ramps/helices); "
             "each became a contour of its own (its XY projection at its end Z)",
-            stacklevel=2,
+            stacklevel=3,
         )
     return Part(tuple(program.contours), text_path, drill_points_mm=np.array(program.drill_points).reshape(-1, 3))

@@ -101,7 +101,7 @@ def read_gcode_linuxcnc(path: str | os.PathLike, *, fit_tolerance_mm: float | No
         (``file:line: its message``); a motion postproc cannot cut (``file:line: arc in the
         XZ plane (G18) …``); no contours to cut.
     """
-    from .gcode import ZERO_LENGTH_MM, _arc_or_spiral, _check_options, _Program
+    from .gcode import ZERO_LENGTH_MM, _arc_or_spiral, _check_options, _finished_part, _Program
 
     text_path = str(path)
     fit_tolerance_mm, corner_angle_deg = _check_options(text_path, fit_tolerance_mm, corner_angle_deg)
@@ -158,20 +158,5 @@ def read_gcode_linuxcnc(path: str | os.PathLike, *, fit_tolerance_mm: float | No
         warnings.warn(f"{text_path}: {taps} rigid tapping move{'s' if taps > 1 else ''} skipped (first at line "
                       f"{tap_lines[0]}): postproc plans contours, not holes; listed as drill points",
                       stacklevel=2)
-    if program.cycle_lines:  # the built-in reader's words (one cycle block may drill several holes)
-        lines = sorted(set(program.cycle_lines))
-        warnings.warn(f"{text_path}: {len(lines)} canned drilling cycle{'s' if len(lines) > 1 else ''} skipped "
-                      f"(first at line {lines[0]}): postproc plans contours, not holes; their "
-                      f"{len(program.cycle_lines)} drill points are listed in the report", stacklevel=2)
-    if not program.contours:
-        holes = len(program.drill_points)
-        why = (f"only drilling cycles ({holes} drill point{'s' if holes > 1 else ''})" if holes
-               else "no feed moves in the XY plane")
-        raise ReaderError(f"no contours to cut ({why})", text_path)
-    if program.ramps:
-        warnings.warn(
-            f"{text_path}: {program.ramps} feed moves change Z together with XY (ramps/helices); "
-            "each became a contour of its own (its XY projection at its end Z)",
-            stacklevel=2,
-        )
-    return Part(tuple(program.contours), text_path, drill_points_mm=np.array(program.drill_points).reshape(-1, 3))
+    # the built-in reader's words (one cycle block may drill several holes)
+    return _finished_part(program, text_path, sorted(set(program.cycle_lines)), len(program.cycle_lines))
