@@ -535,15 +535,24 @@ _MODE_JOINTS = {"cartesian": ("X", "Y"), "polar": ("X", "C"), "locked": ("X", "Y
 class _Planner:
     """One contour on one way of moving: its grid and bounds, the profile, the verification."""
 
-    def __init__(self, contour, machine, mode, center, tolerance, cap, phi_start):
+    def __init__(self, contour, machine, mode, center, tolerance, cap, phi_start, jerk_safe=False):
         from ._kernels import schedule as kern
 
         self.contour, self.mode, self.center, self.tolerance, self.cap, self.phi_start = contour, mode, center, tolerance, cap, phi_start
+        self.machine = machine
         self.period = period = machine.sampling_period_s
         axes = [machine.axes[name] for name in _MODE_JOINTS[mode]]
         self.vmax = np.array([a.max_velocity for a in axes])
         self.amax = np.array([a.max_acceleration for a in axes])
         self.jerks = [getattr(a, "max_jerk", None) for a in axes]
+        # jerk-safe: every joint with a jerk limit J has its acceleration planned and checked
+        # at J·T/2, so that every |a_k| ≤ J·T/2 and, from rest to rest, every jerk
+        # |a_k − a_{k−1}|/T ≤ J (what the repairs alone cannot promise; see ``run``)
+        self.jerk_safe = jerk_safe
+        self.jerk_bound = np.array([j is not None and j * period / 2.0 < a for j, a in zip(self.jerks, self.amax)])
+        if jerk_safe:
+            self.amax = np.array([min(a, j * period / 2.0) if j is not None else a for j, a in zip(self.jerks, self.amax)])
+        self.fallback = None
         self.plan_limits = (self.vmax * LIMIT_MARGIN, self.amax * LIMIT_MARGIN)
         on_table = mode in ("polar", "polar-increments")
         self.grid = grid = _grid(contour, _corners(contour), cap * period, center, on_table)
@@ -583,7 +592,14 @@ class _Planner:
         return self.s
 
     def run(self) -> ContourSchedule:
-        """Verify, repair and plan again until nothing misses (or MAX_REPAIRS rounds)."""
+        """Verify, repair and plan again until nothing misses (or MAX_REPAIRS rounds).
+
+        A jerk limit is third order, beyond the profile's velocity and acceleration
+        constraints: the repairs lower the planned acceleration around a jerk miss, which
+        usually suffices. Where jerk misses remain after the last round, the contour is
+        planned again jerk-safe (its accelerations at J·T/2, see ``__init__``), which
+        bounds every jerk by construction; that schedule is kept when it misses less
+        (``self.fallback`` is then its planner)."""
         repairs = 0
         while True:
             s = self.s
@@ -595,10 +611,21 @@ class _Planner:
             repairs += 1
             self.samples()
         codes = _interval_codes(self.grid, self.step_code, s)
+        if self.jerk_safe and self.jerk_bound.any():
+            # what binds a jerk-limited joint's acceleration here is its jerk limit
+            for j in np.flatnonzero(self.jerk_bound):
+                codes[codes == 3 + 3 * j] = 4 + 3 * j
         mode_name = "" if self.mode in ("cartesian", "polar") else self.mode
-        return ContourSchedule(
+        result = ContourSchedule(
             s, alpha, table_points, joints, errors, codes, mode_name, repairs, len(index), self.grid.s, np.sqrt(self.xcap)
         )
+        if len(index) and not self.jerk_safe and np.any(kind == 3):
+            safe = _Planner(self.contour, self.machine, self.mode, self.center, self.tolerance, self.cap, self.phi_start, jerk_safe=True)
+            other = safe.run()
+            if other.misses < result.misses:
+                self.fallback = safe
+                return other
+        return result
 
 
 class _FreeSearch:
@@ -781,7 +808,7 @@ def _searched(planner: "_Planner", base: ContourSchedule, machine) -> ContourSch
     period = planner.period
     c_axis = machine.axes["C"]
     limit = c_axis.max_velocity * LIMIT_MARGIN * period
-    step = c_axis.max_acceleration * LIMIT_MARGIN * period * period
+    step = planner.amax[2] * LIMIT_MARGIN * period * period  # C's (at J·T/2 when jerk-safe)
     xy_step = min(machine.axes["X"].max_velocity, machine.axes["Y"].max_velocity) * period
     redundant = kinematics_for("redundant")
     contour, center, tolerance = planner.contour, planner.center, planner.tolerance
@@ -891,5 +918,5 @@ def schedule_contour(contour, machine, center, tolerance_mm: float, cap_mm_s: fl
         locked = planner("locked")
         chosen = locked.run()
     if chosen.misses == 0:
-        return _searched(locked, chosen, machine)
+        return _searched(locked.fallback or locked, chosen, machine)
     return chosen

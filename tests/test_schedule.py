@@ -238,23 +238,32 @@ def test_feed_cap_from_the_caller():
     assert plan.feeds_mm_s.max() >= 6.9
 
 
-def test_jerk_limit_when_the_machine_file_gives_one(tmp_path):
-    """With a jerk limit every written third difference is within it (from rest to rest)."""
-    machine = postproc.load_machine("cartesian")
-    if not hasattr(machine.axes["X"], "max_jerk"):
-        pytest.skip("this machine schema has no max_jerk")
-    jerk = 2.0e5  # mm/s³
-    axes = {n: dataclasses.replace(a, max_jerk=jerk) for n, a in machine.axes.items()}
+@pytest.mark.parametrize(
+    "machine_name, part_name, jerk",
+    [("cartesian", "star", 2.0e5), ("cartesian", "watch plate", 1.0e5), ("polar", "star", 5.0e4), ("polar", "spline", 5.0e4)],
+)
+def test_jerk_limit_when_the_machine_file_gives_one(machine_name, part_name, jerk, tmp_path):
+    """With a jerk limit on every axis (C a tenth of the number, in rad/s³) every third
+    difference of the written joint positions is within it (to the joint words' rounding),
+    from rest to rest. The watch plate at 10⁵ mm/s³ on the cartesian machine and the star at
+    5·10⁴ on the polar machine are where the repairs alone leave samples over (by 23 % and
+    52 %): the jerk-safe planning takes over there."""
+    machine = postproc.load_machine(machine_name)
+    axes = {n: dataclasses.replace(a, max_jerk=jerk / 10.0 if a.rotary else jerk) for n, a in machine.axes.items()}
     machine = dataclasses.replace(machine, axes=axes)
-    plan = postproc.plan(PARTS["star"](), machine, feed_mm_s="auto", feedrates=False)
+    plan = postproc.plan(PARTS[part_name](), machine, feed_mm_s="auto", feedrates=False)
     period = machine.sampling_period_s
-    for cp in plan.contours:
-        q = cp.joints
+    assert not plan.violations
+    check_written(plan, tmp_path)  # the tolerance, velocities and accelerations, corners
+    joints = written_joints((tmp_path / "part.ngc").read_text(), plan.joint_names)
+    step = 10.0 ** -machine.decimals
+    limit = np.array([machine.axes[name].to_display(machine.axes[name].max_jerk) for name in plan.joint_names])
+    for q in joints:
         v = np.diff(q, axis=0) / period
         zero = np.zeros((1, q.shape[1]))
         a = np.diff(np.vstack([zero, v, zero]), axis=0) / period
         j = np.diff(np.vstack([zero, a, zero]), axis=0) / period
-        assert np.abs(j).max() <= jerk * (1 + 1e-9)
+        assert np.all(np.abs(j).max(axis=0) <= limit * (1 + 1e-9) + 8 * step / period**3)
 
 
 def test_searched_table_errors_are_the_whole_contour_evaluators():
