@@ -154,13 +154,14 @@ def test_acceleration_coupling_is_the_exhaustive_optimum_over_its_candidates():
     grid = np.sort(np.concatenate([np.linspace(-limit, limit, 9), [0.0]]))
     cands = np.vstack([np.broadcast_to(grid[:, None], (len(grid), len(ev))), preferred[None, :]])
     cost = _sampled_grid(ev, cands)
-    best_total = np.inf
-    for combo in itertools.product(range(len(cands)), repeat=len(ev)):
-        alpha = cands[list(combo), np.arange(len(ev))]
-        if np.all(np.abs(np.diff(np.concatenate([[0.0], alpha, [0.0]]))) <= step * (1 + 1e-9)):
-            total = cost[list(combo), np.arange(len(ev))].sum()
-            if total < best_total - 1e-18:
-                best_total = total
+    # every combination at once: (11^5, 5) candidate indices, the sequences feasible from rest
+    # to rest, the least total cost among them
+    combos = np.array(list(itertools.product(range(len(cands)), repeat=len(ev))))
+    columns = np.arange(len(ev))
+    alpha = cands[combos, columns]
+    zero = np.zeros((len(combos), 1))
+    feasible = np.all(np.abs(np.diff(np.hstack([zero, alpha, zero]), axis=1)) <= step * (1 + 1e-9), axis=1)
+    best_total = cost[combos[feasible], columns].sum(axis=1).min()
     got_total = sum(cost[np.flatnonzero(np.isclose(cands[:, k], got[k], rtol=0, atol=0))[0], k] for k in range(len(ev)))
     assert got_total == pytest.approx(best_total, rel=1e-12, abs=1e-18)
 
