@@ -103,6 +103,11 @@ _UNSUPPORTED_G = {
 #: ``Part.drill_points_mm``.
 _CYCLES = {730, 810, 820, 830, 840, 850, 860, 870, 880, 890}
 _PLANES = {170: "XY plane (G17)", 180: "XZ plane (G18)", 190: "YZ plane (G19)"}
+#: The arc planes' axes as LinuxCNC orders them (interp_convert.cc convert_arc): (first,
+#: second, third) indices into X Y Z; G18 is (Z, X) with Y the helix axis, G19 (Y, Z) with X.
+_PLANE_AXES = {180: (2, 0, 1), 190: (1, 2, 0)}
+#: The centre offset words of the first and second plane coordinates.
+_PLANE_OFFSETS = {180: ("K", "I"), 190: ("J", "K")}
 #: G28 / G30: a rapid through an optional intermediate point to the stored reference point
 #: (parameters 5161–5163 / 5181–5183, zero with a fresh parameter file, as rs274 runs).
 _HOME = {280: "G28", 300: "G30"}
@@ -151,6 +156,7 @@ class _Program:
         self.cycle_lines: list[int] = []  # lines of skipped canned cycles
         self.k_lines: list[int] = []  # lines of G17 arcs whose K word was ignored
         self.dwell_s_lines: list[int] = []  # lines of G4 S… (Marlin's dwell in seconds)
+        self.plane_arc_lines: list[int] = []  # lines of G18 / G19 arcs (cut as their XY projection)
         self.reference = {280: np.zeros(3), 300: np.zeros(3)}
 
     # -- errors ------------------------------------------------------------------
@@ -381,17 +387,11 @@ class _Program:
         scale = MM_PER_INCH if unit == "in" else 1.0
         start, end = self.position[:2], target[:2]
         if self.plane != 170:
-            raise self.error(f"{name} arc in the {_PLANES[self.plane]} is not supported (only G17 arcs)")
+            self.plane_arc(words, target, name, clockwise)
+            return
         if "K" in words:
             self.k_lines.append(self.line)
-        turns = 1
-        if "P" in words:
-            p = words["P"]
-            if abs(p - round(p)) > _P_INTEGER_TOLERANCE:
-                raise self.error(f"{name} P (turns) must be an integer, got {p:g}")
-            if round(p) < 1:
-                raise self.error(f"{name} P (turns) must be 1 or greater, got {p:g}")
-            turns = int(round(p))
+        turns = self._turns(words, name)
         short_tol_mm = ARC_RADIUS_SHORT_TOLERANCE[unit] * scale
         if "R" in words:
             if "I" in words or "J" in words:
@@ -412,6 +412,77 @@ class _Program:
             raise self.error(f"{name} arc needs I/J (centre) or R (radius) words")
         self._check_feed(words, name)
         self.add(lambda s: _arc_or_spiral(s, end, center, clockwise, turns - 1), target[2], ramp)
+
+    def _turns(self, words: dict[str, float], name: str) -> int:
+        """The arc's P word (turns, 1 without it)."""
+        if "P" not in words:
+            return 1
+        p = words["P"]
+        if abs(p - round(p)) > _P_INTEGER_TOLERANCE:
+            raise self.error(f"{name} P (turns) must be an integer, got {p:g}")
+        if round(p) < 1:
+            raise self.error(f"{name} P (turns) must be 1 or greater, got {p:g}")
+        return int(round(p))
+
+    def plane_arc(self, words: dict[str, float], target: np.ndarray, name: str, clockwise: bool) -> None:
+        """A G2/G3 arc in the XZ (G18) or YZ (G19) plane, as LinuxCNC moves it (its centre by
+        I/K or J/K, or R; its radius checks; the plane's coordinates (Z, X) for G18 and (Y, Z)
+        for G19, G2 clockwise in them), cut as its XY projection: straight lines along X (G18)
+        or Y (G19), split where the arc turns back in that axis, each a contour of its own at
+        the Z where it ends (``_plane_arc_pieces``). An arc that also moves the third axis (a
+        helix along Y or X) has a curved projection and is refused."""
+        first, second, third = _PLANE_AXES[self.plane]
+        plane = _PLANES[self.plane]
+        offsets = _PLANE_OFFSETS[self.plane]
+        pair = "/".join(sorted(offsets))
+        unused = "J" if self.plane == 180 else "I"
+        if unused in words:
+            raise self.error(f"{unused} word on a {name} arc in the {plane} (it takes {pair.replace('/', ' and ')})")
+        start3, target3 = self.position, target
+        if abs(target3[third] - start3[third]) > ZERO_LENGTH_MM:
+            raise self.error(f"{name} arc in the {plane} that also moves {'XYZ'[third]} (a helix along "
+                             f"{'XYZ'[third]}: its XY projection is not a line) is not supported")
+        unit = self.units
+        scale = MM_PER_INCH if unit == "in" else 1.0
+        turns = self._turns(words, name)
+        start = np.array([start3[first], start3[second]])
+        end = np.array([target3[first], target3[second]])
+        short_tol_mm = ARC_RADIUS_SHORT_TOLERANCE[unit] * scale
+        if "R" in words:
+            if any(letter in words for letter in offsets):
+                raise self.error(f"{name} mixes R and {pair} arc formats")
+            center = self._center_from_radius(name, start, end, words["R"] * scale, clockwise, short_tol_mm)
+        elif any(letter in words for letter in offsets):
+            if self.arc_centre_absolute:
+                for letter in offsets:
+                    if letter not in words:
+                        raise self.error(f"{letter} word missing in {name} arc with absolute centre (G90.1)")
+                center = np.array([words[offsets[0]], words[offsets[1]]]) * scale
+            else:
+                center = start + np.array([words.get(offsets[0], 0.0), words.get(offsets[1], 0.0)]) * scale
+            if not np.all(np.abs(center) <= MAX_COORDINATE_MM):
+                raise self.error(f"{name} arc centre out of range")
+            self._check_radii(name, start, end, center, unit, scale, short_tol_mm)
+        else:
+            raise self.error(f"{name} arc in the {plane} needs {pair} (centre) or R (radius) words")
+        self._check_feed(words, name)
+        try:
+            pieces = _plane_arc_pieces(start, end, center, clockwise, turns, 1 if self.plane == 180 else 0)
+        except GeometryError as exc:
+            raise self.error(str(exc)) from None
+        self.flush()
+        xy = self.position[:2].copy()
+        varying = 0 if self.plane == 180 else 1  # X moves in G18, Y in G19
+        z_index = 0 if self.plane == 180 else 1  # Z: the first plane coordinate in G18, the second in G19
+        for value, point in pieces:
+            end_xy = xy.copy()
+            end_xy[varying] = value
+            if float(abs(end_xy[varying] - xy[varying])) > ZERO_LENGTH_MM:
+                self.segments = [Line(xy.copy(), end_xy)]
+                self.contour_z = float(point[z_index])
+                self.flush()
+            xy = end_xy
+        self.plane_arc_lines.append(self.line)
 
     def _check_radii(self, name, start, end, center, unit, scale, short_tol_mm) -> None:
         r_start = float(np.hypot(*(start - center)))
@@ -460,6 +531,46 @@ def _arc_or_spiral(start, end, center, clockwise: bool, turns: int):
     if abs(r_end - r_start) <= ZERO_LENGTH_MM or float(np.hypot(*(end - start))) <= ZERO_LENGTH_MM:
         return Arc.from_points(start, end, center, clockwise, turns)
     return SpiralArc.from_points(start, end, center, clockwise, turns)
+
+
+def _plane_arc_pieces(start, end, center, clockwise: bool, turns: int, varying: int) -> list:
+    """Where an arc in its own plane (coordinates (first, second), G2 clockwise) turns back in
+    its ``varying`` coordinate (0 or 1), and where it ends: [(that coordinate, the arc's point)]
+    in order, the last exactly ``end``. The arc moves as ``_arc_or_spiral`` makes it (the
+    radius linear in the angle when its end radius differs): its ``varying`` coordinate
+    ``c + r(t) cos θ(t)`` (or ``sin``) turns back where its derivative in t vanishes, at
+    θ = kπ (cos) or π/2 + kπ (sin) on a circle, refined by Newton's method on a spiral."""
+    shape = _arc_or_spiral(np.asarray(start, dtype=np.float64), np.asarray(end, dtype=np.float64),
+                           np.asarray(center, dtype=np.float64), clockwise, turns - 1)
+    if shape.kind == "arc":
+        r0 = r1 = shape.radius
+    else:
+        r0, r1 = shape.start_radius, shape.end_radius
+    a0, sweep, c = shape.start_angle_rad, shape.sweep_rad, shape.center
+    trig, dtrig = (np.cos, lambda a: -np.sin(a)) if varying == 0 else (np.sin, np.cos)
+    offset = 0.0 if varying == 0 else 0.5 * math.pi  # the circle's turning angles: offset + kπ
+    lo, hi = sorted((a0, a0 + sweep))
+    k_first = math.ceil((lo - offset) / math.pi)
+    turning = []
+    for k in range(k_first, math.floor((hi - offset) / math.pi) + 1):
+        t = (offset + k * math.pi - a0) / sweep
+        for _ in range(8):  # Newton on dv/dt = (r1 - r0) trig(θ) + r(t) sweep trig'(θ)
+            theta, radius = a0 + sweep * t, r0 + (r1 - r0) * t
+            f = (r1 - r0) * trig(theta) + radius * sweep * dtrig(theta)
+            df = 2.0 * (r1 - r0) * sweep * dtrig(theta) - radius * sweep * sweep * trig(theta)
+            if df == 0.0:
+                break
+            t -= f / df
+        if 0.0 < t < 1.0:
+            turning.append(t)
+    pieces = []
+    for t in sorted(turning):
+        theta, radius = a0 + sweep * t, r0 + (r1 - r0) * t
+        point = c + radius * np.array([math.cos(theta), math.sin(theta)])
+        pieces.append((float(point[varying]), point))
+    end = np.asarray(end, dtype=np.float64)
+    pieces.append((float(end[varying]), end))
+    return pieces
 
 
 def _read_text(path: Path) -> str:
@@ -545,6 +656,11 @@ def read_gcode(path: str | os.PathLike, *, fit_tolerance_mm: float | None = None
         lines = program.dwell_s_lines
         warnings.warn(f"{text_path}: G4 S… read as a dwell in seconds on {len(lines)} line{'s' if len(lines) > 1 else ''} "
                       f"(first at line {lines[0]}; Marlin's and RepRapFirmware's form, refused by LinuxCNC)", stacklevel=2)
+    if program.plane_arc_lines:
+        lines = program.plane_arc_lines
+        warnings.warn(f"{text_path}: {len(lines)} arc{'s' if len(lines) > 1 else ''} in the XZ or YZ plane (G18/G19) "
+                      f"cut as {'their' if len(lines) > 1 else 'its'} XY projection (first at line {lines[0]}): straight "
+                      "lines along X or Y, split where the arc turns back, each a contour of its own", stacklevel=2)
     return _finished_part(program, text_path, program.cycle_lines, len(program.drill_points))
 
 

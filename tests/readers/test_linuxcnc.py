@@ -98,7 +98,13 @@ def test_both_front_ends_give_the_same_part(tmp_path, case):
         builtin = _quiet(read_gcode, path)
     except ReaderError:
         pytest.skip("the built-in reader refuses it (the other test's business)")
-    linuxcnc = _quiet(read_gcode_linuxcnc, path)
+    try:
+        linuxcnc = _quiet(read_gcode_linuxcnc, path)
+    except ReaderError as error:
+        # the built-in reader cuts XZ/YZ arcs as their XY projection, LinuxCNC's front end
+        # refuses them (tests/readers/test_realworld.py checks those programs against rs274)
+        assert " arc in the XZ plane (G18) " in str(error) or " arc in the YZ plane (G19) " in str(error), error
+        return
     assert_same_part(builtin, linuxcnc)
 
 
