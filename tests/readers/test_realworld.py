@@ -9,7 +9,9 @@ the scripts that made them."""
 from __future__ import annotations
 
 import math
+import re
 import shutil
+import subprocess
 import sys
 import warnings
 from pathlib import Path
@@ -548,3 +550,214 @@ def test_planned_within_the_tolerance(tmp_path, name, machine):
     summary = result.summary
     assert summary["intervals_over_tolerance"] == 0
     assert 0 < summary["chord_error_max_mm"] <= summary["tolerance_mm"] == loaded.chord_tolerance_mm
+
+
+# -- rs274 with arcs in every plane: the XY projection's length --------------------------
+
+_RS274_CALL = re.compile(r"^\s*\d+\s+N\S*\s+(STRAIGHT_FEED|STRAIGHT_TRAVERSE|ARC_FEED|USE_LENGTH_UNITS|SELECT_PLANE)"
+                         r"\((.*)\)\s*$")
+#: rs274's plane coordinates (first, second, third) as indices into X Y Z
+_RS274_PLANES = {"XY": (0, 1, 2), "XZ": (2, 0, 1), "YZ": (1, 2, 0)}
+
+
+def _rs274_xy_projection(path: Path, tmp_path: Path, samples: int = 4096) -> tuple[float, float]:
+    """(length of the XY projection of every feed move ``rs274 -g`` prints, its rounding
+    bound), in mm. An arc in any plane (SELECT_PLANE) is sampled at ``samples`` + 1 points
+    of its own parametrisation (radius linear in the angle, the third axis linear) and its
+    XY polyline summed: a slow reference, independent of the reader's turning points (the
+    sampling shortens a turn-back by less than r·(π/samples)²/2)."""
+    if shutil.which("rs274") is None:
+        pytest.skip("rs274 not installed")
+    done = subprocess.run([shutil.which("rs274"), "-g", str(path)], cwd=tmp_path, capture_output=True, text=True,
+                          timeout=120, stdin=subprocess.DEVNULL)
+    assert done.returncode == 0, done.stdout[-2000:]
+    position, scale, plane = np.zeros(3), 1.0, "XY"
+    total = bound = 0.0
+    atol = 0.5e-4 + 1e-9  # rs274 prints 4 decimals
+    for line in done.stdout.splitlines():
+        match = _RS274_CALL.match(line)
+        if match is None:
+            continue
+        name, args = match.groups()
+        if name == "USE_LENGTH_UNITS":
+            scale = 25.4 if "INCHES" in args else 1.0
+            continue
+        if name == "SELECT_PLANE":
+            plane = args.rsplit("_", 1)[-1]
+            continue
+        values = [float(v) for v in args.split(",")]
+        if name != "ARC_FEED":
+            target = np.array(values[:3])
+            if name == "STRAIGHT_FEED":
+                total += math.hypot(*(target[:2] - position[:2]))
+                bound += 4 * atol
+            position = target
+            continue
+        end1, end2, c1, c2, rotation, end3 = values[:6]
+        first, second, third = _RS274_PLANES[plane]
+        target = np.zeros(3)
+        target[first], target[second], target[third] = end1, end2, end3
+        start, end, centre = (np.array([position[first], position[second]]), np.array([end1, end2]),
+                              np.array([c1, c2]))
+        r0, r1 = math.hypot(*(start - centre)), math.hypot(*(end - centre))
+        a0, a1 = math.atan2(*(start - centre)[::-1]), math.atan2(*(end - centre)[::-1])
+        span = 2 * math.pi if math.hypot(*(end - start)) <= 2 * atol else \
+            ((a1 - a0) if rotation > 0 else (a0 - a1)) % (2 * math.pi)
+        sweep = math.copysign(span + 2 * math.pi * (abs(int(rotation)) - 1), rotation)
+        t = np.linspace(0.0, 1.0, samples + 1)
+        radius, angle = r0 + (r1 - r0) * t, a0 + sweep * t
+        points = np.zeros((t.size, 3))
+        points[:, first], points[:, second] = centre[0] + radius * np.cos(angle), centre[1] + radius * np.sin(angle)
+        points[:, third] = position[third] + (end3 - position[third]) * t
+        total += float(np.sum(np.hypot(np.diff(points[:, 0]), np.diff(points[:, 1]))))
+        bound += 4 * atol * (abs(sweep) + 2) + max(r0, r1) * (math.pi / samples) ** 2 * (abs(sweep) / math.pi + 2)
+        position = target
+    return total * scale, bound * scale
+
+
+PLANE_ARCS_WARNING = ("{n} arcs in the XZ or YZ plane (G18/G19) cut as their XY projection (first at line {line}): "
+                      "straight lines along X or Y, split where the arc turns back, each a contour of its own")
+
+
+# -- Universal G-code Sender's test programs (GPL-3) --------------------------------------
+
+
+def test_ugs_sketchucam_r_arcs_read_by_both_front_ends_with_rs274s_moves(tmp_path):
+    name = "ugs_arc_rword_test.gcode"
+    assert len((REALWORLD / name).read_bytes()) == 10607  # as published
+    part, messages = _read(name, gcode_interpreter="builtin")
+    assert messages == []
+    # 7 passes down to Z -0.825 in (SketchUcam's own "Pass: 7"), each one closed contour of
+    # 2 lines, 12 + 12 R arcs and 2 lines, in inches
+    assert len(part.contours) == 7 and all(c.closed for c in part.contours)
+    assert [len(c.segments) for c in part.contours] == [27] * 7
+    np.testing.assert_allclose([c.z_mm for c in part.contours],
+                               np.array([-0.125, -0.25, -0.375, -0.5, -0.625, -0.75, -0.825]) * 25.4, atol=1e-12)
+    _assert_rs274s_moves(part, REALWORLD / name, tmp_path)
+    if linuxcnc_available():
+        other, _ = _read(name, gcode_interpreter="linuxcnc")
+        sys.path.insert(0, str(HERE))
+        try:
+            from test_linuxcnc import assert_same_part
+        finally:
+            sys.path.remove(str(HERE))
+        assert_same_part(part, other)
+
+
+def test_ugs_g17_g18_g19_arcs_cut_as_their_xy_projection(tmp_path):
+    name = "ugs_g17-g18-g19.gcode"
+    part, messages = _read(name, gcode_interpreter="builtin")
+    assert messages == [PLANE_ARCS_WARNING.format(n=4, line=9)]
+    # G17: two half circles of radius 1.5 (one contour); G18: two half circles in XZ, each
+    # a line of 3 along X; G19: the same along Y
+    assert [len(c.segments) for c in part.contours] == [2, 1, 1, 1, 1]
+    assert part.length == pytest.approx(3 * math.pi + 4 * 3, abs=1e-12)
+    ends = [(c.segments[0].start.tolist(), c.segments[-1].end.tolist()) for c in part.contours[1:]]
+    assert ends == [([-1.5, 0], [1.5, 0]), ([1.5, 0], [-1.5, 0]), ([0, -1.5], [0, 1.5]), ([0, 1.5], [0, -1.5])]
+    # rs274 (with the M2 it wants): the XY projection of what it moves, the same length
+    ended = tmp_path / name
+    ended.write_bytes((REALWORLD / name).read_bytes() + b"M2\n")
+    expected, bound = _rs274_xy_projection(ended, tmp_path)
+    assert abs(part.length - expected) <= bound
+    if linuxcnc_available():  # LinuxCNC's front end refuses arcs outside the XY plane
+        with pytest.raises(ReaderError, match=rf"{re.escape(name)}:9: arc in the XZ plane \(G18\)"):
+            _read(name, gcode_interpreter="linuxcnc")
+
+
+# -- LinuxCNC's installed examples (GPL-2, not copied): every one, what the built-in reader
+# does with it; LinuxCNC's interpreter reads the ones tests/readers/test_linuxcnc.py lists.
+
+LINUXCNC_NCFILES = Path("/usr/share/linuxcnc/ncfiles")
+#: the built-in reader on each of LinuxCNC 2.9's examples: None (read; the length is rs274's,
+#: checked below or in test_linuxcnc.py / test_gcode_rs274.py) or its refusal
+NCFILES_BUILTIN = {
+    "3D_Chips.ngc": '3D_Chips.ngc:8: parameters and expressions (#, [ ]) are not supported',
+    "3dtest.ngc": None,
+    "arcspiral.ngc": None,
+    "b-index.ngc": 'b-index.ngc:4: B axis is not supported (only X Y Z axes)',
+    "cds.ngc": None,
+    "comp-g1.ngc": 'comp-g1.ngc:27: G41 cutter compensation is not supported',
+    "comp.ngc": 'comp.ngc:12: D word (cutter compensation) is not supported',
+    "comp311.ngc": 'comp311.ngc:26: G41 cutter compensation is not supported',
+    "comp311_2.ngc": 'comp311_2.ngc:25: G41 cutter compensation is not supported',
+    "cone.ngc": 'cone.ngc:4: O-words (subroutines, loops, conditionals) are not supported',
+    "daisy.ngc": 'daisy.ngc:3: O-words (subroutines, loops, conditionals) are not supported',
+    "factorial.ngc": 'factorial.ngc:3: O-words (subroutines, loops, conditionals) are not supported',
+    "flowsnake.ngc": 'flowsnake.ngc:5: O-words (subroutines, loops, conditionals) are not supported',
+    "g20sub.ngc": 'g20sub.ngc:3: O-words (subroutines, loops, conditionals) are not supported',
+    "g76.ngc": 'g76.ngc:23: O-words (subroutines, loops, conditionals) are not supported',
+    "g881.ngc": 'g881.ngc:1: O-words (subroutines, loops, conditionals) are not supported',
+    "g881min.ngc": 'g881min.ngc:1: O-words (subroutines, loops, conditionals) are not supported',
+    "g882.ngc": 'g882.ngc:1: O-words (subroutines, loops, conditionals) are not supported',
+    "gmoccapy_2_tools_with_cutter_radius_compensation.ngc":
+        "gmoccapy_2_tools_with_cutter_radius_compensation.ngc:37: G41 cutter compensation is not supported",
+    "gridprobe.ngc": 'gridprobe.ngc:11: parameters and expressions (#, [ ]) are not supported',
+    "hole-circle.ngc": "hole-circle.ngc:10: malformed word: expected a letter at '^60L6F10'",
+    "increment.ngc": 'increment.ngc:1: O-words (subroutines, loops, conditionals) are not supported',
+    "lathe-g76.ngc": 'lathe-g76.ngc:23: O-words (subroutines, loops, conditionals) are not supported',
+    "lathe_g70_71_demo.ngc": 'lathe_g70_71_demo.ngc:4: O-words (subroutines, loops, conditionals) are not supported',
+    "lathe_g7x_face_boring.ngc": 'lathe_g7x_face_boring.ngc:4: O-words (subroutines, loops, conditionals) are not supported',
+    "lathe_g7x_quadrants.ngc": 'lathe_g7x_quadrants.ngc:5: O-words (subroutines, loops, conditionals) are not supported',
+    "lathe_pawn.ngc": None,
+    "lathecomp.ngc": 'lathecomp.ngc:20: G42 cutter compensation is not supported',
+    "m250.ngc": 'm250.ngc:1: O-words (subroutines, loops, conditionals) are not supported',
+    "m61demo.ngc": 'm61demo.ngc:12: O-words (subroutines, loops, conditionals) are not supported',
+    "m6demo.ngc": 'm6demo.ngc:16: O-words (subroutines, loops, conditionals) are not supported',
+    "m6remap.ngc": 'm6remap.ngc:1: O-words (subroutines, loops, conditionals) are not supported',
+    "m70m72-demo.ngc": 'm70m72-demo.ngc:6: O-words (subroutines, loops, conditionals) are not supported',
+    "m73-demo.ngc": 'm73-demo.ngc:5: O-words (subroutines, loops, conditionals) are not supported',
+    "m75.ngc": 'm75.ngc:1: O-words (subroutines, loops, conditionals) are not supported',
+    "m76.ngc": 'm76.ngc:1: O-words (subroutines, loops, conditionals) are not supported',
+    "mmount.ngc": 'mmount.ngc:24: parameters and expressions (#, [ ]) are not supported',
+    "nestedcall.ngc": 'nestedcall.ngc:11: O-words (subroutines, loops, conditionals) are not supported',
+    "offsets.ngc": 'offsets.ngc:1: parameters and expressions (#, [ ]) are not supported',
+    "plasmatest.ngc": None,
+    "polar.ngc": "polar.ngc:10: malformed word: expected a letter at '^120'",
+    "probe-hole.ngc": 'probe-hole.ngc:1: O-words (subroutines, loops, conditionals) are not supported',
+    "retval.ngc": 'retval.ngc:3: O-words (subroutines, loops, conditionals) are not supported',
+    "roparams.ngc": 'roparams.ngc: no contours to cut (no feed moves in the XY plane)',
+    "skeleton.ngc": 'skeleton.ngc: no contours to cut (no feed moves in the XY plane)',
+    "smartprobe.ngc": 'smartprobe.ngc:12: parameters and expressions (#, [ ]) are not supported',
+    "spiral.ngc": 'spiral.ngc:8: parameters and expressions (#, [ ]) are not supported',
+    "systems.ngc": 'systems.ngc:4: parameters and expressions (#, [ ]) are not supported',
+    "testm6fail.ngc": 'testm6fail.ngc: no contours to cut (no feed moves in the XY plane)',
+    "threading.ngc": 'threading.ngc:10: parameters and expressions (#, [ ]) are not supported',
+    "tool-length-probe.ngc": 'tool-length-probe.ngc:18: G38.2 probing is not supported',
+    "toplevel.ngc": 'toplevel.ngc:9: M70 (save modal state) is not supported',
+    "tort.ngc": "tort.ngc:20: G3 arc in the YZ plane (G19) that also moves X (a helix along X: its XY projection is "
+                "not a line) is not supported",
+    "touchoff.ngc": 'touchoff.ngc:1: O-words (subroutines, loops, conditionals) are not supported',
+    "useful-subroutines.ngc": 'useful-subroutines.ngc:14: O-words (subroutines, loops, conditionals) are not supported',
+    "x-trim.ngc": 'x-trim.ngc:7: G92 coordinate offsets is not supported',
+}
+
+
+@pytest.mark.skipif(not LINUXCNC_NCFILES.is_dir(), reason="LinuxCNC's examples not installed")
+def test_every_linuxcnc_example_read_or_refused_by_name():
+    installed = sorted(p.name for p in LINUXCNC_NCFILES.glob("*.ngc"))
+    assert installed == sorted(NCFILES_BUILTIN)  # a new example needs its line here
+    for name in installed:
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                read(LINUXCNC_NCFILES / name, gcode_interpreter="builtin")
+            got = None
+        except ReaderError as error:
+            got = str(error).replace(f"{LINUXCNC_NCFILES}/", "")
+        assert got == NCFILES_BUILTIN[name], name
+
+
+@pytest.mark.parametrize("name, plane_arcs, line, contours", [("3dtest.ngc", 2, 23, 22), ("lathe_pawn.ngc", 22, 39, 59)])
+def test_linuxcnc_examples_with_xz_yz_arcs_have_rs274s_xy_length(tmp_path, name, plane_arcs, line, contours):
+    if not (LINUXCNC_NCFILES / name).exists():
+        pytest.skip("LinuxCNC's examples not installed")
+    path = tmp_path / name
+    shutil.copyfile(LINUXCNC_NCFILES / name, path)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        part = read(path, gcode_interpreter="builtin")
+    messages = [str(w.message).split(": ", 1)[1] for w in caught]
+    assert PLANE_ARCS_WARNING.format(n=plane_arcs, line=line) in messages
+    assert len(part.contours) == contours
+    expected, bound = _rs274_xy_projection(path, tmp_path)
+    assert abs(part.length - expected) <= bound, (part.length, expected, bound)
