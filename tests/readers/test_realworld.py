@@ -761,3 +761,37 @@ def test_linuxcnc_examples_with_xz_yz_arcs_have_rs274s_xy_length(tmp_path, name,
     assert len(part.contours) == contours
     expected, bound = _rs274_xy_projection(path, tmp_path)
     assert abs(part.length - expected) <= bound, (part.length, expected, bound)
+
+
+# -- dxflib (QCAD's DXF library): a drawing written through it here ------------------------
+
+#: make/dxflib_drawing.cpp in closed form: the plate 2·24 + 2·14 + 2π·3, the hole 2π·2.5, the
+#: slot 2·8 + 2π·2 (the ellipse apart)
+DXFLIB_PLATE_LENGTH = 76 + 6 * math.pi + 5 * math.pi + 16 + 4 * math.pi
+
+
+def _ellipse_perimeter(a: float, b: float) -> float:
+    """∫₀^{2π} √(a² sin²t + b² cos²t) dt by 64-point Gauss–Legendre quadrature on 16 pieces."""
+    nodes, weights = np.polynomial.legendre.leggauss(64)
+    total = 0.0
+    for k in range(16):
+        t = (k + (nodes + 1.0) / 2.0) * (2 * math.pi / 16)
+        total += float(np.sum(weights * np.sqrt((a * np.sin(t)) ** 2 + (b * np.cos(t)) ** 2))) * math.pi / 16
+    return total
+
+
+@pytest.mark.parametrize("name, kinds, segments, ellipse", [
+    ("dxflib_plate_r2000.dxf", ["LWPOLYLINE", "CIRCLE", "LINE", "ARC", "LINE", "ARC", "ELLIPSE"], [8, 1, 4, 1], True),
+    ("dxflib_plate_r12.dxf", ["POLYLINE", "CIRCLE", "LINE", "ARC", "LINE", "ARC"], [8, 1, 4], False),
+])
+def test_dxflib_drawing(name, kinds, segments, ellipse):
+    text = (REALWORLD / name).read_text(encoding="ascii")
+    assert text.startswith("999\ndxflib 3.26.4.0\n")
+    doc = ezdxf.readfile(REALWORLD / name)
+    assert [e.dxftype() for e in doc.modelspace()] == kinds
+    assert doc.dxfversion == ("AC1015" if ellipse else "AC1009") and doc.header["$INSUNITS"] == 4
+    part, messages = _read(name)
+    assert messages == []
+    assert [len(c.segments) for c in part.contours] == segments and all(c.closed for c in part.contours)
+    expected = DXFLIB_PLATE_LENGTH + (_ellipse_perimeter(3.0, 1.5) if ellipse else 0.0)
+    assert part.length == pytest.approx(expected, abs=1e-9)
