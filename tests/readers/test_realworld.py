@@ -795,3 +795,70 @@ def test_dxflib_drawing(name, kinds, segments, ellipse):
     assert [len(c.segments) for c in part.contours] == segments and all(c.closed for c in part.contours)
     expected = DXFLIB_PLATE_LENGTH + (_ellipse_perimeter(3.0, 1.5) if ellipse else 0.0)
     assert part.length == pytest.approx(expected, abs=1e-9)
+
+
+# -- Fusion (Autodesk Fusion CAM 2.0.18961, the MPCNC21 post): a 2D contour with ramps and
+# tabs, a drilling, from a public GPL-3 project. Both carry their author's own start and end
+# code (his start.gcode / end.gcode, pasted in by the post) with "%" lines, which neither
+# front end reads; without them the post's output is read as LinuxCNC reads it.
+
+def _without_user_percent_lines(name: str, tmp_path: Path) -> Path:
+    """The program without the "% …" lines of its author's start and end code (all but the
+    opening "%"), closed by a "%" as LinuxCNC wants a file opened by one."""
+    lines = (REALWORLD / name).read_text(encoding="ascii").splitlines(keepends=True)
+    kept = [lines[0]] + [line for line in lines[1:] if not line.startswith("%")]
+    assert len(lines) - len(kept) == 7
+    path = tmp_path / name
+    path.write_text("".join(kept) + "%\n", encoding="ascii")
+    return path
+
+
+@pytest.mark.parametrize("name, line, size", [("fusion_mpcnc_2d_contour_tabs.gcode", 37, 12438),
+                                              ("fusion_mpcnc_drill.gcode", 33, 3313)])
+def test_fusion_mpcnc_user_percent_lines_refused_by_both_front_ends(name, line, size):
+    assert len((REALWORLD / name).read_bytes()) == size  # as published
+    builtin = "malformed word: expected a letter at '%VFDENABLE'"
+    with pytest.raises(ReaderError) as error:
+        _read(name, gcode_interpreter="builtin")
+    assert str(error.value) == f"{REALWORLD / name}:{line}: {builtin}"
+    if linuxcnc_available():
+        with pytest.raises(ReaderError) as error:
+            _read(name)
+        assert str(error.value) == (f"{REALWORLD / name}:{line}: {builtin} (LinuxCNC's interpreter: LinuxCNC: Bad "
+                                    "character '%' used)")
+
+
+def test_fusion_mpcnc_2d_contour_with_tabs_read_by_both_front_ends_with_rs274s_moves(tmp_path):
+    path = _without_user_percent_lines("fusion_mpcnc_2d_contour_tabs.gcode", tmp_path)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        part = read(path, gcode_interpreter="builtin")
+    # the ramps down (G1 with Y and Z, the helical-looking entry polyline) and the tabs'
+    # plunges and lifts, each XY-and-Z move a contour of its own
+    assert [str(w.message).split(": ", 1)[1] for w in caught] == [
+        "97 feed moves change Z together with XY (ramps/helices); each became a contour of its own (its XY "
+        "projection at its end Z)"]
+    assert len(part.contours) == 166 and sum(len(c.segments) for c in part.contours) == 286
+    # the outline: a 150.395 × 181.703 rectangle, corners of radius 26.987 mm
+    starts = np.array([s.start for c in part.contours for s in c.segments])
+    np.testing.assert_allclose([starts[:, 0].min(), starts[:, 0].max(), starts[:, 1].min(), starts[:, 1].max()],
+                               [3.412, 153.807, 3.412, 185.115], rtol=0, atol=1e-12)
+    _assert_rs274s_moves(part, path, tmp_path)
+    if linuxcnc_available():
+        other, _ = _read(path, gcode_interpreter="linuxcnc")
+        sys.path.insert(0, str(HERE))
+        try:
+            from test_linuxcnc import assert_same_part
+        finally:
+            sys.path.remove(str(HERE))
+        assert_same_part(part, other)
+
+
+def test_fusion_mpcnc_drilling_is_nothing_to_cut(tmp_path):
+    # the post writes the drilling as G0/G1 pecks in Z (no canned cycle): 10 holes, no XY feed
+    path = _without_user_percent_lines("fusion_mpcnc_drill.gcode", tmp_path)
+    assert path.read_text(encoding="ascii").count("G1 Z-13.392 F1000\n") == 10
+    for interpreter in ("builtin", "linuxcnc") if linuxcnc_available() else ("builtin",):
+        with pytest.raises(ReaderError) as error:
+            _read(path, gcode_interpreter=interpreter)
+        assert str(error.value) == f"{path}: no contours to cut (no feed moves in the XY plane)"
