@@ -11,15 +11,18 @@ G92.2 G93 G94 G95 G96 G97 G98 G99 G8, H words, M0–M9 M19 M48–M53 M60–M68 M
 The CAM dialect: G28 / G30 (a rapid through the intermediate point of its axis words to the
 stored reference point, zero unless G28.1 / G30.1 stored one: it ends the contour), G53 with
 G0 / G1 (machine coordinates, equal to program coordinates with zero offsets), G18 / G19
-(refused only where an arc or a cycle is cut in that plane), K on G17 arcs (ignored, one
-warning per file), canned drilling cycles G73 G81–G89 in G90 (skipped, one warning per file;
-their holes are ``Part.drill_points_mm``). F < 0 is refused, and so is a feed move with no
+arcs (Fusion's lead-ins, lathe-style profiles: cut as their XY projection, straight lines
+along X or Y split where the arc turns back, each a contour of its own, one warning per file;
+refused where the arc also moves Y or X, a helix whose projection is curved; a canned cycle in
+those planes is refused), K on G17 arcs (ignored, one warning per file), canned drilling
+cycles G73 G81–G89 in G90 (skipped, one warning per file; their holes are
+``Part.drill_points_mm``). F < 0 is refused, and so is a feed move with no
 feed rate (F0 or none yet; in G93 an F on every feed line), as LinuxCNC refuses them.
 
 Everything else stops with a ``ReaderError`` ``file:line: message`` naming the feature:
 O-words, parameters and expressions, cutter compensation, splines (G5.x), G76 threading,
-probing, other planes' arcs, offsets (G10, G52, G92), canned cycles in G91, A/B/C/U/V/W axes,
-malformed words, arc radius mismatches and impossible R arcs (LinuxCNC's rules), non-finite or
+probing, helices along Y or X in the G18 / G19 planes, offsets (G10, G52, G92), canned cycles
+in G91, A/B/C/U/V/W axes, malformed words, arc radius mismatches and impossible R arcs (LinuxCNC's rules), non-finite or
 huge numbers. A program without a feed move in XY is ``file: no contours to cut (…)``.
 
 Arcs move as LinuxCNC moves them: an arc whose end radius differs from its start radius
