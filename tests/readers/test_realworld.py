@@ -534,7 +534,8 @@ def test_fusion360_adaptive_read_by_both_front_ends_with_rs274s_moves(tmp_path):
 
 SMOKE = {"freecad_linuxcnc_job.nc": True, "fusion360_3018-mill_adaptive_slot.nc": True,
          "freecad_linuxcnc_inches_profile.nc": False, "freecad_sketch_r14.dxf": False,
-         "inkscape_r14_lwpoly.dxf": False}
+         "inkscape_r14_lwpoly.dxf": False,
+         "dxflib_plate_r2000.dxf": False}
 
 
 @pytest.mark.parametrize("machine", ["cartesian", "polar", "redundant"])
