@@ -469,14 +469,22 @@ class _Program:
         else:
             raise self.error(f"{name} arc in the {plane} needs {pair} (centre) or R (radius) words")
         self._check_feed(words, name)
+        self.add_plane_arc(self.plane, start, end, center, clockwise, turns)
+
+    def add_plane_arc(self, plane: int, start, end, center, clockwise: bool, turns: int) -> None:
+        """Cut an arc of the XZ (``plane`` 180) or YZ (190) plane from the current position as
+        its XY projection: ``start``, ``end``, ``center`` in that plane's coordinates ((Z, X)
+        or (Y, Z), mm), ``clockwise`` in them, ``turns`` ≥ 1; each straight piece between the
+        points where the arc turns back a contour of its own at the Z where it ends. (Both
+        G-code front ends call it; the caller has checked the radii.)"""
         try:
-            pieces = _plane_arc_pieces(start, end, center, clockwise, turns, 1 if self.plane == 180 else 0)
+            pieces = _plane_arc_pieces(start, end, center, clockwise, turns, 1 if plane == 180 else 0)
         except GeometryError as exc:
             raise self.error(str(exc)) from None
         self.flush()
         xy = self.position[:2].copy()
-        varying = 0 if self.plane == 180 else 1  # X moves in G18, Y in G19
-        z_index = 0 if self.plane == 180 else 1  # Z: the first plane coordinate in G18, the second in G19
+        varying = 0 if plane == 180 else 1  # X moves in G18, Y in G19
+        z_index = 0 if plane == 180 else 1  # Z: the first plane coordinate in G18, the second in G19
         for value, point in pieces:
             end_xy = xy.copy()
             end_xy[varying] = value

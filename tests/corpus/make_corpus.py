@@ -105,8 +105,8 @@ def gcode_cases() -> None:
     bad("G1 X1 R1", 4, r"R word with no G2 or G3 to use it")
     bad("G1 X1 P1", 4, r"P word with no G2 G3 G4 G64, canned cycle or M code to use it")
     bad("G1 X1 Q1", 4, r"Q word with no G64, canned cycle or M code")
-    for code, what in (("G5", "G5 cubic splines"), ("G5.2", "G5.2 NURBS blocks"), ("G18 G2 X2 Z0 I0.5 K0", None),
-                       ("G19 G3 Y1 Z0 J0.5 K0", None), ("G41", "G41 cutter compensation"),
+    for code, what in (("G5", "G5 cubic splines"), ("G5.2", "G5.2 NURBS blocks"), ("G18 G2 X1 Y1 Z-0.1 I0.5 K0", None),
+                       ("G19 G3 Y1 Z-0.1 J0.5 K0", None), ("G41", "G41 cutter compensation"),
                        ("G42", "G42 cutter compensation"), ("G91 G81 X1 Y1 Z-1 R1", None),
                        ("G92", "G92 coordinate offsets"), ("G0 G28", None),
                        ("G33", "G33 threading"), ("G38.2", "G38.2 probing"), ("G10", "G10 offset setting"),
@@ -116,8 +116,9 @@ def gcode_cases() -> None:
             continue
         # the CAM dialect reads these codes; what is refused is the feature they are used for
         bad(code if "X" in code else f"{code} X1", 4, {
-            "G18": r"G2 arc in the XZ plane \(G18\) is not supported \(only G17 arcs\)",
-            "G19": r"G3 arc in the YZ plane \(G19\) is not supported",
+            # an XZ / YZ arc is cut as its XY projection; one that also moves Y / X is not
+            "G18": r"G2 arc in the XZ plane \(G18\) that also moves Y \(a helix along Y",
+            "G19": r"G3 arc in the YZ plane \(G19\) that also moves X \(a helix along X",
             "G91": r"G81 canned cycle in incremental distance mode \(G91\) is not supported",
             "G0 ": r"G28 and a motion code on one line both use the axis words",
             "G53": r"G53 \(machine coordinates\) with G2: only G0 and G1 move in G53",
@@ -169,6 +170,10 @@ def gcode_cases() -> None:
     case("gcode/ok_after_percent_not_read.ngc", "%\n" + head + "G1 X1\n%\nG1 X1 garbage ]]\n", status=0)
     case("gcode/ok_block_delete.ngc", head + "/G1 X1\nM2\n", status=0)
     case("gcode/ok_r_arc_half_circle.ngc", head + "G2 X1 Y0 R0.5\nM2\n", status=0)
+    case("gcode/ok_xz_arc.ngc", head + "G18 G2 X1 Z-0.1 I0.5 K0\nM2\n", status=0,
+         warning=r"1 arc in the XZ or YZ plane \(G18/G19\) cut as its XY projection \(first at line 4\)")
+    case("gcode/ok_yz_arc_full_circle.ngc", head + "G19 G3 Y0 Z-0.1 J0.5 K0\nM2\n", status=0,
+         warning=r"1 arc in the XZ or YZ plane \(G18/G19\) cut as its XY projection \(first at line 4\)")
     case("gcode/ok_crlf.ngc", (head + "G1 X1\nM2\n").replace("\n", "\r\n"), status=0)
     case("gcode/ok_lower_case_spaces.ngc", "g21 g90\ng0 x 0 y 0 z 1\ng1 z - 0 . 1 f 6 0\ng1 x 1 . 5\nm2\n", status=0)
     nothing = r"no contours to cut \(no feed moves in the XY plane\)$"

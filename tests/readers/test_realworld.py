@@ -73,9 +73,23 @@ def test_ezdxf_autocad_2_line_example():
     assert part.length == pytest.approx(expected, abs=1e-12)
 
 
-def test_cncjs_toolpath_is_refused_at_its_xz_arc():
-    with pytest.raises(ReaderError, match=r"cncjs_toolpath\.nc:37: G2 arc in the XZ plane \(G18\) is not supported"):
-        _read("cncjs_toolpath.nc")
+def test_cncjs_toolpath_xz_arc_cut_as_its_xy_projection(tmp_path):
+    name = "cncjs_toolpath.nc"
+    part, messages = _read(name, gcode_interpreter="builtin")
+    assert messages == ["1 arc in the XZ or YZ plane (G18/G19) cut as its XY projection (first at line 37): straight "
+                        "lines along X or Y, split where the arc turns back, each a contour of its own"]
+    # the XZ half circle from X20 to X40 about X30 Z-1: one line of 20 mm along X at Z -1
+    last = part.contours[-1]
+    assert len(last.segments) == 1 and last.z_mm == -1.0
+    assert last.segments[0].start.tolist() == [20.0, 45.0] and last.segments[0].end.tolist() == [40.0, 45.0]
+    # rs274 (with the M2 it wants): the XY projection of its moves has the same length
+    ended = tmp_path / name
+    ended.write_bytes((REALWORLD / name).read_bytes() + b"M2\n")
+    expected, bound = _rs274_xy_projection(ended, tmp_path)
+    assert abs(part.length - expected) <= bound
+    if linuxcnc_available():  # LinuxCNC's front end refuses arcs outside the XY plane
+        with pytest.raises(ReaderError, match=r"cncjs_toolpath\.nc:37: arc in the XZ plane \(G18\)"):
+            _read(name, gcode_interpreter="linuxcnc")
 
 
 def test_gcode_toolpath_arc_r_is_refused_like_rs274():
