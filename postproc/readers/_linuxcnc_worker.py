@@ -10,7 +10,10 @@ XY-rotation offsets applied, as AXIS draws it), full double precision:
 
     ["traverse", line, x, y, z]
     ["feed", line, x, y, z]
-    ["arc", line, x, y, cx, cy, rotation, z]      (G17 only; rotation as LinuxCNC: sign = sense)
+    ["arc", line, x, y, cx, cy, rotation, z]      (G17; rotation as LinuxCNC: sign = sense)
+    ["plane_arc", line, plane, x, y, z, cx, cy, cz, rotation]
+                                                   (G18: plane 180, G19: 190; rotation's sign the
+                                                    sense in the plane's (Z, X) or (Y, Z))
     ["tap", line, x, y, z]                         (rigid tapping: skipped, a drill point)
     ["drill", line, x, y, z]                       (a canned drilling cycle's hole: its XY, its
                                                     deepest Z; after the cycle's own moves)
@@ -174,6 +177,19 @@ class Canon:
     def arc_feed(self, first_end, second_end, first_axis, second_axis, rotation, axis_end, a=0.0, b=0.0, c=0.0,
                  u=0.0, v=0.0, w=0.0):
         self._extra_axes([a, b, c, u, v, w], "an arc")
+        if self.plane in (2, 3):  # YZ, XZ: cut as the XY projection (postproc.readers.gcode)
+            if self.rotation_deg:
+                self.emit(["refuse", self.line, f"arc in the {_PLANES[self.plane]} in an XY-rotated coordinate "
+                                                "system (G10 L2 R) is not cut"])
+                return
+            first, second, third = (2, 0, 1) if self.plane == 3 else (1, 2, 0)  # indices into X Y Z
+            end, centre = [0.0] * 3, [0.0] * 3
+            end[first], end[second], end[third] = first_end, second_end, axis_end
+            centre[first], centre[second], centre[third] = first_axis, second_axis, axis_end
+            end, centre = self._frame(*end), self._frame(*centre)
+            self.last_xy = (end[0], end[1])
+            self.emit(["plane_arc", self.line, 180 if self.plane == 3 else 190, *end, *centre, int(rotation)])
+            return
         if self.plane != 1:
             self.emit(["refuse", self.line, f"arc in the {_PLANES.get(self.plane, f'plane {self.plane}')} "
                                             "(only G17 arcs are cut)"])

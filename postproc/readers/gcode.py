@@ -667,19 +667,20 @@ def read_gcode(path: str | os.PathLike, *, fit_tolerance_mm: float | None = None
         lines = program.dwell_s_lines
         warnings.warn(f"{text_path}: G4 S… read as a dwell in seconds on {len(lines)} line{'s' if len(lines) > 1 else ''} "
                       f"(first at line {lines[0]}; Marlin's and RepRapFirmware's form, refused by LinuxCNC)", stacklevel=2)
-    if program.plane_arc_lines:
-        lines = program.plane_arc_lines
-        warnings.warn(f"{text_path}: {len(lines)} arc{'s' if len(lines) > 1 else ''} in the XZ or YZ plane (G18/G19) "
-                      f"cut as {'their' if len(lines) > 1 else 'its'} XY projection (first at line {lines[0]}): straight "
-                      "lines along X or Y, split where the arc turns back, each a contour of its own", stacklevel=2)
     return _finished_part(program, text_path, program.cycle_lines, len(program.drill_points))
 
 
 def _finished_part(program: _Program, text_path: str, cycle_lines, drill_count: int) -> Part:
-    """The Part of a program read to its end, by either front end: one warning for the
+    """The Part of a program read to its end, by either front end: one warning for the arcs of
+    the XZ / YZ planes cut as their projection, one for the
     canned cycles skipped (``cycle_lines``, their ``drill_count`` drill points) and one for
     the ramps; a program with no contour is refused (why: only drilling cycles, or no feed
     moves in XY). The warnings name the reader's caller (stacklevel 3)."""
+    if program.plane_arc_lines:
+        lines = program.plane_arc_lines
+        warnings.warn(f"{text_path}: {len(lines)} arc{'s' if len(lines) > 1 else ''} in the XZ or YZ plane (G18/G19) "
+                      f"cut as {'their' if len(lines) > 1 else 'its'} XY projection (first at line {lines[0]}): straight "
+                      "lines along X or Y, split where the arc turns back, each a contour of its own", stacklevel=3)
     if cycle_lines:
         lines = cycle_lines
         warnings.warn(f"{text_path}: {len(lines)} canned drilling cycle{'s' if len(lines) > 1 else ''} skipped "

@@ -88,6 +88,30 @@ def _motion(path: Path) -> list:
             return [json.loads(line) for line in handle if line.strip()]
 
 
+def _plane_arc(program, record: list, text_path: str) -> None:
+    """A ``plane_arc`` record (an arc of the XZ or YZ plane, in mm): cut as the built-in reader
+    cuts it (``_Program.add_plane_arc``); a helix along the third axis refused as it refuses it."""
+    from .gcode import _PLANE_AXES, _PLANES, ZERO_LENGTH_MM
+
+    line, plane = record[1], record[2]
+    target, centre = np.array(record[3:6], dtype=np.float64), np.array(record[6:9], dtype=np.float64)
+    rotation = int(record[9])
+    where = line if line > 0 else None
+    far = np.abs(np.concatenate([target, centre]))
+    if not np.all(far <= MAX_COORDINATE_MM):
+        raise ReaderError(f"coordinate {float(far.max()):.10g} mm is out of range (|value| ≤ {MAX_COORDINATE_MM:g} mm)",
+                          text_path, where)
+    first, second, third = _PLANE_AXES[plane]
+    start = program.position
+    if abs(target[third] - start[third]) > ZERO_LENGTH_MM:
+        axis = "XYZ"[third]
+        raise ReaderError(f"arc in the {_PLANES[plane]} that also moves {axis} (a helix along {axis}: its XY projection "
+                          "is not a line) is not cut", text_path, where)
+    program.add_plane_arc(plane, np.array([start[first], start[second]]), np.array([target[first], target[second]]),
+                          np.array([centre[first], centre[second]]), rotation < 0, abs(rotation))
+    program.position = target
+
+
 def read_gcode_linuxcnc(path: str | os.PathLike, *, fit_tolerance_mm: float | None = None,
                         corner_angle_deg: float = 30.0) -> Part:
     """Read the XY feed path of an RS274NGC program as LinuxCNC interprets it.
@@ -129,6 +153,9 @@ def read_gcode_linuxcnc(path: str | os.PathLike, *, fit_tolerance_mm: float | No
         if kind == "traverse":
             program.flush()
             program.position = np.array(record[2:5], dtype=np.float64)
+            continue
+        if kind == "plane_arc":  # G18 / G19: the built-in reader's XY projection
+            _plane_arc(program, record, text_path)
             continue
         if kind == "feed":
             target = np.array(record[2:5], dtype=np.float64)

@@ -98,13 +98,7 @@ def test_both_front_ends_give_the_same_part(tmp_path, case):
         builtin = _quiet(read_gcode, path)
     except ReaderError:
         pytest.skip("the built-in reader refuses it (the other test's business)")
-    try:
-        linuxcnc = _quiet(read_gcode_linuxcnc, path)
-    except ReaderError as error:
-        # the built-in reader cuts XZ/YZ arcs as their XY projection, LinuxCNC's front end
-        # refuses them (tests/readers/test_realworld.py checks those programs against rs274)
-        assert " arc in the XZ plane (G18) " in str(error) or " arc in the YZ plane (G19) " in str(error), error
-        return
+    linuxcnc = _quiet(read_gcode_linuxcnc, path)
     assert_same_part(builtin, linuxcnc)
 
 
@@ -142,8 +136,8 @@ def test_auto_reads_through_linuxcnc_what_the_builtin_refuses_with_rs274s_length
 
 def test_linuxcnc_refusals_name_the_line(tmp_path):
     path = tmp_path / "plane.ngc"
-    path.write_text("G21 G18\nG0 X0 Z0\nG1 X1 F10\nG2 X2 Z0 I0.5 K0\nM2\n")
-    with pytest.raises(ReaderError, match=rf"^{path}:4: arc in the XZ plane \(G18\) \(only G17 arcs are cut\)$"):
+    path.write_text("G21 G18\nG0 X0 Z0\nG1 X1 F10\nG2 X2 Y1 Z0 I0.5 K0\nM2\n")  # an XZ arc moving Y: a helix
+    with pytest.raises(ReaderError, match=rf"^{path}:4: arc in the XZ plane \(G18\) that also moves Y \(a helix along Y"):
         read_gcode_linuxcnc(path)
     path.write_text("G21\nG1 X1 F10\nG1 X2 Y#<_undefined>\nM2\n")
     with pytest.raises(ReaderError, match=rf"^{path}:3: LinuxCNC: "):

@@ -87,9 +87,10 @@ def test_cncjs_toolpath_xz_arc_cut_as_its_xy_projection(tmp_path):
     ended.write_bytes((REALWORLD / name).read_bytes() + b"M2\n")
     expected, bound = _rs274_xy_projection(ended, tmp_path)
     assert abs(part.length - expected) <= bound
-    if linuxcnc_available():  # LinuxCNC's front end refuses arcs outside the XY plane
-        with pytest.raises(ReaderError, match=r"cncjs_toolpath\.nc:37: arc in the XZ plane \(G18\)"):
+    if linuxcnc_available():  # LinuxCNC wants the M2 too; with it, the same part
+        with pytest.raises(ReaderError, match=r"cncjs_toolpath\.nc:41: LinuxCNC: File ended with no percent sign"):
             _read(name, gcode_interpreter="linuxcnc")
+        _assert_same_part_through_linuxcnc(part, messages, ended)
 
 
 def test_gcode_toolpath_arc_r_is_refused_like_rs274():
@@ -575,18 +576,21 @@ _RS274_CALL = re.compile(r"^\s*\d+\s+N\S*\s+(STRAIGHT_FEED|STRAIGHT_TRAVERSE|ARC
 _RS274_PLANES = {"XY": (0, 1, 2), "XZ": (2, 0, 1), "YZ": (1, 2, 0)}
 
 
-def _rs274_xy_projection(path: Path, tmp_path: Path, samples: int = 4096) -> tuple[float, float]:
+def _rs274_xy_projection(path: Path, tmp_path: Path, samples: int = 4096,
+                         tool_table: Path | None = None) -> tuple[float, float]:
     """(length of the XY projection of every feed move ``rs274 -g`` prints, its rounding
-    bound), in mm. An arc in any plane (SELECT_PLANE) is sampled at ``samples`` + 1 points
-    of its own parametrisation (radius linear in the angle, the third axis linear) and its
-    XY polyline summed: a slow reference, independent of the reader's turning points (the
-    sampling shortens a turn-back by less than r·(π/samples)²/2)."""
+    bound), in mm (each move in the units it is printed in: a program may switch). An arc in
+    any plane (SELECT_PLANE) is sampled at ``samples`` + 1 points of its own parametrisation
+    (radius linear in the angle, the third axis linear) and its XY polyline summed: a slow
+    reference, independent of the reader's turning points (the sampling shortens a turn-back
+    by less than r·(π/samples)²/2)."""
     if shutil.which("rs274") is None:
         pytest.skip("rs274 not installed")
-    done = subprocess.run([shutil.which("rs274"), "-g", str(path)], cwd=tmp_path, capture_output=True, text=True,
-                          timeout=120, stdin=subprocess.DEVNULL)
+    tools = ["-t", str(tool_table)] if tool_table is not None else []
+    done = subprocess.run([shutil.which("rs274"), *tools, "-g", str(path)], cwd=tmp_path, capture_output=True,
+                          text=True, timeout=120, stdin=subprocess.DEVNULL)
     assert done.returncode == 0, done.stdout[-2000:]
-    position, scale, plane = np.zeros(3), 1.0, "XY"
+    position, scale, plane = np.zeros(3), 1.0, "XY"  # position in mm
     total = bound = 0.0
     atol = 0.5e-4 + 1e-9  # rs274 prints 4 decimals
     for line in done.stdout.splitlines():
@@ -602,13 +606,14 @@ def _rs274_xy_projection(path: Path, tmp_path: Path, samples: int = 4096) -> tup
             continue
         values = [float(v) for v in args.split(",")]
         if name != "ARC_FEED":
-            target = np.array(values[:3])
+            target = np.array(values[:3]) * scale
             if name == "STRAIGHT_FEED":
                 total += math.hypot(*(target[:2] - position[:2]))
-                bound += 4 * atol
+                bound += 4 * atol * scale
             position = target
             continue
         end1, end2, c1, c2, rotation, end3 = values[:6]
+        end1, end2, c1, c2, end3 = (v * scale for v in (end1, end2, c1, c2, end3))
         first, second, third = _RS274_PLANES[plane]
         target = np.zeros(3)
         target[first], target[second], target[third] = end1, end2, end3
@@ -616,7 +621,7 @@ def _rs274_xy_projection(path: Path, tmp_path: Path, samples: int = 4096) -> tup
                               np.array([c1, c2]))
         r0, r1 = math.hypot(*(start - centre)), math.hypot(*(end - centre))
         a0, a1 = math.atan2(*(start - centre)[::-1]), math.atan2(*(end - centre)[::-1])
-        span = 2 * math.pi if math.hypot(*(end - start)) <= 2 * atol else \
+        span = 2 * math.pi if math.hypot(*(end - start)) <= 2 * atol * scale else \
             ((a1 - a0) if rotation > 0 else (a0 - a1)) % (2 * math.pi)
         sweep = math.copysign(span + 2 * math.pi * (abs(int(rotation)) - 1), rotation)
         t = np.linspace(0.0, 1.0, samples + 1)
@@ -625,9 +630,21 @@ def _rs274_xy_projection(path: Path, tmp_path: Path, samples: int = 4096) -> tup
         points[:, first], points[:, second] = centre[0] + radius * np.cos(angle), centre[1] + radius * np.sin(angle)
         points[:, third] = position[third] + (end3 - position[third]) * t
         total += float(np.sum(np.hypot(np.diff(points[:, 0]), np.diff(points[:, 1]))))
-        bound += 4 * atol * (abs(sweep) + 2) + max(r0, r1) * (math.pi / samples) ** 2 * (abs(sweep) / math.pi + 2)
+        bound += 4 * atol * scale * (abs(sweep) + 2) + max(r0, r1) * (math.pi / samples) ** 2 * (abs(sweep) / math.pi + 2)
         position = target
-    return total * scale, bound * scale
+    return total, bound
+
+
+def _assert_same_part_through_linuxcnc(part, messages, path: Path) -> None:
+    """LinuxCNC's front end reads ``path`` into the same part with the same warnings."""
+    other, other_messages = _read(path, gcode_interpreter="linuxcnc")
+    assert other_messages == messages
+    sys.path.insert(0, str(HERE))
+    try:
+        from test_linuxcnc import assert_same_part
+    finally:
+        sys.path.remove(str(HERE))
+    assert_same_part(part, other)
 
 
 PLANE_ARCS_WARNING = ("{n} arcs in the XZ or YZ plane (G18/G19) cut as their XY projection (first at line {line}): "
@@ -674,9 +691,10 @@ def test_ugs_g17_g18_g19_arcs_cut_as_their_xy_projection(tmp_path):
     ended.write_bytes((REALWORLD / name).read_bytes() + b"M2\n")
     expected, bound = _rs274_xy_projection(ended, tmp_path)
     assert abs(part.length - expected) <= bound
-    if linuxcnc_available():  # LinuxCNC's front end refuses arcs outside the XY plane
-        with pytest.raises(ReaderError, match=rf"{re.escape(name)}:9: arc in the XZ plane \(G18\)"):
+    if linuxcnc_available():  # LinuxCNC wants the M2 too; with it, the same part
+        with pytest.raises(ReaderError, match=rf"{re.escape(name)}:15: LinuxCNC: File ended with no percent sign"):
             _read(name, gcode_interpreter="linuxcnc")
+        _assert_same_part_through_linuxcnc(part, messages, ended)
 
 
 # -- LinuxCNC's installed examples (GPL-2, not copied): every one, what the built-in reader
@@ -762,20 +780,32 @@ def test_every_linuxcnc_example_read_or_refused_by_name():
         assert got == NCFILES_BUILTIN[name], name
 
 
-@pytest.mark.parametrize("name, plane_arcs, line, contours", [("3dtest.ngc", 2, 23, 22), ("lathe_pawn.ngc", 22, 39, 59)])
-def test_linuxcnc_examples_with_xz_yz_arcs_have_rs274s_xy_length(tmp_path, name, plane_arcs, line, contours):
+@pytest.mark.parametrize("name, interpreter, plane_arcs, line, contours", [
+    ("3dtest.ngc", "builtin", 2, 23, 22), ("lathe_pawn.ngc", "builtin", 22, 39, 59),
+    # what only LinuxCNC's interpreter reads (cutter compensation, O-words), with XZ arcs
+    ("comp.ngc", "auto", 6, 35, 15), ("g76.ngc", "auto", 24, 27, 69), ("lathe-g76.ngc", "auto", 24, 27, 69),
+    ("lathecomp.ngc", "auto", 10, 9, 13),
+])
+def test_linuxcnc_examples_with_xz_arcs_have_rs274s_xy_length(tmp_path, name, interpreter, plane_arcs, line, contours):
     if not (LINUXCNC_NCFILES / name).exists():
         pytest.skip("LinuxCNC's examples not installed")
+    if interpreter == "auto" and not linuxcnc_available():
+        pytest.skip("LinuxCNC's gcode module not installed")
     path = tmp_path / name
     shutil.copyfile(LINUXCNC_NCFILES / name, path)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        part = read(path, gcode_interpreter="builtin")
+        part = read(path, gcode_interpreter=interpreter)
     messages = [str(w.message).split(": ", 1)[1] for w in caught]
     assert PLANE_ARCS_WARNING.format(n=plane_arcs, line=line) in messages
     assert len(part.contours) == contours
-    expected, bound = _rs274_xy_projection(path, tmp_path)
+    # rs274 with the front end's tool table: tools 1-999, zero offsets and diameters
+    table = tmp_path / "tools.tbl"
+    table.write_text("".join(f"T{t} P{t} Z0 D0\n" for t in range(1, 1000)))
+    expected, bound = _rs274_xy_projection(path, tmp_path, tool_table=table)
     assert abs(part.length - expected) <= bound, (part.length, expected, bound)
+    if interpreter == "builtin" and linuxcnc_available():
+        _assert_same_part_through_linuxcnc(part, messages, path)
 
 
 # -- dxflib (QCAD's DXF library): a drawing written through it here ------------------------
