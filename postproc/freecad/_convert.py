@@ -50,7 +50,7 @@ import numpy as np
 from ..errors import ReaderError
 from ..geometry import Part
 from ..readers._gcode_lexer import Block
-from ..readers.gcode import ARC_RADIUS_SHORT_TOLERANCE, _Program
+from ..readers.gcode import _PLANES, ARC_RADIUS_SHORT_TOLERANCE, _Program
 
 __all__ = ["Conversion", "DRILLING_CYCLES", "SNAP_MM", "convert_commands"]
 
@@ -285,6 +285,8 @@ def convert_commands(
                 x, y = words.get("X", snapped[0]), words.get("Y", snapped[1])
                 if math.hypot(x - anchor[0], y - anchor[1]) <= snap_mm:
                     words["X"], words["Y"] = float(anchor[0]), float(anchor[1])
+            if tenths in (20, 30) and program.plane != 170:  # FreeCAD's I J K are converted in XY only
+                raise ReaderError(f"G{value:g} arc in the {_PLANES[program.plane]} is not supported", where, number)
             if tenths in (20, 30):
                 if "I" in params or "J" in params:
                     centre = np.array([true[0] + params.get("I", 0.0), true[1] + params.get("J", 0.0)])
