@@ -9,7 +9,9 @@ the scripts that made them."""
 from __future__ import annotations
 
 import math
+import re
 import shutil
+import subprocess
 import sys
 import warnings
 from pathlib import Path
@@ -71,9 +73,24 @@ def test_ezdxf_autocad_2_line_example():
     assert part.length == pytest.approx(expected, abs=1e-12)
 
 
-def test_cncjs_toolpath_is_refused_at_its_xz_arc():
-    with pytest.raises(ReaderError, match=r"cncjs_toolpath\.nc:37: G2 arc in the XZ plane \(G18\) is not supported"):
-        _read("cncjs_toolpath.nc")
+def test_cncjs_toolpath_xz_arc_cut_as_its_xy_projection(tmp_path):
+    name = "cncjs_toolpath.nc"
+    part, messages = _read(name, gcode_interpreter="builtin")
+    assert messages == ["1 arc in the XZ or YZ plane (G18/G19) cut as its XY projection (first at line 37): straight "
+                        "lines along X or Y, split where the arc turns back, each a contour of its own"]
+    # the XZ half circle from X20 to X40 about X30 Z-1: one line of 20 mm along X at Z -1
+    last = part.contours[-1]
+    assert len(last.segments) == 1 and last.z_mm == -1.0
+    assert last.segments[0].start.tolist() == [20.0, 45.0] and last.segments[0].end.tolist() == [40.0, 45.0]
+    # rs274 (with the M2 it wants): the XY projection of its moves has the same length
+    ended = tmp_path / name
+    ended.write_bytes((REALWORLD / name).read_bytes() + b"M2\n")
+    expected, bound = _rs274_xy_projection(ended, tmp_path)
+    assert abs(part.length - expected) <= bound
+    if linuxcnc_available():  # LinuxCNC wants the M2 too; with it, the same part
+        with pytest.raises(ReaderError, match=r"cncjs_toolpath\.nc:41: LinuxCNC: File ended with no percent sign"):
+            _read(name, gcode_interpreter="linuxcnc")
+        _assert_same_part_through_linuxcnc(part, messages, ended)
 
 
 def test_gcode_toolpath_arc_r_is_refused_like_rs274():
@@ -532,7 +549,8 @@ def test_fusion360_adaptive_read_by_both_front_ends_with_rs274s_moves(tmp_path):
 
 SMOKE = {"freecad_linuxcnc_job.nc": True, "fusion360_3018-mill_adaptive_slot.nc": True,
          "freecad_linuxcnc_inches_profile.nc": False, "freecad_sketch_r14.dxf": False,
-         "inkscape_r14_lwpoly.dxf": False}
+         "inkscape_r14_lwpoly.dxf": False,
+         "dxflib_plate_r2000.dxf": False}
 
 
 @pytest.mark.parametrize("machine", ["cartesian", "polar", "redundant"])
@@ -548,3 +566,344 @@ def test_planned_within_the_tolerance(tmp_path, name, machine):
     summary = result.summary
     assert summary["intervals_over_tolerance"] == 0
     assert 0 < summary["chord_error_max_mm"] <= summary["tolerance_mm"] == loaded.chord_tolerance_mm
+
+
+# -- rs274 with arcs in every plane: the XY projection's length --------------------------
+
+_RS274_CALL = re.compile(r"^\s*\d+\s+N\S*\s+(STRAIGHT_FEED|STRAIGHT_TRAVERSE|ARC_FEED|USE_LENGTH_UNITS|SELECT_PLANE)"
+                         r"\((.*)\)\s*$")
+#: rs274's plane coordinates (first, second, third) as indices into X Y Z
+_RS274_PLANES = {"XY": (0, 1, 2), "XZ": (2, 0, 1), "YZ": (1, 2, 0)}
+
+
+def _rs274_xy_projection(path: Path, tmp_path: Path, samples: int = 4096,
+                         tool_table: Path | None = None) -> tuple[float, float]:
+    """(length of the XY projection of every feed move ``rs274 -g`` prints, its rounding
+    bound), in mm (each move in the units it is printed in: a program may switch). An arc in
+    any plane (SELECT_PLANE) is sampled at ``samples`` + 1 points of its own parametrisation
+    (radius linear in the angle, the third axis linear) and its XY polyline summed: a slow
+    reference, independent of the reader's turning points (the sampling shortens a turn-back
+    by less than r·(π/samples)²/2)."""
+    if shutil.which("rs274") is None:
+        pytest.skip("rs274 not installed")
+    tools = ["-t", str(tool_table)] if tool_table is not None else []
+    done = subprocess.run([shutil.which("rs274"), *tools, "-g", str(path)], cwd=tmp_path, capture_output=True,
+                          text=True, timeout=120, stdin=subprocess.DEVNULL)
+    assert done.returncode == 0, done.stdout[-2000:]
+    position, scale, plane = np.zeros(3), 1.0, "XY"  # position in mm
+    total = bound = 0.0
+    atol = 0.5e-4 + 1e-9  # rs274 prints 4 decimals
+    for line in done.stdout.splitlines():
+        match = _RS274_CALL.match(line)
+        if match is None:
+            continue
+        name, args = match.groups()
+        if name == "USE_LENGTH_UNITS":
+            scale = 25.4 if "INCHES" in args else 1.0
+            continue
+        if name == "SELECT_PLANE":
+            plane = args.rsplit("_", 1)[-1]
+            continue
+        values = [float(v) for v in args.split(",")]
+        if name != "ARC_FEED":
+            target = np.array(values[:3]) * scale
+            if name == "STRAIGHT_FEED":
+                total += math.hypot(*(target[:2] - position[:2]))
+                bound += 4 * atol * scale
+            position = target
+            continue
+        end1, end2, c1, c2, rotation, end3 = values[:6]
+        end1, end2, c1, c2, end3 = (v * scale for v in (end1, end2, c1, c2, end3))
+        first, second, third = _RS274_PLANES[plane]
+        target = np.zeros(3)
+        target[first], target[second], target[third] = end1, end2, end3
+        start, end, centre = (np.array([position[first], position[second]]), np.array([end1, end2]),
+                              np.array([c1, c2]))
+        r0, r1 = math.hypot(*(start - centre)), math.hypot(*(end - centre))
+        a0, a1 = math.atan2(*(start - centre)[::-1]), math.atan2(*(end - centre)[::-1])
+        span = 2 * math.pi if math.hypot(*(end - start)) <= 2 * atol * scale else \
+            ((a1 - a0) if rotation > 0 else (a0 - a1)) % (2 * math.pi)
+        sweep = math.copysign(span + 2 * math.pi * (abs(int(rotation)) - 1), rotation)
+        t = np.linspace(0.0, 1.0, samples + 1)
+        radius, angle = r0 + (r1 - r0) * t, a0 + sweep * t
+        points = np.zeros((t.size, 3))
+        points[:, first], points[:, second] = centre[0] + radius * np.cos(angle), centre[1] + radius * np.sin(angle)
+        points[:, third] = position[third] + (end3 - position[third]) * t
+        total += float(np.sum(np.hypot(np.diff(points[:, 0]), np.diff(points[:, 1]))))
+        bound += 4 * atol * scale * (abs(sweep) + 2) + max(r0, r1) * (math.pi / samples) ** 2 * (abs(sweep) / math.pi + 2)
+        position = target
+    return total, bound
+
+
+def _assert_same_part_through_linuxcnc(part, messages, path: Path) -> None:
+    """LinuxCNC's front end reads ``path`` into the same part with the same warnings."""
+    other, other_messages = _read(path, gcode_interpreter="linuxcnc")
+    assert other_messages == messages
+    sys.path.insert(0, str(HERE))
+    try:
+        from test_linuxcnc import assert_same_part
+    finally:
+        sys.path.remove(str(HERE))
+    assert_same_part(part, other)
+
+
+PLANE_ARCS_WARNING = ("{n} arcs in the XZ or YZ plane (G18/G19) cut as their XY projection (first at line {line}): "
+                      "straight lines along X or Y, split where the arc turns back, each a contour of its own")
+
+
+# -- Universal G-code Sender's test programs (GPL-3) --------------------------------------
+
+
+def test_ugs_sketchucam_r_arcs_read_by_both_front_ends_with_rs274s_moves(tmp_path):
+    name = "ugs_arc_rword_test.gcode"
+    assert len((REALWORLD / name).read_bytes()) == 10607  # as published
+    part, messages = _read(name, gcode_interpreter="builtin")
+    assert messages == []
+    # 7 passes down to Z -0.825 in (SketchUcam's own "Pass: 7"), each one closed contour of
+    # 2 lines, 12 + 12 R arcs and 2 lines, in inches
+    assert len(part.contours) == 7 and all(c.closed for c in part.contours)
+    assert [len(c.segments) for c in part.contours] == [27] * 7
+    np.testing.assert_allclose([c.z_mm for c in part.contours],
+                               np.array([-0.125, -0.25, -0.375, -0.5, -0.625, -0.75, -0.825]) * 25.4, atol=1e-12)
+    _assert_rs274s_moves(part, REALWORLD / name, tmp_path)
+    if linuxcnc_available():
+        other, _ = _read(name, gcode_interpreter="linuxcnc")
+        sys.path.insert(0, str(HERE))
+        try:
+            from test_linuxcnc import assert_same_part
+        finally:
+            sys.path.remove(str(HERE))
+        assert_same_part(part, other)
+
+
+def test_ugs_g17_g18_g19_arcs_cut_as_their_xy_projection(tmp_path):
+    name = "ugs_g17-g18-g19.gcode"
+    part, messages = _read(name, gcode_interpreter="builtin")
+    assert messages == [PLANE_ARCS_WARNING.format(n=4, line=9)]
+    # G17: two half circles of radius 1.5 (one contour); G18: two half circles in XZ, each
+    # a line of 3 along X; G19: the same along Y
+    assert [len(c.segments) for c in part.contours] == [2, 1, 1, 1, 1]
+    assert part.length == pytest.approx(3 * math.pi + 4 * 3, abs=1e-12)
+    ends = [(c.segments[0].start.tolist(), c.segments[-1].end.tolist()) for c in part.contours[1:]]
+    assert ends == [([-1.5, 0], [1.5, 0]), ([1.5, 0], [-1.5, 0]), ([0, -1.5], [0, 1.5]), ([0, 1.5], [0, -1.5])]
+    # rs274 (with the M2 it wants): the XY projection of what it moves, the same length
+    ended = tmp_path / name
+    ended.write_bytes((REALWORLD / name).read_bytes() + b"M2\n")
+    expected, bound = _rs274_xy_projection(ended, tmp_path)
+    assert abs(part.length - expected) <= bound
+    if linuxcnc_available():  # LinuxCNC wants the M2 too; with it, the same part
+        with pytest.raises(ReaderError, match=rf"{re.escape(name)}:15: LinuxCNC: File ended with no percent sign"):
+            _read(name, gcode_interpreter="linuxcnc")
+        _assert_same_part_through_linuxcnc(part, messages, ended)
+
+
+# -- LinuxCNC's installed examples (GPL-2, not copied): every one, what the built-in reader
+# does with it; LinuxCNC's interpreter reads the ones tests/readers/test_linuxcnc.py lists.
+
+LINUXCNC_NCFILES = Path("/usr/share/linuxcnc/ncfiles")
+#: the built-in reader on each of LinuxCNC 2.9's examples: None (read; the length is rs274's,
+#: checked below or in test_linuxcnc.py / test_gcode_rs274.py) or its refusal
+NCFILES_BUILTIN = {
+    "3D_Chips.ngc": '3D_Chips.ngc:8: parameters and expressions (#, [ ]) are not supported',
+    "3dtest.ngc": None,
+    "arcspiral.ngc": None,
+    "b-index.ngc": 'b-index.ngc:4: B axis is not supported (only X Y Z axes)',
+    "cds.ngc": None,
+    "comp-g1.ngc": 'comp-g1.ngc:27: G41 cutter compensation is not supported',
+    "comp.ngc": 'comp.ngc:12: D word (cutter compensation) is not supported',
+    "comp311.ngc": 'comp311.ngc:26: G41 cutter compensation is not supported',
+    "comp311_2.ngc": 'comp311_2.ngc:25: G41 cutter compensation is not supported',
+    "cone.ngc": 'cone.ngc:4: O-words (subroutines, loops, conditionals) are not supported',
+    "daisy.ngc": 'daisy.ngc:3: O-words (subroutines, loops, conditionals) are not supported',
+    "factorial.ngc": 'factorial.ngc:3: O-words (subroutines, loops, conditionals) are not supported',
+    "flowsnake.ngc": 'flowsnake.ngc:5: O-words (subroutines, loops, conditionals) are not supported',
+    "g20sub.ngc": 'g20sub.ngc:3: O-words (subroutines, loops, conditionals) are not supported',
+    "g76.ngc": 'g76.ngc:23: O-words (subroutines, loops, conditionals) are not supported',
+    "g881.ngc": 'g881.ngc:1: O-words (subroutines, loops, conditionals) are not supported',
+    "g881min.ngc": 'g881min.ngc:1: O-words (subroutines, loops, conditionals) are not supported',
+    "g882.ngc": 'g882.ngc:1: O-words (subroutines, loops, conditionals) are not supported',
+    "gmoccapy_2_tools_with_cutter_radius_compensation.ngc":
+        "gmoccapy_2_tools_with_cutter_radius_compensation.ngc:37: G41 cutter compensation is not supported",
+    "gridprobe.ngc": 'gridprobe.ngc:11: parameters and expressions (#, [ ]) are not supported',
+    "hole-circle.ngc": "hole-circle.ngc:10: malformed word: expected a letter at '^60L6F10'",
+    "increment.ngc": 'increment.ngc:1: O-words (subroutines, loops, conditionals) are not supported',
+    "lathe-g76.ngc": 'lathe-g76.ngc:23: O-words (subroutines, loops, conditionals) are not supported',
+    "lathe_g70_71_demo.ngc": 'lathe_g70_71_demo.ngc:4: O-words (subroutines, loops, conditionals) are not supported',
+    "lathe_g7x_face_boring.ngc": 'lathe_g7x_face_boring.ngc:4: O-words (subroutines, loops, conditionals) are not supported',
+    "lathe_g7x_quadrants.ngc": 'lathe_g7x_quadrants.ngc:5: O-words (subroutines, loops, conditionals) are not supported',
+    "lathe_pawn.ngc": None,
+    "lathecomp.ngc": 'lathecomp.ngc:20: G42 cutter compensation is not supported',
+    "m250.ngc": 'm250.ngc:1: O-words (subroutines, loops, conditionals) are not supported',
+    "m61demo.ngc": 'm61demo.ngc:12: O-words (subroutines, loops, conditionals) are not supported',
+    "m6demo.ngc": 'm6demo.ngc:16: O-words (subroutines, loops, conditionals) are not supported',
+    "m6remap.ngc": 'm6remap.ngc:1: O-words (subroutines, loops, conditionals) are not supported',
+    "m70m72-demo.ngc": 'm70m72-demo.ngc:6: O-words (subroutines, loops, conditionals) are not supported',
+    "m73-demo.ngc": 'm73-demo.ngc:5: O-words (subroutines, loops, conditionals) are not supported',
+    "m75.ngc": 'm75.ngc:1: O-words (subroutines, loops, conditionals) are not supported',
+    "m76.ngc": 'm76.ngc:1: O-words (subroutines, loops, conditionals) are not supported',
+    "mmount.ngc": 'mmount.ngc:24: parameters and expressions (#, [ ]) are not supported',
+    "nestedcall.ngc": 'nestedcall.ngc:11: O-words (subroutines, loops, conditionals) are not supported',
+    "offsets.ngc": 'offsets.ngc:1: parameters and expressions (#, [ ]) are not supported',
+    "plasmatest.ngc": None,
+    "polar.ngc": "polar.ngc:10: malformed word: expected a letter at '^120'",
+    "probe-hole.ngc": 'probe-hole.ngc:1: O-words (subroutines, loops, conditionals) are not supported',
+    "retval.ngc": 'retval.ngc:3: O-words (subroutines, loops, conditionals) are not supported',
+    "roparams.ngc": 'roparams.ngc: no contours to cut (no feed moves in the XY plane)',
+    "skeleton.ngc": 'skeleton.ngc: no contours to cut (no feed moves in the XY plane)',
+    "smartprobe.ngc": 'smartprobe.ngc:12: parameters and expressions (#, [ ]) are not supported',
+    "spiral.ngc": 'spiral.ngc:8: parameters and expressions (#, [ ]) are not supported',
+    "systems.ngc": 'systems.ngc:4: parameters and expressions (#, [ ]) are not supported',
+    "testm6fail.ngc": 'testm6fail.ngc: no contours to cut (no feed moves in the XY plane)',
+    "threading.ngc": 'threading.ngc:10: parameters and expressions (#, [ ]) are not supported',
+    "tool-length-probe.ngc": 'tool-length-probe.ngc:18: G38.2 probing is not supported',
+    "toplevel.ngc": 'toplevel.ngc:9: M70 (save modal state) is not supported',
+    "tort.ngc": "tort.ngc:20: G3 arc in the YZ plane (G19) that also moves X (a helix along X: its XY projection is "
+                "not a line) is not supported",
+    "touchoff.ngc": 'touchoff.ngc:1: O-words (subroutines, loops, conditionals) are not supported',
+    "useful-subroutines.ngc": 'useful-subroutines.ngc:14: O-words (subroutines, loops, conditionals) are not supported',
+    "x-trim.ngc": 'x-trim.ngc:7: G92 coordinate offsets is not supported',
+}
+
+
+@pytest.mark.skipif(not LINUXCNC_NCFILES.is_dir(), reason="LinuxCNC's examples not installed")
+def test_every_linuxcnc_example_read_or_refused_by_name():
+    installed = sorted(p.name for p in LINUXCNC_NCFILES.glob("*.ngc"))
+    assert installed == sorted(NCFILES_BUILTIN)  # a new example needs its line here
+    for name in installed:
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                read(LINUXCNC_NCFILES / name, gcode_interpreter="builtin")
+            got = None
+        except ReaderError as error:
+            got = str(error).replace(f"{LINUXCNC_NCFILES}/", "")
+        assert got == NCFILES_BUILTIN[name], name
+
+
+@pytest.mark.parametrize("name, interpreter, plane_arcs, line, contours", [
+    ("3dtest.ngc", "builtin", 2, 23, 22), ("lathe_pawn.ngc", "builtin", 22, 39, 59),
+    # what only LinuxCNC's interpreter reads (cutter compensation, O-words), with XZ arcs
+    ("comp.ngc", "auto", 6, 35, 15), ("g76.ngc", "auto", 24, 27, 69), ("lathe-g76.ngc", "auto", 24, 27, 69),
+    ("lathecomp.ngc", "auto", 10, 9, 13),
+])
+def test_linuxcnc_examples_with_xz_arcs_have_rs274s_xy_length(tmp_path, name, interpreter, plane_arcs, line, contours):
+    if not (LINUXCNC_NCFILES / name).exists():
+        pytest.skip("LinuxCNC's examples not installed")
+    if interpreter == "auto" and not linuxcnc_available():
+        pytest.skip("LinuxCNC's gcode module not installed")
+    path = tmp_path / name
+    shutil.copyfile(LINUXCNC_NCFILES / name, path)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        part = read(path, gcode_interpreter=interpreter)
+    messages = [str(w.message).split(": ", 1)[1] for w in caught]
+    assert PLANE_ARCS_WARNING.format(n=plane_arcs, line=line) in messages
+    assert len(part.contours) == contours
+    # rs274 with the front end's tool table: tools 1-999, zero offsets and diameters
+    table = tmp_path / "tools.tbl"
+    table.write_text("".join(f"T{t} P{t} Z0 D0\n" for t in range(1, 1000)))
+    expected, bound = _rs274_xy_projection(path, tmp_path, tool_table=table)
+    assert abs(part.length - expected) <= bound, (part.length, expected, bound)
+    if interpreter == "builtin" and linuxcnc_available():
+        _assert_same_part_through_linuxcnc(part, messages, path)
+
+
+# -- dxflib (QCAD's DXF library): a drawing written through it here ------------------------
+
+#: make/dxflib_drawing.cpp in closed form: the plate 2·24 + 2·14 + 2π·3, the hole 2π·2.5, the
+#: slot 2·8 + 2π·2 (the ellipse apart)
+DXFLIB_PLATE_LENGTH = 76 + 6 * math.pi + 5 * math.pi + 16 + 4 * math.pi
+
+
+def _ellipse_perimeter(a: float, b: float) -> float:
+    """∫₀^{2π} √(a² sin²t + b² cos²t) dt by 64-point Gauss–Legendre quadrature on 16 pieces."""
+    nodes, weights = np.polynomial.legendre.leggauss(64)
+    total = 0.0
+    for k in range(16):
+        t = (k + (nodes + 1.0) / 2.0) * (2 * math.pi / 16)
+        total += float(np.sum(weights * np.sqrt((a * np.sin(t)) ** 2 + (b * np.cos(t)) ** 2))) * math.pi / 16
+    return total
+
+
+@pytest.mark.parametrize("name, kinds, segments, ellipse", [
+    ("dxflib_plate_r2000.dxf", ["LWPOLYLINE", "CIRCLE", "LINE", "ARC", "LINE", "ARC", "ELLIPSE"], [8, 1, 4, 1], True),
+    ("dxflib_plate_r12.dxf", ["POLYLINE", "CIRCLE", "LINE", "ARC", "LINE", "ARC"], [8, 1, 4], False),
+])
+def test_dxflib_drawing(name, kinds, segments, ellipse):
+    text = (REALWORLD / name).read_text(encoding="ascii")
+    assert text.startswith("999\ndxflib 3.26.4.0\n")
+    doc = ezdxf.readfile(REALWORLD / name)
+    assert [e.dxftype() for e in doc.modelspace()] == kinds
+    assert doc.dxfversion == ("AC1015" if ellipse else "AC1009") and doc.header["$INSUNITS"] == 4
+    part, messages = _read(name)
+    assert messages == []
+    assert [len(c.segments) for c in part.contours] == segments and all(c.closed for c in part.contours)
+    expected = DXFLIB_PLATE_LENGTH + (_ellipse_perimeter(3.0, 1.5) if ellipse else 0.0)
+    assert part.length == pytest.approx(expected, abs=1e-9)
+
+
+# -- Fusion (Autodesk Fusion CAM 2.0.18961, the MPCNC21 post): a 2D contour with ramps and
+# tabs, a drilling, from a public GPL-3 project. Both carry their author's own start and end
+# code (his start.gcode / end.gcode, pasted in by the post) with "%" lines, which neither
+# front end reads; without them the post's output is read as LinuxCNC reads it.
+
+def _without_user_percent_lines(name: str, tmp_path: Path) -> Path:
+    """The program without the "% …" lines of its author's start and end code (all but the
+    opening "%"), closed by a "%" as LinuxCNC wants a file opened by one."""
+    lines = (REALWORLD / name).read_text(encoding="ascii").splitlines(keepends=True)
+    kept = [lines[0]] + [line for line in lines[1:] if not line.startswith("%")]
+    assert len(lines) - len(kept) == 7
+    path = tmp_path / name
+    path.write_text("".join(kept) + "%\n", encoding="ascii")
+    return path
+
+
+@pytest.mark.parametrize("name, line, size", [("fusion_mpcnc_2d_contour_tabs.gcode", 37, 12438),
+                                              ("fusion_mpcnc_drill.gcode", 33, 3313)])
+def test_fusion_mpcnc_user_percent_lines_refused_by_both_front_ends(name, line, size):
+    assert len((REALWORLD / name).read_bytes()) == size  # as published
+    builtin = "malformed word: expected a letter at '%VFDENABLE'"
+    with pytest.raises(ReaderError) as error:
+        _read(name, gcode_interpreter="builtin")
+    assert str(error.value) == f"{REALWORLD / name}:{line}: {builtin}"
+    if linuxcnc_available():
+        with pytest.raises(ReaderError) as error:
+            _read(name)
+        assert str(error.value) == (f"{REALWORLD / name}:{line}: {builtin} (LinuxCNC's interpreter: LinuxCNC: Bad "
+                                    "character '%' used)")
+
+
+def test_fusion_mpcnc_2d_contour_with_tabs_read_by_both_front_ends_with_rs274s_moves(tmp_path):
+    path = _without_user_percent_lines("fusion_mpcnc_2d_contour_tabs.gcode", tmp_path)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        part = read(path, gcode_interpreter="builtin")
+    # the ramps down (G1 with Y and Z, the helical-looking entry polyline) and the tabs'
+    # plunges and lifts, each XY-and-Z move a contour of its own
+    assert [str(w.message).split(": ", 1)[1] for w in caught] == [
+        "97 feed moves change Z together with XY (ramps/helices); each became a contour of its own (its XY "
+        "projection at its end Z)"]
+    assert len(part.contours) == 166 and sum(len(c.segments) for c in part.contours) == 286
+    # the outline: a 150.395 × 181.703 rectangle, corners of radius 26.987 mm
+    starts = np.array([s.start for c in part.contours for s in c.segments])
+    np.testing.assert_allclose([starts[:, 0].min(), starts[:, 0].max(), starts[:, 1].min(), starts[:, 1].max()],
+                               [3.412, 153.807, 3.412, 185.115], rtol=0, atol=1e-12)
+    _assert_rs274s_moves(part, path, tmp_path)
+    if linuxcnc_available():
+        other, _ = _read(path, gcode_interpreter="linuxcnc")
+        sys.path.insert(0, str(HERE))
+        try:
+            from test_linuxcnc import assert_same_part
+        finally:
+            sys.path.remove(str(HERE))
+        assert_same_part(part, other)
+
+
+def test_fusion_mpcnc_drilling_is_nothing_to_cut(tmp_path):
+    # the post writes the drilling as G0/G1 pecks in Z (no canned cycle): 10 holes, no XY feed
+    path = _without_user_percent_lines("fusion_mpcnc_drill.gcode", tmp_path)
+    assert path.read_text(encoding="ascii").count("G1 Z-13.392 F1000\n") == 10
+    for interpreter in ("builtin", "linuxcnc") if linuxcnc_available() else ("builtin",):
+        with pytest.raises(ReaderError) as error:
+            _read(path, gcode_interpreter=interpreter)
+        assert str(error.value) == f"{path}: no contours to cut (no feed moves in the XY plane)"
