@@ -41,13 +41,12 @@ FEED_RESOLUTION_REDUNDANT = 1e-2
 BRACKET_MARGIN = 1e-4
 #: Pairs of consecutive intervals per segment that a trial feed is evaluated on (spread
 #: evenly, with the interval across the segment's end); the feed found is then verified on
-#: up to VERIFY_PAIRS pairs (every interval of a segment of up to 2·VERIFY_PAIRS intervals:
-#: all but the longest segments at their feed), again with the one across its end.
+#: every interval of the segment, again with the one across its end (no fixed count of
+#: pairs, which could miss the worst interval of a long segment; on a cartesian machine the
+#: full intervals of a line or an arc are congruent: its first two are all of them).
 TRIAL_PAIRS = 6
-VERIFY_PAIRS = 16
 #: Fewer for the optimised redundant machine (a redundancy search per interval).
 TRIAL_PAIRS_REDUNDANT = 3
-VERIFY_PAIRS_REDUNDANT = 6
 #: Rounds of that verification, each lowering a segment that misses by its measured ratio.
 VERIFY_ROUNDS = 3
 VERIFY_FACTOR = 0.995
@@ -255,36 +254,64 @@ def _evaluate_some(contour, active, feeds, follows, machine, kin_name, tolerance
 
 
 def _search(contour, machine, kin_name, axes, start_feed, tolerance, cap, policy="optimize", follows=None):
-    """Largest feasible feed per segment of ``contour`` (power-law iteration, see module)."""
+    """Largest feasible feed per segment of ``contour`` (power-law iteration, see module):
+    searched on pairs of intervals, verified on every interval (``_verify``); a segment
+    that still misses after the verification rounds (its worst interval far from the
+    pairs, e.g. a sharp bend inside a long spline) is searched again on every interval,
+    which leaves nothing to verify."""
     lengths = contour.__dict__.get("_feed_lengths")
     if lengths is None:
         lengths = np.array([seg.length for seg in contour.segments])
     follows = np.zeros(len(lengths), dtype=bool) if follows is None else follows
-    feeds = np.full(len(lengths), start_feed)
-    best = np.full(len(lengths), MIN_FEED_MM_S)
-    best_limit = np.array(["chord"] * len(lengths), dtype=object)
-    best_error = np.full(len(lengths), np.nan)
+    optimise = kin_name == "redundant" and policy == "optimize"  # a redundancy search per interval
+    trial_pairs = TRIAL_PAIRS_REDUNDANT if optimise else TRIAL_PAIRS
+    args = (contour, machine, kin_name, axes, tolerance, cap, policy, follows)
+    best, best_limit, best_error, last_binding = _iterate(*args, np.full(len(lengths), start_feed), trial_pairs)
+    missed = _verify(*args, best, best_limit, best_error)
+    if missed.size:
+        # start at the lowered feed, every interval evaluated: what it finds holds everywhere
+        searching = np.zeros(len(lengths), dtype=bool)
+        searching[missed] = True
+        again = _iterate(*args, np.maximum(best, MIN_FEED_MM_S), None, searching)
+        for old, new in zip((best, best_limit, best_error, last_binding), again):
+            old[missed] = new[missed]
+    never = ~np.isfinite(best_error)  # no feasible feed down to the search floor
+    best = np.where(never, 0.0, best)
+    best_limit = np.where(never, np.array([f"infeasible ({b})" for b in last_binding], dtype=object), best_limit)
+    return best, best_limit, best_error
+
+
+def _iterate(contour, machine, kin_name, axes, tolerance, cap, policy, follows, feeds, pairs, searching=None):
+    """The power-law search from trial feeds ``feeds`` on ``pairs`` pairs of intervals per
+    segment (None: every interval), of the segments ``searching`` (bool; all by default):
+    the largest feasible feed found, its limit and chord error (NaN where none was), and
+    the limit binding at the last trial."""
+    n = len(feeds)
+    feeds = np.array(feeds, dtype=np.float64)
+    best = np.full(n, MIN_FEED_MM_S)
+    best_limit = np.array(["chord"] * n, dtype=object)
+    best_error = np.full(n, np.nan)
     previous = None
     last_binding = best_limit
-    infeasible = np.full(len(lengths), np.inf)
-    done = np.zeros(len(lengths), dtype=bool)
-    errors = np.zeros(len(lengths))
-    model = np.zeros(len(lengths))
+    infeasible = np.full(n, np.inf)
+    fixed = np.zeros(n, dtype=bool) if searching is None else ~np.asarray(searching)
+    done = fixed
+    errors = np.zeros(n)
+    model = np.zeros(n)
     scales: dict = {}
     for _ in range(FEED_ITERATIONS):
         # only the segments still searching are sampled again (each is sampled on its own,
         # so any subset of them makes a contour); the others keep their last evaluation
         active = np.flatnonzero(~done)
-        optimise = kin_name == "redundant" and policy == "optimize"  # a redundancy search per interval
-        sub_errors, sub_model, sub_scales = _evaluate_some(
-            contour, active, feeds, follows, machine, kin_name, tolerance, axes, policy, TRIAL_PAIRS_REDUNDANT if optimise else TRIAL_PAIRS
-        )
+        if not active.size:
+            break
+        sub_errors, sub_model, sub_scales = _evaluate_some(contour, active, feeds, follows, machine, kin_name, tolerance, axes, policy, pairs)
         errors, model = errors.copy(), model.copy()
         errors[active], model[active] = sub_errors, sub_model
         for name, value in sub_scales.items():
-            scales.setdefault(name, np.full(len(lengths), np.inf))[active] = value
-        limit_scale = np.full(len(lengths), np.inf)
-        limit_name = np.array(["chord"] * len(lengths), dtype=object)
+            scales.setdefault(name, np.full(n, np.inf))[active] = value
+        limit_scale = np.full(n, np.inf)
+        limit_name = np.array(["chord"] * n, dtype=object)
         for name, scale in scales.items():
             tighter = scale < limit_scale
             limit_scale = np.where(tighter, scale, limit_scale)
@@ -295,7 +322,7 @@ def _search(contour, machine, kin_name, axes, start_feed, tolerance, cap, policy
         best_error = np.where(improve, errors, best_error)
         # next trial: power law on the chord error, exact scaling on the limits
         if previous is None:
-            power = np.full(len(lengths), 2.0)
+            power = np.full(n, 2.0)
         else:
             f0, e0 = previous
             with np.errstate(divide="ignore", invalid="ignore"):
@@ -321,25 +348,32 @@ def _search(contour, machine, kin_name, axes, start_feed, tolerance, cap, policy
         target = np.where(inside | at_cap, target, bisect)
         target = np.clip(target, MIN_FEED_MM_S, cap)
         resolution = FEED_RESOLUTION_REDUNDANT if (kin_name == "redundant" and policy == "optimize") else FEED_RESOLUTION
-        done = np.isclose(lo, cap, rtol=1e-12) | (hi <= lo * (1.0 + resolution))
+        done = np.isclose(lo, cap, rtol=1e-12) | (hi <= lo * (1.0 + resolution)) | fixed
         if np.all(done | np.isclose(target, feeds, rtol=1e-9, atol=0.0)):
             break
         feeds = np.where(done, feeds, target)
+    return best, best_limit, best_error, last_binding
+
+
+def _verify(contour, machine, kin_name, axes, tolerance, cap, policy, follows, best, best_limit, best_error):
+    """The verification of the feeds found (in place): every interval of each segment at
+    its feed and the one across its end; a segment that misses is lowered by the measured
+    ratio, up to VERIFY_ROUNDS times, and its limit is then the one it missed. Returns the
+    segments that still miss (their ``best_error`` NaN: no verified feed)."""
     # the trials saw pairs of intervals; the feed found must hold on every interval of the
-    # segment and on the one across its end: verified, and lowered by the measured ratio where
-    # an interval between the pairs misses
+    # segment and on the one across its end: verified on all of them (pairs=None), and lowered
+    # by the measured ratio where an interval between the pairs misses
     # (a segment's intervals do not depend on which others are evaluated with it: after the
     # first round only the segments lowered in the last one are verified again)
     found = np.flatnonzero(np.isfinite(best_error) & (best > MIN_FEED_MM_S))
     for _ in range(VERIFY_ROUNDS):
         if not found.size:
             break
-        optimise = kin_name == "redundant" and policy == "optimize"
-        v_errors, v_model, v_scales = _evaluate_some(
-            contour, found, best, follows, machine, kin_name, tolerance, axes, policy, VERIFY_PAIRS_REDUNDANT if optimise else VERIFY_PAIRS
-        )
+        v_errors, v_model, v_scales = _evaluate_some(contour, found, best, follows, machine, kin_name, tolerance, axes, policy, None)
         scale = np.full(found.size, np.inf)
-        for value in v_scales.values():
+        missed_limit = np.array(["chord"] * found.size, dtype=object)
+        for name, value in v_scales.items():
+            missed_limit = np.where(value < np.minimum(scale, 1.0), name, missed_limit)
             scale = np.minimum(scale, value)
         chord_ok = v_errors <= tolerance
         misses = ~chord_ok | (scale < 1.0)
@@ -351,15 +385,14 @@ def _search(contour, machine, kin_name, axes, start_feed, tolerance, cap, policy
         factor = np.minimum(chord_factor, np.minimum(scale, 1.0)) * VERIFY_FACTOR
         lowered = found[misses]
         best[lowered] = np.maximum(best[lowered] * factor[misses], MIN_FEED_MM_S)
+        best_limit[lowered] = np.where(chord_factor <= np.minimum(scale, 1.0), "chord", missed_limit)[misses]
         best_error[lowered] = np.where(best[lowered] > MIN_FEED_MM_S, v_errors[misses], np.nan)
         found, misses = lowered[best[lowered] > MIN_FEED_MM_S], misses[misses][best[lowered] > MIN_FEED_MM_S]
     else:
         # still missing after the last round: not a verified feed
         best_error[found[misses]] = np.nan
-    never = ~np.isfinite(best_error)  # no feasible feed down to the search floor
-    best = np.where(never, 0.0, best)
-    best_limit = np.where(never, np.array([f"infeasible ({b})" for b in last_binding], dtype=object), best_limit)
-    return best, best_limit, best_error
+        return found[misses]
+    return np.zeros(0, dtype=np.int64)
 
 
 def allowable_feeds(plan_or_part, machine=None, *, tolerance_mm: float | None = None, kinematics=KINEMATICS_ORDER):

@@ -2,6 +2,10 @@
 ``postproc/feedrate.py``), kept verbatim as a test oracle (only its imports made absolute):
 each trial sampled on a contour made of the segments still searching, every verification
 round on every segment. ``tests/test_feedrate.py`` compares the fast analysis with it.
+
+One switch, ``VERIFY_EVERY_INTERVAL`` (False: as it was), gives it the verification of
+issue #14 item 4: on every interval of each segment (no fixed count of pairs), a lowered
+feed then naming the limit it missed.
 """
 from __future__ import annotations
 
@@ -35,6 +39,8 @@ VERIFY_PAIRS = 16
 #: Fewer for the optimised redundant machine (a redundancy search per interval).
 TRIAL_PAIRS_REDUNDANT = 3
 VERIFY_PAIRS_REDUNDANT = 6
+#: True: verify on every interval, and name the limit a lowered feed missed (see above).
+VERIFY_EVERY_INTERVAL = False
 #: Rounds of that verification, each lowering a segment that misses by its measured ratio.
 VERIFY_ROUNDS = 3
 VERIFY_FACTOR = 0.995
@@ -319,10 +325,13 @@ def _search(contour, machine, kin_name, axes, start_feed, tolerance, cap, policy
             break
         optimise = kin_name == "redundant" and policy == "optimize"
         v_errors, v_model, v_scales = _evaluate_some(
-            contour, found, best, follows, machine, kin_name, tolerance, axes, policy, VERIFY_PAIRS_REDUNDANT if optimise else VERIFY_PAIRS
+            contour, found, best, follows, machine, kin_name, tolerance, axes, policy,
+            None if VERIFY_EVERY_INTERVAL else VERIFY_PAIRS_REDUNDANT if optimise else VERIFY_PAIRS
         )
         scale = np.full(found.size, np.inf)
-        for value in v_scales.values():
+        missed_limit = np.array(["chord"] * found.size, dtype=object)
+        for name, value in v_scales.items():
+            missed_limit = np.where(value < np.minimum(scale, 1.0), name, missed_limit)
             scale = np.minimum(scale, value)
         chord_ok = v_errors <= tolerance
         misses = ~chord_ok | (scale < 1.0)
@@ -334,6 +343,9 @@ def _search(contour, machine, kin_name, axes, start_feed, tolerance, cap, policy
         factor = np.minimum(chord_factor, np.minimum(scale, 1.0)) * VERIFY_FACTOR
         lowered = found[misses]
         best[lowered] = np.maximum(best[lowered] * factor[misses], MIN_FEED_MM_S)
+        if VERIFY_EVERY_INTERVAL:
+            best_limit = best_limit.copy()
+            best_limit[lowered] = np.where(chord_factor <= np.minimum(scale, 1.0), "chord", missed_limit)[misses]
         best_error[lowered] = np.where(best[lowered] > MIN_FEED_MM_S, v_errors[misses], np.nan)
     else:
         # still missing after the last round: not a verified feed

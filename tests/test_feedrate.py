@@ -167,23 +167,43 @@ def oracle_part() -> Part:
 
 
 @pytest.mark.parametrize("tolerance_mm", [1e-4, 1e-2])
-def test_the_fast_analysis_gives_the_numbers_of_the_slow_reference(tolerance_mm):
+def test_the_fast_analysis_gives_the_numbers_of_the_slow_reference(tolerance_mm, monkeypatch):
     """The analysis as it was (tests/feedrate_reference.py: every trial on a contour of the
     segments still searching, every verification round on every segment) and the fast one
     (each segment's intervals on the whole contour, only the lowered segments verified
     again) give every segment the same allowable feed to 1e-9 and the same binding limit, on
     the three kinematics of the redundant machine (its three ways of moving the table); at
-    the looser tolerance the axis limits bind at the corners and near the table centre."""
+    the looser tolerance the axis limits bind at the corners and near the table centre.
+    The reference verifies on every interval too (``VERIFY_EVERY_INTERVAL``), as the
+    analysis now does (with 16 pairs its chord errors are those of fewer intervals); where
+    its verification rounds end with no verified feed (the spline at 1e-2: its worst
+    intervals far from the pairs), the analysis searches again on every interval, and its
+    feed is checked on every interval here instead."""
     import feedrate_reference
+    from postproc.chord import ChordEvaluator
 
+    monkeypatch.setattr(feedrate_reference, "VERIFY_EVERY_INTERVAL", True)
     machine = postproc.load_machine("redundant")
     part = oracle_part()
     fast = allowable_feeds(part, machine, tolerance_mm=tolerance_mm)
     slow = feedrate_reference.allowable_feeds(part, machine, tolerance_mm=tolerance_mm)
     assert len(fast) == len(slow) == 3 * sum(len(c.segments) for c in part.contours)
     limits = set()
+    searched_again = {}
     for f, s in zip(fast, slow):
         assert (f.contour, f.index, f.kinematics) == (s.contour, s.index, s.kinematics)
+        if s.feed_mm_s == 0.0 and f.feed_mm_s > 0.0 and f.kinematics == "cartesian":
+            contour = part.contours[f.contour]
+            sampled = from_segment_start(contour, f.index, f.feed_mm_s, machine.sampling_period_s)
+            exact = ChordEvaluator(contour, sampled, analytic=False, both_directions=True).errors(0.0)
+            assert f.limit == "chord" and exact.max() <= tolerance_mm * (1 + 1e-9)
+            assert exact.max() == pytest.approx(f.chord_error_mm, rel=1e-9)
+            searched_again[(f.contour, f.index)] = f.feed_mm_s
+            continue
+        if f.kinematics == "redundant" and f.limit.endswith("(C locked)") and (f.contour, f.index) in searched_again:
+            # the redundant machine's table locked: that cartesian feed, above the reference's
+            assert f.feed_mm_s == searched_again[(f.contour, f.index)] >= s.feed_mm_s
+            continue
         assert f.feed_mm_s == pytest.approx(s.feed_mm_s, rel=1e-9, abs=0.0), (f, s)
         assert f.limit == s.limit
         if math.isnan(s.chord_error_mm):  # infeasible: no verified feed
@@ -192,5 +212,44 @@ def test_the_fast_analysis_gives_the_numbers_of_the_slow_reference(tolerance_mm)
             assert f.chord_error_mm == pytest.approx(s.chord_error_mm, rel=1e-9, abs=1e-15)
         limits.add(f.limit.split(" (")[0])
     assert {"chord", "max feed"} <= limits
+    assert len(searched_again) == (tolerance_mm > 1e-3)
     if tolerance_mm > 1e-3:
         assert any("acceleration" in x or "velocity" in x for x in limits), limits
+
+
+def bumped_spline(bump_at: int, span_mm: float = 60.0, count: int = 121, height_mm: float = 0.004) -> Spline:
+    """A long, gently curved cubic B-spline (a sine of 0.2 mm over ``span_mm``) with one
+    control point raised by ``height_mm``: a short bend of high curvature in hundreds of
+    intervals of low error."""
+    x = np.linspace(0.0, span_mm, count)
+    y = 0.2 * np.sin(x / span_mm * 2 * math.pi)
+    y[bump_at] += height_mm
+    knots = np.concatenate([[0.0] * 3, np.linspace(0.0, 1.0, count - 2), [1.0] * 3])
+    return Spline(np.column_stack([x, y]), knots, 3)
+
+
+@pytest.mark.parametrize("bump_at", [47, 74, 88])
+def test_a_long_spline_meets_the_tolerance_on_every_interval_its_worst_far_from_the_pairs(bump_at):
+    """Issue #14 item 4: the feed of a segment of hundreds of intervals whose worst interval
+    (a short bend) lies between the pairs the search and the old verification sampled holds
+    on every interval: recomputed on the pieces, both directed distances, at the reported
+    feed. The analysis as it was (16 pairs, ``feedrate_reference``) reports a feed that
+    misses there."""
+    import feedrate_reference
+    from postproc.chord import ChordEvaluator
+
+    machine = postproc.load_machine("cartesian")
+    contour = Contour((bumped_spline(bump_at),))
+    part = Part((contour,))
+
+    def exact_errors(feed):
+        return ChordEvaluator(contour, from_segment_start(contour, 0, feed), analytic=False, both_directions=True).errors(0.0)
+
+    got = allowable_feeds(part, machine, tolerance_mm=1e-4, kinematics=("cartesian",))[0]
+    errors = exact_errors(got.feed_mm_s)
+    assert len(errors) >= 200
+    assert errors.max() <= 1e-4 * (1 + 1e-9)
+    assert errors.max() == pytest.approx(got.chord_error_mm, rel=1e-9)
+    assert got.limit == "chord" and got.feed_mm_s < machine.max_feed_mm_s
+    old = feedrate_reference.allowable_feeds(part, machine, tolerance_mm=1e-4, kinematics=("cartesian",))[0]
+    assert exact_errors(old.feed_mm_s).max() > 1.01e-4
