@@ -21,6 +21,7 @@ from .sampling import blocks
 from .vocabulary import KINEMATICS
 
 __all__ = [
+    "FEED_COMPARISON_MAX_SEGMENTS",
     "REDUNDANT_COMPARISON_MAX_INTERVALS",
     "Analysis",
     "Comparison",
@@ -34,6 +35,10 @@ __all__ = [
 #: The redundant curve on a cartesian or polar machine's report needs the redundancy search
 #: (``resolve_redundancy``, ~30 intervals/s): only up to this many intervals.
 REDUNDANT_COMPARISON_MAX_INTERVALS = 2000
+#: The allowable feed of every segment is computed for the plan's own kinematics always,
+#: and for the other two only on parts of up to this many segments (the redundant machine's
+#: three policies cost the most, a few seconds per 2000 segments): above it, a note says so.
+FEED_COMPARISON_MAX_SEGMENTS = 2000
 #: Samples per spline segment for its minimum radius of curvature.
 _RADIUS_SAMPLES = 257
 
@@ -173,7 +178,7 @@ def part_summary(plan, report: dict | None = None) -> dict:
     feeds = [f for f in feeds if f]
     if report is None:
         report = {"segments": rows, "cycle_time_at_max_feed_s": analysis.machining_times.get("at_max_feed")}
-    return {
+    out = {
         "source": plan.part.source,
         "machine": plan.machine.name,
         "kinematics": plan.kinematics,
@@ -196,6 +201,9 @@ def part_summary(plan, report: dict | None = None) -> dict:
             [float(plan.feeds_mm_s.min()), float(plan.feeds_mm_s.max())] if plan.auto and plan.intervals else None
         ),
     }
+    if analysis.feed_notes:  # the other kinematics' feeds left out of a large part
+        out["allowable_feed_notes"] = list(analysis.feed_notes)
+    return out
 
 
 def _range_reduce(ufunc, values: np.ndarray, first: np.ndarray, last: np.ndarray, empty: float) -> np.ndarray:
@@ -221,7 +229,31 @@ class Analysis:
         list); None when the plan was made with ``feedrates=False``."""
         from .feedrate import allowable_feeds
 
-        return allowable_feeds(self.plan) if getattr(self.plan, "feedrates", True) else None
+        if not getattr(self.plan, "feedrates", True):
+            return None
+        return allowable_feeds(self.plan, kinematics=self.feed_kinematics[0])
+
+    @cached_property
+    def feed_kinematics(self) -> tuple[tuple, tuple]:
+        """The kinematics the allowable feeds are computed for (``KINEMATICS`` order: all
+        three, or the plan's own alone on a part of more than FEED_COMPARISON_MAX_SEGMENTS
+        segments), and the notes saying which were left out and why."""
+        plan = self.plan
+        count = sum(len(c.segments) for c in plan.part.contours)
+        if count <= FEED_COMPARISON_MAX_SEGMENTS:
+            return tuple(KINEMATICS), ()
+        others = [k for k in KINEMATICS if k != plan.kinematics]
+        note = (
+            f"allowable feeds of the {' and '.join(others)} kinematics omitted: {count} segments, more than "
+            f"{FEED_COMPARISON_MAX_SEGMENTS} for the comparison (the {plan.kinematics} feeds are complete)"
+        )
+        return (plan.kinematics,), (note,)
+
+    @property
+    def feed_notes(self) -> tuple:
+        """Why allowable feeds of a kinematics are missing (``feed_kinematics``); () when
+        none are, or when no feeds were computed."""
+        return self.feed_kinematics[1] if getattr(self.plan, "feedrates", True) else ()
 
     @cached_property
     def segment_table(self) -> list[dict]:

@@ -253,3 +253,46 @@ def test_a_long_spline_meets_the_tolerance_on_every_interval_its_worst_far_from_
     assert got.limit == "chord" and got.feed_mm_s < machine.max_feed_mm_s
     old = feedrate_reference.allowable_feeds(part, machine, tolerance_mm=1e-4, kinematics=("cartesian",))[0]
     assert exact_errors(old.feed_mm_s).max() > 1.01e-4
+
+
+@pytest.mark.parametrize("machine_name", ["cartesian", "polar"])
+def test_a_part_above_the_comparison_limit_has_its_own_kinematics_feeds_and_a_note(machine_name, monkeypatch):
+    """Above FEED_COMPARISON_MAX_SEGMENTS segments the plan's own kinematics alone has
+    allowable feeds, the same numbers as when all three are computed, and the report (JSON,
+    segment CSV, HTML page, summary) says which kinematics were left out; at the limit all
+    three, as before."""
+    import postproc.analysis as analysis
+    from postproc.writers import report_dict, segment_csv_chunks
+    from postproc.writers.html import render_html
+
+    part = Part((Contour((Line((1.0, 0.5), (2.0, 0.5)), Arc((2.0, 1.0), 0.5, -math.pi / 2, math.pi / 2),
+                          Line((2.5, 1.0), (2.5, 2.0)))), Contour((Arc((-1.0, -1.0), 0.4, 0.0, 2.0),))))
+    own = machine_name
+    rows = {}
+    for limit in (4, 3):
+        monkeypatch.setattr(analysis, "FEED_COMPARISON_MAX_SEGMENTS", limit)
+        plan = postproc.plan(part, machine_name)
+        feeds = plan.analysis.segment_feeds
+        report = report_dict(plan)
+        csv_header = next(iter(segment_csv_chunks(plan))).strip().split(",")
+        page = render_html(plan, report=report)
+        rows[limit] = {(f.contour, f.index, f.kinematics): (f.feed_mm_s, f.limit) for f in feeds}
+        if limit == 4:  # 4 segments: all three kinematics
+            assert {f.kinematics for f in feeds} == {"cartesian", "polar", "redundant"}
+            assert "allowable_feed_notes" not in report and "allowable_feed_notes" not in plan.analysis.summary()
+            assert {f"max_feed_mm_s_{k}" for k in ("cartesian", "polar", "redundant")} <= set(csv_header)
+            assert set(report["machining_time_s"]["at_max_feed"]) == {"cartesian", "polar", "redundant"}
+        else:
+            assert {f.kinematics for f in feeds} == {own} and len(feeds) == 4
+            (note,) = report["allowable_feed_notes"]
+            others = [k for k in ("cartesian", "polar", "redundant") if k != own]
+            assert all(k in note for k in others) and "4 segments, more than 3" in note
+            assert plan.analysis.summary()["allowable_feed_notes"] == [note]
+            assert [c for c in csv_header if c.startswith("max_feed")] == [f"max_feed_mm_s_{own}"]
+            assert set(report["machining_time_s"]["at_max_feed"]) == {own}
+            assert all(set(row["max_feed_mm_s"]) == {own} for row in report["segments"])
+            import html as html_module
+
+            assert html_module.escape(note) in page
+    # the plan's own feeds are the same numbers either way
+    assert rows[3] == {key: value for key, value in rows[4].items() if key[2] == own}

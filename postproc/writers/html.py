@@ -693,6 +693,7 @@ def render_html(plan, *, report: dict | None = None, data: FigureData | None = N
         f"{html.escape((report.get('segment_summary') or {}).get('csv') or 'the segment table CSV (PART.segments.csv)')} lists all.</p>"
         if len(segments) > MAX_TABLE_ROWS else f"<p>{len(segments)} segments.</p>"
     )
+    seg_note += "".join(f'<p class="note">{html.escape(n)}</p>' for n in report.get("allowable_feed_notes", ()))
     seg_table = _table(
         ["contour", "segment", "type", "length (mm)", "min radius (mm)", "max chord error"] + feed_headers + ["binding limit"],
         seg_rows, left=(2, 7 + len(feed_headers) - 1),

@@ -132,12 +132,16 @@ def report_dict(plan, segments_csv: str | None = None, warnings=None) -> dict:
     segments_csv : the name of the CSV holding every segment row (``segment_csv_chunks``),
         written beside the report when the rows are more than the report lists
     warnings : the warnings of reading and planning the part (lines), kept in the report
+
+    On a part too large for the other kinematics' allowable feeds (``postproc.analysis.
+    FEED_COMPARISON_MAX_SEGMENTS``) the rows carry the plan's own kinematics' feeds only,
+    and ``allowable_feed_notes`` (after ``segment_summary``, only then) says so.
     """
     machine = plan.machine
     rows = plan.analysis.segment_table
     errors = plan.chord_error_mm
     over = int(np.count_nonzero(errors > plan.tolerance_mm))
-    return {
+    out = {
         "schema": SCHEMA,
         "postproc_version": __version__,
         "source": plan.part.source,
@@ -176,6 +180,7 @@ def report_dict(plan, segments_csv: str | None = None, warnings=None) -> dict:
         "contour_count": len(plan.contours),
         "segments": [dict(row) for row in rows[:SEGMENTS_LISTED]],
         "segment_summary": _segment_summary(rows, segments_csv),
+        **({"allowable_feed_notes": list(plan.analysis.feed_notes)} if plan.analysis.feed_notes else {}),
         # holes of skipped drilling cycles (postproc plans contours, not holes): X Y and bottom Z
         "drill_points_mm": np.asarray(getattr(plan.part, "drill_points_mm", np.empty((0, 3)))).tolist(),
         "violation_count": len(plan.violations),
@@ -193,6 +198,7 @@ def report_dict(plan, segments_csv: str | None = None, warnings=None) -> dict:
             for v in plan.violations[:VIOLATIONS_LISTED]
         ],
     }
+    return out
 
 
 #: The report lists the first this many violations one by one (``violation_summary`` has
