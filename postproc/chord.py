@@ -126,12 +126,14 @@ def _split_at_breakpoints(contour, starts: np.ndarray, ends: np.ndarray, center:
 
 def _split_all(contour, starts: np.ndarray, ends: np.ndarray, center: np.ndarray) -> _Pieces:
     n = len(starts)
+    # every breakpoint strictly inside each interval: intervals may overlap (those of
+    # ``postproc.feedrate`` run on across the joints after their segment, over the next
+    # segments' own intervals), so a breakpoint can belong to several
     breaks = contour.breakpoints
-    k = np.searchsorted(starts, breaks, side="right") - 1
-    inside = k >= 0
-    k, breaks = k[inside], breaks[inside]
-    strict = (breaks > starts[k] + _JOINT_TOLERANCE_MM) & (breaks < ends[k] - _JOINT_TOLERANCE_MM)
-    k, breaks = k[strict], breaks[strict]
+    lo = np.searchsorted(breaks, starts + _JOINT_TOLERANCE_MM, side="right")
+    count = np.maximum(np.searchsorted(breaks, ends - _JOINT_TOLERANCE_MM, side="left") - lo, 0)
+    k = np.repeat(np.arange(n), count)
+    breaks = breaks[np.arange(count.sum()) - np.repeat(np.cumsum(count) - count - lo, count)]
     cuts_interval = np.concatenate([np.arange(n), k])
     cuts_value = np.concatenate([starts, breaks])
     order = np.lexsort((cuts_value, cuts_interval))
@@ -382,6 +384,10 @@ class ChordEvaluator:
         closed forms and the two-graph rows with)
     both_directions : compute both directed distances even where the actual→desired one
         is proved to be the Hausdorff distance (``postproc._kernels.hausdorff._interval_error``)
+    exact_chords : (with ``analytic``) intervals at α = 0 whose desired piece lies on lines
+        and arcs only, across any number of joints, are measured by the compiled closed form
+        of their chord error (``postproc._kernels.chords``: exact, no pieces, no sampling);
+        False: those across joints on the pieces, as the plan measures them
 
     The desired pieces are interpolated once, so evaluating many α (the redundancy search)
     costs only the projections.
@@ -389,9 +395,10 @@ class ChordEvaluator:
 
     def __init__(
         self, contour, s, center=(0.0, 0.0), samples: int = 16, refine_steps: int = _REFINE_STEPS, ends=None,
-        end_points=None, analytic: bool = True, both_directions: bool = False,
+        end_points=None, analytic: bool = True, both_directions: bool = False, exact_chords: bool = False,
     ):
         self.contour = contour
+        self.exact_chords = exact_chords
         self.center = np.asarray(center, dtype=np.float64)
         self.grid = np.linspace(0.0, 1.0, samples + 1)
         self.refine_steps = refine_steps
@@ -500,7 +507,7 @@ class ChordEvaluator:
             return ChordEvaluator(
                 self.contour, self.starts[intervals], self.center, len(self.grid) - 1, self.refine_steps,
                 ends=self.ends[intervals], end_points=(self._p[intervals], self._q[intervals]),
-                analytic=self.analytic, both_directions=self.both_directions,
+                analytic=self.analytic, both_directions=self.both_directions, exact_chords=self.exact_chords,
             )
         pc = self.pieces
         counts = np.diff(np.append(pc.starts, len(pc.a)))[intervals]
@@ -508,6 +515,7 @@ class ChordEvaluator:
         piece = np.repeat(first - (np.cumsum(counts) - counts), counts) + np.arange(counts.sum())
         new = object.__new__(ChordEvaluator)
         new.contour, new.center, new.grid, new.refine_steps = self.contour, self.center, self.grid, self.refine_steps
+        new.exact_chords = self.exact_chords
         new.s = new.points = None
         new._graphs = None if self._graphs is None else self._graphs[intervals]
         new.starts, new.ends = self.starts[intervals], self.ends[intervals]
@@ -611,10 +619,17 @@ class ChordEvaluator:
         n = len(self)
         alpha = np.broadcast_to(np.asarray(alpha, dtype=np.float64), (n,))
         closed = (alpha == 0.0) & ~np.isnan(self._closed_radius)
-        if closed.any():  # chords of lines and arcs: the exact closed form
+        chains = np.zeros(n, dtype=bool)
+        if self.exact_chords and self.analytic:  # chords across joints of lines and arcs
+            chains = (alpha == 0.0) & ~closed
+            if chains.any():
+                chains[chains] = self._over_lines_and_arcs(np.flatnonzero(chains))[0]
+        if closed.any() or chains.any():  # chords of lines and arcs: the exact closed forms
             out = np.empty(n)
             out[closed] = _sagitta(self._closed_radius[closed], self._p[closed], self._q[closed])
-            rest = np.flatnonzero(~closed)
+            if chains.any():
+                out[chains] = self._chain_errors(np.flatnonzero(chains))
+            rest = np.flatnonzero(~closed & ~chains)
             if rest.size:
                 out[rest] = self.take(rest).errors(alpha[rest])
             return out
@@ -631,6 +646,33 @@ class ChordEvaluator:
         hausdorff.errors(
             self._p, self._q, alpha, self._first, self._kernel_pieces, self.graphs, self.refine_steps, self.both_directions, out
         )
+        return out
+
+    def _over_lines_and_arcs(self, intervals: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Of ``intervals``: whether every segment from the one its start lies on to the one
+        its end lies on (the earlier at a joint) is a line or an arc, and that first segment."""
+        contour = self.contour
+        first, _ = contour.locate(self.starts[intervals])
+        offsets = np.append(contour.segment_offsets, contour.length)
+        last = np.clip(np.searchsorted(offsets, self.ends[intervals], side="left") - 1, first, len(contour.segments) - 1)
+        others = np.concatenate([[0], np.cumsum(~contour.closed_form)])
+        return others[last + 1] == others[first], first
+
+    def _chain_errors(self, intervals: np.ndarray) -> np.ndarray:
+        """The chord errors (α = 0) of ``intervals``, all over lines and arcs
+        (``_over_lines_and_arcs``), by the compiled closed form (``postproc._kernels.chords``)."""
+        from ._kernels import chords
+
+        contour = self.contour
+        _, first = self._over_lines_and_arcs(intervals)
+        bounds = np.column_stack([self.starts[intervals], self.ends[intervals]])
+        ends = np.column_stack([self._p[intervals] + self.center, self._q[intervals] + self.center])
+        offsets = np.append(contour.segment_offsets, contour.length)
+        # the contour's own segment table (lines: start, direction; arcs: centre, radius,
+        # start angle, sense), the numbers its points are computed from
+        kinds = np.ascontiguousarray(contour._kinds, dtype=np.int64)
+        out = np.empty(len(intervals))
+        chords.line_arc_errors(bounds, np.ascontiguousarray(ends), first.astype(np.int64), kinds, contour._table, offsets, out)
         return out
 
     @property
