@@ -150,6 +150,19 @@ def _segment_intervals(contour, feeds: np.ndarray, period_s: float, follows: np.
     return starts, ends, seg, pair
 
 
+def _end_points(contour, starts: np.ndarray, ends: np.ndarray, follows: np.ndarray, center: np.ndarray):
+    """The intervals' end points p, q in table coordinates, as ``ChordEvaluator`` takes
+    them, each end on the segment of its interval's start where it lies there, else on the
+    segment it lies on, at most the last of the start's contour: the contours of a part
+    lie in one chain here, and an interval ending where its contour ends (at the next
+    contour's start arc length) ends at its own contour's end point."""
+    segment, _ = contour.locate(starts)
+    offsets = np.append(contour.segment_offsets, contour.length)
+    own = ends <= offsets[segment + 1] + 1e-12  # postproc.chord._JOINT_TOLERANCE_MM
+    end_segment = np.minimum(np.where(own, segment, contour.locate(ends)[0]), _contour_ends(follows)[segment])
+    return contour.point(starts) - center, contour.frame(ends, end_segment)[0] - center
+
+
 def _contour_ends(follows: np.ndarray) -> np.ndarray:
     """For every segment, the index of the last segment of its contour."""
     last = np.flatnonzero(~follows)
@@ -172,7 +185,11 @@ def _evaluate(contour, machine, kinematics: str, feeds: np.ndarray, tolerance_mm
     starts, ends, seg, pair = _segment_intervals(contour, feeds, period, follows, every, pairs, active)
     least = None
     keep = ends > starts
-    evaluator = ChordEvaluator(contour, starts, center, ends=ends)
+    # a cartesian chord over lines and arcs (across any joints) in closed form: exact
+    evaluator = ChordEvaluator(
+        contour, starts, center, ends=ends, end_points=_end_points(contour, starts, ends, follows, center),
+        exact_chords=kinematics == "cartesian",
+    )
     kin = kinematics_for(kinematics)
     p, q = evaluator.start_points, evaluator.end_points
     if kinematics == "redundant" and policy == "polar":

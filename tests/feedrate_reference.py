@@ -3,9 +3,12 @@
 each trial sampled on a contour made of the segments still searching, every verification
 round on every segment. ``tests/test_feedrate.py`` compares the fast analysis with it.
 
-One switch, ``VERIFY_EVERY_INTERVAL`` (False: as it was), gives it the verification of
-issue #14 item 4: on every interval of each segment (no fixed count of pairs), a lowered
-feed then naming the limit it missed.
+Two switches (False: as it was): ``VERIFY_EVERY_INTERVAL`` gives it the verification of
+issue #14 item 4, on every interval of each segment (no fixed count of pairs), a lowered
+feed then naming the limit it missed; ``EXACT_CARTESIAN_CHORDS`` its cartesian chord
+errors over lines and arcs from the compiled closed form (``ChordEvaluator(exact_chords=
+True)``, as the analysis now measures them: the same to ~1e-14 mm, but the search's path,
+and so a feed, can turn on the last bits of an error).
 """
 from __future__ import annotations
 
@@ -41,6 +44,8 @@ TRIAL_PAIRS_REDUNDANT = 3
 VERIFY_PAIRS_REDUNDANT = 6
 #: True: verify on every interval, and name the limit a lowered feed missed (see above).
 VERIFY_EVERY_INTERVAL = False
+#: True: cartesian chord errors from the closed form over lines and arcs (see above).
+EXACT_CARTESIAN_CHORDS = False
 #: Rounds of that verification, each lowering a segment that misses by its measured ratio.
 VERIFY_ROUNDS = 3
 VERIFY_FACTOR = 0.995
@@ -159,7 +164,7 @@ def _evaluate(contour, machine, kinematics: str, feeds: np.ndarray, tolerance_mm
     starts, ends, seg, pair = _segment_intervals(contour, feeds, period, follows, every, pairs)
     least = None
     keep = ends > starts
-    evaluator = ChordEvaluator(contour, starts, center, ends=ends)
+    evaluator = ChordEvaluator(contour, starts, center, ends=ends, exact_chords=EXACT_CARTESIAN_CHORDS and kinematics == "cartesian")
     kin = kinematics_for(kinematics)
     p, q = evaluator.start_points, evaluator.end_points
     if kinematics == "redundant" and policy == "polar":

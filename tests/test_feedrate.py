@@ -175,7 +175,8 @@ def test_the_fast_analysis_gives_the_numbers_of_the_slow_reference(tolerance_mm,
     the three kinematics of the redundant machine (its three ways of moving the table); at
     the looser tolerance the axis limits bind at the corners and near the table centre.
     The reference verifies on every interval too (``VERIFY_EVERY_INTERVAL``), as the
-    analysis now does (with 16 pairs its chord errors are those of fewer intervals); where
+    analysis now does (with 16 pairs its chord errors are those of fewer intervals), and
+    measures cartesian chords by the closed form (``EXACT_CARTESIAN_CHORDS``); where
     its verification rounds end with no verified feed (the spline at 1e-2: its worst
     intervals far from the pairs), the analysis searches again on every interval, and its
     feed is checked on every interval here instead."""
@@ -183,6 +184,7 @@ def test_the_fast_analysis_gives_the_numbers_of_the_slow_reference(tolerance_mm,
     from postproc.chord import ChordEvaluator
 
     monkeypatch.setattr(feedrate_reference, "VERIFY_EVERY_INTERVAL", True)
+    monkeypatch.setattr(feedrate_reference, "EXACT_CARTESIAN_CHORDS", True)
     machine = postproc.load_machine("redundant")
     part = oracle_part()
     fast = allowable_feeds(part, machine, tolerance_mm=tolerance_mm)
@@ -296,3 +298,20 @@ def test_a_part_above_the_comparison_limit_has_its_own_kinematics_feeds_and_a_no
             assert html_module.escape(note) in page
     # the plan's own feeds are the same numbers either way
     assert rows[3] == {key: value for key, value in rows[4].items() if key[2] == own}
+
+
+def test_an_interval_running_to_its_contours_end_ends_there_when_another_contour_follows():
+    """The part's contours lie in one chain for the analysis: an interval that runs across
+    the joints after its segment up to its contour's end ends at that contour's end point,
+    not at the next contour's start (the same arc length in the chain). The feeds of a
+    contour of short segments are the same numbers with another contour after it or alone."""
+    a = np.linspace(0.0, 2 * math.pi, 61)
+    ring = np.column_stack([np.cos(a), np.sin(a)])  # 60 facets of 0.1 mm, closed
+    first = Contour(tuple(Line(p, q) for p, q in zip(ring[:-1], ring[1:])))
+    second = Contour((Line((5.0, 5.0), (6.0, 5.0)),))
+    machine = postproc.load_machine("cartesian")
+    for kinematics in ("cartesian", "polar"):  # at 1e-2 mm an interval spans facets
+        alone = allowable_feeds(Part((first,)), machine, tolerance_mm=1e-2, kinematics=(kinematics,))
+        followed = allowable_feeds(Part((first, second)), machine, tolerance_mm=1e-2, kinematics=(kinematics,))[:60]
+        assert [(f.feed_mm_s, f.limit, f.chord_error_mm) for f in followed] == [(f.feed_mm_s, f.limit, f.chord_error_mm) for f in alone]
+        assert min(f.feed_mm_s for f in alone[-3:-1]) > 1.0
