@@ -623,12 +623,14 @@ class ChordEvaluator:
         if self.exact_chords and self.analytic:  # chords across joints of lines and arcs
             chains = (alpha == 0.0) & ~closed
             if chains.any():
-                chains[chains] = self._over_lines_and_arcs(np.flatnonzero(chains))[0]
+                candidates = np.flatnonzero(chains)
+                lines_and_arcs, first = self._over_lines_and_arcs(candidates)
+                chains[candidates] = lines_and_arcs
         if closed.any() or chains.any():  # chords of lines and arcs: the exact closed forms
             out = np.empty(n)
             out[closed] = _sagitta(self._closed_radius[closed], self._p[closed], self._q[closed])
             if chains.any():
-                out[chains] = self._chain_errors(np.flatnonzero(chains))
+                out[chains] = self._chain_errors(candidates[lines_and_arcs], first[lines_and_arcs])
             rest = np.flatnonzero(~closed & ~chains)
             if rest.size:
                 out[rest] = self.take(rest).errors(alpha[rest])
@@ -658,13 +660,13 @@ class ChordEvaluator:
         others = np.concatenate([[0], np.cumsum(~contour.closed_form)])
         return others[last + 1] == others[first], first
 
-    def _chain_errors(self, intervals: np.ndarray) -> np.ndarray:
-        """The chord errors (α = 0) of ``intervals``, all over lines and arcs
-        (``_over_lines_and_arcs``), by the compiled closed form (``postproc._kernels.chords``)."""
+    def _chain_errors(self, intervals: np.ndarray, first: np.ndarray) -> np.ndarray:
+        """The chord errors (α = 0) of ``intervals``, all over lines and arcs, ``first``
+        the segments they start on (``_over_lines_and_arcs``), by the compiled closed form
+        (``postproc._kernels.chords``)."""
         from ._kernels import chords
 
         contour = self.contour
-        _, first = self._over_lines_and_arcs(intervals)
         bounds = np.column_stack([self.starts[intervals], self.ends[intervals]])
         ends = np.column_stack([self._p[intervals] + self.center, self._q[intervals] + self.center])
         offsets = np.append(contour.segment_offsets, contour.length)

@@ -156,11 +156,14 @@ def _end_points(contour, starts: np.ndarray, ends: np.ndarray, follows: np.ndarr
     segment it lies on, at most the last of the start's contour: the contours of a part
     lie in one chain here, and an interval ending where its contour ends (at the next
     contour's start arc length) ends at its own contour's end point."""
-    segment, _ = contour.locate(starts)
+    segment, local = contour.locate(starts)
     offsets = np.append(contour.segment_offsets, contour.length)
     own = ends <= offsets[segment + 1] + 1e-12  # postproc.chord._JOINT_TOLERANCE_MM
     end_segment = np.minimum(np.where(own, segment, contour.locate(ends)[0]), _contour_ends(follows)[segment])
-    return contour.point(starts) - center, contour.frame(ends, end_segment)[0] - center
+    # both ends in one call, the numbers of contour.point(starts) and contour.frame(ends, end_segment)
+    end_local = np.clip(ends - offsets[end_segment], 0.0, (offsets[1:] - offsets[:-1])[end_segment])
+    points = contour.frame_on(np.concatenate([segment, end_segment]), np.concatenate([local, end_local]))[0] - center
+    return points[: len(starts)], points[len(starts) :]
 
 
 def _contour_ends(follows: np.ndarray) -> np.ndarray:
@@ -294,7 +297,8 @@ def _search(contour, machine, kin_name, axes, start_feed, tolerance, cap, policy
             old[missed] = new[missed]
     never = ~np.isfinite(best_error)  # no feasible feed down to the search floor
     best = np.where(never, 0.0, best)
-    best_limit = np.where(never, np.array([f"infeasible ({b})" for b in last_binding], dtype=object), best_limit)
+    best_limit = best_limit.copy()
+    best_limit[never] = [f"infeasible ({b})" for b in last_binding[never]]
     return best, best_limit, best_error
 
 
@@ -306,7 +310,10 @@ def _iterate(contour, machine, kin_name, axes, tolerance, cap, policy, follows, 
     n = len(feeds)
     feeds = np.array(feeds, dtype=np.float64)
     best = np.full(n, MIN_FEED_MM_S)
-    best_limit = np.array(["chord"] * n, dtype=object)
+    # the limits by number (names[code]) in the loop: object arrays of strings cost more
+    # than the evaluation of a cartesian trial
+    names = ["chord", "max feed"]
+    best_limit = np.zeros(n, dtype=np.int64)
     best_error = np.full(n, np.nan)
     previous = None
     last_binding = best_limit
@@ -328,11 +335,13 @@ def _iterate(contour, machine, kin_name, axes, tolerance, cap, policy, follows, 
         for name, value in sub_scales.items():
             scales.setdefault(name, np.full(n, np.inf))[active] = value
         limit_scale = np.full(n, np.inf)
-        limit_name = np.array(["chord"] * n, dtype=object)
+        limit_name = np.zeros(n, dtype=np.int64)
         for name, scale in scales.items():
+            if name not in names:
+                names.append(name)
             tighter = scale < limit_scale
             limit_scale = np.where(tighter, scale, limit_scale)
-            limit_name = np.where(tighter, name, limit_name)
+            limit_name = np.where(tighter, names.index(name), limit_name)
         feasible = (errors <= tolerance) & (limit_scale >= 1.0)
         improve = feasible & (feeds > best)
         best = np.where(improve, feeds, best)
@@ -350,8 +359,8 @@ def _iterate(contour, machine, kin_name, axes, tolerance, cap, policy, follows, 
             chord_feed = np.where(model > 0, feeds * (tolerance / np.maximum(model, 1e-300)) ** (1.0 / power), np.inf)
         limit_feed = feeds * limit_scale
         target = np.minimum(np.minimum(chord_feed, limit_feed) * FEED_SAFETY, cap)
-        binding = np.where(chord_feed <= limit_feed, "chord", limit_name)
-        binding = np.where(target >= cap, "max feed", binding)
+        binding = np.where(chord_feed <= limit_feed, 0, limit_name)
+        binding = np.where(target >= cap, 1, binding)
         best_limit = np.where(improve, binding, best_limit)
         last_binding = binding
         # safeguard: keep the trial inside the bracket (largest feasible, smallest infeasible);
@@ -369,7 +378,8 @@ def _iterate(contour, machine, kin_name, axes, tolerance, cap, policy, follows, 
         if np.all(done | np.isclose(target, feeds, rtol=1e-9, atol=0.0)):
             break
         feeds = np.where(done, feeds, target)
-    return best, best_limit, best_error, last_binding
+    names = np.array(names, dtype=object)
+    return best, names[best_limit], best_error, names[last_binding]
 
 
 def _verify(contour, machine, kin_name, axes, tolerance, cap, policy, follows, best, best_limit, best_error):
@@ -466,19 +476,14 @@ def allowable_feeds(plan_or_part, machine=None, *, tolerance_mm: float | None = 
                 best_error = np.where(take, error, best_error)
         by_kinematics[kin_name] = (best, best_limit, best_error)
     out = []
+    columns = []  # plain Python numbers and strings per kinematics, made once
+    for kin_name in kinematics:
+        best, best_limit, best_error = by_kinematics[kin_name]
+        with np.errstate(divide="ignore"):
+            times = np.where(best > 0, lengths / np.where(best > 0, best, 1.0), np.inf)
+        columns.append((kin_name, best.tolist(), [str(x) for x in best_limit],
+                        np.where(np.isfinite(best_error), best_error, np.nan).tolist(), times.tolist()))
     for i, (ci, j) in enumerate(ids):
-        for kin_name in kinematics:
-            best, best_limit, best_error = by_kinematics[kin_name]
-            f = float(best[i])
-            out.append(
-                SegmentFeed(
-                    ci,
-                    j,
-                    kin_name,
-                    f,
-                    str(best_limit[i]),
-                    float(best_error[i]) if np.isfinite(best_error[i]) else float("nan"),
-                    float(lengths[i] / f) if f > 0 else float("inf"),
-                )
-            )
+        for kin_name, feed, limit, error, time_s in columns:
+            out.append(SegmentFeed(ci, j, kin_name, feed[i], limit[i], error[i], time_s[i]))
     return out
