@@ -21,7 +21,9 @@ the desired piece, varying continuously (proved per interval from a bound on the
 distance from its chord), the desired→actual distance cannot exceed the actual→desired one,
 and only that one is computed (``postproc._kernels.hausdorff._interval_error`` has the argument).
 The per-interval loops are compiled (``postproc._kernels``, numba); this module prepares
-the pieces and the closed forms.
+the pieces and the closed forms. With ``exact_chords`` a chord (α = 0) over any number of
+lines and arcs is measured in closed form, no pieces (``postproc._kernels.chords``, which
+proves that the sup of the desired piece's distance to the chord is the error).
 
 This replaces the thesis's measure (nearest of discrete points, §4.1.3), which over-estimates
 the error by up to the point spacing.

@@ -12,8 +12,12 @@ All segments of a contour are solved at once: one evaluation samples every segme
 own trial feed. Each segment's feed is updated by f ← f·(δ/e)^(1/p) with the error's
 observed power law e ∝ f^p (p = 2 for a chord, estimated from the iterates) and by the exact
 linear / quadratic scaling of joint velocity / acceleration with f; the largest feasible
-iterate is kept. The binding constraint is named: ``chord``, ``X velocity``,
-``C acceleration``, …, or ``max feed`` (the machine's programmed-feed cap).
+iterate is kept. The trials see a few pairs of intervals per segment; the feed found is
+verified on every interval of the segment and on the one across its end (``_verify``), so
+no interval can be missed. On a cartesian machine the chord errors over lines and arcs
+come from their compiled closed form (``ChordEvaluator(exact_chords=True)``). The binding
+constraint is named: ``chord``, ``X velocity``, ``C acceleration``, …, or ``max feed``
+(the machine's programmed-feed cap).
 """
 
 from __future__ import annotations
