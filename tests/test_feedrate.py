@@ -181,6 +181,7 @@ def test_the_fast_analysis_gives_the_numbers_of_the_slow_reference(tolerance_mm,
     intervals far from the pairs), the analysis searches again on every interval, and its
     feed is checked on every interval here instead."""
     import feedrate_reference
+
     from postproc.chord import ChordEvaluator
 
     monkeypatch.setattr(feedrate_reference, "VERIFY_EVERY_INTERVAL", True)
@@ -238,6 +239,7 @@ def test_a_long_spline_meets_the_tolerance_on_every_interval_its_worst_far_from_
     feed. The analysis as it was (16 pairs, ``feedrate_reference``) reports a feed that
     misses there."""
     import feedrate_reference
+
     from postproc.chord import ChordEvaluator
 
     machine = postproc.load_machine("cartesian")
