@@ -12,8 +12,12 @@ All segments of a contour are solved at once: one evaluation samples every segme
 own trial feed. Each segment's feed is updated by f ← f·(δ/e)^(1/p) with the error's
 observed power law e ∝ f^p (p = 2 for a chord, estimated from the iterates) and by the exact
 linear / quadratic scaling of joint velocity / acceleration with f; the largest feasible
-iterate is kept. The binding constraint is named: ``chord``, ``X velocity``,
-``C acceleration``, …, or ``max feed`` (the machine's programmed-feed cap).
+iterate is kept. The trials see a few pairs of intervals per segment; the feed found is
+verified on every interval of the segment and on the one across its end (``_verify``), so
+no interval can be missed. On a cartesian machine the chord errors over lines and arcs
+come from their compiled closed form (``ChordEvaluator(exact_chords=True)``). The binding
+constraint is named: ``chord``, ``X velocity``, ``C acceleration``, …, or ``max feed``
+(the machine's programmed-feed cap).
 """
 
 from __future__ import annotations
@@ -41,13 +45,12 @@ FEED_RESOLUTION_REDUNDANT = 1e-2
 BRACKET_MARGIN = 1e-4
 #: Pairs of consecutive intervals per segment that a trial feed is evaluated on (spread
 #: evenly, with the interval across the segment's end); the feed found is then verified on
-#: up to VERIFY_PAIRS pairs (every interval of a segment of up to 2·VERIFY_PAIRS intervals:
-#: all but the longest segments at their feed), again with the one across its end.
+#: every interval of the segment, again with the one across its end (no fixed count of
+#: pairs, which could miss the worst interval of a long segment; on a cartesian machine the
+#: full intervals of a line or an arc are congruent: its first two are all of them).
 TRIAL_PAIRS = 6
-VERIFY_PAIRS = 16
 #: Fewer for the optimised redundant machine (a redundancy search per interval).
 TRIAL_PAIRS_REDUNDANT = 3
-VERIFY_PAIRS_REDUNDANT = 6
 #: Rounds of that verification, each lowering a segment that misses by its measured ratio.
 VERIFY_ROUNDS = 3
 VERIFY_FACTOR = 0.995
@@ -151,6 +154,22 @@ def _segment_intervals(contour, feeds: np.ndarray, period_s: float, follows: np.
     return starts, ends, seg, pair
 
 
+def _end_points(contour, starts: np.ndarray, ends: np.ndarray, follows: np.ndarray, center: np.ndarray):
+    """The intervals' end points p, q in table coordinates, as ``ChordEvaluator`` takes
+    them, each end on the segment of its interval's start where it lies there, else on the
+    segment it lies on, at most the last of the start's contour: the contours of a part
+    lie in one chain here, and an interval ending where its contour ends (at the next
+    contour's start arc length) ends at its own contour's end point."""
+    segment, local = contour.locate(starts)
+    offsets = np.append(contour.segment_offsets, contour.length)
+    own = ends <= offsets[segment + 1] + 1e-12  # postproc.chord._JOINT_TOLERANCE_MM
+    end_segment = np.minimum(np.where(own, segment, contour.locate(ends)[0]), _contour_ends(follows)[segment])
+    # both ends in one call, the numbers of contour.point(starts) and contour.frame(ends, end_segment)
+    end_local = np.clip(ends - offsets[end_segment], 0.0, (offsets[1:] - offsets[:-1])[end_segment])
+    points = contour.frame_on(np.concatenate([segment, end_segment]), np.concatenate([local, end_local]))[0] - center
+    return points[: len(starts)], points[len(starts) :]
+
+
 def _contour_ends(follows: np.ndarray) -> np.ndarray:
     """For every segment, the index of the last segment of its contour."""
     last = np.flatnonzero(~follows)
@@ -173,7 +192,11 @@ def _evaluate(contour, machine, kinematics: str, feeds: np.ndarray, tolerance_mm
     starts, ends, seg, pair = _segment_intervals(contour, feeds, period, follows, every, pairs, active)
     least = None
     keep = ends > starts
-    evaluator = ChordEvaluator(contour, starts, center, ends=ends)
+    # a cartesian chord over lines and arcs (across any joints) in closed form: exact
+    evaluator = ChordEvaluator(
+        contour, starts, center, ends=ends, end_points=_end_points(contour, starts, ends, follows, center),
+        exact_chords=kinematics == "cartesian",
+    )
     kin = kinematics_for(kinematics)
     p, q = evaluator.start_points, evaluator.end_points
     if kinematics == "redundant" and policy == "polar":
@@ -255,47 +278,81 @@ def _evaluate_some(contour, active, feeds, follows, machine, kin_name, tolerance
 
 
 def _search(contour, machine, kin_name, axes, start_feed, tolerance, cap, policy="optimize", follows=None):
-    """Largest feasible feed per segment of ``contour`` (power-law iteration, see module)."""
+    """Largest feasible feed per segment of ``contour`` (power-law iteration, see module):
+    searched on pairs of intervals, verified on every interval (``_verify``); a segment
+    that still misses after the verification rounds (its worst interval far from the
+    pairs, e.g. a sharp bend inside a long spline) is searched again on every interval,
+    which leaves nothing to verify."""
     lengths = contour.__dict__.get("_feed_lengths")
     if lengths is None:
         lengths = np.array([seg.length for seg in contour.segments])
     follows = np.zeros(len(lengths), dtype=bool) if follows is None else follows
-    feeds = np.full(len(lengths), start_feed)
-    best = np.full(len(lengths), MIN_FEED_MM_S)
-    best_limit = np.array(["chord"] * len(lengths), dtype=object)
-    best_error = np.full(len(lengths), np.nan)
+    optimise = kin_name == "redundant" and policy == "optimize"  # a redundancy search per interval
+    trial_pairs = TRIAL_PAIRS_REDUNDANT if optimise else TRIAL_PAIRS
+    args = (contour, machine, kin_name, axes, tolerance, cap, policy, follows)
+    best, best_limit, best_error, last_binding = _iterate(*args, np.full(len(lengths), start_feed), trial_pairs)
+    missed = _verify(*args, best, best_limit, best_error)
+    if missed.size:
+        # start at the lowered feed, every interval evaluated: what it finds holds everywhere
+        searching = np.zeros(len(lengths), dtype=bool)
+        searching[missed] = True
+        again = _iterate(*args, np.maximum(best, MIN_FEED_MM_S), None, searching)
+        for old, new in zip((best, best_limit, best_error, last_binding), again):
+            old[missed] = new[missed]
+    never = ~np.isfinite(best_error)  # no feasible feed down to the search floor
+    best = np.where(never, 0.0, best)
+    best_limit = best_limit.copy()
+    best_limit[never] = [f"infeasible ({b})" for b in last_binding[never]]
+    return best, best_limit, best_error
+
+
+def _iterate(contour, machine, kin_name, axes, tolerance, cap, policy, follows, feeds, pairs, searching=None):
+    """The power-law search from trial feeds ``feeds`` on ``pairs`` pairs of intervals per
+    segment (None: every interval), of the segments ``searching`` (bool; all by default):
+    the largest feasible feed found, its limit and chord error (NaN where none was), and
+    the limit binding at the last trial."""
+    n = len(feeds)
+    feeds = np.array(feeds, dtype=np.float64)
+    best = np.full(n, MIN_FEED_MM_S)
+    # the limits by number (names[code]) in the loop: object arrays of strings cost more
+    # than the evaluation of a cartesian trial
+    names = ["chord", "max feed"]
+    best_limit = np.zeros(n, dtype=np.int64)
+    best_error = np.full(n, np.nan)
     previous = None
     last_binding = best_limit
-    infeasible = np.full(len(lengths), np.inf)
-    done = np.zeros(len(lengths), dtype=bool)
-    errors = np.zeros(len(lengths))
-    model = np.zeros(len(lengths))
+    infeasible = np.full(n, np.inf)
+    fixed = np.zeros(n, dtype=bool) if searching is None else ~np.asarray(searching)
+    done = fixed
+    errors = np.zeros(n)
+    model = np.zeros(n)
     scales: dict = {}
     for _ in range(FEED_ITERATIONS):
         # only the segments still searching are sampled again (each is sampled on its own,
         # so any subset of them makes a contour); the others keep their last evaluation
         active = np.flatnonzero(~done)
-        optimise = kin_name == "redundant" and policy == "optimize"  # a redundancy search per interval
-        sub_errors, sub_model, sub_scales = _evaluate_some(
-            contour, active, feeds, follows, machine, kin_name, tolerance, axes, policy, TRIAL_PAIRS_REDUNDANT if optimise else TRIAL_PAIRS
-        )
+        if not active.size:
+            break
+        sub_errors, sub_model, sub_scales = _evaluate_some(contour, active, feeds, follows, machine, kin_name, tolerance, axes, policy, pairs)
         errors, model = errors.copy(), model.copy()
         errors[active], model[active] = sub_errors, sub_model
         for name, value in sub_scales.items():
-            scales.setdefault(name, np.full(len(lengths), np.inf))[active] = value
-        limit_scale = np.full(len(lengths), np.inf)
-        limit_name = np.array(["chord"] * len(lengths), dtype=object)
+            scales.setdefault(name, np.full(n, np.inf))[active] = value
+        limit_scale = np.full(n, np.inf)
+        limit_name = np.zeros(n, dtype=np.int64)
         for name, scale in scales.items():
+            if name not in names:
+                names.append(name)
             tighter = scale < limit_scale
             limit_scale = np.where(tighter, scale, limit_scale)
-            limit_name = np.where(tighter, name, limit_name)
+            limit_name = np.where(tighter, names.index(name), limit_name)
         feasible = (errors <= tolerance) & (limit_scale >= 1.0)
         improve = feasible & (feeds > best)
         best = np.where(improve, feeds, best)
         best_error = np.where(improve, errors, best_error)
         # next trial: power law on the chord error, exact scaling on the limits
         if previous is None:
-            power = np.full(len(lengths), 2.0)
+            power = np.full(n, 2.0)
         else:
             f0, e0 = previous
             with np.errstate(divide="ignore", invalid="ignore"):
@@ -306,8 +363,8 @@ def _search(contour, machine, kin_name, axes, start_feed, tolerance, cap, policy
             chord_feed = np.where(model > 0, feeds * (tolerance / np.maximum(model, 1e-300)) ** (1.0 / power), np.inf)
         limit_feed = feeds * limit_scale
         target = np.minimum(np.minimum(chord_feed, limit_feed) * FEED_SAFETY, cap)
-        binding = np.where(chord_feed <= limit_feed, "chord", limit_name)
-        binding = np.where(target >= cap, "max feed", binding)
+        binding = np.where(chord_feed <= limit_feed, 0, limit_name)
+        binding = np.where(target >= cap, 1, binding)
         best_limit = np.where(improve, binding, best_limit)
         last_binding = binding
         # safeguard: keep the trial inside the bracket (largest feasible, smallest infeasible);
@@ -321,25 +378,33 @@ def _search(contour, machine, kin_name, axes, start_feed, tolerance, cap, policy
         target = np.where(inside | at_cap, target, bisect)
         target = np.clip(target, MIN_FEED_MM_S, cap)
         resolution = FEED_RESOLUTION_REDUNDANT if (kin_name == "redundant" and policy == "optimize") else FEED_RESOLUTION
-        done = np.isclose(lo, cap, rtol=1e-12) | (hi <= lo * (1.0 + resolution))
+        done = np.isclose(lo, cap, rtol=1e-12) | (hi <= lo * (1.0 + resolution)) | fixed
         if np.all(done | np.isclose(target, feeds, rtol=1e-9, atol=0.0)):
             break
         feeds = np.where(done, feeds, target)
+    names = np.array(names, dtype=object)
+    return best, names[best_limit], best_error, names[last_binding]
+
+
+def _verify(contour, machine, kin_name, axes, tolerance, cap, policy, follows, best, best_limit, best_error):
+    """The verification of the feeds found (in place): every interval of each segment at
+    its feed and the one across its end; a segment that misses is lowered by the measured
+    ratio, up to VERIFY_ROUNDS times, and its limit is then the one it missed. Returns the
+    segments that still miss (their ``best_error`` NaN: no verified feed)."""
     # the trials saw pairs of intervals; the feed found must hold on every interval of the
-    # segment and on the one across its end: verified, and lowered by the measured ratio where
-    # an interval between the pairs misses
+    # segment and on the one across its end: verified on all of them (pairs=None), and lowered
+    # by the measured ratio where an interval between the pairs misses
     # (a segment's intervals do not depend on which others are evaluated with it: after the
     # first round only the segments lowered in the last one are verified again)
     found = np.flatnonzero(np.isfinite(best_error) & (best > MIN_FEED_MM_S))
     for _ in range(VERIFY_ROUNDS):
         if not found.size:
             break
-        optimise = kin_name == "redundant" and policy == "optimize"
-        v_errors, v_model, v_scales = _evaluate_some(
-            contour, found, best, follows, machine, kin_name, tolerance, axes, policy, VERIFY_PAIRS_REDUNDANT if optimise else VERIFY_PAIRS
-        )
+        v_errors, v_model, v_scales = _evaluate_some(contour, found, best, follows, machine, kin_name, tolerance, axes, policy, None)
         scale = np.full(found.size, np.inf)
-        for value in v_scales.values():
+        missed_limit = np.array(["chord"] * found.size, dtype=object)
+        for name, value in v_scales.items():
+            missed_limit = np.where(value < np.minimum(scale, 1.0), name, missed_limit)
             scale = np.minimum(scale, value)
         chord_ok = v_errors <= tolerance
         misses = ~chord_ok | (scale < 1.0)
@@ -351,15 +416,14 @@ def _search(contour, machine, kin_name, axes, start_feed, tolerance, cap, policy
         factor = np.minimum(chord_factor, np.minimum(scale, 1.0)) * VERIFY_FACTOR
         lowered = found[misses]
         best[lowered] = np.maximum(best[lowered] * factor[misses], MIN_FEED_MM_S)
+        best_limit[lowered] = np.where(chord_factor <= np.minimum(scale, 1.0), "chord", missed_limit)[misses]
         best_error[lowered] = np.where(best[lowered] > MIN_FEED_MM_S, v_errors[misses], np.nan)
         found, misses = lowered[best[lowered] > MIN_FEED_MM_S], misses[misses][best[lowered] > MIN_FEED_MM_S]
     else:
         # still missing after the last round: not a verified feed
         best_error[found[misses]] = np.nan
-    never = ~np.isfinite(best_error)  # no feasible feed down to the search floor
-    best = np.where(never, 0.0, best)
-    best_limit = np.where(never, np.array([f"infeasible ({b})" for b in last_binding], dtype=object), best_limit)
-    return best, best_limit, best_error
+        return found[misses]
+    return np.zeros(0, dtype=np.int64)
 
 
 def allowable_feeds(plan_or_part, machine=None, *, tolerance_mm: float | None = None, kinematics=KINEMATICS_ORDER):
@@ -416,19 +480,14 @@ def allowable_feeds(plan_or_part, machine=None, *, tolerance_mm: float | None = 
                 best_error = np.where(take, error, best_error)
         by_kinematics[kin_name] = (best, best_limit, best_error)
     out = []
+    columns = []  # plain Python numbers and strings per kinematics, made once
+    for kin_name in kinematics:
+        best, best_limit, best_error = by_kinematics[kin_name]
+        with np.errstate(divide="ignore"):
+            times = np.where(best > 0, lengths / np.where(best > 0, best, 1.0), np.inf)
+        columns.append((kin_name, best.tolist(), [str(x) for x in best_limit],
+                        np.where(np.isfinite(best_error), best_error, np.nan).tolist(), times.tolist()))
     for i, (ci, j) in enumerate(ids):
-        for kin_name in kinematics:
-            best, best_limit, best_error = by_kinematics[kin_name]
-            f = float(best[i])
-            out.append(
-                SegmentFeed(
-                    ci,
-                    j,
-                    kin_name,
-                    f,
-                    str(best_limit[i]),
-                    float(best_error[i]) if np.isfinite(best_error[i]) else float("nan"),
-                    float(lengths[i] / f) if f > 0 else float("inf"),
-                )
-            )
+        for kin_name, feed, limit, error, time_s in columns:
+            out.append(SegmentFeed(ci, j, kin_name, feed[i], limit[i], error[i], time_s[i]))
     return out

@@ -167,23 +167,46 @@ def oracle_part() -> Part:
 
 
 @pytest.mark.parametrize("tolerance_mm", [1e-4, 1e-2])
-def test_the_fast_analysis_gives_the_numbers_of_the_slow_reference(tolerance_mm):
+def test_the_fast_analysis_gives_the_numbers_of_the_slow_reference(tolerance_mm, monkeypatch):
     """The analysis as it was (tests/feedrate_reference.py: every trial on a contour of the
     segments still searching, every verification round on every segment) and the fast one
     (each segment's intervals on the whole contour, only the lowered segments verified
     again) give every segment the same allowable feed to 1e-9 and the same binding limit, on
     the three kinematics of the redundant machine (its three ways of moving the table); at
-    the looser tolerance the axis limits bind at the corners and near the table centre."""
+    the looser tolerance the axis limits bind at the corners and near the table centre.
+    The reference verifies on every interval too (``VERIFY_EVERY_INTERVAL``), as the
+    analysis now does (with 16 pairs its chord errors are those of fewer intervals), and
+    measures cartesian chords by the closed form (``EXACT_CARTESIAN_CHORDS``); where
+    its verification rounds end with no verified feed (the spline at 1e-2: its worst
+    intervals far from the pairs), the analysis searches again on every interval, and its
+    feed is checked on every interval here instead."""
     import feedrate_reference
 
+    from postproc.chord import ChordEvaluator
+
+    monkeypatch.setattr(feedrate_reference, "VERIFY_EVERY_INTERVAL", True)
+    monkeypatch.setattr(feedrate_reference, "EXACT_CARTESIAN_CHORDS", True)
     machine = postproc.load_machine("redundant")
     part = oracle_part()
     fast = allowable_feeds(part, machine, tolerance_mm=tolerance_mm)
     slow = feedrate_reference.allowable_feeds(part, machine, tolerance_mm=tolerance_mm)
     assert len(fast) == len(slow) == 3 * sum(len(c.segments) for c in part.contours)
     limits = set()
+    searched_again = {}
     for f, s in zip(fast, slow):
         assert (f.contour, f.index, f.kinematics) == (s.contour, s.index, s.kinematics)
+        if s.feed_mm_s == 0.0 and f.feed_mm_s > 0.0 and f.kinematics == "cartesian":
+            contour = part.contours[f.contour]
+            sampled = from_segment_start(contour, f.index, f.feed_mm_s, machine.sampling_period_s)
+            exact = ChordEvaluator(contour, sampled, analytic=False, both_directions=True).errors(0.0)
+            assert f.limit == "chord" and exact.max() <= tolerance_mm * (1 + 1e-9)
+            assert exact.max() == pytest.approx(f.chord_error_mm, rel=1e-9)
+            searched_again[(f.contour, f.index)] = f.feed_mm_s
+            continue
+        if f.kinematics == "redundant" and f.limit.endswith("(C locked)") and (f.contour, f.index) in searched_again:
+            # the redundant machine's table locked: that cartesian feed, above the reference's
+            assert f.feed_mm_s == searched_again[(f.contour, f.index)] >= s.feed_mm_s
+            continue
         assert f.feed_mm_s == pytest.approx(s.feed_mm_s, rel=1e-9, abs=0.0), (f, s)
         assert f.limit == s.limit
         if math.isnan(s.chord_error_mm):  # infeasible: no verified feed
@@ -192,5 +215,105 @@ def test_the_fast_analysis_gives_the_numbers_of_the_slow_reference(tolerance_mm)
             assert f.chord_error_mm == pytest.approx(s.chord_error_mm, rel=1e-9, abs=1e-15)
         limits.add(f.limit.split(" (")[0])
     assert {"chord", "max feed"} <= limits
+    assert len(searched_again) == (tolerance_mm > 1e-3)
     if tolerance_mm > 1e-3:
         assert any("acceleration" in x or "velocity" in x for x in limits), limits
+
+
+def bumped_spline(bump_at: int, span_mm: float = 60.0, count: int = 121, height_mm: float = 0.004) -> Spline:
+    """A long, gently curved cubic B-spline (a sine of 0.2 mm over ``span_mm``) with one
+    control point raised by ``height_mm``: a short bend of high curvature in hundreds of
+    intervals of low error."""
+    x = np.linspace(0.0, span_mm, count)
+    y = 0.2 * np.sin(x / span_mm * 2 * math.pi)
+    y[bump_at] += height_mm
+    knots = np.concatenate([[0.0] * 3, np.linspace(0.0, 1.0, count - 2), [1.0] * 3])
+    return Spline(np.column_stack([x, y]), knots, 3)
+
+
+@pytest.mark.parametrize("bump_at", [47, 74, 88])
+def test_a_long_spline_meets_the_tolerance_on_every_interval_its_worst_far_from_the_pairs(bump_at):
+    """Issue #14 item 4: the feed of a segment of hundreds of intervals whose worst interval
+    (a short bend) lies between the pairs the search and the old verification sampled holds
+    on every interval: recomputed on the pieces, both directed distances, at the reported
+    feed. The analysis as it was (16 pairs, ``feedrate_reference``) reports a feed that
+    misses there."""
+    import feedrate_reference
+
+    from postproc.chord import ChordEvaluator
+
+    machine = postproc.load_machine("cartesian")
+    contour = Contour((bumped_spline(bump_at),))
+    part = Part((contour,))
+
+    def exact_errors(feed):
+        return ChordEvaluator(contour, from_segment_start(contour, 0, feed), analytic=False, both_directions=True).errors(0.0)
+
+    got = allowable_feeds(part, machine, tolerance_mm=1e-4, kinematics=("cartesian",))[0]
+    errors = exact_errors(got.feed_mm_s)
+    assert len(errors) >= 200
+    assert errors.max() <= 1e-4 * (1 + 1e-9)
+    assert errors.max() == pytest.approx(got.chord_error_mm, rel=1e-9)
+    assert got.limit == "chord" and got.feed_mm_s < machine.max_feed_mm_s
+    old = feedrate_reference.allowable_feeds(part, machine, tolerance_mm=1e-4, kinematics=("cartesian",))[0]
+    assert exact_errors(old.feed_mm_s).max() > 1.01e-4
+
+
+@pytest.mark.parametrize("machine_name", ["cartesian", "polar"])
+def test_a_part_above_the_comparison_limit_has_its_own_kinematics_feeds_and_a_note(machine_name, monkeypatch):
+    """Above FEED_COMPARISON_MAX_SEGMENTS segments the plan's own kinematics alone has
+    allowable feeds, the same numbers as when all three are computed, and the report (JSON,
+    segment CSV, HTML page, summary) says which kinematics were left out; at the limit all
+    three, as before."""
+    import postproc.analysis as analysis
+    from postproc.writers import report_dict, segment_csv_chunks
+    from postproc.writers.html import render_html
+
+    part = Part((Contour((Line((1.0, 0.5), (2.0, 0.5)), Arc((2.0, 1.0), 0.5, -math.pi / 2, math.pi / 2),
+                          Line((2.5, 1.0), (2.5, 2.0)))), Contour((Arc((-1.0, -1.0), 0.4, 0.0, 2.0),))))
+    own = machine_name
+    rows = {}
+    for limit in (4, 3):
+        monkeypatch.setattr(analysis, "FEED_COMPARISON_MAX_SEGMENTS", limit)
+        plan = postproc.plan(part, machine_name)
+        feeds = plan.analysis.segment_feeds
+        report = report_dict(plan)
+        csv_header = next(iter(segment_csv_chunks(plan))).strip().split(",")
+        page = render_html(plan, report=report)
+        rows[limit] = {(f.contour, f.index, f.kinematics): (f.feed_mm_s, f.limit) for f in feeds}
+        if limit == 4:  # 4 segments: all three kinematics
+            assert {f.kinematics for f in feeds} == {"cartesian", "polar", "redundant"}
+            assert "allowable_feed_notes" not in report and "allowable_feed_notes" not in plan.analysis.summary()
+            assert {f"max_feed_mm_s_{k}" for k in ("cartesian", "polar", "redundant")} <= set(csv_header)
+            assert set(report["machining_time_s"]["at_max_feed"]) == {"cartesian", "polar", "redundant"}
+        else:
+            assert {f.kinematics for f in feeds} == {own} and len(feeds) == 4
+            (note,) = report["allowable_feed_notes"]
+            others = [k for k in ("cartesian", "polar", "redundant") if k != own]
+            assert all(k in note for k in others) and "4 segments, more than 3" in note
+            assert plan.analysis.summary()["allowable_feed_notes"] == [note]
+            assert [c for c in csv_header if c.startswith("max_feed")] == [f"max_feed_mm_s_{own}"]
+            assert set(report["machining_time_s"]["at_max_feed"]) == {own}
+            assert all(set(row["max_feed_mm_s"]) == {own} for row in report["segments"])
+            import html as html_module
+
+            assert html_module.escape(note) in page
+    # the plan's own feeds are the same numbers either way
+    assert rows[3] == {key: value for key, value in rows[4].items() if key[2] == own}
+
+
+def test_an_interval_running_to_its_contours_end_ends_there_when_another_contour_follows():
+    """The part's contours lie in one chain for the analysis: an interval that runs across
+    the joints after its segment up to its contour's end ends at that contour's end point,
+    not at the next contour's start (the same arc length in the chain). The feeds of a
+    contour of short segments are the same numbers with another contour after it or alone."""
+    a = np.linspace(0.0, 2 * math.pi, 61)
+    ring = np.column_stack([np.cos(a), np.sin(a)])  # 60 facets of 0.1 mm, closed
+    first = Contour(tuple(Line(p, q) for p, q in zip(ring[:-1], ring[1:])))
+    second = Contour((Line((5.0, 5.0), (6.0, 5.0)),))
+    machine = postproc.load_machine("cartesian")
+    for kinematics in ("cartesian", "polar"):  # at 1e-2 mm an interval spans facets
+        alone = allowable_feeds(Part((first,)), machine, tolerance_mm=1e-2, kinematics=(kinematics,))
+        followed = allowable_feeds(Part((first, second)), machine, tolerance_mm=1e-2, kinematics=(kinematics,))[:60]
+        assert [(f.feed_mm_s, f.limit, f.chord_error_mm) for f in followed] == [(f.feed_mm_s, f.limit, f.chord_error_mm) for f in alone]
+        assert min(f.feed_mm_s for f in alone[-3:-1]) > 1.0
