@@ -22,6 +22,7 @@ from .vocabulary import KINEMATICS
 
 __all__ = [
     "FEED_COMPARISON_MAX_SEGMENTS",
+    "REDUNDANT_SEARCH_MAX_SEGMENTS",
     "REDUNDANT_COMPARISON_MAX_INTERVALS",
     "Analysis",
     "Comparison",
@@ -39,6 +40,10 @@ REDUNDANT_COMPARISON_MAX_INTERVALS = 2000
 #: and for the other two only on parts of up to this many segments (the redundant machine's
 #: three policies cost the most, a few seconds per 2000 segments): above it, a note says so.
 FEED_COMPARISON_MAX_SEGMENTS = 2000
+#: The redundant machine's allowable feed searches its table increments per interval (and
+#: tries the polar increments) on parts of up to this many segments (~300 segments/s); on
+#: larger ones its table locked only (the cartesian closed form, a verified lower bound).
+REDUNDANT_SEARCH_MAX_SEGMENTS = 2000
 #: Samples per spline segment for its minimum radius of curvature.
 _RADIUS_SAMPLES = 257
 
@@ -227,11 +232,17 @@ class Analysis:
     def segment_feeds(self):
         """Allowable feeds per segment and kinematics (``postproc.feedrate.SegmentFeed``
         list); None when the plan was made with ``feedrates=False``."""
-        from .feedrate import allowable_feeds
+        from .feedrate import REDUNDANT_POLICIES, allowable_feeds
 
         if not getattr(self.plan, "feedrates", True):
             return None
-        return allowable_feeds(self.plan, kinematics=self.feed_kinematics[0])
+        kinematics, _ = self.feed_kinematics
+        policies = ("locked",) if self._segment_count > REDUNDANT_SEARCH_MAX_SEGMENTS else REDUNDANT_POLICIES
+        return allowable_feeds(self.plan, kinematics=kinematics, redundant_policies=policies)
+
+    @cached_property
+    def _segment_count(self) -> int:
+        return sum(len(c.segments) for c in self.plan.part.contours)
 
     @cached_property
     def feed_kinematics(self) -> tuple[tuple, tuple]:
@@ -239,15 +250,22 @@ class Analysis:
         three, or the plan's own alone on a part of more than FEED_COMPARISON_MAX_SEGMENTS
         segments), and the notes saying which were left out and why."""
         plan = self.plan
-        count = sum(len(c.segments) for c in plan.part.contours)
+        count = self._segment_count
+        notes = []
+        if count > REDUNDANT_SEARCH_MAX_SEGMENTS and (count <= FEED_COMPARISON_MAX_SEGMENTS or plan.kinematics == "redundant"):
+            notes.append(
+                f"redundant (XYC) allowable feeds with the table locked only (C locked): {count} segments, more than "
+                f"{REDUNDANT_SEARCH_MAX_SEGMENTS} for the redundancy search and the polar increments (a lower bound "
+                "of the machine's feed; the --feed auto schedule searches its increments)"
+            )
         if count <= FEED_COMPARISON_MAX_SEGMENTS:
-            return tuple(KINEMATICS), ()
+            return tuple(KINEMATICS), tuple(notes)
         others = [k for k in KINEMATICS if k != plan.kinematics]
-        note = (
+        notes.insert(0,
             f"allowable feeds of the {' and '.join(others)} kinematics omitted: {count} segments, more than "
             f"{FEED_COMPARISON_MAX_SEGMENTS} for the comparison (the {plan.kinematics} feeds are complete)"
         )
-        return (plan.kinematics,), (note,)
+        return (plan.kinematics,), tuple(notes)
 
     @property
     def feed_notes(self) -> tuple:

@@ -35,6 +35,8 @@ from .vocabulary import JOINTS, KINEMATICS
 __all__ = ["SegmentFeed", "allowable_feeds", "KINEMATICS_ORDER"]
 
 KINEMATICS_ORDER = KINEMATICS
+#: The redundant machine's ways of moving its table, searched in this order (``allowable_feeds``).
+REDUNDANT_POLICIES = ("optimize", "locked", "polar")
 #: Iterations per kinematics (power-law steps, safeguarded by bisection).
 FEED_ITERATIONS = 16
 #: The search stops when the bracket is this narrow (relative), or at the feed cap.
@@ -426,11 +428,16 @@ def _verify(contour, machine, kin_name, axes, tolerance, cap, policy, follows, b
     return np.zeros(0, dtype=np.int64)
 
 
-def allowable_feeds(plan_or_part, machine=None, *, tolerance_mm: float | None = None, kinematics=KINEMATICS_ORDER):
+def allowable_feeds(plan_or_part, machine=None, *, tolerance_mm: float | None = None, kinematics=KINEMATICS_ORDER,
+                    redundant_policies=REDUNDANT_POLICIES):
     """Allowable feed of every segment for each of ``kinematics``.
 
     plan_or_part : a Plan (its part, machine and tolerance are used) or a Part (then give
         ``machine``)
+    redundant_policies : the ways the redundant machine moves its table that are searched
+        (``optimize``: the redundancy search per interval, ``locked``: the table locked,
+        ``polar``: the polar increments); its feed is the best of them, so any subset gives a
+        verified lower bound of the feed of all three
     Returns a list of SegmentFeed, ordered by contour, segment, kinematics.
     """
     if machine is None:
@@ -465,14 +472,23 @@ def allowable_feeds(plan_or_part, machine=None, *, tolerance_mm: float | None = 
 
     for kin_name in kinematics:
         axes = _limits_for(machine, kin_name)
-        best, best_limit, best_error = search(kin_name, axes)
-        if kin_name == "redundant":
+        if kin_name != "redundant":
+            best, best_limit, best_error = search(kin_name, axes)
+        else:
             # the redundant machine can also lock its table (cartesian on X, Y) or follow
-            # the polar increments: its allowable feed is the best of the three policies
-            alternatives = [
-                (search("cartesian", {"X": axes["X"], "Y": axes["Y"]}), " (C locked)"),
-                (search("redundant", axes, policy="polar"), " (polar increments)"),
-            ]
+            # the polar increments: its allowable feed is the best of the policies searched
+            policies = [p for p in REDUNDANT_POLICIES if p in redundant_policies]
+            if not policies:
+                raise ValueError(f"redundant_policies: none of {REDUNDANT_POLICIES} given")
+            found = {
+                "optimize": lambda: (search("redundant", axes), ""),
+                "locked": lambda: (search("cartesian", {"X": axes["X"], "Y": axes["Y"]}), " (C locked)"),
+                "polar": lambda: (search("redundant", axes, policy="polar"), " (polar increments)"),
+            }
+            (best, best_limit, best_error), label = found[policies[0]]()
+            if label:
+                best_limit = np.array([f"{x}{label}" for x in best_limit], dtype=object)
+            alternatives = [found[p]() for p in policies[1:]]
             for (feed, limit, error), label in alternatives:
                 take = feed > best * (1.0 + 1e-9)
                 best = np.where(take, feed, best)

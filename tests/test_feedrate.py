@@ -302,6 +302,31 @@ def test_a_part_above_the_comparison_limit_has_its_own_kinematics_feeds_and_a_no
     assert rows[3] == {key: value for key, value in rows[4].items() if key[2] == own}
 
 
+def test_a_redundant_part_above_the_search_limit_has_its_locked_table_feeds_and_a_note(monkeypatch):
+    """Above REDUNDANT_SEARCH_MAX_SEGMENTS segments the redundant machine's allowable feed is
+    its table locked only: the cartesian search on its X, Y (the same numbers as the
+    cartesian machine's on the same axes), every limit named "(C locked)", never above the
+    feed of its three policies, and a note in the report says so."""
+    import postproc.analysis as analysis
+    from postproc.writers import report_dict
+
+    part = Part((Contour((Line((1.0, 0.5), (2.0, 0.5)), Arc((2.0, 1.0), 0.5, -math.pi / 2, math.pi / 2),
+                          Line((2.5, 1.0), (2.5, 2.0)))), Contour((Arc((-1.0, -1.0), 0.4, 0.0, 2.0),))))
+    machine = postproc.load_machine("redundant")
+    full = {(f.contour, f.index): f for f in postproc.plan(part, machine).analysis.segment_feeds if f.kinematics == "redundant"}
+    monkeypatch.setattr(analysis, "REDUNDANT_SEARCH_MAX_SEGMENTS", 3)
+    plan = postproc.plan(part, machine)
+    locked = {(f.contour, f.index): f for f in plan.analysis.segment_feeds if f.kinematics == "redundant"}
+    cartesian = allowable_feeds(part, machine, kinematics=("cartesian",))
+    assert len(locked) == 4
+    for c in cartesian:
+        f = locked[(c.contour, c.index)]
+        assert f.feed_mm_s == c.feed_mm_s and f.limit == f"{c.limit} (C locked)"
+        assert f.feed_mm_s <= full[(c.contour, c.index)].feed_mm_s
+    notes = report_dict(plan)["allowable_feed_notes"]
+    assert any("table locked only" in n and "4 segments, more than 3" in n for n in notes)
+
+
 def test_an_interval_running_to_its_contours_end_ends_there_when_another_contour_follows():
     """The part's contours lie in one chain for the analysis: an interval that runs across
     the joints after its segment up to its contour's end ends at that contour's end point,
