@@ -263,7 +263,7 @@ class Analysis:
         others = [k for k in KINEMATICS if k != plan.kinematics]
         notes.insert(0,
             f"allowable feeds of the {' and '.join(others)} kinematics omitted: {count} segments, more than "
-            f"{FEED_COMPARISON_MAX_SEGMENTS} for the comparison (the {plan.kinematics} feeds are complete)"
+            f"{FEED_COMPARISON_MAX_SEGMENTS} for the comparison (every segment has its {plan.kinematics} feed)"
         )
         return (plan.kinematics,), tuple(notes)
 
