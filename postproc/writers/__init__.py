@@ -73,19 +73,50 @@ def write_outputs(plan, outdir, stem: str | None = None, formats=("ngc", "csv", 
                     hal_file.write(stream_hal(plan, path.name))
                 written.append(outdir / f"{stem}{HAL_FILE_SUFFIX}")
             elif kind == "json":
-                csv_name = None
-                if len(plan.analysis.segment_table) > SEGMENTS_LISTED:  # the report lists the first rows
-                    csv_path = outdir / f"{stem}{SEGMENTS_SUFFIX}"
+                csv_path = outdir / f"{stem}{SEGMENTS_SUFFIX}"
+                program = outdir / f"{stem}{FORMATS['ngc']}" if "ngc" in formats[: list(formats).index("json")] else None
+                text, listed = _report_text(plan, warnings, csv_path.name, program, stem)
+                if listed < len(plan.analysis.segment_table):  # the report lists the first rows
                     with atomic_open(csv_path) as table:
                         for chunk in segment_csv_chunks(plan):
                             table.write(chunk)
                     written.append(csv_path)
-                    csv_name = csv_path.name
-                json.dump(report_dict(plan, segments_csv=csv_name, warnings=warnings), handle, indent=2, allow_nan=False)
-                handle.write("\n")
+                handle.write(text)
             else:
                 from .html import render_html  # imports matplotlib: only when a page is made
 
                 handle.write(render_html(plan))
         written.append(path)
     return written
+
+
+def _report_text(plan, warnings, csv_name: str, program: Path | None, stem: str) -> tuple[str, int]:
+    """The JSON report's text and the number of segment rows it lists: the first
+    SEGMENTS_LISTED, or, on a part of more segments (all of them go to the CSV), as many as
+    keep the report within the program's size (``program``: the file just written; else the
+    program's text is counted), none if even the summary alone is larger."""
+    count = len(plan.analysis.segment_table)
+
+    def text(listed: int) -> str:
+        report = report_dict(plan, segments_csv=csv_name if listed < count else None, warnings=warnings, segments_listed=listed)
+        return json.dumps(report, indent=2, allow_nan=False) + "\n"
+
+    listed = min(count, SEGMENTS_LISTED)
+    out = text(listed)
+    if count <= SEGMENTS_LISTED or len(out.encode()) <= _MIN_BLOCK_BYTES * plan.intervals:
+        return out, listed  # every row listed, or within any program of that many blocks
+    if program is not None:
+        budget = program.stat().st_size
+    else:
+        budget = sum(len(chunk.encode()) for chunk in program_chunks(plan, title=stem))
+    if len(out.encode()) <= budget:
+        return out, listed
+    lo, hi = 0, listed  # the most rows that fit (the size grows with them)
+    while lo < hi:
+        mid = (lo + hi + 1) // 2
+        lo, hi = (mid, hi) if len(text(mid).encode()) <= budget else (lo, mid - 1)
+    return text(lo), lo
+
+
+#: A program block takes at least this many bytes (``G1 X0 Y0 F6000.000`` and a newline: 20).
+_MIN_BLOCK_BYTES = 16

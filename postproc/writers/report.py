@@ -93,7 +93,7 @@ def segment_csv_chunks(plan, rows: list[dict] | None = None, chunk_rows: int = 2
         yield "\n".join(lines) + "\n"
 
 
-def _segment_summary(rows: list[dict], csv_name: str | None) -> dict:
+def _segment_summary(rows: list[dict], csv_name: str | None, listed: int | None = None) -> dict:
     """How many segments, how many the report lists, the CSV that holds them all, and the
     allowable feed range per kinematics over all of them."""
     ranges = {}
@@ -106,7 +106,7 @@ def _segment_summary(rows: list[dict], csv_name: str | None) -> dict:
             ranges[name] = (min(lo, feed), max(hi, feed))
     return {
         "count": len(rows),
-        "listed": min(len(rows), SEGMENTS_LISTED),
+        "listed": min(len(rows), SEGMENTS_LISTED if listed is None else listed),
         "csv": csv_name,
         "allowable_feed_mm_s": {name: [float(lo), float(hi)] for name, (lo, hi) in ranges.items()} or None,
     }
@@ -123,7 +123,8 @@ def _axis(axis) -> dict:
     }
 
 
-def report_dict(plan, segments_csv: str | None = None, warnings=None) -> dict:
+def report_dict(plan, segments_csv: str | None = None, warnings=None, segments_listed: int | None = None,
+                contours_listed: int | None = None) -> dict:
     """The report as plain JSON types, keys in a fixed order: a summary, whatever the size
     of the part (the first SEGMENTS_LISTED segments, CONTOURS_LISTED contours and
     VIOLATIONS_LISTED violations one by one; ``segment_summary`` and ``contour_count`` /
@@ -136,7 +137,12 @@ def report_dict(plan, segments_csv: str | None = None, warnings=None) -> dict:
     On a part too large for the other kinematics' allowable feeds (``postproc.analysis.
     FEED_COMPARISON_MAX_SEGMENTS``) the rows carry the plan's own kinematics' feeds only,
     and ``allowable_feed_notes`` (after ``segment_summary``, only then) says so.
+
+    segments_listed, contours_listed : fewer rows than SEGMENTS_LISTED / CONTOURS_LISTED
+        (the writer lists fewer where the report would outweigh the program)
     """
+    segments_listed = SEGMENTS_LISTED if segments_listed is None else segments_listed
+    contours_listed = CONTOURS_LISTED if contours_listed is None else contours_listed
     machine = plan.machine
     rows = plan.analysis.segment_table
     errors = plan.chord_error_mm
@@ -175,11 +181,11 @@ def report_dict(plan, segments_csv: str | None = None, warnings=None) -> dict:
                 "intervals": cp.intervals,
                 "chord_error_mm": _stats(cp.chord_error_mm),
             }
-            for cp in plan.contours[:CONTOURS_LISTED]
+            for cp in plan.contours[:contours_listed]
         ],
         "contour_count": len(plan.contours),
-        "segments": [dict(row) for row in rows[:SEGMENTS_LISTED]],
-        "segment_summary": _segment_summary(rows, segments_csv),
+        "segments": [dict(row) for row in rows[:segments_listed]],
+        "segment_summary": _segment_summary(rows, segments_csv, segments_listed),
         **({"allowable_feed_notes": list(plan.analysis.feed_notes)} if plan.analysis.feed_notes else {}),
         # holes of skipped drilling cycles (postproc plans contours, not holes): X Y and bottom Z
         "drill_points_mm": np.asarray(getattr(plan.part, "drill_points_mm", np.empty((0, 3)))).tolist(),

@@ -9,7 +9,7 @@ import numpy as np
 
 import postproc
 from postproc.geometry import Arc, Contour, Line, Part
-from postproc.writers import SEGMENTS_LISTED, segment_table
+from postproc.writers import SEGMENTS_LISTED, program_chunks, segment_table
 from postproc.writers.report import CONTOURS_LISTED
 
 
@@ -77,7 +77,9 @@ def test_segment_csv_carries_the_allowable_feeds_and_limits_of_every_kinematics(
     for kin, (lo, hi) in report["segment_summary"]["allowable_feed_mm_s"].items():
         feeds = [r["max_feed_mm_s"][kin] for r in rows]
         assert (lo, hi) == (min(feeds), max(feeds))
-    assert report["segments"] == rows[:SEGMENTS_LISTED]
+    listed = report["segment_summary"]["listed"]  # as many as keep the report within the program
+    assert 0 < listed <= SEGMENTS_LISTED and report["segments"] == rows[:listed]
+    assert (tmp_path / "facets.report.json").stat().st_size <= sum(len(c.encode()) for c in program_chunks(plan, title="facets"))
 
 
 def test_a_small_report_lists_every_segment_and_writes_no_csv(tmp_path):
@@ -86,3 +88,35 @@ def test_a_small_report_lists_every_segment_and_writes_no_csv(tmp_path):
     assert [p.name for p in written] == ["small.report.json"]
     report = json.loads(written[0].read_text())
     assert report["segments"] == segment_table(plan) and report["segment_summary"]["csv"] is None
+
+
+def _csv_rows(path):
+    with open(path, newline="") as handle:
+        return list(csv.DictReader(handle))
+
+
+def test_report_of_a_small_program_of_many_segments_never_outweighs_it(tmp_path):
+    """The bundled G-code sample (154 short segments, ~640 blocks): 100 segment rows with
+    three kinematics' feeds would make a report twice the program's size; above 100
+    segments the CSV holds them all, and the report lists as many rows as keep it within the
+    program (the same numbers), whatever the order the formats are written in."""
+    plan = postproc.plan(postproc.read("samples/watch_plate.ngc"), "cartesian")
+    for formats in (("ngc", "json"), ("json", "ngc")):
+        out = tmp_path / "-".join(formats)
+        plan.write(out, stem="plate", formats=formats)
+        program = (out / "plate.ngc").stat().st_size
+        report = json.loads((out / "plate.report.json").read_text())
+        assert (out / "plate.report.json").stat().st_size <= program
+        listed = report["segment_summary"]["listed"]
+        assert 0 < listed < SEGMENTS_LISTED and len(report["segments"]) == listed
+        assert report["segment_summary"]["csv"] == "plate.segments.csv"
+        every = _csv_rows(out / "plate.segments.csv")
+        assert len(every) == report["segment_summary"]["count"] == len(segment_table(plan))
+        for row, line in zip(report["segments"], every):
+            assert repr(row["length_mm"]) == line["length_mm"]
+            assert repr(row["max_feed_mm_s"]["polar"]) == line["max_feed_mm_s_polar"]
+        # one more row would have outweighed the program
+        from postproc.writers import report_dict
+
+        one_more = report_dict(plan, segments_csv="plate.segments.csv", segments_listed=listed + 1)
+        assert len((json.dumps(one_more, indent=2) + "\n").encode()) > program
