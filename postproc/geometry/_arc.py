@@ -11,7 +11,7 @@ import numpy as np
 from ..errors import GeometryError
 from ._line import ClosedFormSegment, as_point
 
-__all__ = ["Arc"]
+__all__ = ["Arc", "arcs_from"]
 
 #: Start and end closer than this make ``Arc.from_points`` a full circle (mm).
 FULL_CIRCLE_TOLERANCE_MM = 1e-9
@@ -120,3 +120,32 @@ class Arc(ClosedFormSegment):
             f"Arc(center={self.center.tolist()}, radius={self.radius}, "
             f"start_angle_rad={self.start_angle_rad}, sweep_rad={self.sweep_rad})"
         )
+
+
+def arcs_from(centers, radii, start_angles_rad, sweeps_rad) -> list[Arc]:
+    """Arcs ``Arc(centers[i], radii[i], start_angles_rad[i], sweeps_rad[i])`` ((n, 2) and (n,)
+    float): what ``Arc`` builds one by one, bit for bit, with their end points computed in one
+    numpy pass (a drawing's 10⁵ segments). Raises GeometryError as ``Arc`` for the first bad one."""
+    centers = np.array(centers, dtype=np.float64).reshape(-1, 2)
+    radii = np.asarray(radii, dtype=np.float64).reshape(-1)
+    starts = np.asarray(start_angles_rad, dtype=np.float64).reshape(-1)
+    sweeps = np.asarray(sweeps_rad, dtype=np.float64).reshape(-1)
+    if not (len(centers) == len(radii) == len(starts) == len(sweeps)):
+        raise GeometryError("arcs_from needs as many centers, radii, start angles and sweeps")
+    if not (np.isfinite(centers).all() and np.isfinite(radii).all() and np.all(radii > 0.0)
+            and np.isfinite(starts).all() and np.isfinite(sweeps).all()):
+        return [Arc(c, r, a, w) for c, r, a, w in zip(centers, radii, starts, sweeps)]
+    # as Arc.start (point(0.0)) and Arc.end (_at_angle(end_angle_rad)) compute them
+    first = starts + np.copysign(1.0, sweeps) * 0.0 / radii
+    last = starts + sweeps
+    start_points = centers + radii[:, None] * np.stack([np.cos(first), np.sin(first)], axis=-1)
+    end_points = centers + radii[:, None] * np.stack([np.cos(last), np.sin(last)], axis=-1)
+    start_points.flags.writeable = False
+    end_points.flags.writeable = False
+    new = object.__new__
+    out = []
+    for c, r, a, w, p, q in zip(centers, radii.tolist(), starts.tolist(), sweeps.tolist(), start_points, end_points):
+        arc = new(Arc)
+        arc.__dict__.update(center=c, radius=r, start_angle_rad=a, sweep_rad=w, kind="arc", start=p, end=q)
+        out.append(arc)
+    return out

@@ -40,17 +40,22 @@ class Contour:
         object.__setattr__(self, "z_mm", float(self.z_mm))
         lengths = np.array([seg.length for seg in segments], dtype=np.float64)
         object.__setattr__(self, "_offsets", np.concatenate([[0.0], np.cumsum(lengths)]))
-        kinds = np.array([{"line": _LINE, "arc": _ARC}.get(seg.kind, _OTHER) for seg in segments])
+        codes = {"line": _LINE, "arc": _ARC}
+        kinds = np.array([codes.get(seg.kind, _OTHER) for seg in segments])
+        # the table by kind, each column in one pass (a drawing's 10⁵ segments)
         table = np.zeros((len(segments), 8))
-        for i, seg in enumerate(segments):
-            if seg.kind == "line":
-                table[i, 0:2] = seg.start
-                table[i, 2:4] = seg.direction
-            elif seg.kind == "arc":
-                table[i, 0:2] = seg.center
-                table[i, 4] = seg.radius
-                table[i, 5] = seg.start_angle_rad
-                table[i, 6] = np.sign(seg.sweep_rad)
+        lines = np.flatnonzero(kinds == _LINE)
+        if lines.size:
+            line_segments = [segments[i] for i in lines.tolist()]
+            table[lines, 0:2] = np.array([seg.start for seg in line_segments], dtype=np.float64).reshape(-1, 2)
+            table[lines, 2:4] = np.array([seg.direction for seg in line_segments], dtype=np.float64).reshape(-1, 2)
+        arcs = np.flatnonzero(kinds == _ARC)
+        if arcs.size:
+            arc_segments = [segments[i] for i in arcs.tolist()]
+            table[arcs, 0:2] = np.array([seg.center for seg in arc_segments], dtype=np.float64).reshape(-1, 2)
+            table[arcs, 4] = [seg.radius for seg in arc_segments]
+            table[arcs, 5] = [seg.start_angle_rad for seg in arc_segments]
+            table[arcs, 6] = np.sign(np.array([seg.sweep_rad for seg in arc_segments], dtype=np.float64))
         object.__setattr__(self, "_kinds", kinds)
         object.__setattr__(self, "_table", table)
 

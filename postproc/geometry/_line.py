@@ -10,7 +10,7 @@ import numpy as np
 
 from ..errors import GeometryError
 
-__all__ = ["ClosedFormSegment", "Line"]
+__all__ = ["ClosedFormSegment", "Line", "lines_between"]
 
 
 def as_point(value, name: str) -> np.ndarray:
@@ -91,3 +91,28 @@ class Line(ClosedFormSegment):
 
     def __repr__(self) -> str:
         return f"Line(start={self.start.tolist()}, end={self.end.tolist()})"
+
+
+def lines_between(starts, ends) -> list[Line]:
+    """Lines from ``starts[i]`` to ``ends[i]``, (n, 2) finite float each: what ``Line`` builds
+    one by one, bit for bit, with their lengths and directions computed in one numpy pass
+    (a drawing's 10⁵ segments). Raises GeometryError for a non-finite point, as ``Line``."""
+    starts = np.array(starts, dtype=np.float64).reshape(-1, 2)
+    ends = np.array(ends, dtype=np.float64).reshape(-1, 2)
+    if starts.shape != ends.shape:
+        raise GeometryError(f"lines_between needs as many starts as ends, got {len(starts)} and {len(ends)}")
+    if not (np.isfinite(starts).all() and np.isfinite(ends).all()):  # the first bad one, as Line says it
+        return [Line(p, q) for p, q in zip(starts, ends)]
+    delta = ends - starts
+    lengths = np.hypot(delta[:, 0], delta[:, 1])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        directions = delta / lengths[:, None]
+    directions[lengths == 0.0] = (1.0, 0.0)
+    directions.flags.writeable = False
+    new = object.__new__
+    out = []
+    for p, q, length, direction in zip(starts, ends, lengths.tolist(), directions):
+        line = new(Line)
+        line.__dict__.update(start=p, end=q, kind="line", length=length, direction=direction)
+        out.append(line)
+    return out

@@ -20,6 +20,8 @@ import numpy as np
 from ezdxf.math import OCS, Vec3, arc_angle_span_deg
 
 from ..geometry import Arc, Line, Spline
+from ..geometry._arc import arcs_from
+from ..geometry._line import lines_between
 from ..vocabulary import MAX_COORDINATE_MM
 
 __all__ = ["BadGeometry", "CONVERTERS", "Piece", "Unsupported"]
@@ -223,6 +225,16 @@ def _polyline(vertices, closed: bool, ocs: OCS, sign: float, elevation: float,
     """
     data = np.asarray(vertices, dtype=np.float64).reshape(-1, 3)
     _finite(data, [elevation])
+    if not ocs.transform and sign == 1.0:  # the OCS is the WCS: every segment in one pass
+        piece = _polyline_arrays(data, closed, float(elevation), scale, tol_mm)
+        if piece is not _PER_SEGMENT:
+            return piece
+    return _polyline_segments(data, closed, ocs, sign, elevation, scale, tol_mm)
+
+
+def _polyline_segments(data: np.ndarray, closed: bool, ocs: OCS, sign: float, elevation: float,
+                       scale: float, tol_mm: float) -> Piece | None:
+    """``_polyline`` one segment at a time, in any OCS (the reference of ``_polyline_arrays``)."""
     n = len(data)
     pairs = [(i, i + 1) for i in range(n - 1)]
     if closed and n > 1:
@@ -256,9 +268,82 @@ def _polyline(vertices, closed: bool, ocs: OCS, sign: float, elevation: float,
     return _piece(segments, first, last, [first[2], last[2]], dropped)
 
 
+#: ``_polyline_arrays`` leaves a polyline to ``_polyline_segments`` (non-finite numbers on the
+#: way: the per-segment path raises the error it names).
+_PER_SEGMENT = object()
+
+
+def _polyline_arrays(data: np.ndarray, closed: bool, elevation: float, scale: float, tol_mm: float):
+    """``_polyline_segments`` in the WCS (extrusion +Z) with numpy over all segments at once,
+    bit for bit the same numbers: the scalar math functions (``math.hypot``, ``math.atan2``,
+    ``math.atan``, ``math.cos``/``sin`` as ``Vec3.from_angle``) where the per-segment path calls
+    them, the same IEEE operations in the same order elsewhere. Returns a Piece, None (no
+    segment left) or ``_PER_SEGMENT``."""
+    n = len(data)
+    if n < 2:
+        return None
+    i = np.arange(n - 1)
+    if closed:
+        i = np.append(i, n - 1)
+    j = np.append(np.arange(1, n), 0)[: len(i)]
+    p, q, bulge = data[i, :2], data[j, :2], data[i, 2]
+    chord = q - p
+    d = np.fromiter(map(math.hypot, chord[:, 0].tolist(), chord[:, 1].tolist()), np.float64, len(i))
+    short = d * scale <= tol_mm
+    # a closed polyline repeating its first vertex last is a convention, not a defect
+    dropped = int(np.count_nonzero(short[:-1] if closed else short))
+    keep = np.flatnonzero(~short)
+    if not keep.size:
+        return None
+    p, q, chord, d, bulge = p[keep], q[keep], chord[keep], d[keep], bulge[keep]
+    is_arc = np.abs(bulge) >= BULGE_ZERO
+    z_scaled = elevation * scale
+    # Lines: a = (p, elevation)·scale, b = (q, elevation)·scale
+    starts, ends = p * scale, q * scale
+    if not (np.isfinite(starts).all() and np.isfinite(ends).all() and math.isfinite(z_scaled)):
+        return _PER_SEGMENT
+    first_z = last_z = z_scaled
+    arcs = np.flatnonzero(is_arc)
+    if arcs.size:
+        pa, qa, ca, da, ba = p[arcs], q[arcs], chord[arcs], d[arcs], bulge[arcs]
+        normal = np.column_stack([-ca[:, 1], ca[:, 0]]) / da[:, None]
+        center = 0.5 * (pa + qa) + normal * da[:, None] * (1.0 - ba * ba)[:, None] / (4.0 * ba)[:, None]
+        radius = da * (1.0 + ba * ba) / (4.0 * np.abs(ba))
+        if not (np.isfinite(center).all() and np.isfinite(radius).all()):
+            return _PER_SEGMENT
+        cx, cy, r = center[:, 0].tolist(), center[:, 1].tolist(), radius.tolist()
+        theta = list(map(math.atan2, (pa[:, 1] - center[:, 1]).tolist(), (pa[:, 0] - center[:, 0]).tolist()))
+        # _arc_wcs: the Vec3 sum center + Vec3.from_angle(theta, r), the WCS start angle from it
+        sx = [x + math.cos(t) * rr for x, t, rr in zip(cx, theta, r)]
+        sy = [y + math.sin(t) * rr for y, t, rr in zip(cy, theta, r)]
+        start_angle = list(map(math.atan2, [a - b for a, b in zip(sy, cy)], [a - b for a, b in zip(sx, cx)]))
+        sweep = [4.0 * math.atan(b) for b in ba.tolist()]
+        arc_center, arc_radius = center * scale, radius * scale
+        arc_start = np.column_stack([sx, sy]) * scale
+        if not (np.isfinite(arc_center).all() and np.isfinite(arc_radius).all() and np.all(arc_radius > 0.0)
+                and np.isfinite(arc_start).all() and np.isfinite(start_angle).all()):
+            return _PER_SEGMENT
+        starts[arcs] = arc_start
+        if is_arc[0]:
+            first_z = (elevation + 0.0) * scale  # the Vec3 sum's z
+    segments = np.empty(len(keep), dtype=object)
+    lines = np.flatnonzero(~is_arc)
+    if lines.size:
+        segments[lines] = lines_between(starts[lines], ends[lines])
+    if arcs.size:
+        segments[arcs] = arcs_from(arc_center, arc_radius, start_angle, sweep)
+    first = np.array([starts[0, 0], starts[0, 1], first_z])
+    last = np.array([ends[-1, 0], ends[-1, 1], last_z])
+    return _piece(list(segments), first, last, [first[2], last[2]], dropped)
+
+
 def lwpolyline(entity, scale: float, tol_mm: float) -> Piece | None:
     sign = _extrusion_sign(entity)
-    vertices = [tuple(v) for v in entity.get_points("xyb")]
+    values = getattr(getattr(entity, "lwpoints", None), "values", None)
+    if values is not None and len(values) % 5 == 0:  # x, y, start width, end width, bulge
+        vertices = np.array(values, dtype=np.float64).reshape(-1, 5)[:, [0, 1, 4]]
+    else:
+        vertices = [tuple(v) for v in entity.get_points("xyb")]
     return _polyline(vertices, entity.closed, entity.ocs(), sign, float(entity.dxf.elevation),
                      scale, tol_mm)
 

@@ -52,6 +52,7 @@ from ezdxf.lldxf.const import DXFError, DXFStructureError
 
 from ..errors import GeometryError, ReaderError
 from ..geometry import Contour, Line, Part
+from ..geometry._line import lines_between
 from ..vocabulary import MAX_COORDINATE_MM
 from ._dxf_chain import chain_pieces
 from ._dxf_entities import CONVERTERS, BadGeometry, Piece, Unsupported
@@ -356,27 +357,34 @@ def _truncated(name: str) -> str | None:
             return None
         data = head + stream.read()
     lines = data.decode("latin-1").split("\n")  # not splitlines(): ezdxf counts "\n" only
-    for index in range(0, len(lines) - 1, 2):  # nothing after the EOF tag is read (^Z, junk)
-        if lines[index].strip() == "0" and lines[index + 1].strip() == "EOF":
-            lines = lines[: index + 2]
+    # the tags as stripped (code, value) columns, each in one pass (a drawing's 10⁶ lines)
+    codes = list(map(str.strip, lines[0::2]))
+    values = list(map(str.strip, lines[1::2]))
+    for index in [k for k, value in enumerate(values) if value == "EOF"]:  # nothing after the EOF tag is read (^Z, junk)
+        if codes[index] == "0":
+            lines = lines[: 2 * index + 2]
+            del codes[index + 1:], values[index + 1:]
             break
     if lines and not lines[-1].strip():
         lines.pop()
-    tags = [(lines[i].strip(), lines[i + 1].strip()) for i in range(0, len(lines) - 1, 2)]
-    for index in range(0, len(lines), 2):
-        code = lines[index].strip()
-        if not (code.isascii() and code.isdigit() and len(code) <= 4 and int(code) <= _MAX_GROUP_CODE):
-            shown = lines[index].strip("\r\n")
-            raise ReaderError(f'invalid DXF: Invalid group code "{shown[:40]}"', name, index + 1)
-    if not tags:
+        if len(codes) > (len(lines) + 1) // 2:
+            del codes[-1]
+        del values[len(lines) // 2:]
+    valid = {code for code in set(codes) if code.isascii() and code.isdigit() and len(code) <= 4 and int(code) <= _MAX_GROUP_CODE}
+    if len(valid) < len(set(codes)):
+        index = next(k for k, code in enumerate(codes) if code not in valid)
+        shown = lines[2 * index].strip("\r\n")
+        raise ReaderError(f'invalid DXF: Invalid group code "{shown[:40]}"', name, 2 * index + 1)
+    count = len(lines) // 2  # whole tags
+    if not count:
         return None
-    if tags[-1] == ("0", "EOF"):
+    if (codes[count - 1], values[count - 1]) == ("0", "EOF"):
         return None
     in_entities = seen_entities = False
-    for previous, tag in zip([("", "")] + tags, tags):
-        if previous == ("0", "SECTION") and tag == ("2", "ENTITIES"):
+    for k in [k for k, value in enumerate(values[:count]) if value in ("ENTITIES", "ENDSEC")]:
+        if values[k] == "ENTITIES" and codes[k] == "2" and k > 0 and (codes[k - 1], values[k - 1]) == ("0", "SECTION"):
             in_entities = seen_entities = True
-        elif in_entities and tag == ("0", "ENDSEC"):
+        elif in_entities and values[k] == "ENDSEC" and codes[k] == "0":
             return None
     if in_entities:
         return f"the file ends at line {len(lines)} inside the ENTITIES section (no ENDSEC, no EOF)"
@@ -475,14 +483,16 @@ def _convert(entity, label: str, scale: float, tolerance: float, name: str) -> P
 def _check_range(piece: Piece | None) -> None:
     if piece is None:
         return
+    segments = piece.segments
     values = [piece.start, piece.end]
-    for segment in piece.segments:
-        values += [segment.start, segment.end]
-        if segment.kind == "arc":
-            values += [segment.center, [segment.radius]]
-        elif hasattr(segment, "control_points"):
-            values.append(segment.control_points.reshape(-1))
     # one reduction over all of them (not one per value: 10⁵ segments)
+    values.append(np.array([s.start for s in segments], dtype=np.float64).reshape(-1))
+    values.append(np.array([s.end for s in segments], dtype=np.float64).reshape(-1))
+    arcs = [s for s in segments if s.kind == "arc"]
+    if arcs:
+        values.append(np.array([s.center for s in arcs], dtype=np.float64).reshape(-1))
+        values.append(np.array([s.radius for s in arcs], dtype=np.float64))
+    values += [s.control_points.reshape(-1) for s in segments if s.kind != "arc" and hasattr(s, "control_points")]
     worst = float(np.max(np.abs(np.concatenate([np.asarray(v, dtype=np.float64).reshape(-1) for v in values]))))
     if not worst <= MAX_COORDINATE_MM:
         raise BadGeometry(f"coordinate {worst:.10g} mm is out of range (|value| ≤ {MAX_COORDINATE_MM:g} mm)")
@@ -539,30 +549,58 @@ def _close_gaps(segments: list, loop: bool) -> tuple[list, list]:
     """Close the gaps at the joints of a chain: a gap ≤ SNAP_MM by moving the end point of
     a Line onto its neighbour (lines stay lines; arcs and splines keep their exact
     geometry, so a gap ≤ SNAP_MM between two curves is left), a larger one by a Line across
-    it. Returns the segments and the widths of the bridged gaps (mm)."""
+    it. Returns the segments and the widths of the bridged gaps (mm).
+
+    In numpy over all joints at once: the same segments, bit for bit, as visiting the joints
+    one by one in chain order (tests/readers keep that loop as the reference)."""
     segments = list(segments)
-    out: list = []
-    bridged: list[float] = []
     n = len(segments)
-    for i in range(n):
-        a = segments[i]
-        out.append(a)
-        if i == n - 1 and not (loop and n > 1):
-            break
-        j = (i + 1) % n
-        b = segments[j]
-        gap = float(np.hypot(*(b.start - a.end)))
-        if gap == 0.0:
-            continue
-        if gap > SNAP_MM:
-            out.append(Line(a.end, b.start))
-            bridged.append(gap)
-        elif b.kind == "line" and j != 0 and np.hypot(*(b.end - a.end)) > 0.0:
-            segments[j] = Line(a.end, b.end)
-        elif a.kind == "line" and np.hypot(*(b.start - a.start)) > 0.0:
-            out[-1] = Line(a.start, b.start)
-        elif b.kind == "line" and j == 0 and np.hypot(*(b.end - a.end)) > 0.0:
-            out[0] = segments[0] = Line(a.end, b.end)
+    joints = n if (loop and n > 1) else n - 1
+    if joints <= 0:
+        return segments, []
+    starts = np.array([s.start for s in segments], dtype=np.float64)
+    ends = np.array([s.end for s in segments], dtype=np.float64)
+    after = np.roll(starts, -1, axis=0)[:joints] - ends[:joints]  # b.start − a.end per joint
+    gaps = np.hypot(after[:, 0], after[:, 1])
+    open_joints = np.flatnonzero(gaps != 0.0)
+    if not open_joints.size:
+        return segments, []
+    # The per-joint loop, decided on arrays: at joint i (a = segments[i], b = segments[j]),
+    # (1) a gap > SNAP_MM is bridged after a; else (2) a line b (j ≠ 0) starts at a's end;
+    # else (3) a line a ends at b's start — a's start is the end of the segment before it if
+    # (2) moved it at joint i − 1; else (4) at the loop's last joint, a line b = segments[0]
+    # starts at a's end. Only (2) edits a segment that a later joint reads (its start, in (3)).
+    nxt = (np.arange(joints) + 1) % n
+    line = np.array([s.kind == "line" for s in segments], dtype=bool)
+    small = (gaps != 0.0) & ~(gaps > SNAP_MM)
+    bridge = gaps > SNAP_MM
+    moves_end = np.hypot(*(ends[nxt] - ends[:joints]).T) > 0.0
+    take2 = small & line[nxt] & (nxt != 0) & moves_end
+    a_start = starts[:joints].copy()
+    moved = np.flatnonzero(take2[:-1]) + 1  # segments[i] was edited at joint i − 1
+    a_start[moved] = ends[moved - 1]
+    take3 = small & ~take2 & line[:joints] & (np.hypot(*(starts[nxt] - a_start).T) > 0.0)
+    take4 = small & ~take2 & ~take3 & line[nxt] & (nxt == 0) & moves_end
+    # the new Lines, from the same numbers as Line(a.end, b.start) etc. would take them
+    new_starts = np.concatenate([ends[:joints][bridge], ends[:joints][take2], a_start[take3], ends[:joints][take4]])
+    new_ends = np.concatenate([starts[nxt][bridge], ends[nxt][take2], starts[nxt][take3], ends[nxt][take4]])
+    made = iter(lines_between(new_starts, new_ends))
+    bridges = {int(i): next(made) for i in np.flatnonzero(bridge)}
+    bridged = [float(g) for g in gaps[bridge]]
+    for i in np.flatnonzero(take2):
+        segments[int(nxt[i])] = next(made)
+    replaced = {int(i): next(made) for i in np.flatnonzero(take3)}
+    for i in np.flatnonzero(take4):
+        replaced[0] = segments[0] = next(made)
+    out: list = []
+    previous = 0
+    for i in sorted(set(replaced) | set(bridges)):
+        out += segments[previous:i]
+        out.append(replaced.get(i, segments[i]))
+        if i in bridges:
+            out.append(bridges[i])
+        previous = i + 1
+    out += segments[previous:]
     return out, bridged
 
 
