@@ -84,8 +84,12 @@ def segment_csv_chunks(plan, rows: list[dict] | None = None, chunk_rows: int = 2
                 cells += [feeds.get(name), (limits or {}).get(name)]
             else:
                 cells += [feeds, limits]
-        # a limit names a constraint (``X acceleration (C locked)``): never a comma, but quoted if so
-        lines.append(",".join(f'"{c}"' if "," in c else c for c in map(_cell, cells)))
+        # a limit names a constraint (``X acceleration (C locked)``): never a comma, but quoted if
+        # so (a row has one comma fewer than cells unless a cell has one: then cell by cell)
+        text = ",".join(["" if c is None else repr(c) if isinstance(c, float) else str(c) for c in cells])
+        if text.count(",") >= len(cells):
+            text = ",".join(f'"{c}"' if "," in c else c for c in map(_cell, cells))
+        lines.append(text)
         if len(lines) >= chunk_rows:
             yield "\n".join(lines) + "\n"
             lines = []
