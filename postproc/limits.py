@@ -35,15 +35,17 @@ def check_limits(machine, index: int, joints: np.ndarray, period_s: float) -> li
                 ("acceleration", np.abs(acceleration[:, j]), axis.max_acceleration),
             ]
             for kind, value, limit in checks:
-                for k in np.flatnonzero(value > limit * (1.0 + 1e-12)):
-                    found[name, kind].append((lo + int(k), value[k], limit))
+                k = np.flatnonzero(value > limit * (1.0 + 1e-12))
+                if k.size:
+                    found[name, kind].append((lo + k, value[k], np.full(k.size, float(limit))))
             if axis.travel is not None:
                 low, high = axis.travel
                 if machine.kinematics == "polar" and name == "X":
                     low = max(low, 0.0)
                 pos = joints[lo:hi, j]
-                for k in np.flatnonzero((pos < low) | (pos > high)):
-                    found[name, "travel"].append((lo + int(k), pos[k], low if pos[k] < low else high))
+                k = np.flatnonzero((pos < low) | (pos > high))
+                if k.size:
+                    found[name, "travel"].append((lo + k, pos[k], np.where(pos[k] < low, float(low), float(high))))
     jerky = [j for j, name in enumerate(names) if getattr(machine.axes[name], "max_jerk", None) is not None]
     if jerky and n > 0:
         # jerk (a_k − a_{k−1})/T, a at rest before the first sample and after the last: the
@@ -55,14 +57,21 @@ def check_limits(machine, index: int, joints: np.ndarray, period_s: float) -> li
         for c, j in enumerate(jerky):
             name = names[j]
             limit = machine.axes[name].max_jerk
-            for k in np.flatnonzero(jerk[:, c] > limit * (1.0 + 1e-12)):
-                found.setdefault((name, "jerk"), []).append((min(int(k), n), jerk[k, c], limit))
+            k = np.flatnonzero(jerk[:, c] > limit * (1.0 + 1e-12))
+            if k.size:
+                found[name, "jerk"] = [(np.minimum(k, n), jerk[k, c], np.full(k.size, float(limit)))]
     out: list[Violation] = []
     for name in names:
         axis = machine.axes[name]
         unit = axis.unit
         shown = {"velocity": f"{unit}/s", "acceleration": f"{unit}/s^2", "jerk": f"{unit}/s^3", "travel": unit}
         for kind in ("velocity", "acceleration", "jerk", "travel"):
-            for k, value, bound in found.get((name, kind), ()):
-                out.append(Violation(name, kind, index, k, float(axis.to_display(value)), float(axis.to_display(bound)), shown[kind]))
+            hits = found.get((name, kind))
+            if not hits:
+                continue
+            # in display units all at once (np.degrees is math.degrees, bit for bit: x·(180/π))
+            samples = np.concatenate([h[0] for h in hits]).tolist()
+            values = axis.to_display(np.concatenate([h[1] for h in hits])).tolist()
+            bounds = axis.to_display(np.concatenate([h[2] for h in hits])).tolist()
+            out += [Violation(name, kind, index, k, v, b, shown[kind]) for k, v, b in zip(samples, values, bounds)]
     return out
