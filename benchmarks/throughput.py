@@ -13,6 +13,7 @@ ratio measured in this run, with the error each method reaches.
 
     python benchmarks/throughput.py [--intervals 20000] [--baseline 100] [--end-to-end 100000]
     python benchmarks/throughput.py --dxf-only [--dxf-segments 100000] [--machines cartesian,polar,redundant]
+    python benchmarks/throughput.py --dxf-only --flags=--no-feedrates --against /tmp/before --rounds 2
     python benchmarks/throughput.py --dxf-only --dxf-segments 0 --feed-analysis 2000
 
 The DXF case is a generated drawing of 10⁵ short segments (``dxf_part``: 100 closed
@@ -271,30 +272,72 @@ def _this_checkout() -> dict:
 STAGES = ("read_s", "order_s", "plan_s", "analysis_s", "feedrates_s", "write_s", "total_s")
 
 
-def end_to_end_dxf(segments: int, machines=("cartesian", "polar", "redundant"), flags=()) -> None:
+def _checkout(root: Path) -> dict:
+    """The environment of a subprocess that imports the postproc of the checkout ``root``."""
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([str(root)] + ([env["PYTHONPATH"]] if env.get("PYTHONPATH") else []))
+    return env
+
+
+def _outputs_digest(out: Path) -> str:
+    """One SHA-256 over every output in ``out`` (the JSON files without their times)."""
+    import hashlib
+
+    from outputs_digest import _file_digest
+
+    h = hashlib.sha256()
+    for path in sorted(out.iterdir()):
+        h.update(path.name.encode() + _file_digest(path).encode())
+    return h.hexdigest()
+
+
+def end_to_end_dxf(segments: int, machines=("cartesian", "polar", "redundant"), flags=(), against: Path | None = None,
+                   rounds: int = 1) -> None:
     """``postproc`` on a generated DXF of ``segments`` segments (``dxf_part``), default
-    options, each machine: wall time, the per-stage seconds of ``--json``, peak RSS."""
+    options, each machine: wall time, the per-stage seconds of ``--json``, peak RSS.
+
+    against : another checkout of postproc (``git worktree add /tmp/before main``): run
+        alternately with this one, ``rounds`` times per machine, in the same run; then the
+        ratio of this checkout's best time per stage to the other's, and whether their
+        outputs (program, CSVs, reports without their times) are the same bytes."""
+    trees = [("this", ROOT)] if against is None else [("before", Path(against).resolve()), ("this", ROOT)]
     with tempfile.TemporaryDirectory() as tmp:
         source = Path(tmp) / "segments.dxf"
         t0 = time.perf_counter()
         dxf_part(source, segments)
         print(f"-- DXF of {segments} segments ({source.stat().st_size / 1e6:.1f} MB) generated in {time.perf_counter() - t0:.1f} s")
-        print(f"{'machine':10s} {'wall':>8s} " + " ".join(f"{k:>11s}" for k in STAGES) + "   intervals  peak RSS")
+        print(f"{'machine':10s} {'tree':6s} {'wall':>8s} " + " ".join(f"{k:>11s}" for k in STAGES) + "   intervals  peak RSS  load")
         for machine_name in machines:
-            out = Path(tmp) / f"out-{machine_name}"
-            cmd = [sys.executable, "-c", _PEAK_REPORTING_CLI, str(source), "--machine", machine_name, "-o", str(out), "--quiet", "--json", *flags]
-            t0 = time.perf_counter()
-            done = subprocess.run(cmd, capture_output=True, text=True, env=_this_checkout())
-            wall = time.perf_counter() - t0
-            peak = [int(line.split()[1]) / 1024 for line in done.stderr.splitlines() if line.startswith("peak-rss-kB ")]
-            record = json.loads(done.stdout) if done.stdout.strip() else {"files": [{}]}
-            entry = record["files"][0]
-            timings = entry.get("timings", {})
-            sizes = {p.name.split(".", 1)[1]: p.stat().st_size for p in out.glob("segments.*")}
-            print(f"{machine_name:10s} {wall:7.1f}s " + " ".join(f"{timings.get(k, float('nan')):10.2f}s" for k in STAGES)
-                  + f"   {entry.get('intervals')}  {max(peak) if peak else float('nan'):.0f} MB  exit {done.returncode}"
-                  + (f"  {entry.get('error')}" if entry.get("error") else ""), flush=True)
-            print(f"{'':10s} outputs: " + ", ".join(f"{k} {v / 1e6:.2f} MB" for k, v in sorted(sizes.items())), flush=True)
+            best: dict = {}
+            digests: dict = {}
+            for _ in range(max(1, rounds) if against is not None else 1):
+                for label, root in trees:
+                    out = Path(tmp) / f"out-{machine_name}-{label}"
+                    cmd = [sys.executable, "-c", _PEAK_REPORTING_CLI, str(source), "--machine", machine_name, "-o", str(out), "--quiet", "--json", *flags]
+                    t0 = time.perf_counter()
+                    # run outside any checkout: the current folder would come first on sys.path
+                    done = subprocess.run(cmd, capture_output=True, text=True, env=_checkout(root), cwd=tmp)
+                    wall = time.perf_counter() - t0
+                    peak = [int(line.split()[1]) / 1024 for line in done.stderr.splitlines() if line.startswith("peak-rss-kB ")]
+                    record = json.loads(done.stdout) if done.stdout.strip() else {"files": [{}]}
+                    entry = record["files"][0]
+                    timings = dict(entry.get("timings", {}), wall_s=wall)
+                    for key, value in timings.items():
+                        best.setdefault(label, {})[key] = min(value, best.get(label, {}).get(key, math.inf))
+                    sizes = {p.name.split(".", 1)[1]: p.stat().st_size for p in out.glob("segments.*")}
+                    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+                    print(f"{machine_name:10s} {label:6s} {wall:7.1f}s " + " ".join(f"{timings.get(k, float('nan')):10.2f}s" for k in STAGES)
+                          + f"   {entry.get('intervals')}  {max(peak) if peak else float('nan'):.0f} MB  {load:.2f}  exit {done.returncode}"
+                          + (f"  {entry.get('error')}" if entry.get("error") else ""), flush=True)
+                    if against is None:
+                        print(f"{'':10s} outputs: " + ", ".join(f"{k} {v / 1e6:.2f} MB" for k, v in sorted(sizes.items())), flush=True)
+                    digests[label] = _outputs_digest(out) if out.is_dir() else None
+            if against is not None:
+                this, before = best["this"], best["before"]
+                print(f"{machine_name:10s} {'ratio':6s} {this['wall_s'] / before['wall_s']:7.2f}  " + " ".join(
+                    f"{this.get(k, math.nan) / before[k]:10.2f} " if before.get(k) else f"{'':11s}" for k in STAGES)
+                    + f"   (this / before, best of {max(1, rounds)}); outputs {'the same bytes' if digests['this'] == digests['before'] else 'DIFFER'}",
+                    flush=True)
 
 
 def feed_analysis_against_reference(segments: int, per_contour: int = 100) -> None:
@@ -446,6 +489,8 @@ if __name__ == "__main__":
     parser.add_argument("--dxf-only", action="store_true", help="only the DXF end to end (the other stages take minutes)")
     parser.add_argument("--machines", default="cartesian,polar,redundant", help="machines of the DXF run")
     parser.add_argument("--flags", default="", help="more postproc options for the DXF run, e.g. --no-feedrates")
+    parser.add_argument("--against", type=Path, default=None, help="another postproc checkout to time the DXF run against, alternately, in the same run")
+    parser.add_argument("--rounds", type=int, default=1, help="runs of each checkout per machine with --against (the best time is compared)")
     parser.add_argument("--feed-analysis", type=int, default=0, help="segments of a DXF to time the allowable-feed analysis on, against the reference (0: none)")
     args = parser.parse_args()
     if args.feed_analysis:
@@ -453,4 +498,4 @@ if __name__ == "__main__":
     if not args.dxf_only:
         main(args.intervals, args.baseline, args.end_to_end)
     if args.dxf_segments:
-        end_to_end_dxf(args.dxf_segments, tuple(args.machines.split(",")), tuple(args.flags.split()))
+        end_to_end_dxf(args.dxf_segments, tuple(args.machines.split(",")), tuple(args.flags.split()), args.against, args.rounds)

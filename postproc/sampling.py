@@ -78,6 +78,9 @@ def blocks(n: int, size: int | None = None):
 def closed_form(contour) -> bool:
     """True when every segment is a line or an arc: its points are closed forms, cheaper
     to recompute than to keep."""
+    kinds = getattr(contour, "closed_form", None)
+    if isinstance(kinds, np.ndarray):  # a Contour's table of kinds (10⁵ segments: no loop)
+        return bool(kinds.all())
     return all(seg.kind in ("line", "arc") for seg in contour.segments)
 
 
@@ -88,4 +91,6 @@ def samplewise(contour) -> bool:
     time), so it can be evaluated in blocks. A parametric curve's inversion (numpy)
     iterates over all the samples of a call together, so its points depend (to rounding)
     on which samples share a call: such contours are evaluated whole, as one call."""
+    if closed_form(contour):
+        return True
     return all(seg.kind in ("line", "arc", "spline") for seg in contour.segments)
