@@ -208,19 +208,64 @@ def containment(part: Part) -> tuple[list, list]:
     inside = [[] for _ in part.contours]
     index = [b for b, polygon in enumerate(polygons) if polygon is not None]
     if index and len(lines) > 1:
-        from shapely import STRtree
-
-        # (polygon, line) pairs with the polygon containing the line, found through the
-        # lines' bounding boxes: the same test as every pair, without n² of them
-        found = STRtree(lines).query([polygons[b] for b in index], predicate="contains")
-        pairs = sorted((index[k], int(a)) for k, a in zip(found[0].tolist(), found[1].tolist()))
-        for b, a in pairs:
+        for b, a in _containing_pairs(polygons, lines, index):
             if a == b:
                 continue
             if polygons[a] is not None and polygons[a].contains(lines[b]):
                 continue  # the same outline twice: neither contains the other
             inside[a].append(b)
     return inside, [len(x) for x in inside]
+
+
+def _containing_pairs(polygons: list, lines: list, index: list) -> list[tuple[int, int]]:
+    """Sorted (b, a), b in ``index``, a ≠ b, with ``polygons[b].contains(lines[a])``: what
+    ``STRtree(lines).query([polygons[b] for b in index], predicate="contains")`` gives (a
+    line in its own outline left out), with most of the pairs of a nested drawing inferred.
+
+    The candidates are the pairs whose polygon's bounding box holds the line's (one tree
+    query, then the boxes compared: a polygon holds the box of a line it contains). A *plain*
+    polygon is valid, without holes, and bounded by its contour's line itself (the polyline
+    closes exactly): if plain P_a contains the line of plain a′ … then P_a contains the region
+    P_a′ (a closed disk holding a Jordan curve holds what it bounds, interior in interior),
+    so every plain polygon that contains a's line contains every line that P_a contains.
+    Lines are visited from the largest polygon to the smallest (their containers known
+    first), each line's candidates from the smallest polygon up; GEOS decides every pair
+    not inferred so."""
+    from shapely import STRtree, bounds, prepare
+
+    candidates = STRtree(lines).query([polygons[b] for b in index])
+    prepare([polygons[b] for b in index])  # as the tree's predicate query does: the same answers
+    # a polygon that contains a line holds its bounding box (exact: the boxes are coordinates)
+    box_b = bounds(np.array([polygons[b] for b in index], dtype=object))[candidates[0]]
+    box_a = bounds(np.array(lines, dtype=object))[candidates[1]]
+    holds = (box_b[:, 0] <= box_a[:, 0]) & (box_b[:, 1] <= box_a[:, 1]) & (box_b[:, 2] >= box_a[:, 2]) & (box_b[:, 3] >= box_a[:, 3])
+    by_line: dict[int, list[int]] = {}
+    for k, a in zip(candidates[0][holds].tolist(), candidates[1][holds].tolist()):
+        if index[k] != a:
+            by_line.setdefault(a, []).append(index[k])
+    area = [0.0 if polygon is None else float(polygon.area) for polygon in polygons]
+    plain = [False] * len(polygons)
+    for b in index:
+        polygon, line = polygons[b], lines[b]
+        if polygon.geom_type == "Polygon" and not polygon.interiors and line.geom_type == "LineString":
+            ring, coords = np.asarray(polygon.exterior.coords), np.asarray(line.coords)
+            plain[b] = ring.shape == coords.shape and bool(np.array_equal(ring, coords))
+    containers: dict[int, set] = {}
+    pairs = []
+    for a in sorted(by_line, key=lambda a: (-area[a], a)):
+        found: set = set()
+        implied: set = set()
+        for b in sorted(by_line[a], key=lambda b: (area[b], b)):
+            if b in implied:
+                found.add(b)
+                continue
+            if polygons[b].contains(lines[a]):
+                found.add(b)
+                if plain[b] and area[b] > area[a] and b in containers:  # b's containers are complete
+                    implied |= {x for x in containers[b] if plain[x]}
+        containers[a] = found if plain[a] else set()
+        pairs += [(b, a) for b in found]
+    return sorted(pairs)
 
 
 # ----------------------------------------------------------------------------- entries
