@@ -49,6 +49,7 @@ import numpy as np
 
 from .errors import PostprocError
 from .geometry import Arc, Contour, Line, Part
+from .geometry._contour import _ARC, _LINE
 
 __all__ = ["DIRECTIONS", "OrderReport", "order_contours", "rapid_distance_mm", "containment"]
 
@@ -148,12 +149,21 @@ def _segment_grid(segment) -> np.ndarray:
     return np.linspace(0.0, length, n + 1)
 
 
+def _per_kind(contour, line: int, arc_floor: int, other: int) -> np.ndarray:
+    """(segments,) int: ``line`` for a line, max(arc_floor, ⌈|sweep| / ARC_STEP_RAD⌉) for an
+    arc, ``other`` for other kinds (from the contour's table of kinds, in one pass)."""
+    kinds = contour._kinds
+    counts = np.where(kinds == _LINE, line, other).astype(np.int64)
+    arcs = np.flatnonzero(kinds == _ARC)
+    if arcs.size:
+        sweeps = np.array([contour.segments[i].sweep_rad for i in arcs.tolist()], dtype=np.float64)
+        counts[arcs] = np.maximum(arc_floor, np.ceil(np.abs(sweeps) / ARC_STEP_RAD).astype(np.int64))
+    return counts
+
+
 def _grid_counts(contour) -> np.ndarray:
     """Polyline intervals per segment (``_segment_grid``'s n)."""
-    return np.array([
-        1 if seg.kind == "line" else (max(2, math.ceil(abs(seg.sweep_rad) / ARC_STEP_RAD)) if seg.kind == "arc" else CURVE_POINTS)
-        for seg in contour.segments
-    ], dtype=np.int64)
+    return _per_kind(contour, 1, 2, CURVE_POINTS)
 
 
 def _linspace_rows(lengths: np.ndarray, counts: np.ndarray, first: int, stop: int):
@@ -292,11 +302,8 @@ def _entries(contour: Contour) -> tuple[np.ndarray, np.ndarray]:
     lengths = np.array([seg.length for seg in contour.segments], dtype=np.float64)
     counts = np.zeros(len(lengths), dtype=np.int64)
     if splittable:
-        counts = np.array([
-            (ENTRIES_PER_SEGMENT if seg.kind == "line" else max(ENTRIES_PER_SEGMENT, math.ceil(abs(seg.sweep_rad) / ARC_STEP_RAD)))
-            if seg.kind in ("line", "arc") and seg.length > 2 * SPLIT_MARGIN_MM else 0
-            for seg in contour.segments
-        ], dtype=np.int64)
+        counts = _per_kind(contour, ENTRIES_PER_SEGMENT, ENTRIES_PER_SEGMENT, 0)
+        counts[~(lengths > 2 * SPLIT_MARGIN_MM)] = 0
     # per segment, np.linspace(0, L, count + 1)[1:-1] inside the margins (all at once), after
     # its joint: every value lies strictly between its segment's joints, so sorting orders them
     seg, local = _linspace_rows(lengths, counts, 1, -1)
