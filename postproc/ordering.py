@@ -458,8 +458,8 @@ class _Points:
 
     def __init__(self, items):
         self.items = items
-        low = np.array([item.points.min(axis=0) for item in items])
-        high = np.array([item.points.max(axis=0) for item in items])
+        low = np.array([[item.points[:, 0].min(), item.points[:, 1].min()] for item in items])
+        high = np.array([[item.points[:, 0].max(), item.points[:, 1].max()] for item in items])
         centre = 0.5 * (low + high)
         self.cx, self.cy = centre[:, 0].copy(), centre[:, 1].copy()
         self.r = np.array([float(np.max(np.hypot(item.points[:, 0] - c[0], item.points[:, 1] - c[1]))) for item, c in zip(items, centre)])

@@ -35,6 +35,7 @@ Policies (the reader's contract):
 from __future__ import annotations
 
 import contextlib
+import gc
 import logging
 import math
 import os
@@ -51,7 +52,7 @@ from ezdxf import recover
 from ezdxf.lldxf.const import DXFError, DXFStructureError
 
 from ..errors import GeometryError, ReaderError
-from ..geometry import Contour, Line, Part
+from ..geometry import Contour, Part
 from ..geometry._line import lines_between
 from ..vocabulary import MAX_COORDINATE_MM
 from ._dxf_chain import chain_pieces
@@ -118,26 +119,47 @@ def read_dxf(path, *, layers: Iterable[str] | None = None, join_tolerance_mm: fl
     keep = None if layers is None else {str(layer).casefold() for layer in ([layers] if isinstance(layers, str) else layers)}
     _WARNINGS.kinds = {}
     try:
-        remember_input(name)
-        with _ezdxf_log(name) as log:
-            doc = _load(name, recover, log)
-        scale = _unit_scale(doc, name)
-        pieces: list[Piece] = []
-        budget = _Budget(doc, name)
-        seen: dict[str, int] = {}
-        with _ezdxf_log(name):
-            for entity, where, layer_ok in _walk(doc.modelspace(), keep, name, budget=budget):
-                seen[entity.dxftype()] = seen.get(entity.dxftype(), 0) + 1
-                if not layer_ok:
-                    continue
-                piece = _convert(entity, where, scale, tolerance, name)
-                if piece is not None:
-                    pieces.append(piece)
-        contours = _contours(pieces, tolerance, name)
-        if not contours:
-            raise ReaderError(f"no contours to cut ({_nothing_why(seen, pieces, keep)})", name)
+        with _gc_paused():
+            return _read(name, keep, tolerance, recover)
     finally:
         _flush_warnings()
+
+
+@contextlib.contextmanager
+def _gc_paused():
+    """The cyclic garbage collector paused while a drawing is loaded and converted: ezdxf's
+    loader and the segments make millions of objects that live on, and every collection
+    pass scans them all again (a quarter to a third of reading 10⁵ segments). What became
+    garbage is collected afterwards, as usual; the collector's state is restored."""
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
+
+
+def _read(name: str, keep, tolerance: float, recover: bool) -> Part:
+    """``read_dxf`` once its arguments are checked."""
+    remember_input(name)
+    with _ezdxf_log(name) as log:
+        doc = _load(name, recover, log)
+    scale = _unit_scale(doc, name)
+    pieces: list[Piece] = []
+    budget = _Budget(doc, name)
+    seen: dict[str, int] = {}
+    with _ezdxf_log(name):
+        for entity, where, layer_ok in _walk(doc.modelspace(), keep, name, budget=budget):
+            seen[entity.dxftype()] = seen.get(entity.dxftype(), 0) + 1
+            if not layer_ok:
+                continue
+            piece = _convert(entity, where, scale, tolerance, name)
+            if piece is not None:
+                pieces.append(piece)
+    contours = _contours(pieces, tolerance, name)
+    if not contours:
+        raise ReaderError(f"no contours to cut ({_nothing_why(seen, pieces, keep)})", name)
     return Part(tuple(contours), name)
 
 

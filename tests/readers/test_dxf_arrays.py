@@ -26,7 +26,7 @@ from postproc.geometry._arc import arcs_from
 from postproc.geometry._contour import _ARC, _LINE, _OTHER
 from postproc.geometry._line import lines_between
 from postproc.readers import _dxf_entities, dxf
-from postproc.readers._dxf_entities import BULGE_ZERO, _PER_SEGMENT, _polyline_arrays, _polyline_segments
+from postproc.readers._dxf_entities import _PER_SEGMENT, BULGE_ZERO, _polyline_arrays, _polyline_segments
 from postproc.readers.dxf import SNAP_MM, read_dxf
 from postproc.vocabulary import MAX_COORDINATE_MM
 
