@@ -235,12 +235,13 @@ def _containing_pairs(polygons: list, lines: list, index: list) -> list[tuple[in
     The candidates are the pairs whose polygon's bounding box holds the line's (one tree
     query, then the boxes compared: a polygon holds the box of a line it contains). A *plain*
     polygon is valid, without holes, and bounded by its contour's line itself (the polyline
-    closes exactly): if plain P_a contains the line of plain a′ … then P_a contains the region
-    P_a′ (a closed disk holding a Jordan curve holds what it bounds, interior in interior),
-    so every plain polygon that contains a's line contains every line that P_a contains.
-    Lines are visited from the largest polygon to the smallest (their containers known
-    first), each line's candidates from the smallest polygon up; GEOS decides every pair
-    not inferred so."""
+    closes exactly). If plain P_x contains the line of plain b *properly* (no point of it on
+    its boundary), it holds the closed region P_b in its interior (a closed disk holding a
+    Jordan curve in its interior holds what the curve bounds), so it contains every line that
+    P_b contains, properly: a pair GEOS decides exactly (no boundary meets the line, only
+    robust point and segment tests). Lines are visited from the largest polygon to the
+    smallest (their containers known first), each line's candidates from the smallest polygon
+    up; GEOS decides every pair not inferred so, and whether a containment it finds is proper."""
     from shapely import STRtree, bounds, prepare
 
     candidates = STRtree(lines).query([polygons[b] for b in index])
@@ -260,20 +261,25 @@ def _containing_pairs(polygons: list, lines: list, index: list) -> list[tuple[in
         if polygon.geom_type == "Polygon" and not polygon.interiors and line.geom_type == "LineString":
             ring, coords = np.asarray(polygon.exterior.coords), np.asarray(line.coords)
             plain[b] = ring.shape == coords.shape and bool(np.array_equal(ring, coords))
+    # per line visited, the plain polygons that contain it properly (no point on their boundary)
     containers: dict[int, set] = {}
     pairs = []
     for a in sorted(by_line, key=lambda a: (-area[a], a)):
         found: set = set()
         implied: set = set()
+        proper: set = set()
         for b in sorted(by_line[a], key=lambda b: (area[b], b)):
             if b in implied:
                 found.add(b)
+                proper.add(b)
                 continue
             if polygons[b].contains(lines[a]):
                 found.add(b)
-                if plain[b] and area[b] > area[a] and b in containers:  # b's containers are complete
-                    implied |= {x for x in containers[b] if plain[x]}
-        containers[a] = found if plain[a] else set()
+                if plain[a] and plain[b] and polygons[b].contains_properly(lines[a]):
+                    proper.add(b)
+                if plain[b] and b in containers:  # visited before a: its containers are all known
+                    implied |= containers[b]
+        containers[a] = proper if plain[a] else set()
         pairs += [(b, a) for b in found]
     return sorted(pairs)
 
