@@ -1,0 +1,47 @@
+"""The segments CSV joins a row in one pass and quotes cell by cell only when a cell holds a
+comma: against the per-cell formatting it replaced (copied below), on rows of every cell
+type — ints, floats, None, floats subclassed, strings with and without commas, per-kinematics
+feeds and limits, the schedule's feed ranges — the same text."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from postproc.writers.report import _cell, segment_csv_chunks
+
+
+def per_cell_line(cells) -> str:
+    return ",".join(f'"{c}"' if "," in c else c for c in map(_cell, cells))
+
+
+def rows_of_every_kind(rng, n: int) -> list[dict]:
+    rows = []
+    for i in range(n):
+        feeds = {"cartesian": float(rng.uniform(1, 20)), "polar": None if i % 7 == 0 else float(rng.uniform(1, 20))}
+        limits = {"cartesian": "chord", "polar": "X acceleration, C locked" if i % 5 == 0 else "C velocity"}
+        rows.append({
+            "contour": i // 10, "index": i % 10, "type": ["line", "arc", "spline"][i % 3],
+            "length_mm": float(rng.uniform(0, 1)), "min_radius_mm": None if i % 3 == 0 else float(rng.uniform(0.1, 9)),
+            "max_chord_error_mm": np.float64(rng.uniform(0, 1e-4)) if i % 11 == 0 else float(rng.uniform(0, 1e-4)),
+            "feed_range_mm_s": (float(rng.uniform(1, 5)), float(rng.uniform(5, 10))) if i % 4 else None,
+            "max_feed_mm_s": feeds, "limit": limits,
+        })
+    return rows
+
+
+def test_rows_are_the_per_cell_formatting():
+    rows = rows_of_every_kind(np.random.default_rng(2), 500)
+    text = "".join(segment_csv_chunks(None, rows, chunk_rows=64))
+    header, *lines = text.split("\n")[:-1]
+    assert header.startswith("contour,index,type,length_mm,min_radius_mm,max_chord_error_mm,feed_range_min_mm_s")
+    expected = []
+    for row in rows:
+        span = row["feed_range_mm_s"] or (None, None)
+        cells = [row["contour"], row["index"], row["type"], row["length_mm"], row["min_radius_mm"], row["max_chord_error_mm"],
+                 span[0], span[1]]
+        for name in ("cartesian", "polar"):
+            cells += [row["max_feed_mm_s"].get(name), row["limit"].get(name)]
+        expected.append(per_cell_line(cells))
+    assert lines == expected
+    assert any('"X acceleration, C locked"' in line for line in lines)
+    assert any("np.float64(" in line for line in lines)  # a float subclass: repr, as before
