@@ -49,6 +49,7 @@ import numpy as np
 
 from .errors import PostprocError
 from .geometry import Arc, Contour, Line, Part
+from .geometry._contour import _ARC, _LINE
 
 __all__ = ["DIRECTIONS", "OrderReport", "order_contours", "rapid_distance_mm", "containment"]
 
@@ -148,12 +149,21 @@ def _segment_grid(segment) -> np.ndarray:
     return np.linspace(0.0, length, n + 1)
 
 
+def _per_kind(contour, line: int, arc_floor: int, other: int) -> np.ndarray:
+    """(segments,) int: ``line`` for a line, max(arc_floor, ⌈|sweep| / ARC_STEP_RAD⌉) for an
+    arc, ``other`` for other kinds (from the contour's table of kinds, in one pass)."""
+    kinds = contour._kinds
+    counts = np.where(kinds == _LINE, line, other).astype(np.int64)
+    arcs = np.flatnonzero(kinds == _ARC)
+    if arcs.size:
+        sweeps = np.array([contour.segments[i].sweep_rad for i in arcs.tolist()], dtype=np.float64)
+        counts[arcs] = np.maximum(arc_floor, np.ceil(np.abs(sweeps) / ARC_STEP_RAD).astype(np.int64))
+    return counts
+
+
 def _grid_counts(contour) -> np.ndarray:
     """Polyline intervals per segment (``_segment_grid``'s n)."""
-    return np.array([
-        1 if seg.kind == "line" else (max(2, math.ceil(abs(seg.sweep_rad) / ARC_STEP_RAD)) if seg.kind == "arc" else CURVE_POINTS)
-        for seg in contour.segments
-    ], dtype=np.int64)
+    return _per_kind(contour, 1, 2, CURVE_POINTS)
 
 
 def _linspace_rows(lengths: np.ndarray, counts: np.ndarray, first: int, stop: int):
@@ -208,19 +218,70 @@ def containment(part: Part) -> tuple[list, list]:
     inside = [[] for _ in part.contours]
     index = [b for b, polygon in enumerate(polygons) if polygon is not None]
     if index and len(lines) > 1:
-        from shapely import STRtree
-
-        # (polygon, line) pairs with the polygon containing the line, found through the
-        # lines' bounding boxes: the same test as every pair, without n² of them
-        found = STRtree(lines).query([polygons[b] for b in index], predicate="contains")
-        pairs = sorted((index[k], int(a)) for k, a in zip(found[0].tolist(), found[1].tolist()))
-        for b, a in pairs:
+        for b, a in _containing_pairs(polygons, lines, index):
             if a == b:
                 continue
             if polygons[a] is not None and polygons[a].contains(lines[b]):
                 continue  # the same outline twice: neither contains the other
             inside[a].append(b)
     return inside, [len(x) for x in inside]
+
+
+def _containing_pairs(polygons: list, lines: list, index: list) -> list[tuple[int, int]]:
+    """Sorted (b, a), b in ``index``, a ≠ b, with ``polygons[b].contains(lines[a])``: what
+    ``STRtree(lines).query([polygons[b] for b in index], predicate="contains")`` gives (a
+    line in its own outline left out), with most of the pairs of a nested drawing inferred.
+
+    The candidates are the pairs whose polygon's bounding box holds the line's (one tree
+    query, then the boxes compared: a polygon holds the box of a line it contains). A *plain*
+    polygon is valid, without holes, and bounded by its contour's line itself (the polyline
+    closes exactly). If plain P_x contains the line of plain b *properly* (no point of it on
+    its boundary), it holds the closed region P_b in its interior (a closed disk holding a
+    Jordan curve in its interior holds what the curve bounds), so it contains every line that
+    P_b contains, properly: a pair GEOS decides exactly (no boundary meets the line, only
+    robust point and segment tests). Lines are visited from the largest polygon to the
+    smallest (their containers known first), each line's candidates from the smallest polygon
+    up; GEOS decides every pair not inferred so, and whether a containment it finds is proper."""
+    from shapely import STRtree, bounds, prepare
+
+    candidates = STRtree(lines).query([polygons[b] for b in index])
+    prepare([polygons[b] for b in index])  # as the tree's predicate query does: the same answers
+    # a polygon that contains a line holds its bounding box (exact: the boxes are coordinates)
+    box_b = bounds(np.array([polygons[b] for b in index], dtype=object))[candidates[0]]
+    box_a = bounds(np.array(lines, dtype=object))[candidates[1]]
+    holds = (box_b[:, 0] <= box_a[:, 0]) & (box_b[:, 1] <= box_a[:, 1]) & (box_b[:, 2] >= box_a[:, 2]) & (box_b[:, 3] >= box_a[:, 3])
+    by_line: dict[int, list[int]] = {}
+    for k, a in zip(candidates[0][holds].tolist(), candidates[1][holds].tolist()):
+        if index[k] != a:
+            by_line.setdefault(a, []).append(index[k])
+    area = [0.0 if polygon is None else float(polygon.area) for polygon in polygons]
+    plain = [False] * len(polygons)
+    for b in index:
+        polygon, line = polygons[b], lines[b]
+        if polygon.geom_type == "Polygon" and not polygon.interiors and line.geom_type == "LineString":
+            ring, coords = np.asarray(polygon.exterior.coords), np.asarray(line.coords)
+            plain[b] = ring.shape == coords.shape and bool(np.array_equal(ring, coords))
+    # per line visited, the plain polygons that contain it properly (no point on their boundary)
+    containers: dict[int, set] = {}
+    pairs = []
+    for a in sorted(by_line, key=lambda a: (-area[a], a)):
+        found: set = set()
+        implied: set = set()
+        proper: set = set()
+        for b in sorted(by_line[a], key=lambda b: (area[b], b)):
+            if b in implied:
+                found.add(b)
+                proper.add(b)
+                continue
+            if polygons[b].contains(lines[a]):
+                found.add(b)
+                if plain[a] and plain[b] and polygons[b].contains_properly(lines[a]):
+                    proper.add(b)
+                if plain[b] and b in containers:  # visited before a: its containers are all known
+                    implied |= containers[b]
+        containers[a] = proper if plain[a] else set()
+        pairs += [(b, a) for b in found]
+    return sorted(pairs)
 
 
 # ----------------------------------------------------------------------------- entries
@@ -247,11 +308,8 @@ def _entries(contour: Contour) -> tuple[np.ndarray, np.ndarray]:
     lengths = np.array([seg.length for seg in contour.segments], dtype=np.float64)
     counts = np.zeros(len(lengths), dtype=np.int64)
     if splittable:
-        counts = np.array([
-            (ENTRIES_PER_SEGMENT if seg.kind == "line" else max(ENTRIES_PER_SEGMENT, math.ceil(abs(seg.sweep_rad) / ARC_STEP_RAD)))
-            if seg.kind in ("line", "arc") and seg.length > 2 * SPLIT_MARGIN_MM else 0
-            for seg in contour.segments
-        ], dtype=np.int64)
+        counts = _per_kind(contour, ENTRIES_PER_SEGMENT, ENTRIES_PER_SEGMENT, 0)
+        counts[~(lengths > 2 * SPLIT_MARGIN_MM)] = 0
     # per segment, np.linspace(0, L, count + 1)[1:-1] inside the margins (all at once), after
     # its joint: every value lies strictly between its segment's joints, so sorting orders them
     seg, local = _linspace_rows(lengths, counts, 1, -1)
@@ -406,8 +464,8 @@ class _Points:
 
     def __init__(self, items):
         self.items = items
-        low = np.array([item.points.min(axis=0) for item in items])
-        high = np.array([item.points.max(axis=0) for item in items])
+        low = np.array([[item.points[:, 0].min(), item.points[:, 1].min()] for item in items])
+        high = np.array([[item.points[:, 0].max(), item.points[:, 1].max()] for item in items])
         centre = 0.5 * (low + high)
         self.cx, self.cy = centre[:, 0].copy(), centre[:, 1].copy()
         self.r = np.array([float(np.max(np.hypot(item.points[:, 0] - c[0], item.points[:, 1] - c[1]))) for item, c in zip(items, centre)])
