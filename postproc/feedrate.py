@@ -168,7 +168,7 @@ def _end_points(contour, starts: np.ndarray, ends: np.ndarray, follows: np.ndarr
     end_segment = np.minimum(np.where(own, segment, contour.locate(ends)[0]), _contour_ends(follows)[segment])
     # both ends in one call, the numbers of contour.point(starts) and contour.frame(ends, end_segment)
     end_local = np.clip(ends - offsets[end_segment], 0.0, (offsets[1:] - offsets[:-1])[end_segment])
-    points = contour.frame_on(np.concatenate([segment, end_segment]), np.concatenate([local, end_local]))[0] - center
+    points = contour.points_on(np.concatenate([segment, end_segment]), np.concatenate([local, end_local])) - center
     return points[: len(starts)], points[len(starts) :]
 
 

@@ -240,6 +240,31 @@ class Contour:
                 point[pick], tangent[pick], kappa[pick] = p, t, k
         return point.reshape(shape + (2,)), tangent.reshape(shape + (2,)), kappa.reshape(shape)
 
+    def points_on(self, index, local) -> np.ndarray:
+        """The points of ``frame_on`` alone (the same numbers, bit for bit), ``local.shape +
+        (2,)``: without the tangents and curvatures, and each table row gathered once."""
+        local = np.asarray(local, dtype=np.float64)
+        shape = local.shape
+        index, local = np.asarray(index).reshape(-1), local.reshape(-1)
+        point = np.empty((index.size, 2))
+        kind = self._kinds[index]
+        lines = np.flatnonzero(kind == _LINE)
+        if lines.size:
+            r = self._table[index[lines]]
+            point[lines] = r[:, 0:2] + local[lines, None] * r[:, 2:4]
+        arcs = np.flatnonzero(kind == _ARC)
+        if arcs.size:
+            r = self._table[index[arcs]]
+            angle = r[:, 5] + r[:, 6] * local[arcs] / r[:, 4]
+            point[arcs, 0] = r[:, 0] + r[:, 4] * np.cos(angle)
+            point[arcs, 1] = r[:, 1] + r[:, 4] * np.sin(angle)
+        others = np.flatnonzero(kind == _OTHER)
+        if others.size:
+            for seg_index in np.unique(index[others]):
+                pick = others[index[others] == seg_index]
+                point[pick] = self.segments[seg_index].frame(local[pick])[0]
+        return point.reshape(shape + (2,))
+
     def points_along(self, index, local) -> np.ndarray:
         """Points at local arc lengths ``local`` (P, K) along line or arc segments ``index``
         (P,), (P, K, 2), mm: each segment's constants broadcast over its row (the
