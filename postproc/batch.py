@@ -63,15 +63,18 @@ class Event:
     """A progress event, delivered in the calling process.
 
     kind : ``"started"`` (``total_intervals`` known once the file is read), ``"contour"``
-        (``done_intervals`` of ``total_intervals`` planned), ``"finished"`` (``result``)
+        (``done_intervals`` of ``total_intervals`` planned), ``"stage"`` (the planning is
+        done and ``stage`` begins: ``"allowable feeds"``, ``"writing"``), ``"finished"``
+        (``result``)
     index : the input's position in the batch
     """
 
-    kind: Literal["started", "contour", "finished"]
+    kind: Literal["started", "contour", "stage", "finished"]
     index: int
     done_intervals: int = 0
     total_intervals: int = 0
     result: "FileResult | None" = None
+    stage: str = ""
 
 
 @dataclass
@@ -323,12 +326,15 @@ def _process_file(index: int, path: str, stem: str, machine, outdir: str, option
         # the report's analysis (the allowable feed per segment, the segment table), made
         # here rather than on first use by a writer so that write_s is the writing
         clock = time.perf_counter()
+        if getattr(planned, "feedrates", True):
+            _send(Event("stage", index, planned.intervals, planned.intervals, stage="allowable feeds"))
         planned.analysis.segment_feeds
         result.timings["feedrates_s"] = round(time.perf_counter() - clock, 6)
         planned.analysis.segment_table
         planned.analysis.machining_times
         result.timings["analysis_s"] = round(time.perf_counter() - clock, 6)
         stage = "write"
+        _send(Event("stage", index, planned.intervals, planned.intervals, stage="writing"))
         clock = time.perf_counter()
         written = write_outputs(
             planned, outdir, stem=stem, formats=tuple(options.get("formats", ("ngc", "csv", "json"))),

@@ -180,6 +180,7 @@ class _Progress:
         self.total_files = total_files
         self.finished: set[int] = set()
         self.running: dict[int, tuple[int, int]] = {}
+        self.stages: dict[int, str] = {}  # what a planned file is doing now (allowable feeds, writing)
         self.intervals_done = 0
         self.start = time.perf_counter()
         if enabled:
@@ -199,7 +200,9 @@ class _Progress:
             self.task = self.progress.add_task("", total=total_files, files=self._files(), rate="")
 
     def _files(self) -> str:
-        return f"{len(self.finished)}/{self.total_files} files"
+        text = f"{len(self.finished)}/{self.total_files} files"
+        stages = sorted(set(self.stages.values()))
+        return text + (f" ({', '.join(stages)})" if stages else "")
 
     def __enter__(self):
         if self.enabled:
@@ -217,6 +220,10 @@ class _Progress:
             typer.echo(line, err=True)
 
     def __call__(self, event) -> None:
+        if event.kind == "stage":
+            self.stages[event.index] = event.stage
+        else:
+            self.stages.pop(event.index, None)
         if event.kind == "finished":
             self.running.pop(event.index, None)
             self.finished.add(event.index)

@@ -163,6 +163,12 @@ def test_progress_events(tmp_path, inputs, cartesian, jobs):
         assert len(started) == 1 and contours and contours[-1].done_intervals == started[0].total_intervals
         done = next(e for e in finished if e.index == index)
         assert done.result.intervals == started[0].total_intervals
+        # after the planning, the stages in order: the allowable feeds, then the writing
+        mine = [e for e in events if e.index == index]
+        stages = [e.stage for e in mine if e.kind == "stage"]
+        assert stages == ["allowable feeds", "writing"]
+        kinds = [e.kind for e in mine]
+        assert kinds.index("stage") > max(i for i, k in enumerate(kinds) if k == "contour") and kinds[-1] == "finished"
 
 
 def test_bad_arguments(tmp_path, cartesian):

@@ -38,6 +38,20 @@ def _read(name, **options):
     return part, [str(w.message).split(": ", 1)[1] for w in caught]
 
 
+
+def _assert_linuxcnc_reads_the_same(part, source) -> None:
+    """Where LinuxCNC's interpreter is installed, its front end gives the same Part."""
+    if not linuxcnc_available():
+        return
+    other, _ = _read(source, gcode_interpreter="linuxcnc")
+    sys.path.insert(0, str(HERE))
+    try:
+        from test_linuxcnc import assert_same_part
+    finally:
+        sys.path.remove(str(HERE))
+    assert_same_part(part, other)
+
+
 def test_every_file_has_a_source_and_a_test():
     sources = (REALWORLD / "SOURCES.md").read_text(encoding="utf-8")
     files = sorted(p.name for p in REALWORLD.iterdir() if p.is_file() and p.name != "SOURCES.md")
@@ -322,14 +336,7 @@ def test_freecad_dynapath_and_smoothie_posts_read_by_both_front_ends(tmp_path, n
     assert messages == []
     assert len(part.contours) == 3 and sum(len(c.segments) for c in part.contours) == PROFILE_POCKET_SEGMENTS
     _assert_rs274s_moves(part, REALWORLD / name, tmp_path)
-    if linuxcnc_available():
-        other, _ = _read(name, gcode_interpreter="linuxcnc")
-        sys.path.insert(0, str(HERE))
-        try:
-            from test_linuxcnc import assert_same_part
-        finally:
-            sys.path.remove(str(HERE))
-        assert_same_part(part, other)
+    _assert_linuxcnc_reads_the_same(part, name)
 
 
 @pytest.mark.parametrize("name", ["freecad_marlin_profile_pocket.nc", "freecad_rrf_profile_pocket.nc"])
@@ -666,14 +673,7 @@ def test_ugs_sketchucam_r_arcs_read_by_both_front_ends_with_rs274s_moves(tmp_pat
     np.testing.assert_allclose([c.z_mm for c in part.contours],
                                np.array([-0.125, -0.25, -0.375, -0.5, -0.625, -0.75, -0.825]) * 25.4, atol=1e-12)
     _assert_rs274s_moves(part, REALWORLD / name, tmp_path)
-    if linuxcnc_available():
-        other, _ = _read(name, gcode_interpreter="linuxcnc")
-        sys.path.insert(0, str(HERE))
-        try:
-            from test_linuxcnc import assert_same_part
-        finally:
-            sys.path.remove(str(HERE))
-        assert_same_part(part, other)
+    _assert_linuxcnc_reads_the_same(part, name)
 
 
 def test_ugs_g17_g18_g19_arcs_cut_as_their_xy_projection(tmp_path):
@@ -889,14 +889,7 @@ def test_fusion_mpcnc_2d_contour_with_tabs_read_by_both_front_ends_with_rs274s_m
     np.testing.assert_allclose([starts[:, 0].min(), starts[:, 0].max(), starts[:, 1].min(), starts[:, 1].max()],
                                [3.412, 153.807, 3.412, 185.115], rtol=0, atol=1e-12)
     _assert_rs274s_moves(part, path, tmp_path)
-    if linuxcnc_available():
-        other, _ = _read(path, gcode_interpreter="linuxcnc")
-        sys.path.insert(0, str(HERE))
-        try:
-            from test_linuxcnc import assert_same_part
-        finally:
-            sys.path.remove(str(HERE))
-        assert_same_part(part, other)
+    _assert_linuxcnc_reads_the_same(part, path)
 
 
 def test_fusion_mpcnc_drilling_is_nothing_to_cut(tmp_path):
