@@ -30,3 +30,15 @@ def full_circle() -> Arc:
 @pytest.fixture
 def zero_length_line() -> Line:
     return Line((0.3, 0.3), (0.3, 0.3))
+
+
+def pytest_collection_modifyitems(config, items):
+    """With pytest-xdist (``-n``, ``--dist loadgroup``: pyproject.toml) the tests that run
+    LinuxCNC's simulated motion controller stay in one worker (two LinuxCNC instances cannot
+    share one machine's HAL), and so do FreeCAD's."""
+    for item in items:
+        parts = item.path.parts
+        if "linuxcnc" in parts[:-1]:
+            item.add_marker(pytest.mark.xdist_group("linuxcnc"))
+        elif "freecad" in parts[:-1]:
+            item.add_marker(pytest.mark.xdist_group("freecad"))

@@ -10,6 +10,7 @@ the rounding of rs274's numbers.
 from __future__ import annotations
 
 import math
+import os
 import re
 import shutil
 import subprocess
@@ -188,8 +189,10 @@ def run_rs274(program: Path, workdir: Path, tool_table: Path | None = None) -> t
     """(XY feed moves, mm per program unit) from ``rs274 -g`` in ``workdir`` (with the tool
     table ``tool_table`` when given)."""
     tools = ["-t", str(tool_table)] if tool_table is not None else []
+    # HOME private: rs274 keeps a loaded tool table in $HOME/.tool.mmap, which another rs274
+    # running at the same time (a parallel test) would overwrite
     done = subprocess.run([RS274, *tools, "-g", str(program)], cwd=workdir, capture_output=True, text=True,
-                          timeout=60, stdin=subprocess.DEVNULL)
+                          timeout=60, stdin=subprocess.DEVNULL, env={**os.environ, "HOME": str(workdir)})
     assert done.returncode == 0, f"rs274 rejected {program}:\n{done.stdout[-2000:]}\n{done.stderr[-2000:]}"
     position = np.zeros(3)
     scale = 1.0

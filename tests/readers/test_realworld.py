@@ -9,6 +9,7 @@ the scripts that made them."""
 from __future__ import annotations
 
 import math
+import os
 import re
 import shutil
 import subprocess
@@ -594,8 +595,10 @@ def _rs274_xy_projection(path: Path, tmp_path: Path, samples: int = 4096,
     if shutil.which("rs274") is None:
         pytest.skip("rs274 not installed")
     tools = ["-t", str(tool_table)] if tool_table is not None else []
+    # HOME private: rs274 keeps a loaded tool table in $HOME/.tool.mmap, which another rs274
+    # running at the same time (a parallel test) would overwrite
     done = subprocess.run([shutil.which("rs274"), *tools, "-g", str(path)], cwd=tmp_path, capture_output=True,
-                          text=True, timeout=120, stdin=subprocess.DEVNULL)
+                          text=True, timeout=120, stdin=subprocess.DEVNULL, env={**os.environ, "HOME": str(tmp_path)})
     assert done.returncode == 0, done.stdout[-2000:]
     position, scale, plane = np.zeros(3), 1.0, "XY"  # position in mm
     total = bound = 0.0
