@@ -3,8 +3,8 @@
 each trial sampled on a contour made of the segments still searching, every verification
 round on every segment. ``tests/test_feedrate.py`` compares the fast analysis with it.
 
-Two switches (False: as it was): ``VERIFY_EVERY_INTERVAL`` gives it the verification of
-issue #14 item 4, on every interval of each segment (no fixed count of pairs), a lowered
+Two switches (False: as it was): ``VERIFY_EVERY_INTERVAL`` gives it the verification
+on every interval of each segment (no fixed count of pairs), a lowered
 feed then naming the limit it missed; ``EXACT_CARTESIAN_CHORDS`` its cartesian chord
 errors over lines and arcs from the compiled closed form (``ChordEvaluator(exact_chords=
 True)``, as the analysis now measures them: the same to ~1e-14 mm, but the search's path,

@@ -233,7 +233,7 @@ def bumped_spline(bump_at: int, span_mm: float = 60.0, count: int = 121, height_
 
 @pytest.mark.parametrize("bump_at", [47, 74, 88])
 def test_a_long_spline_meets_the_tolerance_on_every_interval_its_worst_far_from_the_pairs(bump_at):
-    """Issue #14 item 4: the feed of a segment of hundreds of intervals whose worst interval
+    """The feed of a segment of hundreds of intervals whose worst interval
     (a short bend) lies between the pairs the search and the old verification sampled holds
     on every interval: recomputed on the pieces, both directed distances, at the reported
     feed. The analysis as it was (16 pairs, ``feedrate_reference``) reports a feed that
