@@ -13,7 +13,7 @@ ratio measured in this run, with the error each method reaches.
 
     python benchmarks/throughput.py [--intervals 20000] [--baseline 100] [--end-to-end 100000]
     python benchmarks/throughput.py --dxf-only [--dxf-segments 100000] [--machines cartesian,polar,redundant]
-    python benchmarks/throughput.py --dxf-only --flags=--no-feedrates --against /tmp/before --rounds 2
+    python benchmarks/throughput.py --dxf-only --flags=--no-feedrates --against ../postproc-before --rounds 2
     python benchmarks/throughput.py --dxf-only --dxf-segments 0 --feed-analysis 2000
 
 The DXF case is a generated drawing of 10⁵ short segments (``dxf_part``: 100 closed
@@ -296,7 +296,7 @@ def end_to_end_dxf(segments: int, machines=("cartesian", "polar", "redundant"), 
     """``postproc`` on a generated DXF of ``segments`` segments (``dxf_part``), default
     options, each machine: wall time, the per-stage seconds of ``--json``, peak RSS.
 
-    against : another checkout of postproc (``git worktree add /tmp/before main``): run
+    against : another checkout of postproc (``git worktree add ../postproc-before main``): run
         alternately with this one, ``rounds`` times per machine, in the same run; then the
         ratio of this checkout's best time per stage to the other's, and whether their
         outputs (program, CSVs, reports without their times) are the same bytes."""

@@ -3,9 +3,9 @@
 // *Paper_Space blocks, the entities, the OBJECTS section), as DXF 2000 (AC1015) and R12
 // (AC1009). Build and run from the repository root (see ../SOURCES.md):
 //
-//   g++ -O1 -o /tmp/dxflib_drawing tests/corpus/realworld/make/dxflib_drawing.cpp \
+//   g++ -O1 -o ./dxflib_drawing tests/corpus/realworld/make/dxflib_drawing.cpp \
 //       $(pkg-config --cflags --libs dxflib)
-//   /tmp/dxflib_drawing tests/corpus/realworld
+//   ./dxflib_drawing tests/corpus/realworld
 //
 // The drawing (mm): a 30 x 20 plate with corners rounded to radius 3 (one closed polyline of
 // 4 lines and 4 bulged quarter arcs), a hole of radius 2.5 (CIRCLE), a slot of width 4 between
