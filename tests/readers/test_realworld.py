@@ -40,11 +40,12 @@ def _read(name, **options):
 
 
 
-def _assert_linuxcnc_reads_the_same(part, source) -> None:
-    """Where LinuxCNC's interpreter is installed, its front end gives the same Part."""
-    if not linuxcnc_available():
-        return
-    other, _ = _read(source, gcode_interpreter="linuxcnc")
+def _assert_linuxcnc_reads_the_same(part, source, messages=None) -> None:
+    """LinuxCNC's front end reads ``source`` into the same part (with the same warnings,
+    when ``messages`` is given)."""
+    other, other_messages = _read(source, gcode_interpreter="linuxcnc")
+    if messages is not None:
+        assert other_messages == messages
     sys.path.insert(0, str(HERE))
     try:
         from test_linuxcnc import assert_same_part
@@ -105,7 +106,7 @@ def test_cncjs_toolpath_xz_arc_cut_as_its_xy_projection(tmp_path):
     if linuxcnc_available():  # LinuxCNC wants the M2 too; with it, the same part
         with pytest.raises(ReaderError, match=r"cncjs_toolpath\.nc:41: LinuxCNC: File ended with no percent sign"):
             _read(name, gcode_interpreter="linuxcnc")
-        _assert_same_part_through_linuxcnc(part, messages, ended)
+        _assert_linuxcnc_reads_the_same(part, ended, messages)
 
 
 def test_gcode_toolpath_arc_r_is_refused_like_rs274():
@@ -248,14 +249,7 @@ def test_freecad_job_read_by_both_front_ends_with_rs274s_moves(tmp_path, name, d
     _assert_rs274s_moves(part, REALWORLD / name, tmp_path)
     if not linuxcnc_available():
         pytest.skip("LinuxCNC's gcode module not installed")
-    other, other_messages = _read(name, gcode_interpreter="linuxcnc")
-    assert other_messages == messages
-    sys.path.insert(0, str(HERE))
-    try:
-        from test_linuxcnc import assert_same_part
-    finally:
-        sys.path.remove(str(HERE))
-    assert_same_part(part, other)
+    _assert_linuxcnc_reads_the_same(part, name, messages)
 
 
 def test_freecad_grbl_job_k0_arcs_read_with_one_warning_and_refused_by_linuxcnc(tmp_path):
@@ -337,7 +331,8 @@ def test_freecad_dynapath_and_smoothie_posts_read_by_both_front_ends(tmp_path, n
     assert messages == []
     assert len(part.contours) == 3 and sum(len(c.segments) for c in part.contours) == PROFILE_POCKET_SEGMENTS
     _assert_rs274s_moves(part, REALWORLD / name, tmp_path)
-    _assert_linuxcnc_reads_the_same(part, name)
+    if linuxcnc_available():
+        _assert_linuxcnc_reads_the_same(part, name)
 
 
 @pytest.mark.parametrize("name", ["freecad_marlin_profile_pocket.nc", "freecad_rrf_profile_pocket.nc"])
@@ -539,14 +534,7 @@ def test_fusion360_adaptive_read_by_both_front_ends_with_rs274s_moves(tmp_path):
     _assert_rs274s_moves(part, REALWORLD / name, tmp_path)
     if not linuxcnc_available():
         pytest.skip("LinuxCNC's gcode module not installed")
-    other, other_messages = _read(name, gcode_interpreter="linuxcnc")
-    assert other_messages == messages
-    sys.path.insert(0, str(HERE))
-    try:
-        from test_linuxcnc import assert_same_part
-    finally:
-        sys.path.remove(str(HERE))
-    assert_same_part(part, other)
+    _assert_linuxcnc_reads_the_same(part, name, messages)
 
 
 # -- readable files planned on the bundled machines (--feed auto --no-feedrates) ----------
@@ -645,18 +633,6 @@ def _rs274_xy_projection(path: Path, tmp_path: Path, samples: int = 4096,
     return total, bound
 
 
-def _assert_same_part_through_linuxcnc(part, messages, path: Path) -> None:
-    """LinuxCNC's front end reads ``path`` into the same part with the same warnings."""
-    other, other_messages = _read(path, gcode_interpreter="linuxcnc")
-    assert other_messages == messages
-    sys.path.insert(0, str(HERE))
-    try:
-        from test_linuxcnc import assert_same_part
-    finally:
-        sys.path.remove(str(HERE))
-    assert_same_part(part, other)
-
-
 PLANE_ARCS_WARNING = ("{n} arcs in the XZ or YZ plane (G18/G19) cut as their XY projection (first at line {line}): "
                       "straight lines along X or Y, split where the arc turns back, each a contour of its own")
 
@@ -676,7 +652,8 @@ def test_ugs_sketchucam_r_arcs_read_by_both_front_ends_with_rs274s_moves(tmp_pat
     np.testing.assert_allclose([c.z_mm for c in part.contours],
                                np.array([-0.125, -0.25, -0.375, -0.5, -0.625, -0.75, -0.825]) * 25.4, atol=1e-12)
     _assert_rs274s_moves(part, REALWORLD / name, tmp_path)
-    _assert_linuxcnc_reads_the_same(part, name)
+    if linuxcnc_available():
+        _assert_linuxcnc_reads_the_same(part, name)
 
 
 def test_ugs_g17_g18_g19_arcs_cut_as_their_xy_projection(tmp_path):
@@ -697,7 +674,7 @@ def test_ugs_g17_g18_g19_arcs_cut_as_their_xy_projection(tmp_path):
     if linuxcnc_available():  # LinuxCNC wants the M2 too; with it, the same part
         with pytest.raises(ReaderError, match=rf"{re.escape(name)}:15: LinuxCNC: File ended with no percent sign"):
             _read(name, gcode_interpreter="linuxcnc")
-        _assert_same_part_through_linuxcnc(part, messages, ended)
+        _assert_linuxcnc_reads_the_same(part, ended, messages)
 
 
 # -- LinuxCNC's installed examples (GPL-2, not copied): every one, what the built-in reader
@@ -808,7 +785,7 @@ def test_linuxcnc_examples_with_xz_arcs_have_rs274s_xy_length(tmp_path, name, in
     expected, bound = _rs274_xy_projection(path, tmp_path, tool_table=table)
     assert abs(part.length - expected) <= bound, (part.length, expected, bound)
     if interpreter == "builtin" and linuxcnc_available():
-        _assert_same_part_through_linuxcnc(part, messages, path)
+        _assert_linuxcnc_reads_the_same(part, path, messages)
 
 
 # -- dxflib (QCAD's DXF library): a drawing written through it here ------------------------
@@ -892,7 +869,8 @@ def test_fusion_mpcnc_2d_contour_with_tabs_read_by_both_front_ends_with_rs274s_m
     np.testing.assert_allclose([starts[:, 0].min(), starts[:, 0].max(), starts[:, 1].min(), starts[:, 1].max()],
                                [3.412, 153.807, 3.412, 185.115], rtol=0, atol=1e-12)
     _assert_rs274s_moves(part, path, tmp_path)
-    _assert_linuxcnc_reads_the_same(part, path)
+    if linuxcnc_available():
+        _assert_linuxcnc_reads_the_same(part, path)
 
 
 def test_fusion_mpcnc_drilling_is_nothing_to_cut(tmp_path):
