@@ -185,19 +185,25 @@ class Move:
         return 4 * PRINT_ATOL * (sweep + 2.0)
 
 
-def run_rs274(program: Path, workdir: Path, tool_table: Path | None = None) -> tuple[list[Move], float]:
-    """(XY feed moves, mm per program unit) from ``rs274 -g`` in ``workdir`` (with the tool
-    table ``tool_table`` when given)."""
+def rs274_canon(program: Path, workdir: Path, tool_table: Path | None = None, timeout: float = 60) -> str:
+    """What ``rs274 -g`` prints for ``program`` (its canonical calls), run in ``workdir``
+    (with the tool table ``tool_table`` when given); a rejection fails the test."""
     tools = ["-t", str(tool_table)] if tool_table is not None else []
     # HOME private: rs274 keeps a loaded tool table in $HOME/.tool.mmap, which another rs274
     # running at the same time (a parallel test) would overwrite
     done = subprocess.run([RS274, *tools, "-g", str(program)], cwd=workdir, capture_output=True, text=True,
-                          timeout=60, stdin=subprocess.DEVNULL, env={**os.environ, "HOME": str(workdir)})
+                          timeout=timeout, stdin=subprocess.DEVNULL, env={**os.environ, "HOME": str(workdir)})
     assert done.returncode == 0, f"rs274 rejected {program}:\n{done.stdout[-2000:]}\n{done.stderr[-2000:]}"
+    return done.stdout
+
+
+def run_rs274(program: Path, workdir: Path, tool_table: Path | None = None) -> tuple[list[Move], float]:
+    """(XY feed moves, mm per program unit) from ``rs274 -g`` in ``workdir`` (with the tool
+    table ``tool_table`` when given)."""
     position = np.zeros(3)
     scale = 1.0
     moves: list[Move] = []
-    for line in done.stdout.splitlines():
+    for line in rs274_canon(program, workdir, tool_table).splitlines():
         match = _CALL.match(line)
         if match is None:
             continue

@@ -8,11 +8,10 @@ the scripts that made them."""
 
 from __future__ import annotations
 
+import importlib
 import math
-import os
 import re
 import shutil
-import subprocess
 import sys
 import warnings
 from pathlib import Path
@@ -40,17 +39,22 @@ def _read(name, **options):
 
 
 
+def _sibling(module: str, name: str):
+    """``name`` from the test module ``module`` beside this one."""
+    sys.path.insert(0, str(HERE))
+    try:
+        return getattr(importlib.import_module(module), name)
+    finally:
+        sys.path.remove(str(HERE))
+
+
 def _assert_linuxcnc_reads_the_same(part, source, messages=None) -> None:
     """LinuxCNC's front end reads ``source`` into the same part (with the same warnings,
     when ``messages`` is given)."""
     other, other_messages = _read(source, gcode_interpreter="linuxcnc")
     if messages is not None:
         assert other_messages == messages
-    sys.path.insert(0, str(HERE))
-    try:
-        from test_linuxcnc import assert_same_part
-    finally:
-        sys.path.remove(str(HERE))
+    assert_same_part = _sibling("test_linuxcnc", "assert_same_part")
     assert_same_part(part, other)
 
 
@@ -120,11 +124,7 @@ def test_gcode_toolpath_arc_xy_plane_and_rs274s_length(tmp_path):
     assert part.length == pytest.approx(20 + 10 * math.pi + 20 * math.sqrt(2) + 30 * math.pi, abs=1e-12)
     if shutil.which("rs274") is None:
         pytest.skip("rs274 not installed")
-    sys.path.insert(0, str(HERE))
-    try:
-        from test_gcode_rs274 import run_rs274
-    finally:
-        sys.path.remove(str(HERE))
+    run_rs274 = _sibling("test_gcode_rs274", "run_rs274")
     # rs274 wants a program end (M2) after the same motion; the built-in reader does not
     path = tmp_path / "arc-xy-plane.nc"
     path.write_bytes((REALWORLD / "gcode-toolpath_arc-xy-plane.nc").read_bytes() + b"M2\r\n")
@@ -139,11 +139,7 @@ def _rs274(path: Path, tmp_path: Path):
     """(XY feed moves, mm per program unit) that ``rs274 -g`` prints for ``path``."""
     if shutil.which("rs274") is None:
         pytest.skip("rs274 not installed")
-    sys.path.insert(0, str(HERE))
-    try:
-        from test_gcode_rs274 import run_rs274
-    finally:
-        sys.path.remove(str(HERE))
+    run_rs274 = _sibling("test_gcode_rs274", "run_rs274")
     return run_rs274(path, tmp_path)
 
 
@@ -582,16 +578,11 @@ def _rs274_xy_projection(path: Path, tmp_path: Path, samples: int = 4096,
     by less than r·(π/samples)²/2)."""
     if shutil.which("rs274") is None:
         pytest.skip("rs274 not installed")
-    tools = ["-t", str(tool_table)] if tool_table is not None else []
-    # HOME private: rs274 keeps a loaded tool table in $HOME/.tool.mmap, which another rs274
-    # running at the same time (a parallel test) would overwrite
-    done = subprocess.run([shutil.which("rs274"), *tools, "-g", str(path)], cwd=tmp_path, capture_output=True,
-                          text=True, timeout=120, stdin=subprocess.DEVNULL, env={**os.environ, "HOME": str(tmp_path)})
-    assert done.returncode == 0, done.stdout[-2000:]
+    canon = _sibling("test_gcode_rs274", "rs274_canon")(path, tmp_path, tool_table, timeout=120)
     position, scale, plane = np.zeros(3), 1.0, "XY"  # position in mm
     total = bound = 0.0
     atol = 0.5e-4 + 1e-9  # rs274 prints 4 decimals
-    for line in done.stdout.splitlines():
+    for line in canon.splitlines():
         match = _RS274_CALL.match(line)
         if match is None:
             continue
