@@ -386,8 +386,6 @@ class _Program:
     def arc(self, words: dict[str, float], target: np.ndarray, ramp: bool) -> None:
         clockwise = self.motion == 20
         name = "G2" if clockwise else "G3"
-        unit = self.units
-        scale = MM_PER_INCH if unit == "in" else 1.0
         start, end = self.position[:2], target[:2]
         if self.plane != 170:
             self.plane_arc(words, target, name, clockwise)
@@ -395,26 +393,36 @@ class _Program:
         if "K" in words:
             self.k_lines.append(self.line)
         turns = self._turns(words, name)
-        short_tol_mm = ARC_RADIUS_SHORT_TOLERANCE[unit] * scale
-        if "R" in words:
-            if "I" in words or "J" in words:
-                raise self.error(f"{name} mixes R and I/J arc formats")
-            center = self._center_from_radius(name, start, end, words["R"] * scale, clockwise, short_tol_mm)
-        elif "I" in words or "J" in words:
-            if self.arc_centre_absolute:
-                for letter in "IJ":
-                    if letter not in words:
-                        raise self.error(f"{letter} word missing in {name} arc with absolute centre (G90.1)")
-                center = np.array([words["I"], words["J"]]) * scale
-            else:
-                center = start + np.array([words.get("I", 0.0), words.get("J", 0.0)]) * scale
-            if not np.all(np.abs(center) <= MAX_COORDINATE_MM):
-                raise self.error(f"{name} arc centre out of range")
-            self._check_radii(name, start, end, center, unit, scale, short_tol_mm)
-        else:
-            raise self.error(f"{name} arc needs I/J (centre) or R (radius) words")
+        center = self._arc_center(words, name, start, end, clockwise, ("I", "J"), "")
         self._check_feed(words, name)
         self.add(lambda s: _arc_or_spiral(s, end, center, clockwise, turns - 1), target[2], ramp)
+
+    def _arc_center(self, words, name: str, start, end, clockwise: bool, offsets: tuple, where: str) -> np.ndarray:
+        """The centre of an arc from ``start`` to ``end`` (mm, the plane's two coordinates): by
+        its radius R, or by its centre offsets ``offsets`` (I J in G17, K I in G18, J K in
+        G19; absolute with G90.1), its radii checked as LinuxCNC checks them. ``where`` names
+        the plane in the message of an arc with neither (empty for G17)."""
+        unit = self.units
+        scale = MM_PER_INCH if unit == "in" else 1.0
+        pair = "/".join(sorted(offsets))
+        short_tol_mm = ARC_RADIUS_SHORT_TOLERANCE[unit] * scale
+        if "R" in words:
+            if any(letter in words for letter in offsets):
+                raise self.error(f"{name} mixes R and {pair} arc formats")
+            return self._center_from_radius(name, start, end, words["R"] * scale, clockwise, short_tol_mm)
+        if not any(letter in words for letter in offsets):
+            raise self.error(f"{name} arc{where} needs {pair} (centre) or R (radius) words")
+        if self.arc_centre_absolute:
+            for letter in offsets:
+                if letter not in words:
+                    raise self.error(f"{letter} word missing in {name} arc with absolute centre (G90.1)")
+            center = np.array([words[offsets[0]], words[offsets[1]]]) * scale
+        else:
+            center = start + np.array([words.get(offsets[0], 0.0), words.get(offsets[1], 0.0)]) * scale
+        if not np.all(np.abs(center) <= MAX_COORDINATE_MM):
+            raise self.error(f"{name} arc centre out of range")
+        self._check_radii(name, start, end, center, unit, scale, short_tol_mm)
+        return center
 
     def _turns(self, words: dict[str, float], name: str) -> int:
         """The arc's P word (turns, 1 without it)."""
@@ -445,29 +453,10 @@ class _Program:
         if abs(target3[third] - start3[third]) > ZERO_LENGTH_MM:
             raise self.error(f"{name} arc in the {plane} that also moves {'XYZ'[third]} (a helix along "
                              f"{'XYZ'[third]}: its XY projection is not a line) is not supported")
-        unit = self.units
-        scale = MM_PER_INCH if unit == "in" else 1.0
         turns = self._turns(words, name)
         start = np.array([start3[first], start3[second]])
         end = np.array([target3[first], target3[second]])
-        short_tol_mm = ARC_RADIUS_SHORT_TOLERANCE[unit] * scale
-        if "R" in words:
-            if any(letter in words for letter in offsets):
-                raise self.error(f"{name} mixes R and {pair} arc formats")
-            center = self._center_from_radius(name, start, end, words["R"] * scale, clockwise, short_tol_mm)
-        elif any(letter in words for letter in offsets):
-            if self.arc_centre_absolute:
-                for letter in offsets:
-                    if letter not in words:
-                        raise self.error(f"{letter} word missing in {name} arc with absolute centre (G90.1)")
-                center = np.array([words[offsets[0]], words[offsets[1]]]) * scale
-            else:
-                center = start + np.array([words.get(offsets[0], 0.0), words.get(offsets[1], 0.0)]) * scale
-            if not np.all(np.abs(center) <= MAX_COORDINATE_MM):
-                raise self.error(f"{name} arc centre out of range")
-            self._check_radii(name, start, end, center, unit, scale, short_tol_mm)
-        else:
-            raise self.error(f"{name} arc in the {plane} needs {pair} (centre) or R (radius) words")
+        center = self._arc_center(words, name, start, end, clockwise, offsets, f" in the {plane}")
         self._check_feed(words, name)
         self.add_plane_arc(self.plane, start, end, center, clockwise, turns)
 
