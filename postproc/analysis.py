@@ -251,21 +251,21 @@ class Analysis:
         segments), and the notes saying which were left out and why."""
         plan = self.plan
         count = self._segment_count
-        notes = []
-        if count > REDUNDANT_SEARCH_MAX_SEGMENTS and (count <= FEED_COMPARISON_MAX_SEGMENTS or plan.kinematics == "redundant"):
+        kinematics, notes = tuple(KINEMATICS), []
+        if count > FEED_COMPARISON_MAX_SEGMENTS:
+            kinematics = (plan.kinematics,)
+            others = [k for k in KINEMATICS if k != plan.kinematics]
+            notes.append(
+                f"allowable feeds of the {' and '.join(others)} kinematics omitted: {count} segments, more than "
+                f"{FEED_COMPARISON_MAX_SEGMENTS} for the comparison (every segment has its {plan.kinematics} feed)"
+            )
+        if "redundant" in kinematics and count > REDUNDANT_SEARCH_MAX_SEGMENTS:
             notes.append(
                 f"redundant (XYC) allowable feeds with the table locked only (C locked): {count} segments, more than "
                 f"{REDUNDANT_SEARCH_MAX_SEGMENTS} for the redundancy search and the polar increments (a lower bound "
                 "of the machine's feed; the --feed auto schedule searches its increments)"
             )
-        if count <= FEED_COMPARISON_MAX_SEGMENTS:
-            return tuple(KINEMATICS), tuple(notes)
-        others = [k for k in KINEMATICS if k != plan.kinematics]
-        notes.insert(0,
-            f"allowable feeds of the {' and '.join(others)} kinematics omitted: {count} segments, more than "
-            f"{FEED_COMPARISON_MAX_SEGMENTS} for the comparison (every segment has its {plan.kinematics} feed)"
-        )
-        return (plan.kinematics,), tuple(notes)
+        return kinematics, tuple(notes)
 
     @property
     def feed_notes(self) -> tuple:
