@@ -335,6 +335,8 @@ def run(
         if direction not in ("keep", "climb", "conventional"):
             raise _BadOption(f"postproc: --direction must be keep, climb or conventional; got {direction!r}")
         machine_def = placed(load_machine(machine), center)
+        if jobs == 1 or len(parts) == 1:  # one process: a second one compiles kernels it needs later
+            _compile_ahead(machine_def.kinematics)
         show_progress = not quiet and sys.stdout.isatty() and sys.stderr.isatty()
         with _Progress(len(parts), show_progress, show_warnings=not quiet) as progress:
             result = run_batch(
@@ -373,6 +375,15 @@ def _compile_seconds() -> float:
     from . import _kernels
 
     return _kernels.compile_seconds()
+
+
+def _compile_ahead(kinematics: str) -> None:
+    """On an empty kernel cache, compile in a second process the kernels a run on this
+    kinematics needs late (``postproc._ahead``), while this one compiles the others."""
+    from . import _ahead
+    from ._kernels import _jit
+
+    _jit.compile_ahead(_ahead.names_for(kinematics))
 
 
 def _compile_done(seconds: float) -> None:

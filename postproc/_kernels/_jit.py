@@ -12,11 +12,14 @@ process keeps its own.
 
 from __future__ import annotations
 
+import atexit
 import hashlib
 import logging
 import math
 import os
 import shutil
+import subprocess
+import sys
 import threading
 import time
 from pathlib import Path
@@ -83,9 +86,11 @@ def _compiled(**options):
         saved = config.CACHE_DIR
         config.CACHE_DIR = str(CACHE_DIR)
         try:
-            return jit(func)
+            dispatcher = jit(func)
         finally:
             config.CACHE_DIR = saved
+        _await_ahead(dispatcher)
+        return dispatcher
 
     return decorate
 
@@ -100,12 +105,6 @@ bare = _compiled(_nrt=False)
 #: Small helpers inlined into their callers by numba (its IR inlining costs compile time,
 #: so only where a call would cost a noticeable share of the caller's time).
 inline = _compiled(_nrt=False, inline="always")
-
-
-@bare
-def _norm(x, y):
-    """|(x, y)| (coordinates are mm of a part: no overflow, so no need for hypot's care)."""
-    return math.sqrt(x * x + y * y)
 
 
 class _CompileClock(event.Listener):
@@ -133,7 +132,10 @@ class _CompileClock(event.Listener):
                 self._start = time.perf_counter()
                 if not self.noticed:
                     self.noticed = True
-                    log.info("compiling the numerical kernels (after installing or changing them; cached in %s) ...", CACHE_DIR)
+                    log.info(
+                        "compiling the numerical kernels%s (after installing or changing them; cached in %s) ...",
+                        " in two processes" if _ahead is not None else "", CACHE_DIR,
+                    )
             self._depth += 1
 
     def on_end(self, ev):
@@ -150,5 +152,99 @@ event.register("numba:compile", _clock)
 
 
 def compile_seconds() -> float:
-    """Seconds this process has spent compiling the kernels (0 when all came from the cache)."""
+    """Seconds this process has spent compiling the kernels (0 when all came from the cache),
+    waiting for the ones compiled ahead included."""
     return _clock.seconds
+
+
+def kernel_name(dispatcher) -> str:
+    """``module.function`` of a kernel (its module in this package)."""
+    func = dispatcher.py_func
+    return f"{func.__module__.rsplit('.', 1)[-1]}.{func.__qualname__}"
+
+
+def cached(name: str) -> bool:
+    """Whether kernel ``name`` (``module.function``) has an entry in CACHE_DIR (numba's index
+    file of a function is named after its module file and qualified name)."""
+    return CACHE_DIR.is_dir() and any(CACHE_DIR.rglob(f"{name}-*.nbi"))
+
+
+class _Ahead:
+    """The process compiling kernels ahead (``postproc._ahead``): the names it has not yet
+    reported done, read from its output by a thread."""
+
+    def __init__(self, process: subprocess.Popen, names):
+        self.process = process
+        self.pending = set(names)
+        self.changed = threading.Condition()
+        threading.Thread(target=self._read, daemon=True).start()
+
+    def _read(self):
+        for line in self.process.stdout:
+            with self.changed:
+                self.pending.discard(line.strip())
+                self.changed.notify_all()
+        self.process.wait()
+        with self.changed:  # ended (or failed): nothing more to wait for
+            self.pending.clear()
+            self.changed.notify_all()
+
+    def wait(self, name: str) -> bool:
+        """Wait until kernel ``name`` is done, if it is pending; whether it was."""
+        with self.changed:
+            if name not in self.pending:
+                return False
+            while name in self.pending:
+                self.changed.wait()
+            return True
+
+    def stop(self):
+        if self.process.poll() is None:
+            self.process.terminate()
+            self.process.wait()
+
+
+_ahead: _Ahead | None = None
+
+
+def compile_ahead(names) -> tuple[str, ...]:
+    """Start a second process compiling the kernels ``names`` (``module.function``) that are
+    not yet cached, unless one runs already; returns the names it compiles. Kernels of that
+    list this process then needs wait for it and load from the cache (``_await_ahead``). The
+    process is stopped when this one exits."""
+    global _ahead
+    if _ahead is not None:
+        return ()
+    names = tuple(name for name in names if not cached(name))
+    if not names:
+        return ()
+    process = subprocess.Popen(
+        [sys.executable, "-m", "postproc._ahead", *names],
+        stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True,
+    )
+    _ahead = _Ahead(process, names)
+    atexit.register(_ahead.stop)
+    return names
+
+
+def _await_ahead(dispatcher):
+    """Let ``dispatcher`` wait, before it compiles, for the process compiling it ahead (if it
+    is one of its kernels and still pending); it then finds the kernel in the cache. The
+    time waited outside any compilation counts as compiling (``compile_seconds``)."""
+    compile = dispatcher.compile
+    name = kernel_name(dispatcher)
+
+    def awaiting(sig):
+        if _ahead is not None and name in _ahead.pending:
+            start = time.perf_counter()
+            if _ahead.wait(name) and _clock._depth == 0:
+                _clock.seconds += time.perf_counter() - start
+        return compile(sig)
+
+    dispatcher.compile = awaiting
+
+
+@bare
+def _norm(x, y):
+    """|(x, y)| (coordinates are mm of a part: no overflow, so no need for hypot's care)."""
+    return math.sqrt(x * x + y * y)

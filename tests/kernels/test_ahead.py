@@ -1,0 +1,93 @@
+"""Kernels compiled ahead in a second process (``postproc._ahead``, ``_jit.compile_ahead``).
+
+The second process is only of use if it compiles each kernel for the argument types a run
+passes (numba compiles, and caches, one machine code per argument types), and if the run
+then loads that kernel from the cache instead of compiling it again.
+"""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from numba import typeof
+
+from postproc import _ahead
+from postproc.batch import run_batch
+from postproc.machine import load_machine
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _recorded(monkeypatch):
+    """Replace every kernel compiled ahead by one that records its argument types."""
+    import importlib
+
+    seen: dict[str, set] = {}
+    for name in set().union(*_ahead.AHEAD.values()):
+        module_name, function = name.split(".")
+        module = importlib.import_module(f"postproc._kernels.{module_name}")
+        kernel = getattr(module, function)
+
+        def recording(*args, _kernel=kernel, _name=name):
+            seen.setdefault(_name, set()).add(tuple(typeof(a) for a in args))
+            return _kernel(*args)
+
+        monkeypatch.setattr(module, function, recording)
+    return seen
+
+
+@pytest.mark.parametrize("kinematics", sorted(_ahead.AHEAD))
+def test_the_kernels_compiled_ahead_get_the_types_a_run_passes(kinematics, monkeypatch, tmp_path):
+    seen = _recorded(monkeypatch)
+    for name in _ahead.names_for(kinematics):
+        _ahead.WARMUPS[name]()
+    ahead = {name: seen.pop(name) for name in _ahead.names_for(kinematics)}
+    assert all(ahead.values())
+    run_batch([ROOT / "samples" / "watch_plate.dxf"], load_machine(kinematics), tmp_path, feed_mm_s="auto", jobs=1)
+    for name in _ahead.names_for(kinematics):  # every kernel compiled ahead is one the run needs
+        assert seen.get(name), name
+        assert seen[name] <= ahead[name], name  # ... with the argument types compiled ahead
+
+
+_PROBE = """
+import json, sys
+import numpy as np
+from numba.core import event
+compiled = []
+class Compiles(event.Listener):
+    def on_start(self, ev):
+        compiled.append(ev.data["dispatcher"].py_func.__qualname__)
+    def on_end(self, ev):
+        pass
+event.register("numba:compile", Compiles())
+from postproc import _ahead
+from postproc._kernels import _jit
+started = _jit.compile_ahead(["chords.line_arc_errors"])
+evaluator = _ahead._evaluator(exact_chords=True)
+errors = evaluator.errors(np.zeros(len(evaluator)))
+print(json.dumps({"started": list(started), "compiled": compiled, "errors": errors.tolist(),
+                  "compiled_s": _jit.compile_seconds()}))
+"""
+
+
+def _probe(cache: Path) -> dict:
+    env = {k: v for k, v in os.environ.items() if not k.startswith("NUMBA_")}
+    env["NUMBA_CACHE_DIR"] = str(cache)
+    done = subprocess.run([sys.executable, "-c", _PROBE], env=env, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    return json.loads(done.stdout.splitlines()[-1])
+
+
+def test_a_run_loads_what_the_second_process_compiled(tmp_path):
+    first = _probe(tmp_path)
+    assert first["started"] == ["chords.line_arc_errors"]
+    assert "line_arc_errors" not in first["compiled"]  # waited for, then loaded from the cache
+    assert first["compiled_s"] > 0.0  # the wait counts as compiling
+    evaluator = _ahead._evaluator(exact_chords=True)
+    assert first["errors"] == evaluator.errors(np.zeros(len(evaluator))).tolist()
+    again = _probe(tmp_path)  # cached: no second process
+    assert again["started"] == [] and again["compiled"] == [] and again["errors"] == first["errors"]
