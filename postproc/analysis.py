@@ -232,13 +232,15 @@ class Analysis:
     def segment_feeds(self):
         """Allowable feeds per segment and kinematics (``postproc.feedrate.SegmentFeed``
         list); None when the plan was made with ``feedrates=False``."""
-        from .feedrate import REDUNDANT_POLICIES, allowable_feeds
+        from .feedrate import REDUNDANT_POLICIES, feed_table
 
         if not getattr(self.plan, "feedrates", True):
             return None
         kinematics, _ = self.feed_kinematics
         policies = ("locked",) if self._segment_count > REDUNDANT_SEARCH_MAX_SEGMENTS else REDUNDANT_POLICIES
-        return allowable_feeds(self.plan, kinematics=kinematics, redundant_policies=policies)
+        # a sequence of SegmentFeed over columns (``postproc.feedrate.SegmentFeeds``): the
+        # table and the times below read the columns
+        return feed_table(self.plan, kinematics=kinematics, redundant_policies=policies)
 
     @cached_property
     def _segment_count(self) -> int:
@@ -280,11 +282,6 @@ class Analysis:
         the binding limit."""
         plan = self.plan
         feeds = self.segment_feeds
-        by_segment = {}
-        for f in feeds or ():
-            entry = by_segment.setdefault((f.contour, f.index), ({}, {}))
-            entry[0][f.kinematics] = f.feed_mm_s
-            entry[1][f.kinematics] = f.limit
         rows = []
         for cp in plan.contours:
             offsets = np.append(cp.contour.segment_offsets, cp.contour.length)
@@ -293,26 +290,32 @@ class Analysis:
             first = np.maximum(0, np.searchsorted(s, offsets[:-1], side="right") - 1)
             last = np.minimum(cp.intervals, np.maximum(first + 1, np.searchsorted(s, offsets[1:], side="left")))
             touching = last > first
-            worst = _range_reduce(np.maximum, cp.chord_error_mm, first, last, 0.0)
+            worst = _range_reduce(np.maximum, cp.chord_error_mm, first, last, 0.0).tolist()
+            segments = cp.contour.segments
+            kinds = [seg.kind for seg in segments]
+            contour_rows = [
+                {"contour": cp.index, "index": j, "type": kind, "length_mm": float(seg.length),
+                 "min_radius_mm": None if kind == "line" else float(seg.radius) if kind == "arc" else _min_radius_mm(seg),
+                 "max_chord_error_mm": error}
+                for j, (seg, kind, error) in enumerate(zip(segments, kinds, worst))
+            ]
             if plan.auto:  # the schedule's feed range over the intervals touching the segment
                 speeds = np.diff(s) / plan.period_s
                 slowest = _range_reduce(np.minimum, speeds, first, last, 0.0)
                 fastest = _range_reduce(np.maximum, speeds, first, last, 0.0)
-            for j, seg in enumerate(cp.contour.segments):
-                rows.append(
-                    {
-                        "contour": cp.index,
-                        "index": j,
-                        "type": seg.kind,
-                        "length_mm": float(seg.length),
-                        "min_radius_mm": _min_radius_mm(seg),
-                        "max_chord_error_mm": float(worst[j]),
-                    }
-                )
-                if plan.auto:
-                    rows[-1]["feed_range_mm_s"] = [float(slowest[j]), float(fastest[j])] if touching[j] else None
-                if (cp.index, j) in by_segment:
-                    rows[-1]["max_feed_mm_s"], rows[-1]["limit"] = by_segment[(cp.index, j)]
+                for j, row in enumerate(contour_rows):
+                    row["feed_range_mm_s"] = [float(slowest[j]), float(fastest[j])] if touching[j] else None
+            if feeds:  # the allowable feed and its limit per kinematics, from the columns
+                kin_names = feeds.kinematics
+                start = feeds.position(cp.index, 0)
+                count = 0 if start is None else min(len(segments), feeds.counts[cp.index])
+                feed_columns = [feeds.feed_mm_s[k][start:start + count] for k in kin_names] if count else []
+                limit_columns = [feeds.limit[k][start:start + count] for k in kin_names] if count else []
+                for j in range(count):
+                    row = contour_rows[j]
+                    row["max_feed_mm_s"] = {k: column[j] for k, column in zip(kin_names, feed_columns)}
+                    row["limit"] = {k: column[j] for k, column in zip(kin_names, limit_columns)}
+            rows.extend(contour_rows)
         return rows
 
     @cached_property
@@ -352,13 +355,12 @@ class Analysis:
             out["at_default_feed"] = sum(c.length for c in plan.part.contours) / plan.machine.default_feed_mm_s
         feeds = self.segment_feeds
         if feeds:
-            totals = {}
-            for f in feeds:
-                totals[f.kinematics] = totals.get(f.kinematics, 0.0) + f.time_s
+            # Σ time per kinematics, added in segment order (``sum``: as a loop over the rows)
+            totals = {k: 0.0 + sum(feeds.time_s[k]) for k in feeds.kinematics}
             out["at_max_feed"] = {k: (v if math.isfinite(v) else None) for k, v in totals.items()}
-            own = [f for f in feeds if f.kinematics == plan.machine.kinematics]
-            if own and min(f.feed_mm_s for f in own) > 0:  # one constant feed meeting it everywhere
-                slowest = min(f.feed_mm_s for f in own)
+            own = feeds.feed_mm_s.get(plan.machine.kinematics, [])
+            if own and min(own) > 0:  # one constant feed meeting it everywhere
+                slowest = min(own)
                 out["at_constant_safe_feed"] = sum(c.length for c in plan.part.contours) / slowest
                 out["constant_safe_feed_mm_s"] = slowest
         return out

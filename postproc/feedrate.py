@@ -22,6 +22,7 @@ constraint is named: ``chord``, ``X velocity``, ``C acceleration``, …, or ``ma
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -32,7 +33,7 @@ from .kinematics import kinematics_for, resolve_redundancy
 from .kinematics.redundant import polar_increments
 from .vocabulary import JOINTS, KINEMATICS
 
-__all__ = ["SegmentFeed", "allowable_feeds", "KINEMATICS_ORDER"]
+__all__ = ["SegmentFeed", "SegmentFeeds", "allowable_feeds", "feed_table", "KINEMATICS_ORDER"]
 
 KINEMATICS_ORDER = KINEMATICS
 #: The redundant machine's ways of moving its table, searched in this order (``allowable_feeds``).
@@ -80,6 +81,69 @@ class SegmentFeed:
     limit: str
     chord_error_mm: float
     time_s: float
+
+
+class SegmentFeeds(Sequence):
+    """The allowable feeds of a part as columns, read as the list of ``SegmentFeed`` that
+    ``allowable_feeds`` returns (ordered by contour, segment, kinematics; each made when
+    read): a report of 10⁵ segments takes its numbers from the columns, without 10⁵ objects.
+
+    counts : segments per contour
+    kinematics : the kinematics computed, in order
+    feed_mm_s, limit, chord_error_mm, time_s : per kinematics, a list over every segment of
+        the part in a row (plain floats and strings)
+    """
+
+    def __init__(self, counts, kinematics, feed_mm_s, limit, chord_error_mm, time_s):
+        self.counts, self.kinematics = tuple(counts), tuple(kinematics)
+        self.feed_mm_s, self.limit, self.chord_error_mm, self.time_s = feed_mm_s, limit, chord_error_mm, time_s
+        self._first = np.concatenate([[0], np.cumsum(self.counts, dtype=np.int64)]).tolist()
+
+    def position(self, contour: int, index: int):
+        """The row of segment ``index`` of contour ``contour`` in the columns; None when
+        the part has no such segment."""
+        if 0 <= contour < len(self.counts) and 0 <= index < self.counts[contour]:
+            return self._first[contour] + index
+        return None
+
+    def __len__(self) -> int:
+        return self._first[-1] * len(self.kinematics)
+
+    def __getitem__(self, i):
+        if isinstance(i, slice):
+            return [self[k] for k in range(*i.indices(len(self)))]
+        if i < 0:
+            i += len(self)
+        if not 0 <= i < len(self):
+            raise IndexError(i)
+        row, k = divmod(i, len(self.kinematics))
+        contour = int(np.searchsorted(self._first, row, side="right") - 1)
+        return self._row(contour, row - self._first[contour], row, self.kinematics[k])
+
+    def _row(self, contour, index, row, kin):
+        return SegmentFeed(contour, index, kin, self.feed_mm_s[kin][row], self.limit[kin][row], self.chord_error_mm[kin][row],
+                           self.time_s[kin][row])
+
+    def __iter__(self):
+        row = 0
+        for contour, count in enumerate(self.counts):
+            for index in range(count):
+                for kin in self.kinematics:
+                    yield self._row(contour, index, row, kin)
+                row += 1
+
+
+class _Segments:
+    """Every segment of a part in a row as the compiled cartesian trials read them
+    (``_compiled_geometry``): the contours' own segment tables (``Contour._kinds``,
+    ``_table``) one after the other and the offsets a Contour of them all would have (the
+    same cumulative sum of the same lengths), without making that Contour."""
+
+    def __init__(self, contours, lengths):
+        self._kinds = np.concatenate([c._kinds for c in contours]).astype(np.int64)
+        self._table = np.ascontiguousarray(np.concatenate([c._table for c in contours]))
+        self._offsets = np.concatenate([[0.0], np.cumsum(lengths)])
+        self.closed_form = np.concatenate([c.closed_form for c in contours])
 
 
 def _limits_for(machine, kinematics: str):
@@ -178,6 +242,32 @@ def _contour_ends(follows: np.ndarray) -> np.ndarray:
     return last[np.searchsorted(last, np.arange(len(follows)))]
 
 
+#: The limit scales of a cartesian machine, in the order ``_evaluate`` names them.
+_SCALE_NAMES = ("X velocity", "X acceleration", "Y velocity", "Y acceleration")
+
+
+def _axis_limits(axes) -> np.ndarray:
+    """The limits of ``_SCALE_NAMES``, (4,)."""
+    return np.array([axes["X"].max_velocity, axes["X"].max_acceleration, axes["Y"].max_velocity, axes["Y"].max_acceleration],
+                    dtype=np.float64)
+
+
+def _compiled_geometry(contour, kinematics: str, follows: np.ndarray, center: np.ndarray):
+    """The segment table the compiled cartesian trials take (``postproc._kernels.feeds``):
+    (kinds, table, offsets, the last segment of each one's contour, centre); None unless
+    the kinematics is cartesian and every segment is a line or an arc (the others take the
+    numpy path). Made once per contour and ``follows``."""
+    if kinematics != "cartesian" or not contour.closed_form.all():
+        return None
+    cached = contour.__dict__.get("_feed_geometry")
+    if cached is not None and np.array_equal(cached[0], follows) and np.array_equal(cached[1][4], center):
+        return cached[1]
+    geometry = (np.ascontiguousarray(contour._kinds, dtype=np.int64), np.ascontiguousarray(contour._table),
+                np.ascontiguousarray(contour._offsets), _contour_ends(follows).astype(np.int64), np.array(center, dtype=np.float64))
+    object.__setattr__(contour, "_feed_geometry", (np.array(follows, dtype=bool), geometry))
+    return geometry
+
+
 def _evaluate(contour, machine, kinematics: str, feeds: np.ndarray, tolerance_mm: float, axes, policy: str = "optimize", follows=None, pairs=None, active=None):
     """Per segment (of ``active``, by index; all by default): max chord error, the error the
     feed model follows (the least achievable one on the optimised redundant machine, else
@@ -188,6 +278,16 @@ def _evaluate(contour, machine, kinematics: str, feeds: np.ndarray, tolerance_mm
     center = np.asarray(machine.table_center_mm, dtype=np.float64)
     if follows is None:
         follows = np.zeros(len(contour.segments), dtype=bool)
+    geometry = _compiled_geometry(contour, kinematics, follows, center)
+    if geometry is not None:  # a cartesian chord over lines and arcs: one compiled pass
+        from ._kernels import feeds as compiled
+
+        index = np.arange(len(follows)) if active is None else np.asarray(active)
+        worst = np.empty(len(index))
+        scales = np.empty((len(index), len(_SCALE_NAMES)))
+        compiled.cartesian_trials(geometry, follows, np.ascontiguousarray(feeds, dtype=np.float64), period,
+                                  index.astype(np.int64), _axis_limits(axes), worst, scales)
+        return worst, worst, {name: scales[:, i] for i, name in enumerate(_SCALE_NAMES)}
     every = np.ones(len(contour.segments), dtype=bool)
     if kinematics == "cartesian":  # a chord of a line or an arc: all full intervals congruent
         every = ~contour.closed_form
@@ -315,6 +415,10 @@ def _iterate(contour, machine, kin_name, axes, tolerance, cap, policy, follows, 
     the limit binding at the last trial."""
     n = len(feeds)
     feeds = np.array(feeds, dtype=np.float64)
+    center = np.asarray(machine.table_center_mm, dtype=np.float64)
+    geometry = _compiled_geometry(contour, kin_name, follows, center)
+    if geometry is not None:
+        return _iterate_compiled(geometry, machine, kin_name, axes, tolerance, cap, policy, follows, feeds, searching)
     best = np.full(n, MIN_FEED_MM_S)
     # the limits by number (names[code]) in the loop: object arrays of strings cost more
     # than the evaluation of a cartesian trial
@@ -388,6 +492,35 @@ def _iterate(contour, machine, kin_name, axes, tolerance, cap, policy, follows, 
     return best, names[best_limit], best_error, names[last_binding]
 
 
+def _iterate_compiled(geometry, machine, kin_name, axes, tolerance, cap, policy, follows, feeds, searching=None):
+    """``_iterate`` on a cartesian machine over lines and arcs, each iteration one compiled
+    pass (``postproc._kernels.feeds.cartesian_search_step``: the same numbers)."""
+    from ._kernels import feeds as compiled
+
+    n = len(feeds)
+    fixed = np.zeros(n, dtype=bool) if searching is None else ~np.asarray(searching, dtype=bool)
+    state = (
+        np.full(n, MIN_FEED_MM_S), np.zeros(n, dtype=np.int64), np.full(n, np.nan), np.zeros(n), np.zeros(n),
+        np.full(n, np.inf), fixed.copy(), fixed, np.zeros(n), np.full((n, len(_SCALE_NAMES)), np.inf),
+        np.zeros(n, dtype=np.int64), np.zeros(n),
+    )
+    best, best_limit, best_error, done, last_binding, target = state[0], state[1], state[2], state[6], state[10], state[11]
+    resolution = FEED_RESOLUTION_REDUNDANT if (kin_name == "redundant" and policy == "optimize") else FEED_RESOLUTION
+    limits = _axis_limits(axes)
+    for iteration in range(FEED_ITERATIONS):
+        active = np.flatnonzero(~done)
+        if not active.size:
+            break
+        settings = (float(tolerance), float(cap), float(resolution), MIN_FEED_MM_S, FEED_SAFETY, BRACKET_MARGIN, iteration == 0)
+        stalled = compiled.cartesian_search_step(geometry, follows, feeds, machine.sampling_period_s, active.astype(np.int64),
+                                                 limits, settings, state)
+        if stalled:
+            break
+        feeds = np.where(done, feeds, target)
+    names = np.array(("chord", "max feed") + _SCALE_NAMES, dtype=object)
+    return best, names[best_limit], best_error, names[last_binding]
+
+
 def _verify(contour, machine, kin_name, axes, tolerance, cap, policy, follows, best, best_limit, best_error):
     """The verification of the feeds found (in place): every interval of each segment at
     its feed and the one across its end; a segment that misses is lowered by the measured
@@ -429,8 +562,16 @@ def _verify(contour, machine, kin_name, axes, tolerance, cap, policy, follows, b
 
 
 def allowable_feeds(plan_or_part, machine=None, *, tolerance_mm: float | None = None, kinematics=KINEMATICS_ORDER,
-                    redundant_policies=REDUNDANT_POLICIES):
-    """Allowable feed of every segment for each of ``kinematics``.
+                    redundant_policies=REDUNDANT_POLICIES) -> list:
+    """Allowable feed of every segment for each of ``kinematics``: the list of
+    ``feed_table`` (see there)."""
+    return list(feed_table(plan_or_part, machine, tolerance_mm=tolerance_mm, kinematics=kinematics,
+                           redundant_policies=redundant_policies))
+
+
+def feed_table(plan_or_part, machine=None, *, tolerance_mm: float | None = None, kinematics=KINEMATICS_ORDER,
+               redundant_policies=REDUNDANT_POLICIES) -> SegmentFeeds:
+    """Allowable feed of every segment for each of ``kinematics``, as columns.
 
     plan_or_part : a Plan (its part, machine and tolerance are used) or a Part (then give
         ``machine``)
@@ -438,7 +579,8 @@ def allowable_feeds(plan_or_part, machine=None, *, tolerance_mm: float | None = 
         (``optimize``: the redundancy search per interval, ``locked``: the table locked,
         ``polar``: the polar increments); its feed is the best of them, so any subset gives a
         verified lower bound of the feed of all three
-    Returns a list of SegmentFeed, ordered by contour, segment, kinematics.
+    Returns the SegmentFeeds (a sequence of SegmentFeed, ordered by contour, segment,
+    kinematics).
     """
     if machine is None:
         part, machine = plan_or_part.part, plan_or_part.machine
@@ -450,14 +592,29 @@ def allowable_feeds(plan_or_part, machine=None, *, tolerance_mm: float | None = 
 
     # every segment of the part at once: each is sampled on its own (no interval crosses a
     # joint), so one contour holding them all in a row serves, whatever their positions
-    ids = [(ci, j) for ci, contour in enumerate(part.contours) for j in range(len(contour.segments))]
-    if not ids:
-        return []
-    contour = Contour(tuple(seg for c in part.contours for seg in c.segments))
-    lengths = np.array([seg.length for seg in contour.segments], dtype=np.float64)
-    object.__setattr__(contour, "_feed_lengths", lengths)  # for _search
+    segments = [seg for c in part.contours for seg in c.segments]
+    if not segments:
+        return SegmentFeeds([len(c.segments) for c in part.contours], kinematics, {}, {}, {}, {})
+    lengths = np.array([seg.length for seg in segments], dtype=np.float64)
     # a segment followed by the next of its own contour: its last interval runs across the joint
     follows = np.concatenate([np.arange(len(c.segments)) < len(c.segments) - 1 for c in part.contours])
+    joined = None
+    if all(c.closed_form.all() for c in part.contours):  # lines and arcs: their tables in a row
+        joined = _Segments(part.contours, lengths)
+        object.__setattr__(joined, "_feed_lengths", lengths)
+
+    def contour_of(kin_name):
+        # the cartesian trials over lines and arcs read the segment tables; the others a
+        # Contour of every segment (made once)
+        nonlocal joined
+        center = np.asarray(machine.table_center_mm, dtype=np.float64)
+        if isinstance(joined, _Segments) and _compiled_geometry(joined, kin_name, follows, center) is not None:
+            return joined
+        if not isinstance(joined, Contour):
+            joined = Contour(tuple(segments))
+            object.__setattr__(joined, "_feed_lengths", lengths)  # for _search
+        return joined
+
     by_kinematics = {}
     start = min(machine.default_feed_mm_s, cap)
     searches: dict = {}
@@ -467,7 +624,7 @@ def allowable_feeds(plan_or_part, machine=None, *, tolerance_mm: float | None = 
         # locked is the cartesian kinematics on its X, Y (the same axes, the same numbers)
         key = (kin_name, policy, tuple((name, id(axis)) for name, axis in sorted(axes.items())))
         if key not in searches:
-            searches[key] = _search(contour, machine, kin_name, axes, start, tolerance, cap, policy=policy, follows=follows)
+            searches[key] = _search(contour_of(kin_name), machine, kin_name, axes, start, tolerance, cap, policy=policy, follows=follows)
         return searches[key]
 
     for kin_name in kinematics:
@@ -495,15 +652,20 @@ def allowable_feeds(plan_or_part, machine=None, *, tolerance_mm: float | None = 
                 best_limit = np.where(take, np.array([f"{x}{label}" for x in limit], dtype=object), best_limit)
                 best_error = np.where(take, error, best_error)
         by_kinematics[kin_name] = (best, best_limit, best_error)
-    out = []
-    columns = []  # plain Python numbers and strings per kinematics, made once
-    for kin_name in kinematics:
+    return feed_table_from(part, kinematics, by_kinematics, lengths)
+
+
+def feed_table_from(part, kinematics, by_kinematics, lengths) -> SegmentFeeds:
+    """The columns of ``SegmentFeeds`` from the searches' arrays (best, limit, error) per
+    kinematics."""
+    columns = {name: {} for name in ("feed", "limit", "error", "time")}
+    for kin_name in kinematics:  # plain Python numbers and strings per kinematics, made once
         best, best_limit, best_error = by_kinematics[kin_name]
         with np.errstate(divide="ignore"):
             times = np.where(best > 0, lengths / np.where(best > 0, best, 1.0), np.inf)
-        columns.append((kin_name, best.tolist(), [str(x) for x in best_limit],
-                        np.where(np.isfinite(best_error), best_error, np.nan).tolist(), times.tolist()))
-    for i, (ci, j) in enumerate(ids):
-        for kin_name, feed, limit, error, time_s in columns:
-            out.append(SegmentFeed(ci, j, kin_name, feed[i], limit[i], error[i], time_s[i]))
-    return out
+        columns["feed"][kin_name] = best.tolist()
+        columns["limit"][kin_name] = [str(x) for x in best_limit]
+        columns["error"][kin_name] = np.where(np.isfinite(best_error), best_error, np.nan).tolist()
+        columns["time"][kin_name] = times.tolist()
+    return SegmentFeeds([len(c.segments) for c in part.contours], kinematics, columns["feed"], columns["limit"],
+                        columns["error"], columns["time"])
