@@ -293,11 +293,29 @@ class Analysis:
             worst = _range_reduce(np.maximum, cp.chord_error_mm, first, last, 0.0).tolist()
             segments = cp.contour.segments
             kinds = [seg.kind for seg in segments]
+            radii = [None if kind == "line" else float(seg.radius) if kind == "arc" else _min_radius_mm(seg)
+                     for seg, kind in zip(segments, kinds)]
+            lengths = [float(seg.length) for seg in segments]
+            # the allowable feed and its limit per kinematics, from the columns
+            start = feeds.position(cp.index, 0) if feeds else None
+            count = 0 if start is None else min(len(segments), feeds.counts[cp.index])
+            if count == len(segments) and len(feeds.kinematics) == 1 and not plan.auto:
+                # the common case of a large part, each row in one go: its own kinematics' feed
+                (kin,) = feeds.kinematics
+                index = cp.index
+                contour_rows = [
+                    {"contour": index, "index": j, "type": kind, "length_mm": length, "min_radius_mm": radius,
+                     "max_chord_error_mm": error, "max_feed_mm_s": {kin: feed}, "limit": {kin: limit}}
+                    for j, kind, length, radius, error, feed, limit in zip(
+                        range(count), kinds, lengths, radii, worst, feeds.feed_mm_s[kin][start:start + count],
+                        feeds.limit[kin][start:start + count])
+                ]
+                rows.extend(contour_rows)
+                continue
             contour_rows = [
-                {"contour": cp.index, "index": j, "type": kind, "length_mm": float(seg.length),
-                 "min_radius_mm": None if kind == "line" else float(seg.radius) if kind == "arc" else _min_radius_mm(seg),
+                {"contour": cp.index, "index": j, "type": kind, "length_mm": length, "min_radius_mm": radius,
                  "max_chord_error_mm": error}
-                for j, (seg, kind, error) in enumerate(zip(segments, kinds, worst))
+                for j, (kind, length, radius, error) in enumerate(zip(kinds, lengths, radii, worst))
             ]
             if plan.auto:  # the schedule's feed range over the intervals touching the segment
                 speeds = np.diff(s) / plan.period_s
@@ -305,12 +323,10 @@ class Analysis:
                 fastest = _range_reduce(np.maximum, speeds, first, last, 0.0)
                 for j, row in enumerate(contour_rows):
                     row["feed_range_mm_s"] = [float(slowest[j]), float(fastest[j])] if touching[j] else None
-            if feeds:  # the allowable feed and its limit per kinematics, from the columns
+            if count:
                 kin_names = feeds.kinematics
-                start = feeds.position(cp.index, 0)
-                count = 0 if start is None else min(len(segments), feeds.counts[cp.index])
-                feed_columns = [feeds.feed_mm_s[k][start:start + count] for k in kin_names] if count else []
-                limit_columns = [feeds.limit[k][start:start + count] for k in kin_names] if count else []
+                feed_columns = [feeds.feed_mm_s[k][start:start + count] for k in kin_names]
+                limit_columns = [feeds.limit[k][start:start + count] for k in kin_names]
                 for j in range(count):
                     row = contour_rows[j]
                     row["max_feed_mm_s"] = {k: column[j] for k, column in zip(kin_names, feed_columns)}
