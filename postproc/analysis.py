@@ -11,6 +11,8 @@ asked for, so a report of 10⁷ intervals holds one contour's comparison at a ti
 
 from __future__ import annotations
 
+import contextlib
+import gc
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -222,6 +224,20 @@ def _range_reduce(ufunc, values: np.ndarray, first: np.ndarray, last: np.ndarray
     return np.where(last > first, out, empty)
 
 
+@contextlib.contextmanager
+def _collector_paused():
+    """The cyclic garbage collector paused while the rows of a large part are made: 10⁵
+    small dicts, none in a cycle, each batch of which would otherwise start a collection
+    that walks the whole heap (half the time of the segment table of a 10⁵-segment part)."""
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
+
+
 class Analysis:
     """The analyses of one plan, each computed on first use and kept."""
 
@@ -280,6 +296,10 @@ class Analysis:
         """Per segment: contour, index, type, length, min radius, max chord error of the
         intervals that touch it, and (when computed) the allowable feed per kinematics with
         the binding limit."""
+        with _collector_paused():
+            return self._segment_rows()
+
+    def _segment_rows(self) -> list[dict]:
         plan = self.plan
         feeds = self.segment_feeds
         rows = []
