@@ -283,11 +283,16 @@ def _evaluate(contour, machine, kinematics: str, feeds: np.ndarray, tolerance_mm
         from ._kernels import feeds as compiled
 
         index = np.arange(len(follows)) if active is None else np.asarray(active)
-        worst = np.empty(len(index))
-        scales = np.empty((len(index), len(_SCALE_NAMES)))
-        compiled.cartesian_trials(geometry, follows, np.ascontiguousarray(feeds, dtype=np.float64), period,
-                                  index.astype(np.int64), _axis_limits(axes), worst, scales)
-        return worst, worst, {name: scales[:, i] for i, name in enumerate(_SCALE_NAMES)}
+        n = len(follows)
+        errors, scales = np.zeros(n), np.full((n, len(_SCALE_NAMES)), np.inf)
+        empty, flags = np.zeros(0), np.zeros(0, dtype=bool)
+        state = (empty, np.zeros(0, dtype=np.int64), empty, empty, empty, empty, flags, flags, errors, scales,
+                 np.zeros(0, dtype=np.int64), empty)
+        settings = (float(tolerance_mm), 0.0, 0.0, 0.0, 0.0, 0.0, True, True)  # the trials only
+        compiled.cartesian_search_step(geometry, follows, np.ascontiguousarray(feeds, dtype=np.float64), period,
+                                       index.astype(np.int64), _axis_limits(axes), settings, state)
+        worst = errors[index]
+        return worst, worst, {name: scales[index, i] for i, name in enumerate(_SCALE_NAMES)}
     every = np.ones(len(contour.segments), dtype=bool)
     if kinematics == "cartesian":  # a chord of a line or an arc: all full intervals congruent
         every = ~contour.closed_form
@@ -511,7 +516,7 @@ def _iterate_compiled(geometry, machine, kin_name, axes, tolerance, cap, policy,
         active = np.flatnonzero(~done)
         if not active.size:
             break
-        settings = (float(tolerance), float(cap), float(resolution), MIN_FEED_MM_S, FEED_SAFETY, BRACKET_MARGIN, iteration == 0)
+        settings = (float(tolerance), float(cap), float(resolution), MIN_FEED_MM_S, FEED_SAFETY, BRACKET_MARGIN, iteration == 0, False)
         stalled = compiled.cartesian_search_step(geometry, follows, feeds, machine.sampling_period_s, active.astype(np.int64),
                                                  limits, settings, state)
         if stalled:

@@ -178,24 +178,6 @@ def _scale(peak, limit, quadratic):
     return math.sqrt(limit / peak) if quadratic else limit / peak
 
 
-@kernel
-def cartesian_trials(geometry, follows, feeds, period_s, active, limits, worst, scales):
-    """Per segment ``active[a]`` sampled at its feed feeds[active[a]]: the largest chord
-    error of its intervals into worst[a], and the feed scales its X velocity, X
-    acceleration, Y velocity and Y acceleration allow (``limits`` (4,): those limits)
-    into scales[a, 0:4].
-
-    geometry: (kinds (S,) int64, table (S, 8), offsets (S + 1,): ``Contour``'s segment
-    table; ends (S,) int64: the last segment of each one's contour; center (2,)); follows
-    (S,) bool: the next segment continues the contour (the interval across the joint)."""
-    work = (np.zeros(3, dtype=np.int64), np.empty((3, 4)))
-    for a in range(len(active)):
-        e, vx, ax, vy, ay = _trial(geometry, follows, feeds, period_s, active[a], work)
-        worst[a] = e
-        scales[a, 0], scales[a, 1] = _scale(vx, limits[0], False), _scale(ax, limits[1], True)
-        scales[a, 2], scales[a, 3] = _scale(vy, limits[2], False), _scale(ay, limits[3], True)
-
-
 #: ``postproc.feedrate``'s search constants (passed in ``settings``, kept there).
 _LIMIT_CHORD, _LIMIT_CAP, _LIMIT_FIRST_AXIS = 0, 1, 2
 
@@ -209,18 +191,21 @@ def _isclose(a, b, rtol, atol):
 @kernel
 def cartesian_search_step(geometry, follows, feeds, period_s, active, limits, settings, state):
     """One iteration of ``postproc.feedrate._iterate`` on a cartesian machine over lines and
-    arcs: the segments ``active`` (those not done) sampled at their feeds (``_trial``), then
+    arcs (or only its trials, ``trial_only``): the segments ``active`` (those not done) sampled at their feeds (``_trial``), then
     every segment's bracket, best feed and next trial updated as ``_iterate`` does it, in
     place. Returns whether every segment is done or its next trial is its feed (the search
     then stops; else the caller sets feeds = target where not done).
 
-    settings: (tolerance, cap, resolution, min_feed, safety, margin, first): the tolerance
-    (mm), the feed cap, the bracket's resolution (relative), MIN_FEED_MM_S, FEED_SAFETY,
-    BRACKET_MARGIN, and whether this is the first iteration (no power estimate yet).
+    settings: (tolerance, cap, resolution, min_feed, safety, margin, first, trial_only): the
+    tolerance (mm), the feed cap, the bracket's resolution (relative), MIN_FEED_MM_S,
+    FEED_SAFETY, BRACKET_MARGIN, whether this is the first iteration (no power estimate
+    yet), and whether to evaluate the trials only (``postproc.feedrate._evaluate``: the
+    active segments' errors and scales, nothing else read or written; the other arrays of
+    ``state`` may then be empty).
     state: (best, best_limit (int64: 0 chord, 1 max feed, 2 + i the scale i of ``limits``),
     best_error, previous_feed, previous_model, infeasible, done (bool), fixed (bool), errors,
     scales (n, 4), last_binding (int64), target), (n,) each but ``scales``."""
-    tolerance, cap, resolution, min_feed, safety, margin, first = settings
+    tolerance, cap, resolution, min_feed, safety, margin, first, trial_only = settings
     best, best_limit, best_error, f0, e0, infeasible, done, fixed, errors, scales, last_binding, target = state
     work = (np.zeros(3, dtype=np.int64), np.empty((3, 4)))
     for a in range(len(active)):
@@ -229,6 +214,8 @@ def cartesian_search_step(geometry, follows, feeds, period_s, active, limits, se
         errors[j] = e
         scales[j, 0], scales[j, 1] = _scale(vx, limits[0], False), _scale(ax, limits[1], True)
         scales[j, 2], scales[j, 3] = _scale(vy, limits[2], False), _scale(ay, limits[3], True)
+    if trial_only:
+        return True
     stalled = True
     for j in range(len(feeds)):
         feed, model = feeds[j], errors[j]  # the model error of a chord is its error
