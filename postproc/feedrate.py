@@ -398,6 +398,16 @@ def _search(contour, machine, kin_name, axes, start_feed, tolerance, cap, policy
     trial_pairs = TRIAL_PAIRS_REDUNDANT if optimise else TRIAL_PAIRS
     args = (contour, machine, kin_name, axes, tolerance, cap, policy, follows)
     best, best_limit, best_error, last_binding = _iterate(*args, np.full(len(lengths), start_feed), trial_pairs)
+    lost = ~np.isfinite(best_error)
+    if lost.any():
+        # no feasible trial: the power law can creep down from above on an error that is a
+        # saw-tooth in the feed, each step just over the tolerance, and never bisect (the
+        # bracket's lower end is the floor) — searched again upwards from the floor, which
+        # leaves a segment infeasible only if it is at the floor too
+        again = _iterate(*args, np.full(len(lengths), MIN_FEED_MM_S), trial_pairs, lost)
+        found = lost & np.isfinite(again[2])
+        for old, new in zip((best, best_limit, best_error, last_binding), again):
+            old[found] = new[found]
     missed = _verify(*args, best, best_limit, best_error)
     if missed.size:
         # start at the lowered feed, every interval evaluated: what it finds holds everywhere

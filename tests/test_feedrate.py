@@ -342,3 +342,44 @@ def test_an_interval_running_to_its_contours_end_ends_there_when_another_contour
         followed = allowable_feeds(Part((first, second)), machine, tolerance_mm=1e-2, kinematics=(kinematics,))[:60]
         assert [(f.feed_mm_s, f.limit, f.chord_error_mm) for f in followed] == [(f.feed_mm_s, f.limit, f.chord_error_mm) for f in alone]
         assert min(f.feed_mm_s for f in alone[-3:-1]) > 1.0
+
+
+def test_a_segment_whose_error_is_a_saw_tooth_just_over_the_tolerance_gets_a_feed(tmp_path):
+    """A facet of a drawing of short lines and bulge arcs (the benchmark's ``dxf_part``, its
+    contour 45) whose interval across the joint is just over the tolerance at the start
+    feed, and again at each slightly lower trial of the power law (a saw-tooth in the feed):
+    the search used to creep down, never bisect, and report it infeasible (feed 0). It is
+    searched again upwards from the floor: a feed that holds on every interval (the general
+    evaluator, both directed distances), and no segment of the contour is infeasible."""
+    import ezdxf
+
+    from postproc.chord import ChordEvaluator
+    from postproc.readers import read
+
+    rng = np.random.default_rng(3)  # benchmarks/throughput.py::dxf_part(segments=100_000), contour 45
+    for c in range(46):
+        r0, k = 3.0 + 17.0 * (c + 0.5) / 100, int(rng.integers(3, 9))
+    th = np.linspace(0, 2 * math.pi, 1000, endpoint=False)
+    r = r0 * (1 + 0.05 * np.sin(k * th))
+    doc = ezdxf.new("R2010", units=4)
+    doc.modelspace().add_lwpolyline(
+        [(ri * math.cos(t), ri * math.sin(t), 0.05 if i % 4 == 3 else 0.0) for i, (ri, t) in enumerate(zip(r, th))],
+        format="xyb", close=True,
+    )
+    doc.saveas(tmp_path / "contour45.dxf")
+    part = read(tmp_path / "contour45.dxf")
+    machine = postproc.load_machine("cartesian")
+    got = allowable_feeds(part, machine, tolerance_mm=1e-4, kinematics=("cartesian",))
+    assert len(got) == 1000 and min(r.feed_mm_s for r in got) > 0.0
+    contour = part.contours[0]
+    # the two facets the search reported infeasible (their number in the contour as read)
+    crept = [r for r in got if r.limit == "chord" and 16.0 < r.feed_mm_s < 17.0 and contour.segments[r.index].kind == "line"
+             and abs(contour.segments[r.index].length - 0.0699074) < 1e-6]
+    assert len(crept) == 2
+    for r in crept:
+        sampled = from_segment_start(contour, r.index, r.feed_mm_s, machine.sampling_period_s)
+        exact = ChordEvaluator(contour, sampled, analytic=False, both_directions=True).errors(0.0)
+        assert exact.max() <= 1e-4 * (1 + 1e-9) and exact.max() == pytest.approx(r.chord_error_mm, rel=1e-9)
+        # the trials at and just below the start feed miss (the saw-tooth it crept down)
+        above = ChordEvaluator(contour, from_segment_start(contour, r.index, 10.0, machine.sampling_period_s)).errors(0.0)
+        assert above.max() > 1e-4
