@@ -280,6 +280,8 @@ def _evaluate(contour, machine, kinematics: str, feeds: np.ndarray, tolerance_mm
         follows = np.zeros(len(contour.segments), dtype=bool)
     geometry = _compiled_geometry(contour, kinematics, follows, center)
     if geometry is not None:  # a cartesian chord over lines and arcs: one compiled pass
+        # (``pairs`` changes nothing there: a line's or an arc's full intervals are congruent,
+        # its first two and the one across its end are all of them, as below)
         from ._kernels import feeds as compiled
 
         index = np.arange(len(follows)) if active is None else np.asarray(active)
