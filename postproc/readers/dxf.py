@@ -55,6 +55,7 @@ from ..errors import GeometryError, ReaderError
 from ..geometry import Contour, Part
 from ..geometry._line import lines_between
 from ..vocabulary import MAX_COORDINATE_MM
+from . import _dxf_fast
 from ._dxf_chain import chain_pieces
 from ._dxf_entities import CONVERTERS, BadGeometry, Piece, Unsupported
 from ._inputs import remember_input
@@ -292,6 +293,13 @@ def _load(name: str, recover_values: bool = False, log: list | None = None):
         binary = _is_binary(name)
         truncated = None if binary else _truncated(name)
         try:
+            if not binary and truncated is None:  # the vertices of LWPOLYLINEs in bulk (_dxf_fast)
+                mark = len(log) if log is not None else 0
+                doc = _dxf_fast.readfile(name)
+                if doc is not None and (log is None or len(log) == mark):
+                    return doc
+                if log is not None:
+                    del log[mark:]  # what ezdxf logged then it logs again now
             return ezdxf.readfile(name)
         except (DXFStructureError, OSError, *_LOADER_ERRORS) as strict_error:
             if isinstance(strict_error, (FileNotFoundError, PermissionError, IsADirectoryError)):
