@@ -28,7 +28,8 @@ def part_extent_mm(part) -> tuple[np.ndarray, np.ndarray] | None:
     for contour in part.contours:
         lengths = np.diff(np.append(contour.segment_offsets, contour.length))
         closed = np.flatnonzero(contour.closed_form)
-        points = [np.array([seg.start for seg in contour.segments]), np.array([seg.end for seg in contour.segments])]
+        points = list(contour.segment_ends) if hasattr(contour, "segment_ends") else [
+            np.array([seg.start for seg in contour.segments]), np.array([seg.end for seg in contour.segments])]
         if closed.size:
             local = lengths[closed, None] * fractions[None, :]
             points.append(contour.points_along(closed, local).reshape(-1, 2))

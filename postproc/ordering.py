@@ -184,7 +184,7 @@ def _linspace_rows(lengths: np.ndarray, counts: np.ndarray, first: int, stop: in
 def _polyline(contour) -> np.ndarray:
     """The contour's polyline points (``_segment_grid`` on every segment, each joint once),
     every segment in one ``frame_on`` call."""
-    lengths = np.array([seg.length for seg in contour.segments], dtype=np.float64)
+    lengths = contour.segment_lengths
     counts = _grid_counts(contour)
     index, local = _linspace_rows(lengths, counts, 0, 0)
     keep = np.ones(len(index), dtype=bool)
@@ -305,7 +305,7 @@ def _entries(contour: Contour) -> tuple[np.ndarray, np.ndarray]:
     arcs, (s, points); s = 0 first, with the contour's own start point."""
     offsets = contour.segment_offsets
     splittable = math.hypot(*(contour.end - contour.start)) <= SEAM_MM
-    lengths = np.array([seg.length for seg in contour.segments], dtype=np.float64)
+    lengths = contour.segment_lengths
     counts = np.zeros(len(lengths), dtype=np.int64)
     if splittable:
         counts = _per_kind(contour, ENTRIES_PER_SEGMENT, ENTRIES_PER_SEGMENT, 0)
@@ -621,6 +621,28 @@ class _Proxy:
         return near.tolist()
 
 
+def _direct(relation: list) -> list:
+    """``relation`` (per contour, the contours that must follow it, or precede it) without
+    the links implied by two others (b after a when a is before c and c before b), in its
+    order. On an order that satisfies the relation, the latest contour a run must follow and
+    the earliest it must precede are the same through these links alone (any implied link
+    is a path of direct ones, each step later in the order), and so is whether a run holds
+    a contour and one that must follow it: ``_local_search`` takes the same moves."""
+    masks = []
+    for linked in relation:
+        mask = 0
+        for b in linked:
+            mask |= 1 << b
+        masks.append(mask)
+    out = []
+    for linked in relation:
+        implied = 0
+        for c in linked:
+            implied |= masks[c]
+        out.append([b for b in linked if not (implied >> b) & 1])
+    return out
+
+
 def _local_search(order, d: _Proxy, succs, preds, near) -> list:
     """Or-opt (move a run of up to ``CHAIN_MAX`` contours next to a neighbour of its ends)
     and 2-opt (reverse a run of up to ``SPAN_MAX``, the new link to a neighbour) on the
@@ -791,6 +813,9 @@ def order_contours(part: Part, *, direction: str = "keep", keep_order: bool = Fa
         preds = [[] for _ in range(n)]
         for a, b in before:
             preds[b].append(a)
+        # for the local search, the precedence without what follows from the rest of it
+        # (_direct): the same moves allowed, fewer links to look at (nested outlines)
+        direct_succs, direct_preds = _direct(succs), _direct(preds)
         baseline = _stable_repair(n, inside)
         base_entries = [0] * n
         base_cost = _cost(baseline, items, base_entries)
@@ -806,7 +831,7 @@ def order_contours(part: Part, *, direction: str = "keep", keep_order: bool = Fa
         candidates = [baseline] + [tours[k] for _, k in valued[: 1 if large else IMPROVED_TOURS]]
         seen = set()
         for number, candidate in enumerate(candidates):
-            improved = [] if large and number == 0 else [_local_search(candidate, proxy, succs, preds, near)]
+            improved = [] if large and number == 0 else [_local_search(candidate, proxy, direct_succs, direct_preds, near)]
             for tour in [candidate] + improved:
                 key = tuple(tour)
                 if key in seen:

@@ -310,3 +310,41 @@ def test_containment_is_the_all_pairs_test():
         assert inside == expected and depth == [len(x) for x in expected]
         total += sum(depth)
     assert total >= 25 * 14  # the parts do nest
+
+
+def _nested_rings_part(rng, rings: int, holes_per_ring: int) -> Part:
+    """Concentric outlines (each inside the next) with holes between them, shuffled: a deep
+    precedence (every ring after all it contains, transitively) for the local search."""
+    contours = []
+    for r in range(rings):
+        radius = 2.0 + 3.0 * r
+        contours.append(circle(0.0, 0.0, radius, rng.uniform(0, 6.28), ccw=bool(r % 2)))
+        for h in range(holes_per_ring):
+            angle = 2 * math.pi * (h + rng.uniform(0, 0.5)) / holes_per_ring
+            at = radius + 1.5
+            contours.append(circle(at * math.cos(angle), at * math.sin(angle), 0.3, rng.uniform(0, 6.28)))
+    return Part(tuple(contours[m] for m in rng.permutation(len(contours))))
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_the_local_search_on_the_direct_precedence_takes_the_moves_of_the_whole_one(seed, monkeypatch):
+    """``_direct`` drops the links implied by others (nested rings: a ring must follow every ring
+    and hole inside it); the order found is the same as on the whole precedence."""
+    import postproc.ordering as ordering
+
+    part = _nested_rings_part(np.random.default_rng(seed), 8, 5)
+    succs, _ = ordering._precedence(len(part.contours), ordering.containment(part)[0])
+    direct = ordering._direct(succs)
+    assert sum(map(len, direct)) < sum(map(len, succs))  # links were dropped
+    new, report = order_contours(part)
+    monkeypatch.setattr(ordering, "_direct", lambda relation: relation)
+    whole_new, whole = order_contours(part)
+    assert report == whole
+    assert [c.start.tolist() for c in new.contours] == [c.start.tolist() for c in whole_new.contours]
+
+
+def test_direct_precedence_keeps_what_is_not_implied():
+    from postproc.ordering import _direct
+
+    # 0 before 1 before 2, and 0 before 2 (implied); 3 before 2 (not implied)
+    assert _direct([[1, 2], [2], [], [2]]) == [[1], [2], [], [2]]

@@ -58,6 +58,8 @@ class Contour:
             table[arcs, 6] = np.sign(np.array([seg.sweep_rad for seg in arc_segments], dtype=np.float64))
         object.__setattr__(self, "_kinds", kinds)
         object.__setattr__(self, "_table", table)
+        lengths.flags.writeable = False
+        object.__setattr__(self, "_lengths", lengths)
 
     # -- shape ---------------------------------------------------------------------
     @property
@@ -82,6 +84,25 @@ class Contour:
     @property
     def length(self) -> float:
         return float(self._offsets[-1])
+
+    @property
+    def segment_lengths(self) -> np.ndarray:
+        """Each segment's ``length``, (n_segments,) float, mm (read-only; as the segments
+        give them, not differences of the offsets)."""
+        return self._lengths
+
+    @property
+    def segment_ends(self) -> tuple[np.ndarray, np.ndarray]:
+        """Each segment's ``start`` and ``end`` points, (n_segments, 2) float each, mm
+        (read-only, taken from the segments once)."""
+        table = self.__dict__.get("_segment_ends")
+        if table is None:
+            starts = np.array([seg.start for seg in self.segments], dtype=np.float64).reshape(-1, 2)
+            ends = np.array([seg.end for seg in self.segments], dtype=np.float64).reshape(-1, 2)
+            starts.flags.writeable = ends.flags.writeable = False
+            table = (starts, ends)
+            object.__setattr__(self, "_segment_ends", table)
+        return table
 
     @property
     def segment_offsets(self) -> np.ndarray:
