@@ -3,6 +3,8 @@ analysis (``plan.analysis``), formatted as plain JSON types."""
 
 from __future__ import annotations
 
+from operator import itemgetter, methodcaller
+
 import numpy as np
 
 from .._version import __version__
@@ -38,9 +40,14 @@ def _feed_kinematics(rows) -> list[str]:
     from ..vocabulary import KINEMATICS
 
     names = []
-    for row in rows:
-        value = row.get("max_feed_mm_s")
-        for name in (value if isinstance(value, dict) else ({"": value} if value is not None else {})):
+    values = list(map(methodcaller("get", "max_feed_mm_s"), rows))
+    # each distinct set of names once, in order of first appearance (a drawing's 10⁵ rows)
+    if set(map(type, values)) == {dict}:
+        distinct = dict.fromkeys(map(tuple, values))
+    else:
+        distinct = dict.fromkeys(tuple(v) if isinstance(v, dict) else (("",) if v is not None else ()) for v in values)
+    for keys in distinct:
+        for name in keys:
             if name not in names:
                 names.append(name)
     order = list(KINEMATICS) + [""]
@@ -72,29 +79,38 @@ def segment_csv_chunks(plan, rows: list[dict] | None = None, chunk_rows: int = 2
         suffix = f"_{name}" if name else ""
         header += [f"max_feed_mm_s{suffix}", f"limit{suffix}"]
     yield ",".join(header) + "\n"
-    lines = []
-    for row in rows:
-        cells = [row["contour"], row["index"], row["type"], row["length_mm"], row["min_radius_mm"], row["max_chord_error_mm"]]
-        if auto:
-            span = row.get("feed_range_mm_s") or (None, None)
-            cells += [span[0], span[1]]
-        feeds, limits = row.get("max_feed_mm_s"), row.get("limit")
+    # column by column (a drawing's 10⁵ rows): each cell as ``_cell`` makes it, a column of
+    # floats (and None) through ``repr`` in one pass
+    columns = [list(map(itemgetter(key), rows)) for key in ("contour", "index", "type", "length_mm", "min_radius_mm",
+                                                            "max_chord_error_mm")]
+    if auto:
+        spans = [span or (None, None) for span in map(methodcaller("get", "feed_range_mm_s"), rows)]
+        columns += [list(map(itemgetter(0), spans)), list(map(itemgetter(1), spans))]
+    if kinematics:
+        feeds = list(map(methodcaller("get", "max_feed_mm_s"), rows))
+        limits = list(map(methodcaller("get", "limit"), rows))
         for name in kinematics:
-            if isinstance(feeds, dict):
-                cells += [feeds.get(name), (limits or {}).get(name)]
-            else:
-                cells += [feeds, limits]
-        # a limit names a constraint (``X acceleration (C locked)``): never a comma, but quoted if
-        # so (a row has one comma fewer than cells unless a cell has one: then cell by cell)
-        text = ",".join(["" if c is None else repr(c) if isinstance(c, float) else str(c) for c in cells])
-        if text.count(",") >= len(cells):
-            text = ",".join(f'"{c}"' if "," in c else c for c in map(_cell, cells))
-        lines.append(text)
-        if len(lines) >= chunk_rows:
-            yield "\n".join(lines) + "\n"
-            lines = []
-    if lines:
-        yield "\n".join(lines) + "\n"
+            columns.append([f.get(name) if isinstance(f, dict) else f for f in feeds])
+            columns.append([(l or {}).get(name) if isinstance(f, dict) else l for f, l in zip(feeds, limits)])
+    texts = [_column_text(column) for column in columns]
+    for lo in range(0, len(rows), chunk_rows):
+        yield "\n".join(map(",".join, zip(*(text[lo : lo + chunk_rows] for text in texts)))) + "\n"
+
+
+def _column_text(column: list) -> list[str]:
+    """The cells of one CSV column (``_cell``); a cell holding a comma (a limit naming a
+    constraint never does) quoted."""
+    types = set(map(type, column))
+    if types <= {float, type(None)}:  # repr(None) is "None", which no float's repr holds
+        text = list(map(repr, column))
+        return "\n".join(text).replace("None", "").split("\n") if type(None) in types else text
+    if types <= {int, str}:
+        text = list(map(str, column))
+    else:
+        text = list(map(_cell, column))
+    if any("," in cell for cell in text):
+        text = [f'"{cell}"' if "," in cell else cell for cell in text]
+    return text
 
 
 def _segment_summary(rows: list[dict], csv_name: str | None, listed: int | None = None) -> dict:

@@ -45,3 +45,23 @@ def test_rows_are_the_per_cell_formatting():
     assert lines == expected
     assert any('"X acceleration, C locked"' in line for line in lines)
     assert any("np.float64(" in line for line in lines)  # a float subclass: repr, as before
+
+
+def test_single_feeds_rows_without_feeds_and_columns_of_one_type():
+    """A feed given as one number (no kinematics: ``max_feed_mm_s`` and ``limit`` columns without
+    a suffix), rows with none, a column of floats and None only, a column of strings only."""
+    rng = np.random.default_rng(3)
+    rows = []
+    for i in range(300):
+        row = {"contour": 0, "index": i, "type": "line", "length_mm": float(rng.uniform(0, 1)),
+               "min_radius_mm": None if i % 2 else float(rng.uniform(0.1, 9)), "max_chord_error_mm": float(rng.uniform(0, 1e-4))}
+        if i % 3:
+            row["max_feed_mm_s"], row["limit"] = float(rng.uniform(1, 20)), "chord" if i % 5 else "Y velocity, at rest"
+        rows.append(row)
+    text = "".join(segment_csv_chunks(None, rows, chunk_rows=7))
+    header, *lines = text.split("\n")[:-1]
+    assert header == "contour,index,type,length_mm,min_radius_mm,max_chord_error_mm,max_feed_mm_s,limit"
+    expected = [per_cell_line([r["contour"], r["index"], r["type"], r["length_mm"], r["min_radius_mm"], r["max_chord_error_mm"],
+                               r.get("max_feed_mm_s"), r.get("limit")]) for r in rows]
+    assert lines == expected
+    assert lines[1].split(",")[4] == ""  # None: an empty cell
