@@ -11,7 +11,7 @@ import numpy as np
 from ..errors import GeometryError
 from ._line import ClosedFormSegment, as_point
 
-__all__ = ["Arc", "arcs_from"]
+__all__ = ["Arc", "arcs_and_ends", "arcs_from"]
 
 #: Start and end closer than this make ``Arc.from_points`` a full circle (mm).
 FULL_CIRCLE_TOLERANCE_MM = 1e-9
@@ -126,6 +126,12 @@ def arcs_from(centers, radii, start_angles_rad, sweeps_rad) -> list[Arc]:
     """Arcs ``Arc(centers[i], radii[i], start_angles_rad[i], sweeps_rad[i])`` ((n, 2) and (n,)
     float): what ``Arc`` builds one by one, bit for bit, with their end points computed in one
     numpy pass (a drawing's 10⁵ segments). Raises GeometryError as ``Arc`` for the first bad one."""
+    return arcs_and_ends(centers, radii, start_angles_rad, sweeps_rad)[0]
+
+
+def arcs_and_ends(centers, radii, start_angles_rad, sweeps_rad) -> tuple[list[Arc], np.ndarray | None, np.ndarray | None]:
+    """``arcs_from`` and the arcs' start and end points (n, 2), the arrays their ``start`` and
+    ``end`` hold (None, None when a value is bad)."""
     centers = np.array(centers, dtype=np.float64).reshape(-1, 2)
     radii = np.asarray(radii, dtype=np.float64).reshape(-1)
     starts = np.asarray(start_angles_rad, dtype=np.float64).reshape(-1)
@@ -134,7 +140,7 @@ def arcs_from(centers, radii, start_angles_rad, sweeps_rad) -> list[Arc]:
         raise GeometryError("arcs_from needs as many centers, radii, start angles and sweeps")
     if not (np.isfinite(centers).all() and np.isfinite(radii).all() and np.all(radii > 0.0)
             and np.isfinite(starts).all() and np.isfinite(sweeps).all()):
-        return [Arc(c, r, a, w) for c, r, a, w in zip(centers, radii, starts, sweeps)]
+        return [Arc(c, r, a, w) for c, r, a, w in zip(centers, radii, starts, sweeps)], None, None
     # as Arc.start (point(0.0)) and Arc.end (_at_angle(end_angle_rad)) compute them
     first = starts + np.copysign(1.0, sweeps) * 0.0 / radii
     last = starts + sweeps
@@ -148,4 +154,4 @@ def arcs_from(centers, radii, start_angles_rad, sweeps_rad) -> list[Arc]:
         arc = new(Arc)
         arc.__dict__.update(center=c, radius=r, start_angle_rad=a, sweep_rad=w, kind="arc", start=p, end=q)
         out.append(arc)
-    return out
+    return out, start_points, end_points

@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
 from ..errors import GeometryError
 
-__all__ = ["Contour", "Part", "CLOSED_TOLERANCE_MM"]
+__all__ = ["Contour", "Part", "SegmentArrays", "CLOSED_TOLERANCE_MM"]
 
 #: A contour whose end is this close to its start is closed (mm).
 CLOSED_TOLERANCE_MM = 1e-6
@@ -60,6 +61,30 @@ class Contour:
         object.__setattr__(self, "_table", table)
         lengths.flags.writeable = False
         object.__setattr__(self, "_lengths", lengths)
+
+    @classmethod
+    def from_arrays(cls, segments, z_mm: float, arrays: "SegmentArrays") -> "Contour":
+        """The Contour of ``segments`` with its tables taken from ``arrays`` (what the
+        segments were made from: a reader's numpy pass) instead of gathered from them one by
+        one: the same contour, bit for bit, if ``arrays`` holds the segments' own numbers
+        (``SegmentArrays``)."""
+        segments = tuple(segments)
+        if not segments or len(arrays.kinds) != len(segments):
+            raise GeometryError(f"from_arrays needs one row per segment, got {len(arrays.kinds)} for {len(segments)}")
+        contour = object.__new__(cls)
+        put = object.__setattr__
+        lengths = np.array(arrays.lengths, dtype=np.float64)
+        put(contour, "segments", segments)
+        put(contour, "z_mm", float(z_mm))
+        put(contour, "_offsets", np.concatenate([[0.0], np.cumsum(lengths)]))
+        put(contour, "_kinds", np.array(arrays.kinds, dtype=np.int64))
+        put(contour, "_table", np.array(arrays.table, dtype=np.float64))
+        lengths.flags.writeable = False
+        put(contour, "_lengths", lengths)
+        starts, ends = np.array(arrays.starts, dtype=np.float64), np.array(arrays.ends, dtype=np.float64)
+        starts.flags.writeable = ends.flags.writeable = False
+        put(contour, "_segment_ends", (starts, ends))
+        return contour
 
     # -- shape ---------------------------------------------------------------------
     @property
@@ -326,6 +351,25 @@ class Contour:
     def __repr__(self) -> str:
         kinds = ",".join(seg.kind for seg in self.segments[:6]) + ("…" if len(self.segments) > 6 else "")
         return f"Contour({len(self.segments)} segments [{kinds}], length={self.length:.9g}, z_mm={self.z_mm})"
+
+
+class SegmentArrays(NamedTuple):
+    """The numbers of a run of lines and arcs as ``Contour`` tabulates them, one row per
+    segment: ``kinds`` (n,) int (``_LINE``, ``_ARC``), ``table`` (n, 8) (a line's start and
+    direction in columns 0–3; an arc's centre, radius, start angle and sense in 0–1, 4, 5, 6),
+    ``lengths`` (n,), ``starts`` and ``ends`` (n, 2) (each segment's ``start`` and ``end``)."""
+
+    kinds: np.ndarray
+    table: np.ndarray
+    lengths: np.ndarray
+    starts: np.ndarray
+    ends: np.ndarray
+
+    @staticmethod
+    def join(parts) -> "SegmentArrays":
+        """The rows of ``parts`` one after the other."""
+        parts = list(parts)
+        return SegmentArrays(*(np.concatenate([getattr(p, name) for p in parts]) for name in SegmentArrays._fields))
 
 
 @dataclass(frozen=True, eq=False)

@@ -10,7 +10,7 @@ import numpy as np
 
 from ..errors import GeometryError
 
-__all__ = ["ClosedFormSegment", "Line", "lines_between"]
+__all__ = ["ClosedFormSegment", "Line", "lines_and_arrays", "lines_between"]
 
 
 def as_point(value, name: str) -> np.ndarray:
@@ -97,12 +97,18 @@ def lines_between(starts, ends) -> list[Line]:
     """Lines from ``starts[i]`` to ``ends[i]``, (n, 2) finite float each: what ``Line`` builds
     one by one, bit for bit, with their lengths and directions computed in one numpy pass
     (a drawing's 10⁵ segments). Raises GeometryError for a non-finite point, as ``Line``."""
+    return lines_and_arrays(starts, ends)[0]
+
+
+def lines_and_arrays(starts, ends) -> tuple[list[Line], np.ndarray | None, np.ndarray | None]:
+    """``lines_between`` and the lines' lengths (n,) and directions (n, 2), the arrays their
+    attributes hold (None, None when a point is not finite)."""
     starts = np.array(starts, dtype=np.float64).reshape(-1, 2)
     ends = np.array(ends, dtype=np.float64).reshape(-1, 2)
     if starts.shape != ends.shape:
         raise GeometryError(f"lines_between needs as many starts as ends, got {len(starts)} and {len(ends)}")
     if not (np.isfinite(starts).all() and np.isfinite(ends).all()):  # the first bad one, as Line says it
-        return [Line(p, q) for p, q in zip(starts, ends)]
+        return [Line(p, q) for p, q in zip(starts, ends)], None, None
     delta = ends - starts
     lengths = np.hypot(delta[:, 0], delta[:, 1])
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -115,4 +121,4 @@ def lines_between(starts, ends) -> list[Line]:
         line = new(Line)
         line.__dict__.update(start=p, end=q, kind="line", length=length, direction=direction)
         out.append(line)
-    return out
+    return out, lengths, directions

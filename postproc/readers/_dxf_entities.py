@@ -20,8 +20,9 @@ import numpy as np
 from ezdxf.math import OCS, Vec3, arc_angle_span_deg
 
 from ..geometry import Arc, Line, Spline
-from ..geometry._arc import arcs_from
-from ..geometry._line import lines_between
+from ..geometry._arc import arcs_and_ends
+from ..geometry._contour import _ARC, _LINE, SegmentArrays
+from ..geometry._line import lines_and_arrays
 from ..vocabulary import MAX_COORDINATE_MM
 
 __all__ = ["BadGeometry", "CONVERTERS", "Piece", "Unsupported"]
@@ -57,6 +58,9 @@ class Piece:
     end: np.ndarray
     z_values: np.ndarray
     dropped: int = 0
+    #: the segments' numbers as a Contour tabulates them (``SegmentArrays``), when they were
+    #: made in one numpy pass (``_polyline_arrays``); None otherwise
+    arrays: SegmentArrays | None = None
 
 
 # -- helpers ---------------------------------------------------------------------------
@@ -95,11 +99,11 @@ def _extrusion_sign(entity) -> float:
     return 1.0 if extrusion.z > 0.0 else -1.0
 
 
-def _piece(segments: list, start3, end3, z_values, dropped: int = 0) -> Piece | None:
+def _piece(segments: list, start3, end3, z_values, dropped: int = 0, arrays: SegmentArrays | None = None) -> Piece | None:
     if not segments:
         return None
     return Piece(tuple(segments), np.asarray(start3, float), np.asarray(end3, float),
-                 np.asarray(z_values, float), dropped)
+                 np.asarray(z_values, float), dropped, arrays)
 
 
 def _arc_wcs(ocs: OCS, sign: float, center_ocs: Vec3, radius: float, start_ocs_rad: float,
@@ -328,13 +332,34 @@ def _polyline_arrays(data: np.ndarray, closed: bool, elevation: float, scale: fl
             first_z = (elevation + 0.0) * scale  # the Vec3 sum's z
     segments = np.empty(len(keep), dtype=object)
     lines = np.flatnonzero(~is_arc)
+    # the Contour's table from the same arrays the segments are made of (SegmentArrays)
+    kinds = np.where(is_arc, _ARC, _LINE).astype(np.int64)
+    table = np.zeros((len(keep), 8))
+    lengths = np.empty(len(keep))
+    segment_starts, segment_ends = starts.copy(), ends.copy()
+    arrays = True
     if lines.size:
-        segments[lines] = lines_between(starts[lines], ends[lines])
+        made, line_lengths, directions = lines_and_arrays(starts[lines], ends[lines])
+        segments[lines] = made
+        if line_lengths is None:
+            arrays = False
+        else:
+            table[lines, 0:2], table[lines, 2:4], lengths[lines] = starts[lines], directions, line_lengths
     if arcs.size:
-        segments[arcs] = arcs_from(arc_center, arc_radius, start_angle, sweep)
+        made, arc_starts, arc_ends = arcs_and_ends(arc_center, arc_radius, start_angle, sweep)
+        segments[arcs] = made
+        if arc_starts is None:
+            arrays = False
+        else:
+            sweeps = np.array(sweep, dtype=np.float64)
+            table[arcs, 0:2], table[arcs, 4], table[arcs, 5] = arc_center, arc_radius, start_angle
+            table[arcs, 6] = np.sign(sweeps)
+            lengths[arcs] = arc_radius * np.abs(sweeps)  # Arc.length: radius · |sweep|
+            segment_starts[arcs], segment_ends[arcs] = arc_starts, arc_ends
     first = np.array([starts[0, 0], starts[0, 1], first_z])
     last = np.array([ends[-1, 0], ends[-1, 1], last_z])
-    return _piece(list(segments), first, last, [first[2], last[2]], dropped)
+    arrays = SegmentArrays(kinds, table, lengths, segment_starts, segment_ends) if arrays else None
+    return _piece(list(segments), first, last, [first[2], last[2]], dropped, arrays)
 
 
 def lwpolyline(entity, scale: float, tol_mm: float) -> Piece | None:

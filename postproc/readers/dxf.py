@@ -53,6 +53,7 @@ from ezdxf.lldxf.const import DXFError, DXFStructureError
 
 from ..errors import GeometryError, ReaderError
 from ..geometry import Contour, Part
+from ..geometry._contour import _ARC, _LINE, SegmentArrays
 from ..geometry._line import lines_between
 from ..vocabulary import MAX_COORDINATE_MM
 from . import _dxf_fast
@@ -515,6 +516,14 @@ def _check_range(piece: Piece | None) -> None:
         return
     segments = piece.segments
     values = [piece.start, piece.end]
+    if piece.arrays is not None:  # the same numbers, from the arrays the segments hold
+        arrays = piece.arrays
+        arcs = arrays.kinds == _ARC
+        values += [arrays.starts.reshape(-1), arrays.ends.reshape(-1), arrays.table[arcs, 0:2].reshape(-1), arrays.table[arcs, 4]]
+        worst = float(np.max(np.abs(np.concatenate([np.asarray(v, dtype=np.float64).reshape(-1) for v in values]))))
+        if not worst <= MAX_COORDINATE_MM:
+            raise BadGeometry(f"coordinate {worst:.10g} mm is out of range (|value| ≤ {MAX_COORDINATE_MM:g} mm)")
+        return
     # one reduction over all of them (not one per value: 10⁵ segments)
     values.append(np.array([s.start for s in segments], dtype=np.float64).reshape(-1))
     values.append(np.array([s.end for s in segments], dtype=np.float64).reshape(-1))
@@ -544,8 +553,15 @@ def _contours(pieces: list[Piece], tolerance: float, name: str) -> list[Contour]
         for index, rev in chain:
             piece = pieces[index]
             segments += [s.reversed() for s in reversed(piece.segments)] if rev else list(piece.segments)
+        # the pieces' own arrays, when every one has them and runs forwards
+        arrays = None
+        if all(not rev and pieces[index].arrays is not None for index, rev in chain):
+            arrays = SegmentArrays.join(pieces[index].arrays for index, _ in chain)
         is_loop = bool(np.linalg.norm(_end3(pieces, chain[-1]) - _start3(pieces, chain[0])) <= tolerance)
-        segments, bridged = _close_gaps(segments, is_loop)
+        made = segments
+        segments, bridged = _close_gaps(segments, is_loop, arrays)
+        if arrays is not None:
+            arrays = _arrays_after_gaps(arrays, segments, made)
         if bridged:
             _warn(name, f"contour {len(contours) + 1}: {len(bridged)} gap{'s' if len(bridged) > 1 else ''} of up to "
                         f"{max(bridged):.3g} mm between chained entities bridged by straight segments (no end "
@@ -556,8 +572,27 @@ def _contours(pieces: list[Piece], tolerance: float, name: str) -> list[Contour]
         if np.max(np.abs(z_all - z)) > tolerance:
             _warn(name, f"contour {len(contours) + 1} is not planar (z {z_all.min():.6g} … "
                         f"{z_all.max():.6g} mm); projected onto z = {z:.6g} mm")
-        contours.append(Contour(tuple(segments), z))
+        contours.append(Contour(tuple(segments), z) if arrays is None else Contour.from_arrays(segments, z, arrays))
     return contours
+
+
+def _arrays_after_gaps(arrays: SegmentArrays, segments: list, made: list) -> SegmentArrays | None:
+    """The arrays of ``made`` (a chain's segments) updated to ``segments`` (the same after
+    ``_close_gaps``): the rows of the lines it moved onto their neighbours taken from the new
+    lines; None when it bridged a gap (segments added: the Contour gathers its table)."""
+    if len(segments) != len(made):
+        return None
+    changed = [i for i, (a, b) in enumerate(zip(segments, made)) if a is not b]
+    if not changed:
+        return arrays
+    if any(segments[i].kind != "line" or made[i].kind != "line" for i in changed):
+        return None
+    kinds, table, lengths, starts, ends = (np.array(a) for a in arrays)
+    for i in changed:
+        line = segments[i]
+        table[i, 0:2], table[i, 2:4], lengths[i] = line.start, line.direction, line.length
+        starts[i], ends[i] = line.start, line.end
+    return SegmentArrays(kinds, table, lengths, starts, ends)
 
 
 def _start3(pieces: list[Piece], link: tuple[int, bool]) -> np.ndarray:
@@ -575,7 +610,7 @@ def _end3(pieces: list[Piece], link: tuple[int, bool]) -> np.ndarray:
 SNAP_MM = 1e-6
 
 
-def _close_gaps(segments: list, loop: bool) -> tuple[list, list]:
+def _close_gaps(segments: list, loop: bool, arrays: SegmentArrays | None = None) -> tuple[list, list]:
     """Close the gaps at the joints of a chain: a gap ≤ SNAP_MM by moving the end point of
     a Line onto its neighbour (lines stay lines; arcs and splines keep their exact
     geometry, so a gap ≤ SNAP_MM between two curves is left), a larger one by a Line across
@@ -588,8 +623,11 @@ def _close_gaps(segments: list, loop: bool) -> tuple[list, list]:
     joints = n if (loop and n > 1) else n - 1
     if joints <= 0:
         return segments, []
-    starts = np.array([s.start for s in segments], dtype=np.float64)
-    ends = np.array([s.end for s in segments], dtype=np.float64)
+    if arrays is not None:  # the segments' starts and ends, kinds (SegmentArrays)
+        starts, ends = arrays.starts, arrays.ends
+    else:
+        starts = np.array([s.start for s in segments], dtype=np.float64)
+        ends = np.array([s.end for s in segments], dtype=np.float64)
     after = np.roll(starts, -1, axis=0)[:joints] - ends[:joints]  # b.start − a.end per joint
     gaps = np.hypot(after[:, 0], after[:, 1])
     open_joints = np.flatnonzero(gaps != 0.0)
@@ -601,7 +639,7 @@ def _close_gaps(segments: list, loop: bool) -> tuple[list, list]:
     # (2) moved it at joint i − 1; else (4) at the loop's last joint, a line b = segments[0]
     # starts at a's end. Only (2) edits a segment that a later joint reads (its start, in (3)).
     nxt = (np.arange(joints) + 1) % n
-    line = np.array([s.kind == "line" for s in segments], dtype=bool)
+    line = arrays.kinds == _LINE if arrays is not None else np.array([s.kind == "line" for s in segments], dtype=bool)
     small = (gaps != 0.0) & ~(gaps > SNAP_MM)
     bridge = gaps > SNAP_MM
     moves_end = np.hypot(*(ends[nxt] - ends[:joints]).T) > 0.0

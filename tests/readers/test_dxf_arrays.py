@@ -362,7 +362,7 @@ def test_every_entity_drawing_reads_as_with_the_loops(tmp_path, monkeypatch):
     assert kinds == {"line", "arc", "spline"} and len(fast.contours) == 8
     assert any("bridged" in w for w in fast_warnings) and any("zero-length" in w for w in fast_warnings)
     monkeypatch.setattr(_dxf_entities, "_polyline_arrays", lambda *args: _PER_SEGMENT)
-    monkeypatch.setattr(dxf, "_close_gaps", close_gaps_per_joint)
+    monkeypatch.setattr(dxf, "_close_gaps", lambda segments, loop, arrays=None: close_gaps_per_joint(segments, loop))
     slow, slow_warnings = read_all(path)
     assert part_bits(fast) == part_bits(slow)
     assert fast_warnings == slow_warnings

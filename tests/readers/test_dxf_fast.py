@@ -204,3 +204,51 @@ def test_read_dxf_gives_the_same_part_either_way(tmp_path, monkeypatch, name):
     fast = read()
     monkeypatch.setattr(_dxf_fast, "readfile", lambda name: None)
     assert read() == fast
+
+
+def _chained_with_gaps(path: Path, seed: int = 9, gaps=(0.0, 3e-7, 0.0, 5e-5, 1e-9, 0.0, 2e-6, 4e-7)) -> None:
+    """Open polylines end to end with gaps between them: none, below SNAP_MM (a line moved onto
+    its neighbour) and above it (a bridging line), some starting or ending on an arc."""
+    rng = np.random.default_rng(seed)
+    doc = ezdxf.new("R2010", units=4)
+    msp = doc.modelspace()
+    point = np.array([0.0, 0.0])
+    for gap in gaps:
+        n = int(rng.integers(3, 12))
+        steps = rng.uniform(0.05, 0.4, (n, 2))
+        vertices = np.vstack([point, point + np.cumsum(steps, axis=0)])
+        bulges = [float(rng.choice([0.0, 0.3, -0.2])) for _ in range(len(vertices))]
+        msp.add_lwpolyline([(x, y, b) for (x, y), b in zip(vertices, bulges)], format="xyb")
+        point = vertices[-1] + gap
+    msp.add_lwpolyline([(point[0], point[1], 0.0), (0.0, -1.0, 0.0), (1e-9, 0.0, 0.0)], format="xyb")
+    doc.saveas(path)
+
+
+@pytest.mark.parametrize("name", ["generated", "gaps", "small gaps", "watch_plate.dxf", "inkscape_r14_lwpoly.dxf", "freecad_sketch_r14_lwpoly.dxf"])
+def test_contours_made_from_the_polylines_arrays_are_the_gathered_ones(tmp_path, name):
+    """``Contour.from_arrays`` (the reader's tables, the lines moved at the joints patched in)
+    against ``Contour`` gathering them from the same segments: bit for bit."""
+    from postproc.geometry import Contour
+
+    path = tmp_path / f"{name}.dxf"
+    if name == "generated":
+        _generated(path)
+    elif name == "gaps":  # bridged: the Contour gathers its table
+        _chained_with_gaps(path)
+    elif name == "small gaps":  # lines moved onto their neighbours: their rows patched
+        _chained_with_gaps(path, gaps=(0.0, 3e-7, 1e-9, 4e-7, 0.0, 6e-7))
+    else:
+        path = next(p for p in BUNDLED if p.name == name)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        part = read_dxf(path)
+    made = 0
+    for contour in part.contours:
+        made += "_segment_ends" in contour.__dict__  # from_arrays fills it
+        gathered = Contour(tuple(contour.segments), contour.z_mm)
+        for field in ("_offsets", "_kinds", "_table", "_lengths"):
+            a, b = getattr(contour, field), getattr(gathered, field)
+            assert (a.dtype, a.shape, a.tobytes()) == (b.dtype, b.shape, b.tobytes()), field
+        for a, b in zip(contour.segment_ends, gathered.segment_ends):
+            assert a.tobytes() == b.tobytes()
+    assert made or name in ("gaps", "freecad_sketch_r14_lwpoly.dxf")  # the path was taken (not: a bridge; chains run backwards)
