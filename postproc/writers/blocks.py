@@ -12,6 +12,7 @@ import numpy as np
 
 from ..sampling import blocks
 from . import gcode
+from ._numbers import table_text
 from .gcode import _zero, format_rows
 
 __all__ = ["block_chunks", "block_header"]
@@ -62,6 +63,16 @@ def block_chunks(plan, decimals: int = 9):
                 + [axis.to_display(velocity[:, j]) for j, axis in enumerate(axes)]
                 + [cp.chord_error_mm[lo:hi], np.diff(cp.s_mm[lo : hi + 1]) / period]
             )
+            if names is None:  # the same text in numpy (``_numbers``), else by ``%``
+                text = table_text(
+                    [f"{cp.index},", ("d", np.arange(lo, hi)), ",", ("f", columns[1], 6, False), ",",
+                     ("f", columns[2], decimals, True)]
+                    + [part for column in columns[3 : 3 + 2 * joint_count] for part in (",", ("f", column, decimals, True))]
+                    + [",", ("e", columns[-2], 6), ",", ("f", columns[-1], 6, False), ",programmed\n"]
+                )
+                if text is not None:
+                    yield text
+                    continue
             text = format_rows(template, columns)
             text = minus_zero.sub(r",\1", text) if negative_zero in text else text
             if names is None:

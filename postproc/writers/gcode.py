@@ -15,6 +15,7 @@ import numpy as np
 from .._version import __version__
 from ..analysis import quantization_bound_mm
 from ..sampling import blocks
+from ._numbers import table_text
 
 __all__ = ["BLEND_FRACTION", "DWELL", "WRITE_CHUNK", "program_chunks", "quantization_bound_mm"]
 
@@ -82,7 +83,8 @@ def program_chunks(plan, title: str = "part"):
     words = "".join(f" {name}%.{decimals}f" for name in plan.joint_names)
     strip = tuple((f" {name}", decimals) for name in plan.joint_names)
     rapid = f"G0{words}\n"
-    block = f"G1{words} F{_fmt(inverse_time_f, 3)}\n"
+    block_end = f" F{_fmt(inverse_time_f, 3)}\n"
+    block = f"G1{words}{block_end}"
     yield "\n".join(
         [
             f"(postproc {__version__}: {title} on {machine.name}, {machine.kinematics} kinematics)",
@@ -108,7 +110,11 @@ def program_chunks(plan, title: str = "part"):
         )
         for lo, hi in blocks(cp.intervals, WRITE_CHUNK):  # the blocks end at samples 1..N
             if hi > lo:
-                yield format_rows(block, _display_columns(plan, cp.joints[1 + lo : 1 + hi]), strip)
+                columns = _display_columns(plan, cp.joints[1 + lo : 1 + hi])
+                # the same text in numpy (``_numbers``), else by ``%``
+                text = table_text(["G1"] + [part for name, column in zip(plan.joint_names, columns)
+                                            for part in (f" {name}", ("f", column, decimals, True))] + [block_end])
+                yield format_rows(block, columns, strip) if text is None else text
         yield f"{DWELL}G94 G61.1\nG0 Z{_fmt(safe_z, decimals)}\n{DWELL}"
     yield "M2\n"
 
