@@ -56,6 +56,7 @@ def _readfile(name: str):
     with open(name, mode="rt", encoding=info.encoding, errors="surrogateescape") as stream:
         text = stream.read()
     split = _split(text)
+    del text
     if split is None:
         return None
     codes, values = split
@@ -63,7 +64,11 @@ def _readfile(name: str):
     if found is None:
         return None
     keep, polylines = found
-    return _load(name, codes, values, keep, polylines)
+    from ezdxf.lldxf.types import DXFTag
+
+    tags = [DXFTag(c, values[k]) for c, k in zip(codes[keep].tolist(), keep.tolist())]
+    del codes, values, split, keep  # the file's strings: only the kept tags' live on
+    return _load(name, tags, polylines)
 
 
 def _split(text: str):
@@ -164,14 +169,12 @@ def _polylines(codes: np.ndarray, values: list):
     return np.flatnonzero(keep), polylines
 
 
-def _load(name: str, codes: np.ndarray, values: list, keep: np.ndarray, polylines: list):
+def _load(name: str, tags: list, polylines: list):
     """ezdxf's document from the kept tags, the vertex arrays set; None if ezdxf raised or
     the polylines are not where they should be (the caller sees what ezdxf logged)."""
     from ezdxf.document import Drawing
     from ezdxf.entities.lwpolyline import LWPolylinePoints
-    from ezdxf.lldxf.types import DXFTag
 
-    tags = [DXFTag(c, values[k]) for c, k in zip(codes[keep].tolist(), keep.tolist())]
     doc = Drawing.load(iter(tags))  # raising: ezdxf reads the whole file again, for its own message
     for handle, vertices in polylines:
         entity = doc.entitydb.get(handle)

@@ -79,22 +79,23 @@ def segment_csv_chunks(plan, rows: list[dict] | None = None, chunk_rows: int = 2
         suffix = f"_{name}" if name else ""
         header += [f"max_feed_mm_s{suffix}", f"limit{suffix}"]
     yield ",".join(header) + "\n"
-    # column by column (a drawing's 10⁵ rows): each cell as ``_cell`` makes it, a column of
-    # floats (and None) through ``repr`` in one pass
-    columns = [list(map(itemgetter(key), rows)) for key in ("contour", "index", "type", "length_mm", "min_radius_mm",
-                                                            "max_chord_error_mm")]
-    if auto:
-        spans = [span or (None, None) for span in map(methodcaller("get", "feed_range_mm_s"), rows)]
-        columns += [list(map(itemgetter(0), spans)), list(map(itemgetter(1), spans))]
-    if kinematics:
-        feeds = list(map(methodcaller("get", "max_feed_mm_s"), rows))
-        limits = list(map(methodcaller("get", "limit"), rows))
-        for name in kinematics:
-            columns.append([f.get(name) if isinstance(f, dict) else f for f in feeds])
-            columns.append([(l or {}).get(name) if isinstance(f, dict) else l for f, l in zip(feeds, limits)])
-    texts = [_column_text(column) for column in columns]
+    # column by column (a drawing's 10⁵ rows), ``chunk_rows`` rows at a time (the cells' text
+    # of one chunk only in memory): each cell as ``_cell`` makes it, a column of floats (and
+    # None) through ``repr`` in one pass
     for lo in range(0, len(rows), chunk_rows):
-        yield "\n".join(map(",".join, zip(*(text[lo : lo + chunk_rows] for text in texts)))) + "\n"
+        chunk = rows[lo : lo + chunk_rows]
+        columns = [list(map(itemgetter(key), chunk)) for key in ("contour", "index", "type", "length_mm", "min_radius_mm",
+                                                                 "max_chord_error_mm")]
+        if auto:
+            spans = [span or (None, None) for span in map(methodcaller("get", "feed_range_mm_s"), chunk)]
+            columns += [list(map(itemgetter(0), spans)), list(map(itemgetter(1), spans))]
+        if kinematics:
+            feeds = list(map(methodcaller("get", "max_feed_mm_s"), chunk))
+            limits = list(map(methodcaller("get", "limit"), chunk))
+            for name in kinematics:
+                columns.append([f.get(name) if isinstance(f, dict) else f for f in feeds])
+                columns.append([(l or {}).get(name) if isinstance(f, dict) else l for f, l in zip(feeds, limits)])
+        yield "\n".join(map(",".join, zip(*map(_column_text, columns)))) + "\n"
 
 
 def _column_text(column: list) -> list[str]:
