@@ -391,7 +391,7 @@ def _truncated(name: str) -> str | None:
     # the tags as stripped (code, value) columns, each in one pass (a drawing's 10⁶ lines)
     codes = list(map(str.strip, lines[0::2]))
     values = list(map(str.strip, lines[1::2]))
-    for index in [k for k, value in enumerate(values) if value == "EOF"]:  # nothing after the EOF tag is read (^Z, junk)
+    for index in _positions(values, "EOF"):  # nothing after the EOF tag is read (^Z, junk)
         if codes[index] == "0":
             lines = lines[: 2 * index + 2]
             del codes[index + 1:], values[index + 1:]
@@ -412,7 +412,8 @@ def _truncated(name: str) -> str | None:
     if (codes[count - 1], values[count - 1]) == ("0", "EOF"):
         return None
     in_entities = seen_entities = False
-    for k in [k for k, value in enumerate(values[:count]) if value in ("ENTITIES", "ENDSEC")]:
+    head = values[:count]
+    for k in sorted([*_positions(head, "ENTITIES"), *_positions(head, "ENDSEC")]):
         if values[k] == "ENTITIES" and codes[k] == "2" and k > 0 and (codes[k - 1], values[k - 1]) == ("0", "SECTION"):
             in_entities = seen_entities = True
         elif in_entities and values[k] == "ENDSEC" and codes[k] == "0":
@@ -422,6 +423,18 @@ def _truncated(name: str) -> str | None:
     if not seen_entities:
         return f"the file ends at line {len(lines)} before the ENTITIES section (no EOF)"
     return None
+
+
+def _positions(items: list, value: str):
+    """The indices of ``value`` in ``items``, in order (``list.index``: a drawing's 10⁶ lines
+    searched in C, not one comparison per line in Python)."""
+    k = -1
+    while True:
+        try:
+            k = items.index(value, k + 1)
+        except ValueError:
+            return
+        yield k
 
 
 #: The largest DXF group code (extended data, 1071).
