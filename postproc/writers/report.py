@@ -92,7 +92,11 @@ def segment_csv_chunks(plan, rows: list[dict] | None = None, chunk_rows: int = 2
         if kinematics:
             feeds = list(map(methodcaller("get", "max_feed_mm_s"), chunk))
             limits = list(map(methodcaller("get", "limit"), chunk))
+            all_dicts = set(map(type, feeds)) == {dict} and set(map(type, limits)) == {dict}
             for name in kinematics:
+                if all_dicts:  # the usual table: a feed and a limit per kinematics on every row
+                    columns += [list(map(methodcaller("get", name), feeds)), list(map(methodcaller("get", name), limits))]
+                    continue
                 columns.append([f.get(name) if isinstance(f, dict) else f for f in feeds])
                 columns.append([(l or {}).get(name) if isinstance(f, dict) else l for f, l in zip(feeds, limits)])
         yield "\n".join(map(",".join, zip(*map(_column_text, columns)))) + "\n"
@@ -109,7 +113,7 @@ def _column_text(column: list) -> list[str]:
         text = list(map(str, column))
     else:
         text = list(map(_cell, column))
-    if any("," in cell for cell in text):
+    if "," in "".join(text):
         text = [f'"{cell}"' if "," in cell else cell for cell in text]
     return text
 
@@ -117,6 +121,14 @@ def _column_text(column: list) -> list[str]:
 def _segment_summary(rows: list[dict], csv_name: str | None, listed: int | None = None) -> dict:
     """How many segments, how many the report lists, the CSV that holds them all, and the
     allowable feed range per kinematics over all of them."""
+    ranges = _feed_ranges(rows)
+    if ranges is not None:
+        return {
+            "count": len(rows),
+            "listed": min(len(rows), SEGMENTS_LISTED if listed is None else listed),
+            "csv": csv_name,
+            "allowable_feed_mm_s": {name: [float(lo), float(hi)] for name, (lo, hi) in ranges.items()} or None,
+        }
     ranges = {}
     for row in rows:
         value = row.get("max_feed_mm_s")
@@ -131,6 +143,27 @@ def _segment_summary(rows: list[dict], csv_name: str | None, listed: int | None 
         "csv": csv_name,
         "allowable_feed_mm_s": {name: [float(lo), float(hi)] for name, (lo, hi) in ranges.items()} or None,
     }
+
+
+def _feed_ranges(rows: list[dict]) -> dict | None:
+    """``_segment_summary``'s ranges column by column when every row gives its feeds as a dict
+    with the same names (the usual table): per name, in the order the row by row loop meets
+    them (its first row with a feed, then the dict's order), min and max of its feeds (the
+    first of equal ones, as the loop keeps them); None for other tables."""
+    values = list(map(methodcaller("get", "max_feed_mm_s"), rows))
+    if not values or set(map(type, values)) != {dict}:
+        return None
+    keys = set(map(tuple, values))
+    if len(keys) != 1:
+        return None
+    found = []
+    for position, name in enumerate(next(iter(keys))):
+        column = list(map(itemgetter(name), values))
+        feeds = [feed for feed in column if feed is not None]
+        if feeds:
+            first = next(i for i, feed in enumerate(column) if feed is not None)
+            found.append((first, position, name, min(feeds), max(feeds)))
+    return {name: (lo, hi) for _, _, name, lo, hi in sorted(found)}
 
 
 def _axis(axis) -> dict:

@@ -65,3 +65,21 @@ def test_single_feeds_rows_without_feeds_and_columns_of_one_type():
                                r.get("max_feed_mm_s"), r.get("limit")]) for r in rows]
     assert lines == expected
     assert lines[1].split(",")[4] == ""  # None: an empty cell
+
+
+def test_the_feed_ranges_column_by_column_are_the_row_by_row_ones(monkeypatch):
+    """``_segment_summary``'s feed range per kinematics (the same names on every row: by column)
+    against its row by row loop: the same names in the same order, the same numbers; rows
+    whose first feeds are None, a kinematics with none at all, ties of equal feeds."""
+    from postproc.writers import report
+
+    rng = np.random.default_rng(4)
+    rows = rows_of_every_kind(rng, 400)
+    for i, row in enumerate(rows):  # polar first met after cartesian's first feed; "x": never a feed
+        row["max_feed_mm_s"] = {"polar": None if i < 3 else row["max_feed_mm_s"]["polar"],
+                                "cartesian": float(round(row["max_feed_mm_s"]["cartesian"])), "x": None}
+    fast = report._segment_summary(rows, "a.csv")
+    monkeypatch.setattr(report, "_feed_ranges", lambda rows: None)
+    slow = report._segment_summary(rows, "a.csv")
+    assert fast == slow
+    assert list(fast["allowable_feed_mm_s"]) == ["cartesian", "polar"]
