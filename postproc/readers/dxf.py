@@ -53,8 +53,10 @@ from ezdxf.lldxf.const import DXFError, DXFStructureError
 
 from ..errors import GeometryError, ReaderError
 from ..geometry import Contour, Part
+from ..geometry._contour import _ARC, _LINE, SegmentArrays
 from ..geometry._line import lines_between
 from ..vocabulary import MAX_COORDINATE_MM
+from . import _dxf_fast
 from ._dxf_chain import chain_pieces
 from ._dxf_entities import CONVERTERS, BadGeometry, Piece, Unsupported
 from ._inputs import remember_input
@@ -292,6 +294,13 @@ def _load(name: str, recover_values: bool = False, log: list | None = None):
         binary = _is_binary(name)
         truncated = None if binary else _truncated(name)
         try:
+            if not binary and truncated is None:  # the vertices of LWPOLYLINEs in bulk (_dxf_fast)
+                mark = len(log) if log is not None else 0
+                doc = _dxf_fast.readfile(name)
+                if doc is not None and (log is None or len(log) == mark):
+                    return doc
+                if log is not None:
+                    del log[mark:]  # what ezdxf logged then it logs again now
             return ezdxf.readfile(name)
         except (DXFStructureError, OSError, *_LOADER_ERRORS) as strict_error:
             if isinstance(strict_error, (FileNotFoundError, PermissionError, IsADirectoryError)):
@@ -382,7 +391,7 @@ def _truncated(name: str) -> str | None:
     # the tags as stripped (code, value) columns, each in one pass (a drawing's 10⁶ lines)
     codes = list(map(str.strip, lines[0::2]))
     values = list(map(str.strip, lines[1::2]))
-    for index in [k for k, value in enumerate(values) if value == "EOF"]:  # nothing after the EOF tag is read (^Z, junk)
+    for index in _positions(values, "EOF"):  # nothing after the EOF tag is read (^Z, junk)
         if codes[index] == "0":
             lines = lines[: 2 * index + 2]
             del codes[index + 1:], values[index + 1:]
@@ -403,7 +412,8 @@ def _truncated(name: str) -> str | None:
     if (codes[count - 1], values[count - 1]) == ("0", "EOF"):
         return None
     in_entities = seen_entities = False
-    for k in [k for k, value in enumerate(values[:count]) if value in ("ENTITIES", "ENDSEC")]:
+    head = values[:count]
+    for k in sorted([*_positions(head, "ENTITIES"), *_positions(head, "ENDSEC")]):
         if values[k] == "ENTITIES" and codes[k] == "2" and k > 0 and (codes[k - 1], values[k - 1]) == ("0", "SECTION"):
             in_entities = seen_entities = True
         elif in_entities and values[k] == "ENDSEC" and codes[k] == "0":
@@ -413,6 +423,18 @@ def _truncated(name: str) -> str | None:
     if not seen_entities:
         return f"the file ends at line {len(lines)} before the ENTITIES section (no EOF)"
     return None
+
+
+def _positions(items: list, value: str):
+    """The indices of ``value`` in ``items``, in order (``list.index``: a drawing's 10⁶ lines
+    searched in C, not one comparison per line in Python)."""
+    k = -1
+    while True:
+        try:
+            k = items.index(value, k + 1)
+        except ValueError:
+            return
+        yield k
 
 
 #: The largest DXF group code (extended data, 1071).
@@ -507,6 +529,14 @@ def _check_range(piece: Piece | None) -> None:
         return
     segments = piece.segments
     values = [piece.start, piece.end]
+    if piece.arrays is not None:  # the same numbers, from the arrays the segments hold
+        arrays = piece.arrays
+        arcs = arrays.kinds == _ARC
+        values += [arrays.starts.reshape(-1), arrays.ends.reshape(-1), arrays.table[arcs, 0:2].reshape(-1), arrays.table[arcs, 4]]
+        worst = float(np.max(np.abs(np.concatenate([np.asarray(v, dtype=np.float64).reshape(-1) for v in values]))))
+        if not worst <= MAX_COORDINATE_MM:
+            raise BadGeometry(f"coordinate {worst:.10g} mm is out of range (|value| ≤ {MAX_COORDINATE_MM:g} mm)")
+        return
     # one reduction over all of them (not one per value: 10⁵ segments)
     values.append(np.array([s.start for s in segments], dtype=np.float64).reshape(-1))
     values.append(np.array([s.end for s in segments], dtype=np.float64).reshape(-1))
@@ -536,8 +566,15 @@ def _contours(pieces: list[Piece], tolerance: float, name: str) -> list[Contour]
         for index, rev in chain:
             piece = pieces[index]
             segments += [s.reversed() for s in reversed(piece.segments)] if rev else list(piece.segments)
+        # the pieces' own arrays, when every one has them and runs forwards
+        arrays = None
+        if all(not rev and pieces[index].arrays is not None for index, rev in chain):
+            arrays = SegmentArrays.join(pieces[index].arrays for index, _ in chain)
         is_loop = bool(np.linalg.norm(_end3(pieces, chain[-1]) - _start3(pieces, chain[0])) <= tolerance)
-        segments, bridged = _close_gaps(segments, is_loop)
+        made = segments
+        segments, bridged = _close_gaps(segments, is_loop, arrays)
+        if arrays is not None:
+            arrays = _arrays_after_gaps(arrays, segments, made)
         if bridged:
             _warn(name, f"contour {len(contours) + 1}: {len(bridged)} gap{'s' if len(bridged) > 1 else ''} of up to "
                         f"{max(bridged):.3g} mm between chained entities bridged by straight segments (no end "
@@ -548,8 +585,27 @@ def _contours(pieces: list[Piece], tolerance: float, name: str) -> list[Contour]
         if np.max(np.abs(z_all - z)) > tolerance:
             _warn(name, f"contour {len(contours) + 1} is not planar (z {z_all.min():.6g} … "
                         f"{z_all.max():.6g} mm); projected onto z = {z:.6g} mm")
-        contours.append(Contour(tuple(segments), z))
+        contours.append(Contour(tuple(segments), z) if arrays is None else Contour.from_arrays(segments, z, arrays))
     return contours
+
+
+def _arrays_after_gaps(arrays: SegmentArrays, segments: list, made: list) -> SegmentArrays | None:
+    """The arrays of ``made`` (a chain's segments) updated to ``segments`` (the same after
+    ``_close_gaps``): the rows of the lines it moved onto their neighbours taken from the new
+    lines; None when it bridged a gap (segments added: the Contour gathers its table)."""
+    if len(segments) != len(made):
+        return None
+    changed = [i for i, (a, b) in enumerate(zip(segments, made)) if a is not b]
+    if not changed:
+        return arrays
+    if any(segments[i].kind != "line" or made[i].kind != "line" for i in changed):
+        return None
+    kinds, table, lengths, starts, ends = (np.array(a) for a in arrays)
+    for i in changed:
+        line = segments[i]
+        table[i, 0:2], table[i, 2:4], lengths[i] = line.start, line.direction, line.length
+        starts[i], ends[i] = line.start, line.end
+    return SegmentArrays(kinds, table, lengths, starts, ends)
 
 
 def _start3(pieces: list[Piece], link: tuple[int, bool]) -> np.ndarray:
@@ -567,7 +623,7 @@ def _end3(pieces: list[Piece], link: tuple[int, bool]) -> np.ndarray:
 SNAP_MM = 1e-6
 
 
-def _close_gaps(segments: list, loop: bool) -> tuple[list, list]:
+def _close_gaps(segments: list, loop: bool, arrays: SegmentArrays | None = None) -> tuple[list, list]:
     """Close the gaps at the joints of a chain: a gap ≤ SNAP_MM by moving the end point of
     a Line onto its neighbour (lines stay lines; arcs and splines keep their exact
     geometry, so a gap ≤ SNAP_MM between two curves is left), a larger one by a Line across
@@ -580,8 +636,11 @@ def _close_gaps(segments: list, loop: bool) -> tuple[list, list]:
     joints = n if (loop and n > 1) else n - 1
     if joints <= 0:
         return segments, []
-    starts = np.array([s.start for s in segments], dtype=np.float64)
-    ends = np.array([s.end for s in segments], dtype=np.float64)
+    if arrays is not None:  # the segments' starts and ends, kinds (SegmentArrays)
+        starts, ends = arrays.starts, arrays.ends
+    else:
+        starts = np.array([s.start for s in segments], dtype=np.float64)
+        ends = np.array([s.end for s in segments], dtype=np.float64)
     after = np.roll(starts, -1, axis=0)[:joints] - ends[:joints]  # b.start − a.end per joint
     gaps = np.hypot(after[:, 0], after[:, 1])
     open_joints = np.flatnonzero(gaps != 0.0)
@@ -593,7 +652,7 @@ def _close_gaps(segments: list, loop: bool) -> tuple[list, list]:
     # (2) moved it at joint i − 1; else (4) at the loop's last joint, a line b = segments[0]
     # starts at a's end. Only (2) edits a segment that a later joint reads (its start, in (3)).
     nxt = (np.arange(joints) + 1) % n
-    line = np.array([s.kind == "line" for s in segments], dtype=bool)
+    line = arrays.kinds == _LINE if arrays is not None else np.array([s.kind == "line" for s in segments], dtype=bool)
     small = (gaps != 0.0) & ~(gaps > SNAP_MM)
     bridge = gaps > SNAP_MM
     moves_end = np.hypot(*(ends[nxt] - ends[:joints]).T) > 0.0
