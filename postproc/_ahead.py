@@ -21,13 +21,15 @@ import sys
 
 import numpy as np
 
-#: What a second process compiles, per kinematics: kernels a run of that kinematics needs
-#: late (the redundancy search and its coupling, the allowable feeds' closed form), or on
+#: What a second process compiles, in this order, per kinematics: kernels a run of that
+#: kinematics needs late (the redundancy search and its coupling, the allowable feeds'
+#: closed form, and their compiled search, used where a part is all lines and arcs), and on
 #: cartesian and polar machines, whose runs need fewer kernels, the chord errors too.
 AHEAD = {
-    "redundant": ("search.search", "coupling.scores", "schedule.couple_window", "chords.line_arc_errors"),
-    "cartesian": ("hausdorff.errors", "chords.line_arc_errors"),
-    "polar": ("hausdorff.errors", "chords.line_arc_errors"),
+    "redundant": ("search.search", "coupling.scores", "schedule.couple_window", "chords.line_arc_errors",
+                  "feeds.cartesian_search_step"),
+    "cartesian": ("hausdorff.errors", "chords.line_arc_errors", "feeds.cartesian_search_step"),
+    "polar": ("hausdorff.errors", "chords.line_arc_errors", "feeds.cartesian_search_step"),
 }
 
 
@@ -88,6 +90,14 @@ def _errors():
     evaluator.errors(np.zeros(len(evaluator)))
 
 
+def _cartesian_feeds():
+    from .feedrate import feed_table
+    from .geometry import Part
+    from .machine import load_machine
+
+    feed_table(Part((_contour(),)), load_machine("cartesian"), kinematics=("cartesian",))
+
+
 def _line_arc_errors():
     evaluator = _evaluator(exact_chords=True)
     evaluator.errors(np.zeros(len(evaluator)))
@@ -98,6 +108,7 @@ WARMUPS = {
     "coupling.scores": _scores,
     "schedule.couple_window": _couple_window,
     "hausdorff.errors": _errors,
+    "feeds.cartesian_search_step": _cartesian_feeds,
     "chords.line_arc_errors": _line_arc_errors,
 }
 

@@ -47,8 +47,10 @@ def test_the_kernels_compiled_ahead_get_the_types_a_run_passes(kinematics, monke
         _ahead.WARMUPS[name]()
     ahead = {name: seen.pop(name) for name in _ahead.names_for(kinematics)}
     assert all(ahead.values())
-    run_batch([ROOT / "samples" / "watch_plate.dxf"], load_machine(kinematics), tmp_path, feed_mm_s="auto", jobs=1)
-    for name in _ahead.names_for(kinematics):  # every kernel compiled ahead is one the run needs
+    # the quick start's part, and a part of lines and arcs only (the feeds' compiled search)
+    parts = [ROOT / "samples" / "watch_plate.dxf", ROOT / "samples" / "watch_plate.ngc"]
+    run_batch(parts, load_machine(kinematics), tmp_path, feed_mm_s="auto", jobs=1)
+    for name in _ahead.names_for(kinematics):  # every kernel compiled ahead is one a run needs
         assert seen.get(name), name
         assert seen[name] <= ahead[name], name  # ... with the argument types compiled ahead
 
