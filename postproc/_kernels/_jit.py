@@ -209,15 +209,17 @@ _ahead: _Ahead | None = None
 
 def compile_ahead(names) -> tuple[str, ...]:
     """Start a second process compiling the kernels ``names`` (``module.function``) that are
-    not yet cached, unless one runs already; returns the names it compiles. Kernels of that
+    not yet cached, if the first is not (and none runs already); returns the names it compiles. Kernels of that
     list this process then needs wait for it and load from the cache (``_await_ahead``). The
     process is stopped when this one exits."""
     global _ahead
-    if _ahead is not None:
+    names = tuple(names)
+    # an empty cache only: the first kernel of the list missing (the later ones may be
+    # missing in a filled cache too, as the process stops with the run and a run needs
+    # some of them only on some parts)
+    if _ahead is not None or not names or cached(names[0]):
         return ()
     names = tuple(name for name in names if not cached(name))
-    if not names:
-        return ()
     process = subprocess.Popen(
         [sys.executable, "-m", "postproc._ahead", *names],
         stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True,

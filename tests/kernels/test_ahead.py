@@ -68,7 +68,7 @@ class Compiles(event.Listener):
 event.register("numba:compile", Compiles())
 from postproc import _ahead
 from postproc._kernels import _jit
-started = _jit.compile_ahead(["chords.line_arc_errors"])
+started = _jit.compile_ahead(sys.argv[1:])
 evaluator = _ahead._evaluator(exact_chords=True)
 errors = evaluator.errors(np.zeros(len(evaluator)))
 print(json.dumps({"started": list(started), "compiled": compiled, "errors": errors.tolist(),
@@ -76,10 +76,10 @@ print(json.dumps({"started": list(started), "compiled": compiled, "errors": erro
 """
 
 
-def _probe(cache: Path) -> dict:
+def _probe(cache: Path, names=("chords.line_arc_errors",)) -> dict:
     env = {k: v for k, v in os.environ.items() if not k.startswith("NUMBA_")}
     env["NUMBA_CACHE_DIR"] = str(cache)
-    done = subprocess.run([sys.executable, "-c", _PROBE], env=env, capture_output=True, text=True, timeout=600)
+    done = subprocess.run([sys.executable, "-c", _PROBE, *names], env=env, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
     return json.loads(done.stdout.splitlines()[-1])
 
@@ -93,3 +93,6 @@ def test_a_run_loads_what_the_second_process_compiled(tmp_path):
     assert first["errors"] == evaluator.errors(np.zeros(len(evaluator))).tolist()
     again = _probe(tmp_path)  # cached: no second process
     assert again["started"] == [] and again["compiled"] == [] and again["errors"] == first["errors"]
+    # the first of the list cached: a filled cache, whatever later kernels it lacks
+    later = _probe(tmp_path, ("chords.line_arc_errors", "feeds.cartesian_search_step"))
+    assert later["started"] == []
