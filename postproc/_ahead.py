@@ -1,7 +1,7 @@
 """Compile kernels ahead, in a second process, while the run compiles the others.
 
 On an empty kernel cache a run spends most of its time compiling (numba, one core). The
-command line therefore starts ``python -m postproc._ahead NAME ...`` beside the run
+command line therefore starts ``postproc._ahead.main([NAME, ...])`` in a process beside the run
 (``postproc._kernels._jit.compile_ahead``): that process compiles the named kernels into the
 same on-disk cache, each by calling it through the same Python layer the run calls it from
 (so with the same argument types) on a small contour of lines and arcs, and prints each
@@ -123,5 +123,5 @@ def main(names: list[str]) -> int:
     return 0
 
 
-if __name__ == "__main__":  # pragma: no cover - run as a process by compile_ahead
+if __name__ == "__main__":
     sys.exit(main(sys.argv[1:]))

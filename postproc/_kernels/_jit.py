@@ -220,8 +220,12 @@ def compile_ahead(names) -> tuple[str, ...]:
     if _ahead is not None or not names or cached(names[0]):
         return ()
     names = tuple(name for name in names if not cached(name))
+    # the same package as this process's (not one the child's working folder would shadow:
+    # its cache directory is named after its own sources)
+    root = str(PACKAGE.parents[1])
+    start = f"import sys; sys.path.insert(0, {root!r}); from postproc._ahead import main; sys.exit(main(sys.argv[1:]))"
     process = subprocess.Popen(
-        [sys.executable, "-m", "postproc._ahead", *names],
+        [sys.executable, "-c", start, *names],
         stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True,
     )
     _ahead = _Ahead(process, names)

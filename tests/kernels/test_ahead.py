@@ -57,6 +57,7 @@ def test_the_kernels_compiled_ahead_get_the_types_a_run_passes(kinematics, monke
 
 _PROBE = """
 import json, sys
+sys.path.insert(0, sys.argv.pop(1))  # this postproc, not the decoy in the working folder
 import numpy as np
 from numba.core import event
 compiled = []
@@ -77,9 +78,19 @@ print(json.dumps({"started": list(started), "compiled": compiled, "errors": erro
 
 
 def _probe(cache: Path, names=("chords.line_arc_errors",)) -> dict:
+    """The probe run from a folder holding a package named postproc that cannot be imported
+    (as a source checkout shadows the installed package there): the second process must
+    import the run's own package, whose cache directory it fills."""
+    import postproc
+
+    decoy = cache / "decoy"
+    (decoy / "postproc").mkdir(parents=True, exist_ok=True)
+    (decoy / "postproc" / "__init__.py").write_text("raise ImportError('a decoy')\n")
     env = {k: v for k, v in os.environ.items() if not k.startswith("NUMBA_")}
-    env["NUMBA_CACHE_DIR"] = str(cache)
-    done = subprocess.run([sys.executable, "-c", _PROBE, *names], env=env, capture_output=True, text=True, timeout=600)
+    env["NUMBA_CACHE_DIR"] = str(cache / "numba")
+    env.pop("PYTHONPATH", None)
+    command = [sys.executable, "-c", _PROBE, str(Path(postproc.__file__).parents[1]), *names]
+    done = subprocess.run(command, env=env, cwd=decoy, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
     return json.loads(done.stdout.splitlines()[-1])
 
