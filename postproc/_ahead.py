@@ -22,14 +22,15 @@ import sys
 import numpy as np
 
 #: What a second process compiles, in this order, per kinematics: kernels a run of that
-#: kinematics needs late (the redundancy search and its coupling, the allowable feeds'
-#: closed form, and their compiled search, used where a part is all lines and arcs), and on
-#: cartesian and polar machines, whose runs need fewer kernels, the chord errors too.
+#: kinematics needs late: the redundancy search (every machine's report of a small part
+#: compares the redundant machine's feeds) and, on the redundant machine, its coupling; the
+#: allowable feeds' closed form (on cartesian and polar machines first: a large drawing's run
+#: needs it, not the search); the feeds' compiled search (where a part is all lines and arcs).
 AHEAD = {
     "redundant": ("search.search", "coupling.scores", "schedule.couple_window", "chords.line_arc_errors",
                   "feeds.cartesian_search_step"),
-    "cartesian": ("hausdorff.errors", "chords.line_arc_errors", "feeds.cartesian_search_step"),
-    "polar": ("hausdorff.errors", "chords.line_arc_errors", "feeds.cartesian_search_step"),
+    "cartesian": ("chords.line_arc_errors", "search.search", "feeds.cartesian_search_step"),
+    "polar": ("chords.line_arc_errors", "search.search", "feeds.cartesian_search_step"),
 }
 
 
@@ -85,11 +86,6 @@ def _couple_window():
     schedule.couple_window(cands, costs, 0.0, 0.0, 0.01, np.empty(3), np.empty(3), np.empty((4, 3), dtype=np.int64), out)
 
 
-def _errors():
-    evaluator = _evaluator()
-    evaluator.errors(np.zeros(len(evaluator)))
-
-
 def _cartesian_feeds():
     from .feedrate import feed_table
     from .geometry import Part
@@ -107,7 +103,6 @@ WARMUPS = {
     "search.search": _search,
     "coupling.scores": _scores,
     "schedule.couple_window": _couple_window,
-    "hausdorff.errors": _errors,
     "feeds.cartesian_search_step": _cartesian_feeds,
     "chords.line_arc_errors": _line_arc_errors,
 }
