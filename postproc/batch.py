@@ -260,6 +260,20 @@ def condense(messages) -> list[str]:
     return [line if n == 1 else f"{line} (×{n})" for line, n in counts.items()]
 
 
+#: A pool worker's last message on a file's queue: every event of the file is in before it
+#: (one queue, one worker: in order), while the file's result comes back by another pipe.
+_FLUSHED = "flushed"
+
+
+def _pooled(index: int, *args) -> FileResult:
+    """``_process`` in a pool worker, then the file's last word on the event queue."""
+    try:
+        return _process(index, *args)
+    finally:
+        if _emit is not None:
+            _emit((_FLUSHED, index))
+
+
 def _process(index: int, path: str, stem: str, machine, outdir: str, options: dict, debug: bool) -> FileResult:
     """Read, plan and write one input; every failure becomes a FileResult, every warning a
     line of its ``warnings`` (recorded, not shown)."""
@@ -490,16 +504,29 @@ def _run_in_pool(paths, stems, machine, outdir, options, workers, fail_fast, res
     context.set_forkserver_preload(["postproc.batch", "postproc.pipeline", "postproc.readers", "postproc.writers"])
     events = context.Queue()
 
+    flushed: set[int] = set()  # files whose every event has arrived
+    ready: dict[int, FileResult] = {}  # files done, their "finished" held until then
+
     def drain() -> None:
         while True:
             try:
-                callback(events.get_nowait())
+                item = events.get_nowait()
             except queue_module.Empty:
                 return
+            if isinstance(item, tuple) and item[0] == _FLUSHED:
+                flushed.add(item[1])
+            else:
+                callback(item)
+
+    def finish(every: bool = False) -> None:
+        for index in sorted(ready):
+            if every or index in flushed:
+                result = ready.pop(index)
+                callback(Event("finished", index, result.intervals or 0, result.intervals or 0, result))
 
     with ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_init_worker, initargs=(events,)) as pool:
         futures = {
-            pool.submit(_process, i, p, s, machine, outdir, options, False): i for i, (p, s) in enumerate(zip(paths, stems))
+            pool.submit(_pooled, i, p, s, machine, outdir, options, False): i for i, (p, s) in enumerate(zip(paths, stems))
         }
         pending = set(futures)
         stop = False
@@ -518,13 +545,16 @@ def _run_in_pool(paths, stems, machine, outdir, options, workers, fail_fast, res
                             paths[index], stems[index], "failed", "internal",
                             f"{paths[index]}: internal error: a worker process died ({error})",
                         )
+                        flushed.add(index)  # its worker is gone: nothing more will come
                     results[index] = result
-                    callback(Event("finished", index, result.intervals or 0, result.intervals or 0, result))
+                    ready[index] = result
                     if fail_fast and result.status == "failed" and not stop:
                         stop = True
                         for other in pending:
                             other.cancel()
+                finish()
         except BaseException:
             pool.shutdown(wait=False, cancel_futures=True)
             raise
-    drain()
+    drain()  # the workers have exited: their queues are flushed
+    finish(every=True)
