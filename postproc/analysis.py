@@ -11,14 +11,13 @@ asked for, so a report of 10⁷ intervals holds one contour's comparison at a ti
 
 from __future__ import annotations
 
-import contextlib
-import gc
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
 
+from ._gc import collector_paused
 from .sampling import blocks
 from .vocabulary import KINEMATICS
 
@@ -224,20 +223,6 @@ def _range_reduce(ufunc, values: np.ndarray, first: np.ndarray, last: np.ndarray
     return np.where(last > first, out, empty)
 
 
-@contextlib.contextmanager
-def _collector_paused():
-    """The cyclic garbage collector paused while the rows of a large part are made: 10⁵
-    small dicts, none in a cycle, each batch of which would otherwise start a collection
-    that walks the whole heap (half the time of the segment table of a 10⁵-segment part)."""
-    enabled = gc.isenabled()
-    gc.disable()
-    try:
-        yield
-    finally:
-        if enabled:
-            gc.enable()
-
-
 class Analysis:
     """The analyses of one plan, each computed on first use and kept."""
 
@@ -296,7 +281,7 @@ class Analysis:
         """Per segment: contour, index, type, length, min radius, max chord error of the
         intervals that touch it, and (when computed) the allowable feed per kinematics with
         the binding limit."""
-        with _collector_paused():
+        with collector_paused():  # 10⁵ row dicts of a large part
             return self._segment_rows()
 
     def _segment_rows(self) -> list[dict]:

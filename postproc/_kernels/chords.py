@@ -99,6 +99,24 @@ def _piece_sup(table, k, kind, l0, l1, chord):
     return best
 
 
+@bare
+def chain_sup(table, kinds, offsets, k, last, span, chord):
+    """The chord error of the path from arc length span[0] to span[1] (mm) over lines and
+    arcs, its start on segment ``k``, its end on ``k`` or a later one (at most ``last``): the
+    largest distance of its pieces from the chord (ax, ay, bx, by, ux, uy, c)."""
+    s0, s1 = span
+    worst = 0.0
+    while True:
+        length = offsets[k + 1] - offsets[k]
+        l0 = min(max(s0 - offsets[k], 0.0), length)
+        l1 = min(max(s1 - offsets[k], l0), length)
+        worst = max(worst, _piece_sup(table, k, kinds[k], l0, l1, chord))
+        if s1 <= offsets[k + 1] or k >= last:
+            break
+        k += 1
+    return worst
+
+
 @kernel
 def line_arc_errors(bounds, chords, first, kinds, table, offsets, out):
     """Cartesian chord error of every interval whose desired piece lies on lines and arcs
@@ -118,14 +136,4 @@ def line_arc_errors(bounds, chords, first, kinds, table, offsets, out):
         c = _norm(bx - ax, by - ay)
         ux, uy = ((bx - ax) / c, (by - ay) / c) if c > 0.0 else (1.0, 0.0)
         chord = (ax, ay, bx, by, ux, uy, c)
-        k = first[i]
-        worst = 0.0
-        while True:
-            length = offsets[k + 1] - offsets[k]
-            l0 = min(max(s0 - offsets[k], 0.0), length)
-            l1 = min(max(s1 - offsets[k], l0), length)
-            worst = max(worst, _piece_sup(table, k, kinds[k], l0, l1, chord))
-            if s1 <= offsets[k + 1] or k >= last:
-                break
-            k += 1
-        out[i] = worst
+        out[i] = chain_sup(table, kinds, offsets, first[i], last, (s0, s1), chord)

@@ -19,7 +19,7 @@ import math
 import numpy as np
 
 from ._jit import bare, kernel
-from .chords import _piece_sup
+from .chords import chain_sup
 
 #: ``postproc.chord._JOINT_TOLERANCE_MM``: an interval ending this close past its segment's
 #: end still ends on it.
@@ -82,18 +82,7 @@ def _chord_error(geometry, s0, s1, index, points):
     c = math.sqrt(dx * dx + dy * dy)
     ux, uy = (dx / c, dy / c) if c > 0.0 else (1.0, 0.0)
     chord = (ax, ay, bx, by, ux, uy, c)
-    last = len(kinds) - 1
-    k = index
-    worst = 0.0
-    while True:
-        length = offsets[k + 1] - offsets[k]
-        l0 = min(max(s0 - offsets[k], 0.0), length)
-        l1 = min(max(s1 - offsets[k], l0), length)
-        worst = max(worst, _piece_sup(table, k, kinds[k], l0, l1, chord))
-        if s1 <= offsets[k + 1] or k >= last:
-            break
-        k += 1
-    return worst
+    return chain_sup(table, kinds, offsets, index, len(kinds) - 1, (s0, s1), chord)
 
 
 @bare

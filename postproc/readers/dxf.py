@@ -35,7 +35,6 @@ Policies (the reader's contract):
 from __future__ import annotations
 
 import contextlib
-import gc
 import logging
 import math
 import os
@@ -51,6 +50,7 @@ import numpy as np
 from ezdxf import recover
 from ezdxf.lldxf.const import DXFError, DXFStructureError
 
+from .._gc import collector_paused
 from ..errors import GeometryError, ReaderError
 from ..geometry import Contour, Part
 from ..geometry._contour import _ARC, _LINE, SegmentArrays
@@ -121,25 +121,10 @@ def read_dxf(path, *, layers: Iterable[str] | None = None, join_tolerance_mm: fl
     keep = None if layers is None else {str(layer).casefold() for layer in ([layers] if isinstance(layers, str) else layers)}
     _WARNINGS.kinds = {}
     try:
-        with _gc_paused():
+        with collector_paused():  # ezdxf's entities and the segments: millions of objects
             return _read(name, keep, tolerance, recover)
     finally:
         _flush_warnings()
-
-
-@contextlib.contextmanager
-def _gc_paused():
-    """The cyclic garbage collector paused while a drawing is loaded and converted: ezdxf's
-    loader and the segments make millions of objects that live on, and every collection
-    pass scans them all again (a quarter to a third of reading 10⁵ segments). What became
-    garbage is collected afterwards, as usual; the collector's state is restored."""
-    enabled = gc.isenabled()
-    gc.disable()
-    try:
-        yield
-    finally:
-        if enabled:
-            gc.enable()
 
 
 def _read(name: str, keep, tolerance: float, recover: bool) -> Part:
