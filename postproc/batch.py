@@ -390,6 +390,11 @@ def _process_file(index: int, path: str, stem: str, machine, outdir: str, option
 # ----------------------------------------------------------------------------- batch
 
 
+def worker_count(jobs: int | None, files: int) -> int:
+    """Worker processes ``run_batch`` uses for ``files`` inputs (1: it runs them in-process)."""
+    return min(jobs or os.cpu_count() or 1, max(1, files))
+
+
 def run_batch(
     paths: Sequence,
     machine,
@@ -461,7 +466,7 @@ def run_batch(
         "max_intervals": max_intervals,
     }
     results = [FileResult(input=p, stem=s) for p, s in zip(paths, stems)]
-    workers = min(jobs or os.cpu_count() or 1, max(1, len(paths)))
+    workers = worker_count(jobs, len(paths))
     callback = on_event or (lambda event: None)
     start = time.perf_counter()
     if workers == 1 or debug:

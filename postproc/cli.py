@@ -311,7 +311,7 @@ def run(
     part and OUT/batch.json. Exit status: 0 done, 1 a file failed, 2 bad options or machine,
     or no input could be read.
     """
-    from .batch import plain_warnings, run_batch
+    from .batch import plain_warnings, run_batch, worker_count
     from .machine import load_machine
     from .placement import placed
 
@@ -335,7 +335,7 @@ def run(
         if direction not in ("keep", "climb", "conventional"):
             raise _BadOption(f"postproc: --direction must be keep, climb or conventional; got {direction!r}")
         machine_def = placed(load_machine(machine), center)
-        if jobs == 1 or len(parts) == 1:  # one process: a second one compiles kernels it needs later
+        if worker_count(jobs, len(parts)) == 1:  # one process: a second one compiles kernels it needs later
             _compile_ahead(machine_def.kinematics)
         show_progress = not quiet and sys.stdout.isatty() and sys.stderr.isatty()
         with _Progress(len(parts), show_progress, show_warnings=not quiet) as progress:
