@@ -98,7 +98,10 @@ class Canon:
         # the state is the one the previous block left: its motion mode tells whether that
         # block's feeds were a canned drilling cycle (the callbacks do not say so)
         self.drill_points(state.gcodes[1] in _DRILL_CYCLES)
-        self.line = state.sequence_number
+        # a lathe cycle (G70–G72) runs its profile's moves as the interpreter's own lines,
+        # numbered −1: they belong to the cycle's block, whose line stays the current one
+        if state.sequence_number >= 1:
+            self.line = state.sequence_number
         self.xy_feeds_on_line = 0
 
     def drill_points(self, cycle: bool) -> None:

@@ -756,6 +756,9 @@ def test_every_linuxcnc_example_read_or_refused_by_name():
     # what only LinuxCNC's interpreter reads (cutter compensation, O-words), with XZ arcs
     ("comp.ngc", "auto", 6, 35, 15), ("g76.ngc", "auto", 24, 27, 69), ("lathe-g76.ngc", "auto", 24, 27, 69),
     ("lathecomp.ngc", "auto", 10, 9, 13),
+    # lathe cycles G70–G72: the interpreter runs each profile's moves as lines of its own
+    ("lathe_g70_71_demo.ngc", "auto", 50, 28, 108), ("lathe_g7x_face_boring.ngc", "auto", 5, 13, 34),
+    ("lathe_g7x_quadrants.ngc", "auto", 24, 15, 116),
 ])
 def test_linuxcnc_examples_with_xz_arcs_have_rs274s_xy_length(tmp_path, name, interpreter, plane_arcs, line, contours):
     if not (LINUXCNC_NCFILES / name).exists():
