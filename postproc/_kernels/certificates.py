@@ -192,3 +192,75 @@ def _joint_certified(row, px, py, qx, qy, bound):
     if not reach * k / (cos_psi * cos_psi * cos_psi) <= UNIQUE_GRAPH:
         return False
     return 2.0 * reach * kink / (cos_psi * cos_psi) <= 2.0**-44 * (_norm(px, py) + _norm(qx, qy))
+
+
+#: Margin (rad) kept from the bounds of ``_corner_from_inside``: its angles are computed
+#: in floating point.
+CORNER_MARGIN = 1e-9
+#: Sub-intervals of τ on which ``_corner_from_inside`` bounds the path's heading.
+CORNER_HEADING_STEPS = 4
+
+
+@bare
+def _tangent_span(row, o, rx, ry):
+    """The angles (rad, from the direction (rx, ry)) between which the tangent of a pair's
+    piece at column o lies: a line's own; an arc's within half its sweep of its chord's
+    (a minor arc); NaN where the chord is more than π/2 off (rx, ry)."""
+    ux, uy = row[o + _UX], row[o + _UY]
+    chord = math.atan2(rx * uy - ry * ux, rx * ux + ry * uy)
+    half = 0.0
+    if row[o + _K] == LOCAL_ARC:
+        half = math.asin(min(0.5 * row[o + _LEN] / row[o + _RHO], 1.0))
+    if not abs(chord) + half < 0.5 * math.pi:
+        return math.nan, math.nan
+    return chord - half, chord + half
+
+
+@bare
+def _corner_from_inside(row, px, py, qx, qy, dx, dy, a):
+    """Whether the interval's desired→actual distance is the joint's own distance from the
+    path: a LOCAL_PAIR row p → J → q whose pieces' tangents lie, in the sense s of the
+    turn, strictly before (the first) and strictly after (the second) every heading of the
+    path cut A(τ) = R(−aτ)(p + τd), all within π/2 of each other.
+
+    Take a direction μ between the first piece's tangents and the path's headings: along
+    the first piece the coordinate on μ's s-normal through p does not rise, along the
+    path it rises strictly, so for a point D of the first piece and a path point P ≠ p,
+    P lies strictly on that side of D; where P is D's nearest path point, D − P is then
+    the path's outward normal n (not −n), and φ(D) = dist(D, A) grows as D moves towards
+    J at the rate t·n = sin(h − t) > 0 (t the piece's tangent, h the path's heading at P;
+    at P = p, the rate along the piece's chord from p, positive for a minor arc; q is never
+    nearest: the path's heading there points away from D). Along the second piece, the
+    same with a direction between the headings and its tangents through q: φ falls from J.
+    The desired→actual distance is therefore φ(J), and the Hausdorff distance
+    max(φ(J), actual→desired).
+
+    The heading: A'(τ) = R(−aτ) v(τ), v(τ) = d − aJ(p + τd), linear in τ; on each of
+    CORNER_HEADING_STEPS steps of τ its angle lies between its ends' (both within π/2 of
+    the chord: the segment between them misses the origin), and h(τ) = ∠v(τ) − aτ."""
+    cx, cy = qx - px, qy - py
+    c = _norm(cx, cy)
+    if not c > 0.0:
+        return False
+    rx, ry = cx / c, cy / c
+    lo1, hi1 = _tangent_span(row, _P1, rx, ry)
+    lo2, hi2 = _tangent_span(row, _P1 + PIECE_WIDTH, rx, ry)
+    if not (math.isfinite(lo1) and math.isfinite(lo2)):
+        return False
+    lo, hi = math.inf, -math.inf
+    previous = 0.0
+    for step in range(CORNER_HEADING_STEPS + 1):
+        t = step / CORNER_HEADING_STEPS
+        wx, wy = px + t * dx, py + t * dy
+        hx, hy = dx + a * wy, dy - a * wx  # v(t) = d − a J w(t)
+        angle = math.atan2(rx * hy - ry * hx, rx * hx + ry * hy)
+        if not abs(angle) < 0.5 * math.pi:
+            return False
+        if step > 0:
+            t0 = (step - 1) / CORNER_HEADING_STEPS
+            lo = min(lo, min(previous, angle) - max(a * t0, a * t))
+            hi = max(hi, max(previous, angle) - min(a * t0, a * t))
+        previous = angle
+    if hi2 - lo1 < 0.5 * math.pi and hi1 < lo - CORNER_MARGIN and hi < lo2 - CORNER_MARGIN:
+        return True  # turning left (s = +1)
+    return hi1 - lo2 < 0.5 * math.pi and lo1 > hi + CORNER_MARGIN and lo > hi2 + CORNER_MARGIN  # right

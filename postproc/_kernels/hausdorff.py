@@ -15,7 +15,7 @@ import math
 import numpy as np
 
 from ._jit import _norm, bare, kernel
-from .certificates import _joint_point, _joint_tangent, _unique_foot
+from .certificates import _corner_from_inside, _joint_point, _joint_tangent, _unique_foot
 from .closed_forms import _analytic, _closed_point, _closed_row
 from .graphs import _graph_foot, _graph_point, _graphs_deviation
 from .layout import (
@@ -214,6 +214,10 @@ def _interval_error(interval, a, pieces, graph, steps, both, work):
     fwd = 0.0
     if unique:
         pass  # desired→actual ≤ actual→desired
+    elif not both and kind == LOCAL_PAIR and _corner_from_inside(graph, px, py, qx, qy, dx, dy, a):
+        # desired→actual is the corner's own distance from the path
+        jx, jy = _joint_point(graph)
+        fwd = _distance(jx, jy, _nearest(jx, jy, actual, grid), path_speed, _PATH, path, pieces, _NO_PIECE)
     elif _closed_row(kind):  # the closed-form pieces' points projected on the path
         for j in range(2 if kind == LOCAL_PAIR else 1):
             o = _P1 + j * PIECE_WIDTH

@@ -87,3 +87,70 @@ def test_certified_joints_need_one_direction(contour):
         np.testing.assert_allclose(one.errors(alpha), both.errors(alpha), rtol=1e-12, atol=1e-13)
     assert certified_any > 0
     np.testing.assert_allclose(resolve_redundancy(one).chord_error_mm, both.errors(searched), rtol=1e-12, atol=1e-13)
+
+
+def _polygon_chain(seed, n=60):
+    """A chain of short lines and arcs 2–8 mm from the centre, every joint a corner of
+    0.002–0.3 rad to either side (a drawing's polylines)."""
+    import math
+
+    from postproc.geometry import Line
+
+    rng = np.random.default_rng(seed)
+    segments, point, heading = [], np.array([4.0, 0.0]), math.pi / 2
+    for _ in range(n):
+        if rng.random() < 0.6:
+            end = point + rng.uniform(0.02, 0.15) * np.array([math.cos(heading), math.sin(heading)])
+            segments.append(Line(point, end))
+        else:
+            radius, sweep = rng.uniform(0.3, 2.0), rng.uniform(-0.2, 0.2)
+            normal = heading + math.copysign(math.pi / 2, sweep)
+            center = point + radius * np.array([math.cos(normal), math.sin(normal)])
+            start = math.atan2(point[1] - center[1], point[0] - center[0])
+            segments.append(Arc(center, radius, start, sweep))
+            end, heading = segments[-1].end, heading + sweep
+        heading += rng.choice([-1.0, 1.0]) * 10.0 ** rng.uniform(-2.7, -0.5)
+        point = np.asarray(end, dtype=float)
+    return Contour(tuple(segments))
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_a_corner_seen_from_inside_is_measured_at_its_vertex(seed):
+    """Across a corner whose turn holds every heading of the path (``_corner_from_inside``),
+    the desired→actual distance is the vertex's own: the error with that one projection
+    equals the one of both directions sampled on the same closed forms (and, to the 1e-8
+    of the chord errors, on the pieces), and on a dense sampling of the two pieces (an
+    independent brute force) no point is farther from the path than the vertex."""
+    from postproc._kernels.certificates import _corner_from_inside
+    from postproc._kernels.layout import _P1, _BX, _BY
+    from postproc.kinematics import relative_path
+
+    contour = _polygon_chain(seed)
+    s = np.linspace(0.0, contour.length, 400)
+    one = ChordEvaluator(contour, s)
+    both = ChordEvaluator(contour, s, both_directions=True)
+    reference = ChordEvaluator(contour, s, analytic=False, both_directions=True)
+    kinds = one.graphs[:, 0]
+    rng = np.random.default_rng(seed)
+    tau = np.linspace(0.0, 1.0, 20001)
+    certified_total = 0
+    for alpha in (-np.diff(polar_angles(one.points)), rng.uniform(-0.01, 0.01, len(one))):
+        errors = one.errors(alpha)
+        # to rounding: the coordinates are up to 8 mm, whose ulp is 1.8e-15 mm
+        np.testing.assert_allclose(errors, both.errors(alpha), rtol=1e-12, atol=2e-15)
+        np.testing.assert_allclose(errors, reference.errors(alpha), rtol=1e-8, atol=1e-13)
+        for i in np.flatnonzero(kinds == LOCAL_PAIR):
+            (px, py), (qx, qy), a = one.start_points[i], one.end_points[i], alpha[i]
+            c, sn = np.cos(a), np.sin(a)
+            dx, dy = c * qx - sn * qy - px, sn * qx + c * qy - py
+            if not _corner_from_inside(one.graphs[i], px, py, qx, qy, dx, dy, a):
+                continue
+            certified_total += 1
+            path = relative_path(one.start_points[i:i + 1], one.end_points[i:i + 1], alpha[i:i + 1], tau)[0]
+            vertex = one.graphs[i, [_P1 + _BX, _P1 + _BY]]
+            # the two pieces, densely: the contour between the interval's ends, table frame
+            desired = contour.point(np.linspace(s[i], s[i + 1], 4001)) - np.asarray(one.center)
+            far = np.array([np.hypot(*(path - d).T).min() for d in desired[::40]])
+            at_vertex = np.hypot(*(path - vertex).T).min()
+            assert far.max() <= at_vertex * (1 + 1e-6) + 1e-12
+    assert certified_total > 50
