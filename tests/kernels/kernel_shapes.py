@@ -60,22 +60,28 @@ SMOOTH_JOINTS = Contour(
 )
 
 
-def _noisy_lines_arcs(seed):
-    """Tangent chains of lines and arcs with a few corners, 2–8 mm from the centre."""
-    rng = np.random.default_rng(seed)
+def lines_arcs_chain(rng, count, line_mm, sweep, corner):
+    """A chain of ``count`` lines (lengths uniform in ``line_mm``) and arcs (radius 0.3–2
+    mm, sweeps uniform in ±``sweep``), half of each, from (4, 0) heading +y; after each
+    segment the heading turns by ``corner(rng)`` (rad)."""
     segments, point, heading = [], np.array([4.0, 0.0]), math.pi / 2
-    for _ in range(14):
+    for _ in range(count):
         if rng.random() < 0.5:
-            end = point + rng.uniform(0.05, 0.4) * np.array([math.cos(heading), math.sin(heading)])
+            end = point + rng.uniform(*line_mm) * np.array([math.cos(heading), math.sin(heading)])
             segments.append(Line(point, end))
         else:
-            radius, sweep = rng.uniform(0.3, 2.0), rng.uniform(-1.0, 1.0)
-            normal = heading + math.copysign(math.pi / 2, sweep)
+            radius, turn = rng.uniform(0.3, 2.0), rng.uniform(-sweep, sweep)
+            normal = heading + math.copysign(math.pi / 2, turn)
             center = point + radius * np.array([math.cos(normal), math.sin(normal)])
             start = math.atan2(point[1] - center[1], point[0] - center[0])
-            segments.append(Arc(center, radius, start, sweep))
-            end, heading = segments[-1].end, heading + sweep
-        if rng.random() < 0.2:
-            heading += rng.uniform(-0.5, 0.5)  # a corner
+            segments.append(Arc(center, radius, start, turn))
+            end, heading = segments[-1].end, heading + turn
+        heading += corner(rng)
         point = np.asarray(end, dtype=float)
     return Contour(tuple(segments))
+
+
+def _noisy_lines_arcs(seed):
+    """Tangent chains of lines and arcs with a few corners, 2–8 mm from the centre."""
+    return lines_arcs_chain(np.random.default_rng(seed), 14, (0.05, 0.4), 1.0,
+                            lambda rng: rng.uniform(-0.5, 0.5) if rng.random() < 0.2 else 0.0)
