@@ -33,14 +33,13 @@ from .layout import (
 )
 from .projections import (
     _NO_PATH,
-    _NO_PIECE,
-    _PATH,
     _PIECE,
     PROJECTION_DONE,
     PROJECTION_STEPS,
     _distance,
     _nearest,
     _path,
+    _path_distance,
     _path_foot,
     _path_point,
 )
@@ -79,7 +78,7 @@ def _value(mode, u, j, lo, hi, cut, pieces, graph):
             x, y = _graph_point(graph, px, py, u)
         else:  # j: the row's first (0) or second (1) closed-form piece
             x, y = _closed_point(graph, _P1 + j * PIECE_WIDTH, u)
-        return _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, path, pieces, _NO_PIECE)
+        return _path_distance(x, y, actual, grid, path_speed, path, pieces)
     on_row = _backward_distance(mode, graph, path, u)
     if on_row >= 0.0:
         return on_row
@@ -217,24 +216,24 @@ def _interval_error(interval, a, pieces, graph, steps, both, work):
     elif not both and kind == LOCAL_PAIR and _corner_from_inside(graph, px, py, qx, qy, dx, dy, a):
         # desired→actual is the corner's own distance from the path
         jx, jy = _joint_point(graph)
-        fwd = _distance(jx, jy, _nearest(jx, jy, actual, grid), path_speed, _PATH, path, pieces, _NO_PIECE)
+        fwd = _path_distance(jx, jy, actual, grid, path_speed, path, pieces)
     elif _closed_row(kind):  # the closed-form pieces' points projected on the path
         for j in range(2 if kind == LOCAL_PAIR else 1):
             o = _P1 + j * PIECE_WIDTH
             for l in range(m + 1):
                 x, y = _closed_point(graph, o, grid[l])
-                values[l] = _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, path, pieces, _NO_PIECE)
+                values[l] = _path_distance(x, y, actual, grid, path_speed, path, pieces)
             fwd = max(fwd, _refine(values, steps, _ANALYTIC_FORWARD, j, lo, hi, cut, pieces, graph))
     elif on_graph:
         for l in range(m + 1):
             x, y = _graph_point(graph, px, py, grid[l])
-            values[l] = _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, path, pieces, _NO_PIECE)
+            values[l] = _path_distance(x, y, actual, grid, path_speed, path, pieces)
         fwd = _refine(values, steps, _GRAPH_FORWARD, lo, lo, hi, cut, pieces, graph)
     else:
         for j in range(lo, hi):
             for l in range(m + 1):
                 x, y = desired[j, l, 0], desired[j, l, 1]
-                values[l] = _distance(x, y, _nearest(x, y, actual, grid), path_speed, _PATH, path, pieces, _NO_PIECE)
+                values[l] = _path_distance(x, y, actual, grid, path_speed, path, pieces)
             fwd = max(fwd, _refine(values, steps, _FORWARD, j, lo, hi, cut, pieces, graph))
     mode = _ANALYTIC_BACKWARD if _closed_row(kind) else _GRAPH_BACKWARD if on_graph else _GRAPHS_BACKWARD if kind == LOCAL_GRAPHS else _BACKWARD
     for l in range(m + 1):

@@ -166,6 +166,31 @@ def _nearest(x, y, pts, grid):
 
 
 @bare
+def _path_distance(x, y, actual, grid, typical, path, pieces):
+    """Distance from (x, y) to the path cut sampled as ``actual`` at ``grid``: ``_distance``
+    from the nearest sample's start (``_nearest``), and, where that start is an end of the
+    path while the sampled distances have an interior local minimum, from that sample too,
+    the nearer of the two. A path cut that bends back (a large table increment) can have
+    its end as the nearest sample and its foot point inside: from the end alone Newton
+    stays there, and the distance would be overstated."""
+    t = _nearest(x, y, actual, grid)
+    best = _distance(x, y, t, typical, _PATH, path, pieces, _NO_PIECE)
+    if t == 0.0 or t == 1.0:
+        m = actual.shape[0] - 1
+        arg, low = -1, math.inf
+        before = (actual[0, 0] - x) ** 2 + (actual[0, 1] - y) ** 2
+        here = (actual[1, 0] - x) ** 2 + (actual[1, 1] - y) ** 2
+        for l in range(1, m):
+            after = (actual[l + 1, 0] - x) ** 2 + (actual[l + 1, 1] - y) ** 2
+            if here <= before and here <= after and here < low:
+                arg, low = l, here
+            before, here = here, after
+        if arg > 0:
+            best = min(best, _distance(x, y, grid[arg], typical, _PATH, path, pieces, _NO_PIECE))
+    return best
+
+
+@bare
 def _path_foot(x, y, px, py, qx, qy, dx, dy, alpha):
     """Nearest point of the path A on [0, 1] to (x, y) by safeguarded Newton from the foot
     on the chord p q → (distance, τ, A(τ)); the path stays near its chord, so that start

@@ -136,3 +136,39 @@ def test_a_corner_seen_from_inside_is_measured_at_its_vertex(seed):
             at_vertex = np.hypot(*(path - vertex).T).min()
             assert far.max() <= at_vertex * (1 + 1e-6) + 1e-12
     assert certified_total >= 20
+
+
+def test_a_point_nearest_to_the_paths_end_sample_is_projected_inside_too():
+    """A path cut bending back at a large table increment (−0.196 rad on a 0.061 mm chord
+    4.4 mm from the centre): for desired points past its bulge, the path's end is the
+    nearest sample while the foot point lies inside. Both directions computed equal a
+    dense brute force (200 001 path points, exact point-to-segment distances both ways),
+    as the one direction does; from the end sample alone the desired→actual distance came
+    out 0.33 % high."""
+    from postproc.geometry import Line
+    from postproc.kinematics import relative_path
+
+    p, q, a = np.array([3.94160402, 2.01708267]), np.array([3.91305686, 1.96311548]), -0.19571434151601305
+    contour = Contour((Line(p, q),))
+    s = np.array([0.0, contour.length])
+    both = ChordEvaluator(contour, s, both_directions=True).errors(np.array([a]))[0]
+    one = ChordEvaluator(contour, s).errors(np.array([a]))[0]
+    path = relative_path(p[None], q[None], np.array([a]), np.linspace(0.0, 1.0, 200_001))[0]
+    line = p + np.linspace(0.0, 1.0, 20_001)[:, None] * (q - p)
+
+    def to_polyline(points, polyline):
+        start, edge = polyline[:-1], np.diff(polyline, axis=0)
+        length2 = np.einsum("ij,ij->i", edge, edge)
+        out = np.empty(len(points))
+        for k, x in enumerate(points):
+            t = np.clip(np.einsum("ij,ij->i", x - start, edge) / length2, 0.0, 1.0)
+            out[k] = np.hypot(*(start + t[:, None] * edge - x).T).min()
+        return out
+
+    t = np.clip((path - p) @ (q - p) / ((q - p) @ (q - p)), 0.0, 1.0)  # actual→desired: a segment
+    backward = np.hypot(*(p + t[:, None] * (q - p) - path).T).max()
+    forward = to_polyline(line[::20], path).max()
+    exact = max(backward, forward)
+    assert forward < backward
+    assert both == pytest.approx(exact, rel=1e-8)
+    assert one == pytest.approx(exact, rel=1e-8)
