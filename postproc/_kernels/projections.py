@@ -169,14 +169,15 @@ def _nearest(x, y, pts, grid):
 def _path_distance(x, y, actual, grid, typical, path, pieces):
     """Distance from (x, y) to the path cut sampled as ``actual`` at ``grid``: ``_distance``
     from the nearest sample's start (``_nearest``), and, where that start is an end of the
-    path while the sampled distances have an interior local minimum, from that sample too,
-    the nearer of the two. A path cut that bends back (a large table increment) can have
+    path, Newton stayed there and the sampled distances have an interior local minimum,
+    from that sample too, the nearer of the two. A path cut that bends back (a large table increment) can have
     its end as the nearest sample and its foot point inside: from the end alone Newton
     stays there, and the distance would be overstated."""
     t = _nearest(x, y, actual, grid)
     best = _distance(x, y, t, typical, _PATH, path, pieces, _NO_PIECE)
-    if t == 0.0 or t == 1.0:
-        m = actual.shape[0] - 1
+    m = actual.shape[0] - 1
+    end = 0 if t == 0.0 else m
+    if (t == 0.0 or t == 1.0) and best >= _norm(x - actual[end, 0], y - actual[end, 1]):  # stayed there
         arg, low = -1, math.inf
         before = (actual[0, 0] - x) ** 2 + (actual[0, 1] - y) ** 2
         here = (actual[1, 0] - x) ** 2 + (actual[1, 1] - y) ** 2
