@@ -168,11 +168,11 @@ def _nearest(x, y, pts, grid):
 @bare
 def _path_distance(x, y, actual, grid, typical, path, pieces):
     """Distance from (x, y) to the path cut sampled as ``actual`` at ``grid``: ``_distance``
-    from the nearest sample's start (``_nearest``), and, where that start is an end of the
-    path, Newton stayed there and the sampled distances have an interior local minimum,
-    from that sample too, the nearer of the two. A path cut that bends back (a large table increment) can have
-    its end as the nearest sample and its foot point inside: from the end alone Newton
-    stays there, and the distance would be overstated."""
+    from the nearest sample's start (``_nearest``); where that start is an end of the path,
+    Newton stayed there and the sampled distances have an interior local minimum, also from
+    that sample, the nearer of the two. A path cut that bends back (a large table increment)
+    can have its end as the nearest sample and its foot point inside: from the end alone
+    the distance would be overstated."""
     t = _nearest(x, y, actual, grid)
     best = _distance(x, y, t, typical, _PATH, path, pieces, _NO_PIECE)
     m = actual.shape[0] - 1

@@ -92,37 +92,28 @@ class Contour:
         """(segments,) bool: the segment is a line or an arc (closed-form geometry)."""
         return self._kinds != _OTHER
 
-    def _kept(self, name: str, make) -> np.ndarray:
-        """The read-only array ``make()``, made on first use and kept (the chord errors'
-        rows index these tables on every evaluation: a drawing's 10⁵ segments each time)."""
-        value = self.__dict__.get(name)
-        if value is None:
-            value = make()
-            value.flags.writeable = False
-            object.__setattr__(self, name, value)
-        return value
-
     @property
     def line_arc_radii(self) -> np.ndarray:
-        """(segments,) float: inf for a line, the radius for an arc, NaN otherwise (read-only)."""
-
-        def make():
-            radius = np.where(self._kinds == _ARC, self._table[:, 4], np.nan)
-            return np.where(self._kinds == _LINE, np.inf, radius)
-
-        return self._kept("_line_arc_radii", make)
+        """(segments,) float: inf for a line, the radius for an arc, NaN otherwise (read-only,
+        built once: the chord errors' rows index it on every evaluation)."""
+        table = self.__dict__.get("_line_arc_radii")
+        if table is None:
+            table = np.where(self._kinds == _LINE, np.inf, np.where(self._kinds == _ARC, self._table[:, 4], np.nan))
+            table.flags.writeable = False
+            object.__setattr__(self, "_line_arc_radii", table)
+        return table
 
     @property
     def arc_centers(self) -> np.ndarray:
         """(segments, 3) float: an arc's centre (x, y) and sense (+1 counter-clockwise, −1
-        clockwise); NaN for other segments (read-only)."""
-
-        def make():
-            out = np.column_stack([self._table[:, 0:2], self._table[:, 6]])
-            out[self._kinds != _ARC] = np.nan
-            return out
-
-        return self._kept("_arc_centers", make)
+        clockwise); NaN for other segments (read-only, built once)."""
+        table = self.__dict__.get("_arc_centers")
+        if table is None:
+            table = np.column_stack([self._table[:, 0:2], self._table[:, 6]])
+            table[self._kinds != _ARC] = np.nan
+            table.flags.writeable = False
+            object.__setattr__(self, "_arc_centers", table)
+        return table
 
     @property
     def length(self) -> float:
