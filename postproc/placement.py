@@ -14,7 +14,8 @@ cartesian machine the table centre has no effect (its joints are the part's poin
 
 Rotating keeps every segment's kind: lines rotate their end points, arcs their centre
 and start angle (same radius and sweep: the same circle, exactly; spiral arcs alike), B-splines their control
-points (same knots and weights), parametric curves their callables. Multiples of 90° use
+points (same knots and weights), helix projections their centre, drift and plane axes,
+parametric curves their callables. Multiples of 90° use
 the exact cosines 0 and ±1, so a quarter turn is exact; other angles round to ~1e-16
 relative.
 """
@@ -58,6 +59,8 @@ def _rotated_segment(segment, c: float, s: float, angle_rad: float):
         from .geometry import SpiralArc
 
         return SpiralArc(_rotate_points(segment.center, c, s), segment.start_radius, segment.end_radius, segment.start_angle_rad + angle_rad, segment.sweep_rad)
+    if segment.kind == "helix":
+        return segment.transformed(((c, -s), (s, c)))
     if segment.kind == "spline":
         return Spline(_rotate_points(segment.control_points, c, s), segment.knots, segment.degree, segment.weights)
     if segment.kind == "parametric":

@@ -126,3 +126,17 @@ def test_a_spiral_arc_rotates_with_the_part():
     rot = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
     s = np.linspace(0.0, part.length, 21)
     np.testing.assert_allclose(turned.contours[0].point(s), part.contours[0].point(s) @ rot.T, atol=1e-12)
+
+
+def test_a_helix_projection_rotates_with_the_part():
+    from postproc.geometry import HelixProjection
+
+    helix = HelixProjection.from_plane_arc(180, (1.0, 0.2, 0.0), (-1.0, 2.0, 0.3), (0.0, 0.0, 0.0), False, 1)
+    part = Part((Contour((helix,)),))
+    turned = rotated(part, 25.0)
+    assert turned.contours[0].segments[0].kind == "helix"
+    a = math.radians(25.0)
+    rot = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
+    s = np.linspace(0.0, part.length, 21)
+    np.testing.assert_allclose(turned.contours[0].point(s), part.contours[0].point(s) @ rot.T, atol=1e-12)
+    np.testing.assert_allclose(turned.contours[0].curvature(s), part.contours[0].curvature(s), rtol=1e-10)

@@ -6,12 +6,13 @@ Pure geometry: never imports a file format or touches a file.
 from ._arc import Arc
 from ._contour import CLOSED_TOLERANCE_MM, Contour, Part
 from ._curve import ArcLengthCurve
+from ._helix import HelixProjection
 from ._line import Line
 from ._parametric import Parametric
 from ._spiral import SpiralArc
 from ._spline import Spline
 
-__all__ = ["Arc", "ArcLengthCurve", "CLOSED_TOLERANCE_MM", "Contour", "Line", "Parametric", "Part", "SpiralArc", "Spline", "parametric"]
+__all__ = ["Arc", "ArcLengthCurve", "CLOSED_TOLERANCE_MM", "Contour", "HelixProjection", "Line", "Parametric", "Part", "SpiralArc", "Spline", "parametric"]
 
 
 def parametric(x, y, u_start: float, u_end: float, *, dx=None, dy=None, z_mm: float = 0.0, source=None) -> Part:

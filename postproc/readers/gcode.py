@@ -13,15 +13,15 @@ stored reference point, zero unless G28.1 / G30.1 stored one: it ends the contou
 G0 / G1 (machine coordinates, equal to program coordinates with zero offsets), G18 / G19
 arcs (Fusion's lead-ins, lathe-style profiles: cut as their XY projection, straight lines
 along X or Y split where the arc turns back, each a contour of its own, one warning per file;
-refused where the arc also moves Y or X, a helix whose projection is curved; a canned cycle in
-those planes is refused), K on G17 arcs (ignored, one warning per file), canned drilling
+an arc that also moves Y or X, a helix, cut as its exact XY projection, a ``HelixProjection``
+contour of its own, one warning per file; a canned cycle in those planes is refused), K on G17 arcs (ignored, one warning per file), canned drilling
 cycles G73 G81–G89 in G90 (skipped, one warning per file; their holes are
 ``Part.drill_points_mm``). F < 0 is refused, and so is a feed move with no
 feed rate (F0 or none yet; in G93 an F on every feed line), as LinuxCNC refuses them.
 
 Everything else stops with a ``ReaderError`` ``file:line: message`` naming the feature:
 O-words, parameters and expressions, cutter compensation, splines (G5.x), G76 threading,
-probing, helices along Y or X in the G18 / G19 planes, offsets (G10, G52, G92), canned cycles
+probing, offsets (G10, G52, G92), canned cycles
 in G91, A/B/C/U/V/W axes, malformed words, arc radius mismatches and impossible R arcs (LinuxCNC's rules), non-finite or
 huge numbers. A program without a feed move in XY is ``file: no contours to cut (…)``.
 
@@ -45,7 +45,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import GeometryError, ReaderError
-from ..geometry import Arc, Contour, Line, Part, SpiralArc
+from ..geometry import Arc, Contour, HelixProjection, Line, Part, SpiralArc
 from ..vocabulary import MAX_COORDINATE_MM
 from ._gcode_fit import fit_line_runs
 from ._gcode_lexer import Block, LexError, lex_line
@@ -160,6 +160,7 @@ class _Program:
         self.k_lines: list[int] = []  # lines of G17 arcs whose K word was ignored
         self.dwell_s_lines: list[int] = []  # lines of G4 S… (Marlin's dwell in seconds)
         self.plane_arc_lines: list[int] = []  # lines of G18 / G19 arcs (cut as their XY projection)
+        self.plane_helix_lines: list[int] = []  # lines of G18 / G19 arcs that also move Y / X
         self.reference = {280: np.zeros(3), 300: np.zeros(3)}
 
     # -- errors ------------------------------------------------------------------
@@ -441,7 +442,7 @@ class _Program:
         for G19, G2 clockwise in them), cut as its XY projection: straight lines along X (G18)
         or Y (G19), split where the arc turns back in that axis, each a contour of its own at
         the Z where it ends (``_plane_arc_pieces``). An arc that also moves the third axis (a
-        helix along Y or X) has a curved projection and is refused."""
+        helix along Y or X) is cut as its curved projection (``add_plane_helix``)."""
         first, second, third = _PLANE_AXES[self.plane]
         plane = _PLANES[self.plane]
         offsets = _PLANE_OFFSETS[self.plane]
@@ -450,15 +451,17 @@ class _Program:
         if unused in words:
             raise self.error(f"{unused} word on a {name} arc in the {plane} (it takes {pair.replace('/', ' and ')})")
         start3, target3 = self.position, target
-        if abs(target3[third] - start3[third]) > ZERO_LENGTH_MM:
-            raise self.error(f"{name} arc in the {plane} that also moves {'XYZ'[third]} (a helix along "
-                             f"{'XYZ'[third]}: its XY projection is not a line) is not supported")
         turns = self._turns(words, name)
         start = np.array([start3[first], start3[second]])
         end = np.array([target3[first], target3[second]])
         center = self._arc_center(words, name, start, end, clockwise, offsets, f" in the {plane}")
         self._check_feed(words, name)
-        self.add_plane_arc(self.plane, start, end, center, clockwise, turns)
+        if abs(target3[third] - start3[third]) > ZERO_LENGTH_MM:
+            center3 = start3.copy()
+            center3[first], center3[second] = center
+            self.add_plane_helix(self.plane, target3, center3, clockwise, turns)
+        else:
+            self.add_plane_arc(self.plane, start, end, center, clockwise, turns)
 
     def add_plane_arc(self, plane: int, start, end, center, clockwise: bool, turns: int) -> None:
         """Cut an arc of the XZ (``plane`` 180) or YZ (190) plane from the current position as
@@ -483,6 +486,22 @@ class _Program:
                 self.flush()
             xy = end_xy
         self.plane_arc_lines.append(self.line)
+
+    def add_plane_helix(self, plane: int, end, center, clockwise: bool, turns: int) -> None:
+        """Cut an arc of the XZ (``plane`` 180) or YZ (190) plane that also moves the third
+        axis (a helix along Y or X) from the current position to ``end`` about ``center``
+        (X Y Z, mm), ``clockwise`` in the plane's coordinates, ``turns`` ≥ 1: its XY
+        projection, one ``HelixProjection``, a contour of its own at the Z where it ends.
+        (Both G-code front ends call it; the caller has checked the radii.)"""
+        try:
+            segment = HelixProjection.from_plane_arc(plane, self.position, end, center, clockwise, turns - 1)
+        except GeometryError as exc:
+            raise self.error(str(exc)) from None
+        self.flush()
+        self.segments = [segment]
+        self.contour_z = float(end[2])
+        self.flush()
+        self.plane_helix_lines.append(self.line)
 
     def _check_radii(self, name, start, end, center, unit, scale, short_tol_mm) -> None:
         r_start = float(np.hypot(*(start - center)))
@@ -670,6 +689,12 @@ def _finished_part(program: _Program, text_path: str, cycle_lines, drill_count: 
         warnings.warn(f"{text_path}: {len(lines)} arc{'s' if len(lines) > 1 else ''} in the XZ or YZ plane (G18/G19) "
                       f"cut as {'their' if len(lines) > 1 else 'its'} XY projection (first at line {lines[0]}): straight "
                       "lines along X or Y, split where the arc turns back, each a contour of its own", stacklevel=3)
+    if program.plane_helix_lines:
+        lines = program.plane_helix_lines
+        warnings.warn(f"{text_path}: {len(lines)} {'helices' if len(lines) > 1 else 'helix'} along Y or X (G18/G19 "
+                      f"arcs that also move Y or X) cut as {'their' if len(lines) > 1 else 'its'} XY projection "
+                      f"(first at line {lines[0]}): a curve, each a contour of its own at the Z where it ends",
+                      stacklevel=3)
     if cycle_lines:
         lines = cycle_lines
         warnings.warn(f"{text_path}: {len(lines)} canned drilling cycle{'s' if len(lines) > 1 else ''} skipped "

@@ -90,8 +90,8 @@ def _motion(path: Path) -> list:
 
 def _plane_arc(program, record: list, text_path: str) -> None:
     """A ``plane_arc`` record (an arc of the XZ or YZ plane, in mm): cut as the built-in reader
-    cuts it (``_Program.add_plane_arc``); a helix along the third axis refused as it refuses it."""
-    from .gcode import _PLANE_AXES, _PLANES, ZERO_LENGTH_MM
+    cuts it (``_Program.add_plane_arc``, a helix along the third axis ``add_plane_helix``)."""
+    from .gcode import _PLANE_AXES, ZERO_LENGTH_MM
 
     line, plane = record[1], record[2]
     target, centre = np.array(record[3:6], dtype=np.float64), np.array(record[6:9], dtype=np.float64)
@@ -104,9 +104,9 @@ def _plane_arc(program, record: list, text_path: str) -> None:
     first, second, third = _PLANE_AXES[plane]
     start = program.position
     if abs(target[third] - start[third]) > ZERO_LENGTH_MM:
-        axis = "XYZ"[third]
-        raise ReaderError(f"arc in the {_PLANES[plane]} that also moves {axis} (a helix along {axis}: its XY projection "
-                          "is not a line) is not cut", text_path, where)
+        program.add_plane_helix(plane, target, centre, rotation < 0, abs(rotation))
+        program.position = target
+        return
     program.add_plane_arc(plane, np.array([start[first], start[second]]), np.array([target[first], target[second]]),
                           np.array([centre[first], centre[second]]), rotation < 0, abs(rotation))
     program.position = target

@@ -105,8 +105,8 @@ def gcode_cases() -> None:
     bad("G1 X1 R1", 4, r"R word with no G2 or G3 to use it")
     bad("G1 X1 P1", 4, r"P word with no G2 G3 G4 G64, canned cycle or M code to use it")
     bad("G1 X1 Q1", 4, r"Q word with no G64, canned cycle or M code")
-    for code, what in (("G5", "G5 cubic splines"), ("G5.2", "G5.2 NURBS blocks"), ("G18 G2 X1 Y1 Z-0.1 I0.5 K0", None),
-                       ("G19 G3 Y1 Z-0.1 J0.5 K0", None), ("G41", "G41 cutter compensation"),
+    for code, what in (("G5", "G5 cubic splines"), ("G5.2", "G5.2 NURBS blocks"), ("G18 G2 X1 Z-0.1 I0.5 J0", None),
+                       ("G19 G3 Y1 Z-0.1 I0.5 K0", None), ("G41", "G41 cutter compensation"),
                        ("G42", "G42 cutter compensation"), ("G91 G81 X1 Y1 Z-1 R1", None),
                        ("G92", "G92 coordinate offsets"), ("G0 G28", None),
                        ("G33", "G33 threading"), ("G38.2", "G38.2 probing"), ("G10", "G10 offset setting"),
@@ -116,9 +116,9 @@ def gcode_cases() -> None:
             continue
         # the CAM dialect reads these codes; what is refused is the feature they are used for
         bad(code if "X" in code else f"{code} X1", 4, {
-            # an XZ / YZ arc is cut as its XY projection; one that also moves Y / X is not
-            "G18": r"G2 arc in the XZ plane \(G18\) that also moves Y \(a helix along Y",
-            "G19": r"G3 arc in the YZ plane \(G19\) that also moves X \(a helix along X",
+            # an XZ / YZ arc is cut as its XY projection (a helix too), its centre words checked
+            "G18": r"J word on a G2 arc in the XZ plane \(G18\) \(it takes I and K\)",
+            "G19": r"I word on a G3 arc in the YZ plane \(G19\) \(it takes J and K\)",
             "G91": r"G81 canned cycle in incremental distance mode \(G91\) is not supported",
             "G0 ": r"G28 and a motion code on one line both use the axis words",
             "G53": r"G53 \(machine coordinates\) with G2: only G0 and G1 move in G53",
@@ -165,6 +165,8 @@ def gcode_cases() -> None:
          warning=r"1 feed moves change Z together with XY \(ramps/helices\)")
     case("gcode/ok_helix.ngc", head + "G2 X0 Y0 Z-0.5 I1 J0 P3\nM2\n", status=0,
          warning=r"1 feed moves change Z together with XY")
+    case("gcode/ok_plane_helix.ngc", head + "G18 G2 X1 Y1 Z-0.1 I0.5 K0\nG19 G3 X0 Y0 Z-0.1 J-0.5 K0\nM2\n", status=0,
+         warning=r"2 helices along Y or X \(G18/G19 arcs that also move Y or X\) cut as their XY projection")
     case("gcode/ok_mixed_units.ngc", head + "G1 X1\nG20 G1 X0.1\nG21 G1 X5\nM2\n", status=0)
     case("gcode/ok_after_m2_not_read.ngc", head + "G1 X1\nM2\nthis is not G-code ((( #1\n", status=0)
     case("gcode/ok_after_percent_not_read.ngc", "%\n" + head + "G1 X1\n%\nG1 X1 garbage ]]\n", status=0)

@@ -236,3 +236,32 @@ def test_end_tangents_are_the_control_legs_and_the_arc_tangents():
     np.testing.assert_allclose(table[0], [[1.0, 0.0], [1.0, 0.0]], atol=1e-15)
     for k, angle in ((0, 0.3), (1, 0.3 - 1.1)):
         np.testing.assert_allclose(table[2, k], [math.sin(angle), -math.cos(angle)], atol=1e-14)
+
+
+def test_helix_projection_refuses_what_is_not_one():
+    from postproc.geometry import HelixProjection
+
+    with pytest.raises(GeometryError, match="helix drift must cross the arc plane"):
+        HelixProjection((0, 0), (1.0, 0.0), (0, 0), (1, 0), 1.0, 1.0, 0.0, 1.0)  # drift along the plane: a line
+    with pytest.raises(GeometryError, match="exactly one of the arc plane's axes"):
+        HelixProjection((0, 0), (0.0, 1.0), (1, 0), (0, 1), 1.0, 1.0, 0.0, 1.0)  # a horizontal plane
+    with pytest.raises(GeometryError, match="helix radii must be > 0"):
+        HelixProjection((0, 0), (0.0, 1.0), (0, 0), (1, 0), 0.0, 1.0, 0.0, 1.0)
+
+
+def test_helix_projection_reversed_and_its_derivatives():
+    from postproc.geometry import HelixProjection
+
+    helix = HelixProjection.from_plane_arc(190, (0.5, 2.0, 0.0), (-3.0, 0.0, 2.001), (0.0, 0.0, 0.0), True, 1)
+    back = helix.reversed()
+    np.testing.assert_allclose([back.start, back.end], [helix.end, helix.start], rtol=0, atol=1e-15)
+    s = np.linspace(0.0, helix.length, 17)
+    np.testing.assert_allclose(back.point(helix.length - s), helix.point(s), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(back.curvature(helix.length - s), -helix.curvature(s), rtol=1e-9, atol=1e-12)
+    # the first and second derivatives against central differences of the position
+    u, h = np.linspace(0.05, 0.95, 7), 1e-5
+    position = lambda t: helix._derivatives(t, 0)[0]  # noqa: E731
+    _, d1, d2 = helix._derivatives(u, 2)
+    np.testing.assert_allclose(d1, (position(u + h) - position(u - h)) / (2 * h), rtol=1e-8, atol=1e-8)
+    np.testing.assert_allclose(d2, (position(u + h) - 2 * position(u) + position(u - h)) / h**2, rtol=1e-4, atol=1e-4)
+    np.testing.assert_allclose(helix._velocity(u), d1, rtol=0, atol=1e-13)

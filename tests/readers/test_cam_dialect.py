@@ -85,8 +85,11 @@ def test_k_on_g17_arcs_is_ignored_with_one_warning(tmp_path):
 def test_plane_words_are_refused_only_where_an_arc_is_cut_in_that_plane(tmp_path):
     part, messages = read(tmp_path, "G18\nG0 X0 Y0\nG1 X1 Y1 F10\nG19 G1 X2\nG17 G2 X4 Y1 I1 J0\nM2\n")
     assert messages == [] and part.length == pytest.approx(math.sqrt(2) + 1 + math.pi, abs=1e-12)
-    with pytest.raises(ReaderError, match=r"part\.ngc:3: G3 arc in the XZ plane \(G18\) that also moves Y"):
-        read(tmp_path, "G18\nG1 X1 F10\nG3 X2 Y1 Z1 I1 K0\nM2\n")
+    # where an arc is cut in that plane, it is cut as its XY projection (here a helix along Y)
+    part, messages = read(tmp_path, "G18\nG1 X1 F10\nG3 X2 Y1 Z1 I1 K0\nM2\n")
+    assert messages == [f"{tmp_path / 'part.ngc'}: 1 helix along Y or X (G18/G19 arcs that also move Y or X) cut as its XY projection (first at "
+                        "line 3): a curve, each a contour of its own at the Z where it ends"]
+    assert [[s.kind for s in c.segments] for c in part.contours] == [["line"], ["helix"]]
 
 
 def test_canned_cycles_are_skipped_with_one_warning_and_kept_as_drill_points(tmp_path):

@@ -217,9 +217,7 @@ REJECTED = [
     ("G41.1 G1 X1\n", 1, r"G41.1 cutter compensation is not supported"),
     ("G5 X1 Y1 I1 J0 P1 Q1\n", 1, r"G5 cubic splines is not supported"),
     ("G5.2 X1 Y1\n", 1, r"G5.2 NURBS blocks is not supported"),
-    # an arc in the XZ or YZ plane is cut as its XY projection, unless it also moves Y or X
-    ("G1 X1 F1\nG18 G2 X2 Y1 Z1 I1\n", 2, r"G2 arc in the XZ plane \(G18\) that also moves Y \(a helix along Y"),
-    ("G1 X1 F1\nG19 G2 X2 Y1 Z1 J1\n", 2, r"G2 arc in the YZ plane \(G19\) that also moves X .* is not supported"),
+    # an arc in the XZ or YZ plane is cut as its XY projection (a helix's too), its words checked
     ("G1 X1 F1\nG18 G2 X2 Z1 J1\n", 2, r"J word on a G2 arc in the XZ plane \(G18\) \(it takes I and K\)"),
     ("G19\nG81 X1 Y1 Z-1 R1 F10\n", 2, r"G81 canned cycle in the YZ plane \(G19\) is not supported"),
     ("G92 X0 Y0\n", 1, r"G92 coordinate offsets is not supported"),

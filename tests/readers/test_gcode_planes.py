@@ -1,7 +1,8 @@
 """Arcs in the XZ (G18) and YZ (G19) planes, read by the built-in reader as their XY
 projection: straight lines along X (G18) or Y (G19), split where the arc turns back, each a
-contour of its own at the Z where it ends. Checked against closed forms, a dense sampling
-of the arc as LinuxCNC moves it (a slow reference), and rs274's own moves."""
+contour of its own at the Z where it ends; an arc that also moves Y (G18) or X (G19), a
+helix, as its curved projection, one contour of its own. Checked against closed forms, a
+dense sampling of the arc as LinuxCNC moves it (a slow reference), and rs274's own moves."""
 
 from __future__ import annotations
 
@@ -16,6 +17,7 @@ import pytest
 
 from postproc.errors import ReaderError
 from postproc.readers.gcode import read_gcode
+from scipy.special import ellipeinc
 
 HERE = Path(__file__).resolve().parent
 
@@ -103,8 +105,6 @@ def test_g18_spiral_arc_turns_back_where_its_radius_says(tmp_path):
 
 
 @pytest.mark.parametrize("text, line, message", [
-    ("G18 G1 X1 F10\nG2 X2 Y1 Z1 I0.5 K0.5\n", 2, "G2 arc in the XZ plane (G18) that also moves Y (a helix along Y: its XY "
-                                                   "projection is not a line) is not supported"),
     ("G19 G1 X1 F10\nG3 Y1 Z1 I0.5 K0.5\n", 2, "I word on a G3 arc in the YZ plane (G19) (it takes J and K)"),
     ("G18 G1 X1 F10\nG2 X2 Z1 R1 I1\n", 2, "G2 mixes R and I/K arc formats"),
     ("G18 G1 X1 F10\nG2 X2 Z1\n", 2, "G2 arc in the XZ plane (G18) needs I/K (centre) or R (radius) words"),
@@ -121,7 +121,9 @@ def test_refused_plane_arcs_name_the_line(tmp_path, text, line, message):
     assert str(error.value) == f"{path}:{line}: {message}"
 
 
-def test_plane_arcs_against_rs274(tmp_path):
+def _rs274_length(tmp_path) -> tuple[float, float]:
+    """(the XY projection's length of what rs274 moves for tmp_path/part.ngc, its rounding
+    bound): test_realworld's dense sampling of rs274's printed moves."""
     if shutil.which("rs274") is None:
         pytest.skip("rs274 not installed")
     sys.path.insert(0, str(HERE))
@@ -129,9 +131,72 @@ def test_plane_arcs_against_rs274(tmp_path):
         from test_realworld import _rs274_xy_projection
     finally:
         sys.path.remove(str(HERE))
+    return _rs274_xy_projection(tmp_path / "part.ngc", tmp_path, samples=65536)
+
+
+def test_plane_arcs_against_rs274(tmp_path):
     text = ("G21 G0 X1 Y2 Z3\nG18 G2 X4 Z1 R2.5 F100\nG3 X1 Z3 R-2.5\nG2 I1.5 K0.5 P3\nG19 G0 Y0 Z0\n"
             "G3 Y2 Z2 J1 K1\nG2 Y0 Z0 R-1.5\nG17 G1 X3 Y3\nG18 G90.1 G3 X5 Z4 I4 K2\nM2\n")
     part, _ = read(tmp_path, text)
-    expected, bound = _rs274_xy_projection(tmp_path / "part.ngc", tmp_path, samples=65536)
+    expected, bound = _rs274_length(tmp_path)
     assert abs(part.length - expected) <= bound, (part.length, expected, bound)
     assert bound < 0.01 and part.length > 40  # the bound is small against the path
+
+
+HELIX_WARNING = ("{n} helices along Y or X (G18/G19 arcs that also move Y or X) cut as their XY projection (first at "
+                 "line {line}): a curve, each a contour of its own at the Z where it ends")
+
+
+def test_g18_helix_is_its_exact_projection_an_elliptic_integral(tmp_path):
+    # G18 G3 from X3 Z0 about (X1, Z0), r = 2, in the plane's (Z, X): a quarter turn, θ from
+    # π/2 to π, Y 1 -> 4; then G2 about (X1, Z0) three quarters back, θ from π to −π/2, Y 4 -> 2
+    part, messages = read(tmp_path, "G21 G0 X3 Y1 Z0\nG18 G3 X1 Y4 Z-2 I-2 K0 F100\nG2 X-1 Y2 Z0 I0 K2\nM2\n")
+    assert messages == [HELIX_WARNING.format(n=2, line=2)]
+    assert [[s.kind for s in c.segments] for c in part.contours] == [["helix"], ["helix"]]
+    first, second = (c.segments[0] for c in part.contours)
+    assert [c.z_mm for c in part.contours] == [-2.0, 0.0]
+    np.testing.assert_allclose([first.start, first.end, second.start, second.end],
+                               [[3, 1], [1, 4], [1, 4], [-1, 2]], rtol=0, atol=1e-15)
+    # X = 1 + r sin θ, Y linear in θ: |C'(t)|² = ΔY² + r²w² cos²θ, so L = √(ΔY² + r²w²)
+    # (E(θ1 | m) − E(θ0 | m)) / w with m = r²w² / (ΔY² + r²w²)
+    for segment, dy, theta0, sweep in ((first, 3.0, math.pi / 2, math.pi / 2), (second, -2.0, math.pi, -1.5 * math.pi)):
+        b = 2.0 * sweep
+        m = b * b / (dy * dy + b * b)
+        closed = math.hypot(dy, b) * (ellipeinc(theta0 + sweep, m) - ellipeinc(theta0, m)) / sweep
+        assert segment.length == pytest.approx(closed, rel=1e-13)
+    # the curve itself: X(s) and Y(s) at the curve's own points, on the helix's formulas
+    s = np.linspace(0.0, first.length, 9)
+    points = first.point(s)
+    theta = math.pi / 2 + (points[:, 1] - 1.0) / 3.0 * (math.pi / 2)  # Y linear in θ
+    np.testing.assert_allclose(points[:, 0], 1.0 + 2.0 * np.sin(theta), rtol=0, atol=1e-13)
+    # the second turns back in X at θ = π/2 (X = 3): smooth there, its curvature the
+    # closed form r w² cos θ… at cos θ = 0: |κ| = r w² / ΔY² (the speed is |ΔY| there)
+    turn = second.arc_length_at(1.0 / 3.0)
+    np.testing.assert_allclose(second.point(turn), [3.0, 4.0 - 2.0 / 3.0], rtol=0, atol=1e-13)
+    assert abs(second.curvature(turn)) == pytest.approx(2.0 * (1.5 * math.pi) ** 2 / 4.0, rel=1e-12)
+
+
+def test_g19_spiral_helix_with_turns_against_a_dense_sampling(tmp_path):
+    # G19 (Y, Z): from Y2 Z0 about (Y0, Z0) clockwise to Y0 Z2.001, the end radius 2.001
+    # (within LinuxCNC's tolerance), two turns more, X 0 -> -3
+    part, messages = read(tmp_path, "G21 G0 X0 Y2 Z0\nG19 G2 X-3 Y0 Z2.001 J-2 K0 P3 F100\nM2\n")
+    assert messages == [HELIX_WARNING.format(n=1, line=2).replace("helices", "helix").replace("their", "its")]
+    (helix,) = part.contours[0].segments
+    points = sampled_projection(2.0, 0.0, (0.0, 0.0), (0.0, 2.001), clockwise=True, turns=3)  # (Y, Z)
+    t = np.linspace(0.0, 1.0, len(points))
+    xy = np.column_stack([-3.0 * t, points[:, 0]])
+    reference = float(np.sum(np.hypot(*np.diff(xy, axis=0).T)))
+    assert helix.length == pytest.approx(reference, rel=1e-9)
+    np.testing.assert_allclose(helix.end, [-3.0, 0.0], rtol=0, atol=1e-14)
+    assert part.contours[0].z_mm == 2.001
+    np.testing.assert_allclose(helix.reversed().length, helix.length, rtol=1e-14)
+
+
+def test_plane_helices_against_rs274(tmp_path):
+    text = ("G21 G0 X1 Y2 Z3\nG18 G2 X4 Y3 Z1 R2.5 F100\nG3 X1 Y5 Z3 R-2.5\nG2 Y1 I1.5 K0.5 P3\nG19 G0 Y0 Z0\n"
+            "G3 X3 Y2 Z2 J1 K1\nG2 X0 Y0 Z0 R-1.5\nG17 G1 X3 Y3\nG18 G90.1 G3 X5 Y4 Z4 I4 K2\nM2\n")
+    part, messages = read(tmp_path, text)
+    assert messages == [HELIX_WARNING.format(n=6, line=2)]
+    expected, bound = _rs274_length(tmp_path)
+    assert abs(part.length - expected) <= bound, (part.length, expected, bound)
+    assert bound < 0.01 and part.length > 40

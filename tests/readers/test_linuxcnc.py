@@ -74,6 +74,10 @@ def assert_same_part(a, b) -> None:
             if sa.kind in ("arc", "spiral"):
                 np.testing.assert_allclose(sa.center, sb.center, rtol=0, atol=ATOL_MM)
                 assert sa.sweep_rad == pytest.approx(sb.sweep_rad, abs=1e-9)
+            if sa.kind == "helix":
+                np.testing.assert_allclose([sa.origin, sa.drift, sa.first, sa.second],
+                                           [sb.origin, sb.drift, sb.first, sb.second], rtol=0, atol=ATOL_MM)
+                assert sa.sweep_rad == pytest.approx(sb.sweep_rad, abs=1e-9)
     assert a.length == pytest.approx(b.length, abs=ATOL_MM * max(1, sum(len(c.segments) for c in a.contours)))
     np.testing.assert_allclose(a.drill_points_mm, b.drill_points_mm, rtol=0, atol=ATOL_MM)
 
@@ -136,8 +140,8 @@ def test_auto_reads_through_linuxcnc_what_the_builtin_refuses_with_rs274s_length
 
 def test_linuxcnc_refusals_name_the_line(tmp_path):
     path = tmp_path / "plane.ngc"
-    path.write_text("G21 G18\nG0 X0 Z0\nG1 X1 F10\nG2 X2 Y1 Z0 I0.5 K0\nM2\n")  # an XZ arc moving Y: a helix
-    with pytest.raises(ReaderError, match=rf"^{path}:4: arc in the XZ plane \(G18\) that also moves Y \(a helix along Y"):
+    path.write_text("G21 G18\nG10 L2 P1 R30\nG0 X0 Z0\nG1 X1 F10\nG2 X2 Z0 I0.5 K0\nM2\n")  # XZ arc, XY rotated
+    with pytest.raises(ReaderError, match=rf"^{path}:5: arc in the XZ plane \(G18\) in an XY-rotated coordinate system"):
         read_gcode_linuxcnc(path)
     path.write_text("G21\nG1 X1 F10\nG1 X2 Y#<_undefined>\nM2\n")
     with pytest.raises(ReaderError, match=rf"^{path}:3: LinuxCNC: "):

@@ -728,8 +728,7 @@ NCFILES_BUILTIN = {
     "threading.ngc": 'threading.ngc:10: parameters and expressions (#, [ ]) are not supported',
     "tool-length-probe.ngc": 'tool-length-probe.ngc:18: G38.2 probing is not supported',
     "toplevel.ngc": 'toplevel.ngc:9: M70 (save modal state) is not supported',
-    "tort.ngc": "tort.ngc:20: G3 arc in the YZ plane (G19) that also moves X (a helix along X: its XY projection is "
-                "not a line) is not supported",
+    "tort.ngc": None,
     "touchoff.ngc": 'touchoff.ngc:1: O-words (subroutines, loops, conditionals) are not supported',
     "useful-subroutines.ngc": 'useful-subroutines.ngc:14: O-words (subroutines, loops, conditionals) are not supported',
     "x-trim.ngc": 'x-trim.ngc:7: G92 coordinate offsets is not supported',
@@ -753,6 +752,8 @@ def test_every_linuxcnc_example_read_or_refused_by_name():
 
 @pytest.mark.parametrize("name, interpreter, plane_arcs, line, contours", [
     ("3dtest.ngc", "builtin", 2, 23, 22), ("lathe_pawn.ngc", "builtin", 22, 39, 59),
+    # helices along X and Y (G19 and G18 arcs that also move X or Y): curved projections
+    ("tort.ngc", "builtin", 4, 104, 196),
     # what only LinuxCNC's interpreter reads (cutter compensation, O-words), with XZ arcs
     ("comp.ngc", "auto", 6, 35, 15), ("g76.ngc", "auto", 24, 27, 69), ("lathe-g76.ngc", "auto", 24, 27, 69),
     ("lathecomp.ngc", "auto", 10, 9, 13),
