@@ -14,6 +14,8 @@ XY-rotation offsets applied, as AXIS draws it), full double precision:
     ["plane_arc", line, plane, x, y, z, cx, cy, cz, rotation]
                                                    (G18: plane 180, G19: 190; rotation's sign the
                                                     sense in the plane's (Z, X) or (Y, Z))
+    ["bezier", line, [[x, y], ...], z]             (a G5 / G5.1 block: its Bézier control points,
+                                                    recovered from the preview's samples)
     ["tap", line, x, y, z]                         (rigid tapping: skipped, a drill point)
     ["drill", line, x, y, z]                       (a canned drilling cycle's hole: its XY, its
                                                     deepest Z; after the cycle's own moves)
@@ -44,6 +46,11 @@ _PLANES = {1: "XY plane (G17)", 2: "YZ plane (G19)", 3: "XZ plane (G18)"}
 #: The motion modes (LinuxCNC's G code × 10) of the canned drilling cycles G73, G81–G89.
 _DRILL_CYCLES = frozenset((730, 810, 820, 830, 840, 850, 860, 870, 880, 890))
 _DRILL_WORD = re.compile(r"G0*(73|8[1-9])(?![\d.])")
+#: A spline block's G code: G5 (cubic), G5.1 (quadratic), G5.2 / G5.3 (NURBS).
+_SPLINE_WORD = re.compile(r"G0*5(\.\d)?(?![\d.])")
+#: A Bézier piece recovered from the preview's samples must pass through every one of them
+#: within this (mm): they are the curve's own points, computed in double precision.
+BEZIER_SAMPLE_TOLERANCE_MM = 1e-9
 
 
 def import_gcode():
@@ -89,20 +96,22 @@ class Canon:
         self.rotation_deg = 0.0
         self.cos, self.sin = 1.0, 0.0
         self.extra = [0.0] * 6  # A B C U V W where the last move ended
-        self.xy_feeds_on_line = 0  # straight XY feeds since the last next_line
         self.last_xy = None
         self.feeds_on_line = []  # every straight feed's end point since the last next_line
+        self.last_point = (0.0, 0.0, 0.0)  # where the last move ended (mm)
+        self.spline_samples = []  # the preview's points of the current spline block
+        self.spline_start = None
 
     # -- state ---------------------------------------------------------------------
     def next_line(self, state):
         # the state is the one the previous block left: its motion mode tells whether that
         # block's feeds were a canned drilling cycle (the callbacks do not say so)
         self.drill_points(state.gcodes[1] in _DRILL_CYCLES)
+        self.spline_block()
         # a lathe cycle (G70–G72) runs its profile's moves as the interpreter's own lines,
         # numbered −1: they belong to the cycle's block, whose line stays the current one
         if state.sequence_number >= 1:
             self.line = state.sequence_number
-        self.xy_feeds_on_line = 0
 
     def drill_points(self, cycle: bool) -> None:
         """Emit the holes of the block just executed when it was a drilling cycle: one per XY
@@ -135,12 +144,49 @@ class Canon:
     def set_plane(self, plane):
         self.plane = plane
 
-    def spline_on_line(self) -> bool:
-        """Whether the program's current line is a G5 / G5.x block (comments stripped)."""
-        if 0 < self.line <= len(self.source):
-            text = re.sub(r"\([^)]*\)|;.*", "", self.source[self.line - 1]).replace(" ", "").upper()
-            return re.search(r"G0*5(\.\d)?(?![\d.])", text) is not None
-        return True
+    def spline_code(self) -> str | None:
+        """The G5 / G5.x code of the program's current line ("", ".1", ".2", ".3"; comments
+        stripped), or None; remembered per line (every feed asks)."""
+        if getattr(self, "_spline_line", None) != self.line:
+            code = None
+            if 0 < self.line <= len(self.source):
+                text = re.sub(r"\([^)]*\)|;.*", "", self.source[self.line - 1]).replace(" ", "").upper()
+                found = _SPLINE_WORD.search(text)
+                code = None if found is None else (found.group(1) or "")
+            self._spline_line, self._spline_code = self.line, code
+        return self._spline_code
+
+    def spline_block(self) -> None:
+        """Emit the spline block just executed (its preview's samples buffered): a G5 or
+        G5.1 block as the Bézier piece through them (``bezier_from_samples``); a NURBS block
+        (G5.2 … G5.3) or samples that no Bézier piece of the block's degree passes through
+        refused."""
+        samples, start = self.spline_samples, self.spline_start
+        if not samples:
+            return
+        self.spline_samples, self.spline_start = [], None
+        code = self.spline_code()
+        degree = {"": 3, ".1": 2}.get(code)
+        if degree is None:
+            self.emit(["refuse", self.line, "a NURBS block (G5.2 … G5.3) is not cut"])
+            return
+        # the block may have run several times in a row (a one-line loop body: the
+        # interpreter reports its line once): the fewest equal runs that are each a piece
+        for runs in (k for k in range(1, len(samples) // max(degree, 1) + 1) if len(samples) % k == 0):
+            size = len(samples) // runs
+            pieces, begin = [], start
+            for i in range(runs):
+                control = bezier_from_samples(begin, samples[i * size:(i + 1) * size], degree)
+                if control is None:
+                    break
+                pieces.append(control)
+                begin = samples[(i + 1) * size - 1]
+            if len(pieces) == runs:
+                for control in pieces:
+                    self.emit(["bezier", self.line, control, samples[-1][2]])
+                return
+        self.emit(["refuse", self.line, f"a G5{code} block whose preview is not one Bézier piece of degree {degree} "
+                                        "is not cut"])
 
     def _frame(self, x, y, z):
         """Program coordinates (inches) -> machine frame in mm, as rs274.interpret.Translated."""
@@ -160,22 +206,23 @@ class Canon:
         self.extra = [a, b, c, u, v, w]
         point = self._frame(x, y, z)
         self.last_xy = (point[0], point[1])
+        self.last_point = point
         self.emit(["traverse", self.line, *point])
 
     def straight_feed(self, x, y, z, a=0.0, b=0.0, c=0.0, u=0.0, v=0.0, w=0.0):
         self._extra_axes([a, b, c, u, v, w], "a feed move")
         point = self._frame(x, y, z)
-        if self.last_xy is not None and (point[0], point[1]) != self.last_xy:
-            self.xy_feeds_on_line += 1
-            if self.xy_feeds_on_line == 3 and self.spline_on_line():
-                # one block, many XY lines: the preview interpreter's polyline for a G5
-                # spline or NURBS block, not the curve the controller cuts (a one-line loop
-                # body repeats its line too: the block itself tells them apart)
-                self.emit(["refuse", self.line, "a spline or NURBS block (G5, G5.1, G5.2), which LinuxCNC's "
-                                                "preview interpreter turns into lines, is not cut"])
+        if self.spline_code() is not None:
+            # a spline block: the preview interpreter's points along the curve, kept to
+            # recover the curve itself when the block ends
+            if not self.spline_samples:
+                self.spline_start = self.last_point
+            self.spline_samples.append(point)
+        else:
+            self.feeds_on_line.append(point)
+            self.emit(["feed", self.line, *point])
         self.last_xy = (point[0], point[1])
-        self.feeds_on_line.append(point)
-        self.emit(["feed", self.line, *point])
+        self.last_point = point
 
     def arc_feed(self, first_end, second_end, first_axis, second_axis, rotation, axis_end, a=0.0, b=0.0, c=0.0,
                  u=0.0, v=0.0, w=0.0):
@@ -191,6 +238,7 @@ class Canon:
             centre[first], centre[second], centre[third] = first_axis, second_axis, axis_end
             end, centre = self._frame(*end), self._frame(*centre)
             self.last_xy = (end[0], end[1])
+            self.last_point = end
             self.emit(["plane_arc", self.line, 180 if self.plane == 3 else 190, *end, *centre, int(rotation)])
             return
         if self.plane != 1:
@@ -200,13 +248,15 @@ class Canon:
         x, y, z = self._frame(first_end, second_end, axis_end)
         cx, cy, _ = self._frame(first_axis, second_axis, axis_end)
         self.last_xy = (x, y)
+        self.last_point = (x, y, z)
         self.emit(["arc", self.line, x, y, cx, cy, int(rotation), z])
 
     def straight_probe(self, *args):
         self.emit(["refuse", self.line, "probing move (G38.x) is not cut"])
 
     def rigid_tap(self, x, y, z, *rest):
-        self.emit(["tap", self.line, *self._frame(x, y, z)])
+        self.last_point = self._frame(x, y, z)
+        self.emit(["tap", self.line, *self.last_point])
 
     # -- everything else the interpreter asks or tells -----------------------------
     def comment(self, text): pass
@@ -225,6 +275,53 @@ class Canon:
     def get_external_length_units(self): return 1.0
     def get_axis_mask(self): return 0x1FF
     def get_block_delete(self): return 0
+
+
+def bezier_from_samples(start, samples, degree: int):
+    """The control points [[x, y], ...] of the Bézier piece of ``degree`` from ``start``
+    through ``samples`` (its points at u = i/n, i = 1..n, the last its end), as LinuxCNC's
+    preview interpreter evaluates a G5 (n = 60) or G5.1 (n = 45) block; None unless every
+    sample lies within BEZIER_SAMPLE_TOLERANCE_MM of the recovered curve, or with fewer
+    samples than inner control points.
+
+    The inner control points solve the linear least-squares problem of the Bernstein basis
+    at the samples' parameters, the end points fixed: exact to rounding when the samples
+    are the curve's own points (the check says whether they are)."""
+    n = len(samples)
+    if n < degree:
+        return None
+    p0, end = start[:2], samples[-1][:2]
+    u = [(i + 1) / n for i in range(n)]
+    basis = [[math.comb(degree, k) * t ** k * (1.0 - t) ** (degree - k) for k in range(degree + 1)] for t in u]
+    inner = range(1, degree)
+    # normal equations of the inner points (2 or 3 unknowns per coordinate: tiny and well
+    # conditioned for these parameters), solved by Gaussian elimination
+    a = [[sum(b[j] * b[k] for b in basis) for k in inner] for j in inner]
+    control = [list(p0)]
+    rhs = [[sum(b[j] * (q[c] - b[0] * p0[c] - b[degree] * end[c]) for b, q in zip(basis, samples)) for c in (0, 1)]
+           for j in inner]
+    solved = _solve(a, rhs)
+    control += solved + [list(end)]
+    for b, q in zip(basis, samples):
+        x = sum(bk * p[0] for bk, p in zip(b, control))
+        y = sum(bk * p[1] for bk, p in zip(b, control))
+        if math.hypot(x - q[0], y - q[1]) > BEZIER_SAMPLE_TOLERANCE_MM:
+            return None
+    return control
+
+
+def _solve(a: list, rhs: list) -> list:
+    """x with a · x = rhs, a (m, m), rhs (m, 2): Gaussian elimination with partial pivoting."""
+    m = len(a)
+    a = [row[:] + rhs_row[:] for row, rhs_row in zip(a, rhs)]
+    for col in range(m):
+        pivot = max(range(col, m), key=lambda r: abs(a[r][col]))
+        a[col], a[pivot] = a[pivot], a[col]
+        for r in range(m):
+            if r != col:
+                f = a[r][col] / a[col][col]
+                a[r] = [x - f * y for x, y in zip(a[r], a[col])]
+    return [[a[r][m] / a[r][r], a[r][m + 1] / a[r][r]] for r in range(m)]
 
 
 def main(argv: list[str]) -> int:
@@ -248,6 +345,7 @@ def main(argv: list[str]) -> int:
         emit(["error", max(last - 1, 0), gcode.strerror(result)])  # it reports the line after the error
     else:
         canon.drill_points(canon.cycle_on_line())  # the last block has no next_line after it
+        canon.spline_block()
         emit(["done", last])
     out.close()
     return 0

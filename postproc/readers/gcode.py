@@ -45,7 +45,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import GeometryError, ReaderError
-from ..geometry import Arc, Contour, HelixProjection, Line, Part, SpiralArc
+from ..geometry import Arc, Contour, HelixProjection, Line, Part, SpiralArc, Spline
 from ..vocabulary import MAX_COORDINATE_MM
 from ._gcode_fit import fit_line_runs
 from ._gcode_lexer import Block, LexError, lex_line
@@ -92,7 +92,7 @@ _GROUPS = {
 }
 _GROUP_OF = {code: group for group, codes in _GROUPS.items() for code in codes}
 _UNSUPPORTED_G = {
-    50: "G5 cubic splines", 51: "G5.1 quadratic splines", 52: "G5.2 NURBS blocks", 53: "G5.3 NURBS blocks",
+    52: "G5.2 NURBS blocks", 53: "G5.3 NURBS blocks",
     70: "G7 lathe diameter mode", 100: "G10 offset setting", 171: "G17.1 plane",
     181: "G18.1 plane", 191: "G19.1 plane", 330: "G33 threading",
     331: "G33.1 rigid tapping", 382: "G38.2 probing", 383: "G38.3 probing", 384: "G38.4 probing",
@@ -105,6 +105,8 @@ _UNSUPPORTED_G = {
 #: Canned drilling cycles: skipped (postproc plans contours, not holes), their holes kept as
 #: ``Part.drill_points_mm``.
 _CYCLES = {730, 810, 820, 830, 840, 850, 860, 870, 880, 890}
+#: G5 (cubic) and G5.1 (quadratic) splines: one Bézier piece per block, its degree.
+_SPLINES = {50: 3, 51: 2}
 _PLANES = {170: "XY plane (G17)", 180: "XZ plane (G18)", 190: "YZ plane (G19)"}
 #: The arc planes' axes as LinuxCNC orders them (interp_convert.cc convert_arc): (first,
 #: second, third) indices into X Y Z; G18 is (Z, X) with Y the helix axis, G19 (Y, Z) with X.
@@ -162,6 +164,7 @@ class _Program:
         self.plane_arc_lines: list[int] = []  # lines of G18 / G19 arcs (cut as their XY projection)
         self.plane_helix_lines: list[int] = []  # lines of G18 / G19 arcs that also move Y / X
         self.reference = {280: np.zeros(3), 300: np.zeros(3)}
+        self.spline_ij = np.zeros(2)  # a G5's first control point offset when it gives no I J (mm)
 
     # -- errors ------------------------------------------------------------------
     def error(self, message: str) -> ReaderError:
@@ -257,7 +260,7 @@ class _Program:
             # write it): a pause, no motion; LinuxCNC would take S for the spindle speed
             self.dwell_s_lines.append(self.line)
         previous_motion = self.motion
-        motion_codes = codes & (_MOTION | _CYCLES)
+        motion_codes = codes & (_MOTION | _CYCLES | set(_SPLINES))
         moving_codes = motion_codes - {800}
         if motion_codes:
             code = next(iter(motion_codes))
@@ -271,15 +274,19 @@ class _Program:
         cycle = self.motion in _CYCLES and not home and (has_axes or bool(codes & _CYCLES))
         arc_words = [a for a in "IJKR" if a in words]
         arc = self.motion in (20, 30) and not home and (has_axes or bool(codes & {20, 30}))
+        spline = self.motion in _SPLINES and not home and (has_axes or bool(codes & set(_SPLINES)))
         m_uses_pq = set(block.m_codes) & {m * 10 for m in _P_USERS_M}
-        if "P" in words and not (arc or cycle or 40 in codes or 640 in codes or m_uses_pq):
-            raise self.error("P word with no G2 G3 G4 G64, canned cycle or M code to use it")
-        if "Q" in words and not (640 in codes or cycle or m_uses_pq):
-            raise self.error("Q word with no G64, canned cycle or M code to use it")
+        cubic = spline and self.motion == 50
+        if "P" in words and not (arc or cycle or cubic or 40 in codes or 640 in codes or m_uses_pq):
+            raise self.error("P word with no G2 G3 G4 G5 G64, canned cycle or M code to use it")
+        if "Q" in words and not (640 in codes or cycle or cubic or m_uses_pq):
+            raise self.error("Q word with no G5 G64, canned cycle or M code to use it")
         if "L" in words and not cycle:
             raise self.error("L word with no canned cycle to use it (G10 is not supported)")
         if "R" in words and cycle:
             arc_words.remove("R")
+        if spline:
+            arc_words = [a for a in arc_words if a not in "IJ"]
         if arc_words and not arc:
             raise self.error(f"{arc_words[0]} word with no G2 or G3 to use it")
         for code in _HOME_STORE:
@@ -289,6 +296,8 @@ class _Program:
             self.go_home(min(home), words)
         elif cycle:
             self.canned_cycle(words, previous_motion)
+        elif spline:
+            self.spline(words)
         elif has_axes:
             if 800 in codes:
                 raise self.error("axis words with G80 (motion cancelled)")
@@ -308,6 +317,41 @@ class _Program:
                 raise self.error(f"{what} in inverse time mode (G93) needs a positive F word on its line")
         elif not self.feed > 0.0:
             raise self.error(f"{what} with zero feed rate (no F word yet, or F0)")
+
+    def spline(self, words: dict[str, float]) -> None:
+        """A G5 (cubic) or G5.1 (quadratic) block, as LinuxCNC's interpreter reads it
+        (interp_convert.cc convert_spline): one Bézier piece from the current point to the
+        block's X Y, its control points start + (I, J) and, for G5, end + (P, Q); a G5
+        without I J starts in the direction the previous G5 ended (its first control point
+        the start minus that block's P Q, the start itself before any G5). The curve the
+        block describes, exactly: a B-spline of one piece (``Spline``)."""
+        name = _g_name(self.motion)
+        if not any(a in words for a in "XY"):
+            raise self.error(f"{name} spline needs an X or Y word (its end point)")
+        if self.plane != 170:
+            raise self.error(f"{name} spline in the {_PLANES[self.plane]}: splines must be in the XY plane (G17)")
+        target = self._target(words)
+        if abs(target[2] - self.position[2]) > ZERO_LENGTH_MM:
+            raise self.error(f"{name} spline that moves Z (splines may not move Z, as LinuxCNC refuses)")
+        scale = MM_PER_INCH if self.units == "in" else 1.0
+        given = [a for a in "IJ" if a in words]
+        if self.motion == 51 and len(given) < 2:
+            raise self.error("G5.1 needs both I and J (the control point's offset from the start)")
+        if len(given) == 1:
+            raise self.error(f"{name} needs both I and J, or neither")
+        if self.motion == 50 and not ("P" in words and "Q" in words):
+            raise self.error("G5 needs both P and Q (the second control point's offset from the end)")
+        self._check_feed(words, name)
+        start, end = self.position[:2], target[:2]
+        first = start + (np.array([words["I"], words["J"]]) * scale if given else self.spline_ij)
+        inner = [first] if self.motion == 51 else [first, end + np.array([words["P"], words["Q"]]) * scale]
+        if self.motion == 50:
+            self.spline_ij = -np.array([words["P"], words["Q"]]) * scale
+        if not np.all(np.abs(inner) <= MAX_COORDINATE_MM):
+            raise self.error(f"{name} control point out of range")
+        if float(np.max(np.abs(np.array([start, *inner]) - end))) > ZERO_LENGTH_MM:
+            self.add(lambda s: _bezier([s, *inner, end]), target[2], False)
+        self.position = target
 
     def go_home(self, code: int, words: dict[str, float]) -> None:
         """G28 / G30: a rapid to the intermediate point (the axis words), then to the stored
@@ -539,6 +583,13 @@ class _Program:
         offset = math.sqrt(max(radius * radius - half * half, 0.0))
         mid = 0.5 * (start + end)
         return mid + offset * np.array([math.cos(theta), math.sin(theta)])
+
+
+def _bezier(points) -> Spline:
+    """The Bézier piece of control points ``points`` (mm), as one clamped B-spline."""
+    control = np.array(points, dtype=np.float64)
+    degree = len(control) - 1
+    return Spline(control, [0.0] * (degree + 1) + [1.0] * (degree + 1), degree)
 
 
 def _arc_or_spiral(start, end, center, clockwise: bool, turns: int):

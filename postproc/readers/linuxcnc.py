@@ -125,7 +125,7 @@ def read_gcode_linuxcnc(path: str | os.PathLike, *, fit_tolerance_mm: float | No
         (``file:line: its message``); a motion postproc cannot cut (``file:line: arc in the
         XZ plane (G18) …``); no contours to cut.
     """
-    from .gcode import ZERO_LENGTH_MM, _arc_or_spiral, _check_options, _finished_part, _Program
+    from .gcode import ZERO_LENGTH_MM, _arc_or_spiral, _bezier, _check_options, _finished_part, _Program
 
     text_path = str(path)
     fit_tolerance_mm, corner_angle_deg = _check_options(text_path, fit_tolerance_mm, corner_angle_deg)
@@ -156,6 +156,16 @@ def read_gcode_linuxcnc(path: str | os.PathLike, *, fit_tolerance_mm: float | No
             continue
         if kind == "plane_arc":  # G18 / G19: the built-in reader's XY projection
             _plane_arc(program, record, text_path)
+            continue
+        if kind == "bezier":  # G5 / G5.1: the built-in reader's Bézier piece
+            control, z = np.array(record[2], dtype=np.float64), float(record[3])
+            if not np.all(np.abs(control) <= MAX_COORDINATE_MM):
+                raise ReaderError(f"spline control point {float(np.abs(control).max()):.10g} mm is out of range "
+                                  f"(|value| ≤ {MAX_COORDINATE_MM:g} mm)", text_path, line if line > 0 else None)
+            if float(np.max(np.abs(control - control[-1]))) > ZERO_LENGTH_MM:
+                inner, end = control[1:-1], control[-1].copy()
+                program.add(lambda s: _bezier([s, *inner, end]), z, False)
+            program.position = np.array([*control[-1], z])
             continue
         if kind == "feed":
             target = np.array(record[2:5], dtype=np.float64)

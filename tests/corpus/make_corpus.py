@@ -103,9 +103,9 @@ def gcode_cases() -> None:
     bad("G1 X1 K1", 4, r"K word with no G2 or G3 to use it")
     bad("G1 X1 I1", 4, r"I word with no G2 or G3 to use it")
     bad("G1 X1 R1", 4, r"R word with no G2 or G3 to use it")
-    bad("G1 X1 P1", 4, r"P word with no G2 G3 G4 G64, canned cycle or M code to use it")
-    bad("G1 X1 Q1", 4, r"Q word with no G64, canned cycle or M code")
-    for code, what in (("G5", "G5 cubic splines"), ("G5.2", "G5.2 NURBS blocks"), ("G18 G2 X1 Z-0.1 I0.5 J0", None),
+    bad("G1 X1 P1", 4, r"P word with no G2 G3 G4 G5 G64, canned cycle or M code to use it")
+    bad("G1 X1 Q1", 4, r"Q word with no G5 G64, canned cycle or M code")
+    for code, what in (("G5", None), ("G5.2", "G5.2 NURBS blocks"), ("G18 G2 X1 Z-0.1 I0.5 J0", None),
                        ("G19 G3 Y1 Z-0.1 I0.5 K0", None), ("G41", "G41 cutter compensation"),
                        ("G42", "G42 cutter compensation"), ("G91 G81 X1 Y1 Z-1 R1", None),
                        ("G92", "G92 coordinate offsets"), ("G0 G28", None),
@@ -117,6 +117,7 @@ def gcode_cases() -> None:
         # the CAM dialect reads these codes; what is refused is the feature they are used for
         bad(code if "X" in code else f"{code} X1", 4, {
             # an XZ / YZ arc is cut as its XY projection (a helix too), its centre words checked
+            "G5": r"G5 needs both P and Q \(the second control point's offset from the end\)",
             "G18": r"J word on a G2 arc in the XZ plane \(G18\) \(it takes I and K\)",
             "G19": r"I word on a G3 arc in the YZ plane \(G19\) \(it takes J and K\)",
             "G91": r"G81 canned cycle in incremental distance mode \(G91\) is not supported",

@@ -74,6 +74,9 @@ def assert_same_part(a, b) -> None:
             if sa.kind in ("arc", "spiral"):
                 np.testing.assert_allclose(sa.center, sb.center, rtol=0, atol=ATOL_MM)
                 assert sa.sweep_rad == pytest.approx(sb.sweep_rad, abs=1e-9)
+            if sa.kind == "spline":
+                np.testing.assert_allclose(sa.control_points, sb.control_points, rtol=0, atol=ATOL_MM)
+                assert sa.degree == sb.degree
             if sa.kind == "helix":
                 np.testing.assert_allclose([sa.origin, sa.drift, sa.first, sa.second],
                                            [sb.origin, sb.drift, sb.first, sb.second], rtol=0, atol=ATOL_MM)
@@ -151,12 +154,12 @@ def test_linuxcnc_refusals_name_the_line(tmp_path):
         read_gcode_linuxcnc(path)
 
 
-def test_splines_which_the_preview_interpreter_turns_into_lines_are_refused(tmp_path):
+def test_nurbs_blocks_which_the_preview_interpreter_turns_into_lines_are_refused(tmp_path):
     path = tmp_path / "g5.ngc"
-    path.write_text("G21 G0 X0 Y0\nG1 F100 X1\nG5.1 X2 Y1 I1 J0\nG1 X3\nM2\n")
-    with pytest.raises(ReaderError, match=rf"^{path}:3: a spline or NURBS block \(G5, G5\.1, G5\.2\)"):
+    path.write_text("G21 G0 X0 Y0\nG1 F100 X1\nG5.2 X2 Y1 P1 L3\nX3 Y2 P1\nX4 Y0 P1\nG5.3\nG1 X5\nM2\n")
+    with pytest.raises(ReaderError, match=rf"^{path}:6: a NURBS block \(G5\.2 … G5\.3\) is not cut$"):
         read_gcode_linuxcnc(path)
-    # a one-line loop body also repeats one line: read
+    # a one-line loop body repeats one line too: read
     path.write_text("G21 G0 X0 Y0\nG1 F100 Z-1\no100 repeat [4]\nG91 G1 X1\no100 endrepeat\nG90 G0 Z1\nM2\n")
     part = read_gcode_linuxcnc(path)
     assert part.length == pytest.approx(4.0, abs=1e-12) and len(part.contours[0].segments) == 4
