@@ -383,3 +383,30 @@ def test_a_segment_whose_error_is_a_saw_tooth_just_over_the_tolerance_gets_a_fee
         # the trials at and just below the start feed miss (the saw-tooth it crept down)
         above = ChordEvaluator(contour, from_segment_start(contour, r.index, 10.0, machine.sampling_period_s)).errors(0.0)
         assert above.max() > 1e-4
+
+
+def test_a_helix_projection_has_the_cartesian_feed_of_a_brute_force():
+    """A G18 helix's XY projection (a curve whose curvature grows along it): its allowable
+    cartesian feed keeps every chord within the tolerance, and 0.2 % more does not,
+    measured by brute force: 2001 points of the curve per interval against the interval's
+    chord."""
+    from postproc.geometry import HelixProjection
+
+    helix = HelixProjection.from_plane_arc(180, (3.0, 1.0, 0.0), (1.0, 4.0, -2.0), (1.0, 0.0, 0.0), False, 0)
+    contour = Contour((helix,))
+    machine = postproc.load_machine("cartesian")
+    got = allowable_feeds(Part((contour,)), machine, tolerance_mm=1e-4, kinematics=("cartesian",))[0]
+
+    def brute(feed):
+        s = from_segment_start(contour, 0, feed)
+        t = np.linspace(0.0, 1.0, 2001)
+        points = helix.point(s[:-1, None] + (s[1:] - s[:-1])[:, None] * t)  # (intervals, 2001, 2)
+        p, q = points[:, :1], points[:, -1:]
+        normal = np.concatenate([p[..., 1:] - q[..., 1:], q[..., :1] - p[..., :1]], axis=-1)
+        normal /= np.linalg.norm(normal, axis=-1, keepdims=True)
+        return float(np.abs(np.sum((points - p) * normal, axis=-1)).max())
+
+    assert got.limit == "chord" and 1.0 < got.feed_mm_s < machine.max_feed_mm_s
+    assert brute(got.feed_mm_s) <= 1e-4 * (1 + 1e-6)
+    assert brute(got.feed_mm_s) == pytest.approx(got.chord_error_mm, rel=1e-6)
+    assert brute(got.feed_mm_s * 1.002) > 1e-4

@@ -14,10 +14,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from scipy.special import ellipeinc
 
 from postproc.errors import ReaderError
 from postproc.readers.gcode import read_gcode
-from scipy.special import ellipeinc
 
 HERE = Path(__file__).resolve().parent
 
