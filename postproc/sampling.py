@@ -85,12 +85,13 @@ def closed_form(contour) -> bool:
 
 
 def samplewise(contour) -> bool:
-    """True when every segment is a line, an arc or a B-spline: then its points (and the
-    chord errors of its intervals) are the same bits whatever the samples evaluated with
-    them (closed forms; a spline's arc-length inversion is compiled, one arc length at a
-    time), so it can be evaluated in blocks. A parametric curve's inversion (numpy)
+    """True when every segment is a line, an arc, a B-spline or a helix projection: then its
+    points (and the chord errors of its intervals) are the same bits whatever the samples
+    evaluated with them (closed forms; a spline's and a helix's arc-length inversion is
+    compiled, one arc length at a time), so it can be evaluated in blocks. A parametric
+    curve's or a spiral arc's inversion (numpy)
     iterates over all the samples of a call together, so its points depend (to rounding)
     on which samples share a call: such contours are evaluated whole, as one call."""
     if closed_form(contour):
         return True
-    return all(seg.kind in ("line", "arc", "spline") for seg in contour.segments)
+    return all(seg.kind in ("line", "arc", "spline", "helix") for seg in contour.segments)

@@ -1,5 +1,5 @@
-"""B-spline points by de Boor's algorithm and the arc-length inversion of one B-spline
-(``postproc.geometry``'s splines, compiled).
+"""B-spline points by de Boor's algorithm and the arc-length inversion of one B-spline or
+helix projection (``postproc.geometry``'s splines and helices, compiled).
 """
 
 from __future__ import annotations
@@ -104,20 +104,40 @@ def _spline_speed(knots, coefs, n, p, x, work):
     return _norm((dx - cx * dw) / w, (dy - cy * dw) / w)
 
 
-@kernel
-def spline_parameters(spline, table, rule, tolerance, max_steps, s, out):
-    """u(s) of one B-spline ``spline`` (knots, coefs, degree) at arc lengths s (n,) into out
-    (n,): ``ArcLengthCurve._invert`` compiled (the same steps, one arc length at a time). A
+@bare
+def _helix_speed(helix, t):
+    """|C'(t)| of a helix projection (``postproc.geometry.HelixProjection``): ``helix`` is
+    (drift x, drift y, first x, first y, second x, second y, start radius, end radius,
+    start angle, sweep)."""
+    dx, dy, fx, fy, gx, gy, r0, r1, a0, w = helix
+    dr = r1 - r0
+    rw = (r0 + dr * t) * w
+    c, s = math.cos(a0 + w * t), math.sin(a0 + w * t)
+    return _norm(dx + c * (dr * fx + rw * gx) + s * (dr * gx - rw * fx),
+                 dy + c * (dr * fy + rw * gy) + s * (dr * gy - rw * fy))
+
+
+@bare
+def _speed(spline, helix, x, work):
+    """|C'(x)| of the B-spline ``spline`` (knots, coefs, degree), or of the helix projection
+    ``helix`` where the spline has no coefficients."""
+    knots, coefs, degree = spline
+    if len(coefs):
+        return _spline_speed(knots, coefs, len(coefs), degree, x, work)
+    return _helix_speed(helix, x)
+
+
+@bare
+def _parameters(spline, helix, table, rule, tolerance, max_steps, s, out, work):
+    """u(s) of one curve (``_speed``) at arc lengths s (n,) into out (n,):
+    ``ArcLengthCurve._invert`` compiled (the same steps, one arc length at a time). A
     breakpoint of the arc-length ``table`` (u_breaks, s_breaks, du/ds there) within
     ``tolerance`` of s gives its u; else safeguarded Newton on S(u) − s from the cubic
     Hermite interpolant of u(s) in s's piece, S by the Gauss–Legendre ``rule`` (nodes,
     weights) from the piece's start, until |S(u) − s| ≤ tolerance or the bracket is at
-    rounding (at most ``max_steps``)."""
-    knots, coefs, degree = spline
+    rounding (at most ``max_steps``). ``work``: (degree + 1, 3) for the spline."""
     u_breaks, s_breaks, du_ds = table
     nodes, weights = rule
-    n, p = len(coefs), degree
-    work = np.empty((p + 1, 3))
     last = len(u_breaks) - 1
     for i in range(len(s)):
         si = s[i]
@@ -140,7 +160,7 @@ def spline_parameters(spline, table, rule, tolerance, max_steps, s, out):
             half, mid = 0.5 * (u - start_u), 0.5 * (start_u + u)
             total = 0.0
             for k in range(len(nodes)):
-                total += _spline_speed(knots, coefs, n, p, mid + half * nodes[k], work) * weights[k]
+                total += _speed(spline, helix, mid + half * nodes[k], work) * weights[k]
             residual = s_breaks[piece] + half * total - si
             if abs(residual) <= tolerance or hi_u - lo_u <= 4e-16 * max(1.0, abs(u)):
                 break
@@ -148,6 +168,24 @@ def spline_parameters(spline, table, rule, tolerance, max_steps, s, out):
                 lo_u = u
             elif residual > 0.0:
                 hi_u = u
-            newton = u - residual / _spline_speed(knots, coefs, n, p, u, work)
+            newton = u - residual / _speed(spline, helix, u, work)
             u = newton if math.isfinite(newton) and lo_u < newton < hi_u else 0.5 * (lo_u + hi_u)
         out[i] = u
+
+
+#: ``_parameters``'s helix where the curve is a spline.
+_NO_HELIX = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 0.0, 1.0)
+
+
+@kernel
+def spline_parameters(spline, table, rule, tolerance, max_steps, s, out):
+    """u(s) of one B-spline ``spline`` (knots, coefs, degree) at arc lengths s (n,) into out
+    (n,): ``_parameters``."""
+    _parameters(spline, _NO_HELIX, table, rule, tolerance, max_steps, s, out, np.empty((spline[2] + 1, 3)))
+
+
+@kernel
+def helix_parameters(helix, table, rule, tolerance, max_steps, s, out):
+    """u(s) of one helix projection ``helix`` (``_helix_speed``'s ten numbers) at arc lengths
+    s (n,) into out (n,): ``_parameters``."""
+    _parameters((np.empty(0), np.empty((0, 3)), 0), helix, table, rule, tolerance, max_steps, s, out, np.empty((1, 3)))

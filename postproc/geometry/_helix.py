@@ -8,7 +8,7 @@ import math
 import numpy as np
 
 from ..errors import GeometryError
-from ._curve import ArcLengthCurve
+from ._curve import _GL_NODES, _GL_WEIGHTS, _MAX_INVERSION_STEPS, INVERSION_TOLERANCE_MM, ArcLengthCurve
 from ._line import as_point
 
 __all__ = ["HelixProjection"]
@@ -116,6 +116,22 @@ class HelixProjection(ArcLengthCurve):
             out.append(self.drift + dr * radial + (r * w) * normal)
         if order >= 2:
             out.append((2.0 * dr * w) * normal - (r * w * w) * radial)
+        return out
+
+    def _invert(self, s: np.ndarray) -> np.ndarray:
+        """``ArcLengthCurve._invert``, compiled (``postproc._kernels.splines.helix_parameters``:
+        the same steps one arc length at a time), so independent of how the arc lengths are
+        batched."""
+        from .._kernels import splines  # lazy: numba loads when a helix is first sampled
+
+        out = np.empty(s.size)
+        helix = (float(self.drift[0]), float(self.drift[1]), float(self.first[0]), float(self.first[1]),
+                 float(self.second[0]), float(self.second[1]), self.start_radius, self.end_radius,
+                 self.start_angle_rad, self.sweep_rad)
+        splines.helix_parameters(
+            helix, (self._u_breaks, self._s_breaks, self._du_ds_breaks), (_GL_NODES, _GL_WEIGHTS),
+            INVERSION_TOLERANCE_MM, _MAX_INVERSION_STEPS, np.ascontiguousarray(s, dtype=np.float64), out,
+        )
         return out
 
     @property

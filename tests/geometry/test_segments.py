@@ -265,3 +265,21 @@ def test_helix_projection_reversed_and_its_derivatives():
     np.testing.assert_allclose(d1, (position(u + h) - position(u - h)) / (2 * h), rtol=1e-8, atol=1e-8)
     np.testing.assert_allclose(d2, (position(u + h) - 2 * position(u) + position(u - h)) / h**2, rtol=1e-4, atol=1e-4)
     np.testing.assert_allclose(helix._velocity(u), d1, rtol=0, atol=1e-13)
+
+
+@pytest.mark.parametrize("plane, clockwise, turns", [(180, False, 0), (190, True, 2)])
+def test_compiled_helix_inversion_is_the_numpy_one(plane, clockwise, turns):
+    """A helix projection's arc-length inversion is compiled (its closed-form speed, one arc
+    length at a time); the numpy algorithm every other curve uses is the reference: the
+    same u to rounding, S(u) − s within the inversion tolerance, at the ends, at the
+    table's breakpoints and between, each arc length on its own."""
+    from postproc.geometry import HelixProjection
+    from postproc.geometry._curve import INVERSION_TOLERANCE_MM, ArcLengthCurve
+
+    helix = HelixProjection.from_plane_arc(plane, (1.0, 2.0, 0.5), (-1.0, 0.3, 2.0), (0.0, 1.0, 0.5), clockwise, turns)
+    rng = np.random.default_rng(turns)
+    s = np.concatenate([[0.0, helix.length], helix._s_breaks[1:-1], rng.uniform(0.0, helix.length, 400)])
+    u = helix._invert(s)
+    np.testing.assert_allclose(u, ArcLengthCurve._invert(helix, s), rtol=0, atol=1e-13)
+    np.testing.assert_allclose(helix.arc_length_at(u), s, rtol=0, atol=1.5 * INVERSION_TOLERANCE_MM)
+    assert np.array_equal(helix._invert(s[::-1]), u[::-1])
