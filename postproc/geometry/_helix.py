@@ -103,19 +103,26 @@ class HelixProjection(ArcLengthCurve):
         return out
 
     def _derivatives(self, u, order: int):
-        t = np.asarray(u, dtype=np.float64)[..., None]
+        """Position and derivatives per coordinate k: with the radial direction
+        cos θ f_k + sin θ g_k and the normal cos θ g_k − sin θ f_k (f, g the plane's axes),
+        C = o + d t + r·radial, C' = d + r'·radial + r w·normal,
+        C'' = 2 r' w·normal − r w²·radial."""
+        t = np.asarray(u, dtype=np.float64)
         dr = self.end_radius - self.start_radius
         w = self.sweep_rad
         angle = self.start_angle_rad + w * t
         r = self.start_radius + dr * t
         cos, sin = np.cos(angle), np.sin(angle)
-        radial = cos * self.first + sin * self.second
-        normal = cos * self.second - sin * self.first
-        out = [self.origin + self.drift * t + r * radial]
-        if order >= 1:
-            out.append(self.drift + dr * radial + (r * w) * normal)
-        if order >= 2:
-            out.append((2.0 * dr * w) * normal - (r * w * w) * radial)
+        out = [np.empty(t.shape + (2,)) for _ in range(order + 1)]
+        for k in (0, 1):
+            f, g = float(self.first[k]), float(self.second[k])
+            radial = cos * f + sin * g
+            out[0][..., k] = self.origin[k] + self.drift[k] * t + r * radial
+            if order >= 1:
+                normal = cos * g - sin * f
+                out[1][..., k] = self.drift[k] + dr * radial + (r * w) * normal
+            if order >= 2:
+                out[2][..., k] = (2.0 * dr * w) * normal - (r * w * w) * radial
         return out
 
     def _invert(self, s: np.ndarray) -> np.ndarray:
