@@ -202,6 +202,21 @@ def _node_values(contour, segment: np.ndarray, a: np.ndarray, b: np.ndarray, cen
     u_range = contour.parameter_ranges
     at_start, at_end = ends == bounds[on_segment], ends == bounds[on_segment + 1]
     u_ends[at_start], u_ends[at_end] = u_range[on_segment[at_start], 0], u_range[on_segment[at_end], 1]
+    table = contour.spline_table
+    rest = np.flatnonzero(np.isnan(u_ends) & table["is_spline"][on_segment])
+    if rest.size:  # B-splines: every end in one compiled call (each as its segment inverts it)
+        from ._kernels import splines
+        from .geometry._curve import _GL_NODES, _GL_WEIGHTS, _MAX_INVERSION_STEPS, INVERSION_TOLERANCE_MM
+
+        which = on_segment[rest]
+        local = np.clip(ends[rest] - offsets[which], 0.0, contour.segment_lengths[which])
+        found = np.empty(rest.size)
+        splines.segment_parameters(
+            tuple(table[k] for k in ("knots", "coefs", "knot_start", "coef_start", "count", "degree")),
+            contour.spline_arc_tables, (_GL_NODES, _GL_WEIGHTS), INVERSION_TOLERANCE_MM, _MAX_INVERSION_STEPS,
+            which.astype(np.int64), np.ascontiguousarray(local), found,
+        )
+        u_ends[rest] = found
     order = np.argsort(on_segment, kind="stable")
     groups = np.split(order, np.flatnonzero(np.diff(on_segment[order])) + 1)
     for group in groups:  # the rest, per segment (each distinct end once)
@@ -212,7 +227,6 @@ def _node_values(contour, segment: np.ndarray, a: np.ndarray, b: np.ndarray, cen
             u_ends[rest] = contour.segments[seg_index].parameter_at(local - offsets[seg_index])[where]
     ua, ub = u_ends[: len(other)], u_ends[len(other) :]
     nodes = ua[:, None] + frac[None, :] * (ub - ua)[:, None]
-    table = contour.spline_table
     spline = table["is_spline"][segment[other]]
     if spline.any():  # B-splines: every piece in one compiled call
         from ._kernels import splines

@@ -43,6 +43,15 @@ def _first_above(values, x, right):
     return a
 
 
+@bare
+def _top_degree(degree):
+    """The highest of the degrees (a loop: ndarray.max compiles numba's generic reduction)."""
+    top = 0
+    for i in range(len(degree)):
+        top = max(top, degree[i])
+    return top
+
+
 @kernel
 def spline_points(knots, coefs, knot_start, coef_start, count, degree, segment, u, out):
     """Points of B-spline segments by de Boor's algorithm: piece i of ``segment`` (P,) at
@@ -50,10 +59,7 @@ def spline_points(knots, coefs, knot_start, coef_start, count, degree, segment, 
     coefficients coefs[coef_start[s]:] (x·w, y·w, w; w = 1 for a polynomial spline) and its
     knots from knots[knot_start[s]:], degree[s]; it is evaluated on
     [t[degree], t[count]] (u clipped there), at the right end from its last span."""
-    top = 0  # the highest degree (a loop: ndarray.max compiles numba's generic reduction)
-    for i in range(len(degree)):
-        top = max(top, degree[i])
-    work = np.empty((top + 1, 3))
+    work = np.empty((_top_degree(degree) + 1, 3))
     for i in range(len(segment)):
         sg = segment[i]
         t0, c0, n, p = knot_start[sg], coef_start[sg], count[sg], degree[sg]
@@ -128,64 +134,85 @@ def _speed(spline, helix, x, work):
 
 
 @bare
-def _parameters(spline, helix, table, rule, tolerance, max_steps, s, out, work):
-    """u(s) of one curve (``_speed``) at arc lengths s (n,) into out (n,):
-    ``ArcLengthCurve._invert`` compiled (the same steps, one arc length at a time). A
-    breakpoint of the arc-length ``table`` (u_breaks, s_breaks, du/ds there) within
-    ``tolerance`` of s gives its u; else safeguarded Newton on S(u) − s from the cubic
-    Hermite interpolant of u(s) in s's piece, S by the Gauss–Legendre ``rule`` (nodes,
-    weights) from the piece's start, until |S(u) − s| ≤ tolerance or the bracket is at
-    rounding (at most ``max_steps``). ``work``: (degree + 1, 3) for the spline."""
+def _parameter(spline, helix, table, rule, tolerance, max_steps, si, work):
+    """u(si) of one curve (``_speed``) at the arc length si: ``ArcLengthCurve._invert``
+    compiled (the same steps). A breakpoint of the arc-length ``table`` (u_breaks,
+    s_breaks, du/ds there) within ``tolerance`` of si gives its u; else safeguarded Newton
+    on S(u) − si from the cubic Hermite interpolant of u(s) in si's piece, S by the
+    Gauss–Legendre ``rule`` (nodes, weights) from the piece's start, until
+    |S(u) − si| ≤ tolerance or the bracket is at rounding (at most ``max_steps``).
+    ``work``: (degree + 1, 3) for the spline."""
     u_breaks, s_breaks, du_ds = table
     nodes, weights = rule
     last = len(u_breaks) - 1
-    for i in range(len(s)):
-        si = s[i]
-        at = min(max(_first_above(s_breaks, si, False), 1), last)
-        if si - s_breaks[at - 1] < s_breaks[at] - si:
-            at -= 1
-        if abs(s_breaks[at] - si) <= tolerance:
-            out[i] = u_breaks[at]
-            continue
-        piece = min(max(_first_above(s_breaks, si, True) - 1, 0), last - 1)
-        lo_u, hi_u, lo_s, hi_s = u_breaks[piece], u_breaks[piece + 1], s_breaks[piece], s_breaks[piece + 1]
-        start_u = lo_u
-        width = hi_s - lo_s if hi_s > lo_s else 1.0
-        t = (si - lo_s) / width  # the Hermite start (``_hermite_start``)
-        slope_lo, slope_hi = du_ds[piece], du_ds[piece + 1]
-        cubic = lo_u + t * t * (3.0 - 2.0 * t) * (hi_u - lo_u) + width * (t * (1.0 - t) ** 2 * slope_lo + t * t * (t - 1.0) * slope_hi)
-        u = cubic if math.isfinite(slope_lo) and math.isfinite(slope_hi) and math.isfinite(cubic) else lo_u + (hi_u - lo_u) * t
-        u = min(max(u, lo_u), hi_u)
-        for _ in range(max_steps):
-            half, mid = 0.5 * (u - start_u), 0.5 * (start_u + u)
-            total = 0.0
-            for k in range(len(nodes)):
-                total += _speed(spline, helix, mid + half * nodes[k], work) * weights[k]
-            residual = s_breaks[piece] + half * total - si
-            if abs(residual) <= tolerance or hi_u - lo_u <= 4e-16 * max(1.0, abs(u)):
-                break
-            if residual < 0.0:
-                lo_u = u
-            elif residual > 0.0:
-                hi_u = u
-            newton = u - residual / _speed(spline, helix, u, work)
-            u = newton if math.isfinite(newton) and lo_u < newton < hi_u else 0.5 * (lo_u + hi_u)
-        out[i] = u
+    at = min(max(_first_above(s_breaks, si, False), 1), last)
+    if si - s_breaks[at - 1] < s_breaks[at] - si:
+        at -= 1
+    if abs(s_breaks[at] - si) <= tolerance:
+        return u_breaks[at]
+    piece = min(max(_first_above(s_breaks, si, True) - 1, 0), last - 1)
+    lo_u, hi_u, lo_s, hi_s = u_breaks[piece], u_breaks[piece + 1], s_breaks[piece], s_breaks[piece + 1]
+    start_u = lo_u
+    width = hi_s - lo_s if hi_s > lo_s else 1.0
+    t = (si - lo_s) / width  # the Hermite start (``_hermite_start``)
+    slope_lo, slope_hi = du_ds[piece], du_ds[piece + 1]
+    cubic = lo_u + t * t * (3.0 - 2.0 * t) * (hi_u - lo_u) + width * (t * (1.0 - t) ** 2 * slope_lo + t * t * (t - 1.0) * slope_hi)
+    u = cubic if math.isfinite(slope_lo) and math.isfinite(slope_hi) and math.isfinite(cubic) else lo_u + (hi_u - lo_u) * t
+    u = min(max(u, lo_u), hi_u)
+    for _ in range(max_steps):
+        half, mid = 0.5 * (u - start_u), 0.5 * (start_u + u)
+        total = 0.0
+        for k in range(len(nodes)):
+            total += _speed(spline, helix, mid + half * nodes[k], work) * weights[k]
+        residual = s_breaks[piece] + half * total - si
+        if abs(residual) <= tolerance or hi_u - lo_u <= 4e-16 * max(1.0, abs(u)):
+            break
+        if residual < 0.0:
+            lo_u = u
+        elif residual > 0.0:
+            hi_u = u
+        newton = u - residual / _speed(spline, helix, u, work)
+        u = newton if math.isfinite(newton) and lo_u < newton < hi_u else 0.5 * (lo_u + hi_u)
+    return u
 
 
-#: ``_parameters``'s helix where the curve is a spline.
+#: ``_parameter``'s helix where the curve is a spline.
 _NO_HELIX = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 0.0, 1.0)
 
 
 @kernel
 def spline_parameters(spline, table, rule, tolerance, max_steps, s, out):
     """u(s) of one B-spline ``spline`` (knots, coefs, degree) at arc lengths s (n,) into out
-    (n,): ``_parameters``."""
-    _parameters(spline, _NO_HELIX, table, rule, tolerance, max_steps, s, out, np.empty((spline[2] + 1, 3)))
+    (n,): ``_parameter`` of each."""
+    work = np.empty((spline[2] + 1, 3))
+    for i in range(len(s)):
+        out[i] = _parameter(spline, _NO_HELIX, table, rule, tolerance, max_steps, s[i], work)
 
 
 @kernel
 def helix_parameters(helix, table, rule, tolerance, max_steps, s, out):
     """u(s) of one helix projection ``helix`` (``_helix_speed``'s ten numbers) at arc lengths
-    s (n,) into out (n,): ``_parameters``."""
-    _parameters((np.empty(0), np.empty((0, 3)), 0), helix, table, rule, tolerance, max_steps, s, out, np.empty((1, 3)))
+    s (n,) into out (n,): ``_parameter`` of each."""
+    spline, work = (np.empty(0), np.empty((0, 3)), 0), np.empty((1, 3))
+    for i in range(len(s)):
+        out[i] = _parameter(spline, helix, table, rule, tolerance, max_steps, s[i], work)
+
+
+@kernel
+def segment_parameters(splines, tables, rule, tolerance, max_steps, segment, s, out):
+    """u(s) of B-spline segments of a contour: arc length s[i] (local to its segment) of
+    segment[i] into out[i], ``_parameter`` of each, the same numbers as
+    ``spline_parameters`` on that segment alone. ``splines``: the contour's spline table
+    (knots, coefs, knot_start, coef_start, count, degree: ``Contour.spline_table``);
+    ``tables``: the segments' arc-length tables end to end (u_breaks, s_breaks, du/ds,
+    start, size: ``Contour.spline_arc_tables``)."""
+    knots, coefs, knot_start, coef_start, count, degree = splines
+    u_all, s_all, slope_all, start, size = tables
+    work = np.empty((_top_degree(degree) + 1, 3))
+    for i in range(len(s)):
+        sg = segment[i]
+        t0, c0, n, p = knot_start[sg], coef_start[sg], count[sg], degree[sg]
+        a, m = start[sg], size[sg]
+        spline = (knots[t0:t0 + n + p + 1], coefs[c0:c0 + n], p)
+        table = (u_all[a:a + m], s_all[a:a + m], slope_all[a:a + m])
+        out[i] = _parameter(spline, _NO_HELIX, table, rule, tolerance, max_steps, s[i], work)

@@ -234,6 +234,27 @@ class Contour:
             object.__setattr__(self, "_spline_table", table)
         return table
 
+    @property
+    def spline_arc_tables(self) -> tuple:
+        """The arc-length tables of the contour's B-spline segments end to end, for
+        ``postproc._kernels.splines.segment_parameters`` (built once): u_breaks, s_breaks and
+        du/ds there, then each segment's start in them and size (0 for other segments)."""
+        tables = self.__dict__.get("_spline_arc_tables")
+        if tables is None:
+            n = len(self.segments)
+            start, size = np.zeros(n, np.int64), np.zeros(n, np.int64)
+            parts, at = [[], [], []], 0
+            for i in np.flatnonzero(self.spline_table["is_spline"]):
+                seg = self.segments[i]
+                for part, values in zip(parts, (seg._u_breaks, seg._s_breaks, seg._du_ds_breaks)):
+                    part.append(values)
+                start[i], size[i] = at, len(seg._u_breaks)
+                at += len(seg._u_breaks)
+            flat = [np.ascontiguousarray(np.concatenate(p)) if p else np.empty(0) for p in parts]
+            tables = (*flat, start, size)
+            object.__setattr__(self, "_spline_arc_tables", tables)
+        return tables
+
     def locate(self, s) -> tuple[np.ndarray, np.ndarray]:
         """Segment index and local arc length for contour arc lengths ``s`` (any shape)."""
         s = np.clip(np.asarray(s, dtype=np.float64), 0.0, self.length)
@@ -317,7 +338,7 @@ class Contour:
         if others.size:
             for seg_index in np.unique(index[others]):
                 pick = others[index[others] == seg_index]
-                point[pick] = self.segments[seg_index].frame(local[pick])[0]
+                point[pick] = self.segments[seg_index].point(local[pick])  # frame's points
         return point.reshape(shape + (2,))
 
     def points_along(self, index, local) -> np.ndarray:
