@@ -205,18 +205,8 @@ def _node_values(contour, segment: np.ndarray, a: np.ndarray, b: np.ndarray, cen
     table = contour.spline_table
     rest = np.flatnonzero(np.isnan(u_ends) & table["is_spline"][on_segment])
     if rest.size:  # B-splines: every end in one compiled call (each as its segment inverts it)
-        from ._kernels import splines
-        from .geometry._curve import _GL_NODES, _GL_WEIGHTS, _MAX_INVERSION_STEPS, INVERSION_TOLERANCE_MM
-
         which = on_segment[rest]
-        local = np.clip(ends[rest] - offsets[which], 0.0, contour.segment_lengths[which])
-        found = np.empty(rest.size)
-        splines.segment_parameters(
-            tuple(table[k] for k in ("knots", "coefs", "knot_start", "coef_start", "count", "degree")),
-            contour.spline_arc_tables, (_GL_NODES, _GL_WEIGHTS), INVERSION_TOLERANCE_MM, _MAX_INVERSION_STEPS,
-            which.astype(np.int64), np.ascontiguousarray(local), found,
-        )
-        u_ends[rest] = found
+        u_ends[rest] = contour.spline_parameters(which, ends[rest] - offsets[which])
     order = np.argsort(on_segment, kind="stable")
     groups = np.split(order, np.flatnonzero(np.diff(on_segment[order])) + 1)
     for group in groups:  # the rest, per segment (each distinct end once)

@@ -17,6 +17,15 @@ CLOSED_TOLERANCE_MM = 1e-6
 _LINE, _ARC, _OTHER = 0, 1, 2
 
 
+def _groups(index: np.ndarray):
+    """(value, positions) of each distinct value of ``index``, in increasing value, the
+    positions in their order in ``index`` (a stable sort: one pass, not one mask per value)."""
+    order = np.argsort(index, kind="stable")
+    cuts = np.flatnonzero(np.diff(index[order])) + 1
+    for at in np.split(order, cuts):
+        yield int(index[at[0]]), at
+
+
 @dataclass(frozen=True, eq=False)
 class Contour:
     """A chain of segments followed head to tail at height ``z_mm``.
@@ -309,12 +318,33 @@ class Contour:
             kappa[arcs] = sign / radius
         others = np.flatnonzero(kind == _OTHER)
         if others.size:
-            for seg_index in np.unique(index[others]):
-                pick = others[index[others] == seg_index]
-                segment = self.segments[seg_index]
-                p, t, k = segment.frame(local[pick])
+            u = self.spline_parameters(index[others], local[others])
+            for seg_index, at in _groups(index[others]):
+                pick, segment = others[at], self.segments[seg_index]
+                p, t, k = segment.frame(local[pick]) if np.isnan(u[at[0]]) else segment.frame_at_parameter(u[at])
                 point[pick], tangent[pick], kappa[pick] = p, t, k
         return point.reshape(shape + (2,)), tangent.reshape(shape + (2,)), kappa.reshape(shape)
+
+    def spline_parameters(self, index, local) -> np.ndarray:
+        """The parameters of the B-spline segments ``index`` at local arc lengths ``local``
+        (each clipped to its segment, as its ``parameter_at`` clips), all in one compiled
+        call (``postproc._kernels.splines.segment_parameters``: each the numbers of its
+        segment's own inversion); NaN where the segment is not a B-spline."""
+        u = np.full(len(index), np.nan)
+        spline = np.flatnonzero(self.spline_table["is_spline"][index])
+        if spline.size:
+            from .._kernels import splines
+            from ._curve import _GL_NODES, _GL_WEIGHTS, _MAX_INVERSION_STEPS, INVERSION_TOLERANCE_MM
+
+            table, which = self.spline_table, index[spline]
+            out = np.empty(spline.size)
+            splines.segment_parameters(
+                tuple(table[k] for k in ("knots", "coefs", "knot_start", "coef_start", "count", "degree")),
+                self.spline_arc_tables, (_GL_NODES, _GL_WEIGHTS), INVERSION_TOLERANCE_MM, _MAX_INVERSION_STEPS,
+                which.astype(np.int64), np.ascontiguousarray(np.clip(local[spline], 0.0, self._lengths[which])), out,
+            )
+            u[spline] = out
+        return u
 
     def points_on(self, index, local) -> np.ndarray:
         """The points of ``frame_on`` alone (the same numbers, bit for bit), ``local.shape +
@@ -336,9 +366,11 @@ class Contour:
             point[arcs, 1] = r[:, 1] + r[:, 4] * np.sin(angle)
         others = np.flatnonzero(kind == _OTHER)
         if others.size:
-            for seg_index in np.unique(index[others]):
-                pick = others[index[others] == seg_index]
-                point[pick] = self.segments[seg_index].point(local[pick])  # frame's points
+            u = self.spline_parameters(index[others], local[others])
+            for seg_index, at in _groups(index[others]):
+                pick, segment = others[at], self.segments[seg_index]
+                # frame's points: a curve's position at the parameter its inversion gives
+                point[pick] = segment.point(local[pick]) if np.isnan(u[at[0]]) else segment._derivatives(u[at], 0)[0]
         return point.reshape(shape + (2,))
 
     def points_along(self, index, local) -> np.ndarray:

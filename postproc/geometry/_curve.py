@@ -217,7 +217,11 @@ class ArcLengthCurve:
 
     def frame(self, s) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Point, unit tangent and signed curvature at arc lengths ``s`` in one inversion."""
-        point, d1, d2 = self._derivatives(self.parameter_at(s), 2)
+        return self.frame_at_parameter(self.parameter_at(s))
+
+    def frame_at_parameter(self, u) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``frame`` at curve parameters ``u`` (no arc-length inversion)."""
+        point, d1, d2 = self._derivatives(u, 2)
         cross = d1[..., 0] * d2[..., 1] - d1[..., 1] * d2[..., 0]
         speed = np.hypot(d1[..., 0], d1[..., 1])
         safe = np.where(speed > 0.0, speed, 1.0)
