@@ -96,7 +96,6 @@ class Canon:
         self.rotation_deg = 0.0
         self.cos, self.sin = 1.0, 0.0
         self.extra = [0.0] * 6  # A B C U V W where the last move ended
-        self.last_xy = None
         self.feeds_on_line = []  # every straight feed's end point since the last next_line
         self.last_point = (0.0, 0.0, 0.0)  # where the last move ended (mm)
         self.spline_samples = []  # the preview's points of the current spline block
@@ -205,7 +204,6 @@ class Canon:
     def straight_traverse(self, x, y, z, a=0.0, b=0.0, c=0.0, u=0.0, v=0.0, w=0.0):
         self.extra = [a, b, c, u, v, w]
         point = self._frame(x, y, z)
-        self.last_xy = (point[0], point[1])
         self.last_point = point
         self.emit(["traverse", self.line, *point])
 
@@ -221,7 +219,6 @@ class Canon:
         else:
             self.feeds_on_line.append(point)
             self.emit(["feed", self.line, *point])
-        self.last_xy = (point[0], point[1])
         self.last_point = point
 
     def arc_feed(self, first_end, second_end, first_axis, second_axis, rotation, axis_end, a=0.0, b=0.0, c=0.0,
@@ -237,7 +234,6 @@ class Canon:
             end[first], end[second], end[third] = first_end, second_end, axis_end
             centre[first], centre[second], centre[third] = first_axis, second_axis, axis_end
             end, centre = self._frame(*end), self._frame(*centre)
-            self.last_xy = (end[0], end[1])
             self.last_point = end
             self.emit(["plane_arc", self.line, 180 if self.plane == 3 else 190, *end, *centre, int(rotation)])
             return
@@ -247,7 +243,6 @@ class Canon:
             return
         x, y, z = self._frame(first_end, second_end, axis_end)
         cx, cy, _ = self._frame(first_axis, second_axis, axis_end)
-        self.last_xy = (x, y)
         self.last_point = (x, y, z)
         self.emit(["arc", self.line, x, y, cx, cy, int(rotation), z])
 
