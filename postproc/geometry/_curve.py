@@ -66,7 +66,14 @@ class ArcLengthCurve:
         speed = np.hypot(velocity[:, 0], velocity[:, 1])
         with np.errstate(divide="ignore", invalid="ignore"):
             self._du_ds_breaks = 1.0 / speed  # inf at a cusp
-            self._end_tangents = velocity[[0, -1]] / speed[[0, -1], None]  # NaN at a cusp
+            ends = velocity[[0, -1]]
+            if not (speed[0] > 0.0 and speed[-1] > 0.0):
+                # a first derivative vanishing at an end (a Bézier whose first control point
+                # repeats the start): C'(u) ≈ C''(u₀)(u − u₀) there, so the tangent's
+                # one-sided limit is C''(u₀) at the start and −C''(u₁) at the end
+                second = self._derivatives(self._u_breaks[[0, -1]], 2)[2] * np.array([[1.0], [-1.0]])
+                ends = np.where((speed[[0, -1]] > 0.0)[:, None], ends, second)
+            self._end_tangents = ends / np.hypot(ends[:, 0], ends[:, 1])[:, None]  # NaN where both vanish
 
     def _speed(self, u) -> np.ndarray:
         return np.hypot(*np.moveaxis(self._velocity(u), -1, 0))
@@ -191,7 +198,8 @@ class ArcLengthCurve:
     @property
     def end_tangents(self) -> np.ndarray:
         """Unit tangents at the start and the end, (2, 2), from the curve's own derivative
-        (one-sided at the ends; NaN where it vanishes)."""
+        (one-sided at the ends); where it vanishes there, the direction of the second
+        derivative (the tangent's one-sided limit); NaN where both vanish."""
         return self._end_tangents
 
     @property

@@ -283,3 +283,23 @@ def test_compiled_helix_inversion_is_the_numpy_one(plane, clockwise, turns):
     np.testing.assert_allclose(u, ArcLengthCurve._invert(helix, s), rtol=0, atol=1e-13)
     np.testing.assert_allclose(helix.arc_length_at(u), s, rtol=0, atol=1.5 * INVERSION_TOLERANCE_MM)
     assert np.array_equal(helix._invert(s[::-1]), u[::-1])
+
+
+def test_end_tangent_where_the_first_derivative_vanishes_is_its_one_sided_limit():
+    """A Bézier whose first control point repeats its start (a G5.1 with I0 J0, a CAD
+    spline with a doubled control point) has C'(0) = 0; its tangent's limit as u → 0⁺ is
+    the direction of the first control point that differs (C''(0) for a quadratic, likewise
+    at the end, reversed), not NaN; a joint with a line along it is then smooth, not a
+    corner (``schedule._corners``)."""
+    from postproc.schedule import _corners
+
+    quadratic = Spline([(0.0, 0.0), (0.0, 0.0), (2.0, 1.0)], [0, 0, 0, 1, 1, 1], 2)
+    np.testing.assert_allclose(quadratic.end_tangents, [[2, 1], [2, 1]] / np.sqrt(5.0), rtol=0, atol=1e-15)
+    cubic = Spline([(0.0, 0.0), (1.0, 2.0), (3.0, 1.0), (3.0, 1.0)], [0] * 4 + [1] * 4, 3)
+    # C'(1) = 0, C''(1) = 6 (P1 − 2 P2 + P3) = 6 (P1 − P3): the end tangent along P3 − P1
+    np.testing.assert_allclose(cubic.end_tangents[1], np.array([2.0, -1.0]) / np.sqrt(5.0), rtol=0, atol=1e-15)
+    np.testing.assert_allclose(cubic.end_tangents[0], np.array([1.0, 2.0]) / np.sqrt(5.0), rtol=0, atol=1e-15)
+    smooth = Contour((Line((-2.0, -1.0), (0.0, 0.0)), quadratic))
+    assert _corners(smooth).size == 0
+    kinked = Contour((Line((-2.0, 0.0), (0.0, 0.0)), quadratic))
+    np.testing.assert_allclose(_corners(kinked), [2.0], rtol=0, atol=1e-15)
