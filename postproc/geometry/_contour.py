@@ -370,7 +370,7 @@ class Contour:
             for seg_index, at in _groups(index[others]):
                 pick, segment = others[at], self.segments[seg_index]
                 # frame's points: a curve's position at the parameter its inversion gives
-                point[pick] = segment.point(local[pick]) if np.isnan(u[at[0]]) else segment._derivatives(u[at], 0)[0]
+                point[pick] = segment.point(local[pick]) if np.isnan(u[at[0]]) else segment.point_at_parameter(u[at])
         return point.reshape(shape + (2,))
 
     def points_along(self, index, local) -> np.ndarray:

@@ -10,6 +10,7 @@ import numpy as np
 from ..errors import GeometryError
 from ._curve import _GL_NODES, _GL_WEIGHTS, _MAX_INVERSION_STEPS, INVERSION_TOLERANCE_MM, ArcLengthCurve
 from ._line import as_point
+from ._spiral import turning
 
 __all__ = ["HelixProjection"]
 
@@ -74,33 +75,10 @@ class HelixProjection(ArcLengthCurve):
         start, end, center = (np.asarray(p, dtype=np.float64).reshape(3) for p in (start, end, center))
         a, b, axis = (2, 0, 1) if plane == 180 else (1, 2, 0)
         unit = np.eye(3)[:, :2]  # XYZ unit vectors -> their XY parts
-        p0, p1 = start[[a, b]] - center[[a, b]], end[[a, b]] - center[[a, b]]
-        r0, r1 = float(np.hypot(*p0)), float(np.hypot(*p1))
-        if r0 == 0.0 or r1 == 0.0:
-            raise GeometryError("helix start or end coincides with its arc's center")
-        a0, a1 = math.atan2(p0[1], p0[0]), math.atan2(p1[1], p1[0])
-        span = ((a0 - a1) if clockwise else (a1 - a0)) % (2.0 * math.pi)
-        if span == 0.0:
-            span = 2.0 * math.pi
-        sweep = (span + 2.0 * math.pi * int(turns)) * (-1.0 if clockwise else 1.0)
+        radii_angles = turning(start[[a, b]], end[[a, b]], center[[a, b]], clockwise, turns, "helix")
         origin = center.copy()
         origin[axis] = start[axis]
-        return cls(origin[:2], (end[axis] - start[axis]) * unit[axis], unit[a], unit[b], r0, r1, a0, sweep)
-
-    def _velocity(self, u) -> np.ndarray:
-        """C'(t) alone (the arc-length quadrature's integrand): per coordinate, without the
-        position's arrays."""
-        t = np.asarray(u, dtype=np.float64)
-        dr = self.end_radius - self.start_radius
-        w = self.sweep_rad
-        angle = self.start_angle_rad + w * t
-        rw = (self.start_radius + dr * t) * w
-        cos, sin = np.cos(angle), np.sin(angle)
-        out = np.empty(t.shape + (2,))
-        for k in (0, 1):
-            f, g = float(self.first[k]), float(self.second[k])
-            out[..., k] = self.drift[k] + cos * (dr * f + rw * g) + sin * (dr * g - rw * f)
-        return out
+        return cls(origin[:2], (end[axis] - start[axis]) * unit[axis], unit[a], unit[b], *radii_angles)
 
     def _derivatives(self, u, order: int):
         """Position and derivatives per coordinate k: with the radial direction

@@ -17,6 +17,22 @@ __all__ = ["SpiralArc"]
 _PIECES_PER_QUARTER = 1
 
 
+def turning(start, end, center, clockwise: bool, turns: int, what: str) -> tuple[float, float, float, float]:
+    """(start radius, end radius, start angle, sweep) of a G2/G3 move from ``start`` to
+    ``end`` about ``center`` (2-vectors, mm): the angle the short way in the move's sense
+    (a full turn where the two angles coincide) plus ``turns`` full turns. ``what``
+    names the curve in the error where an end is the centre."""
+    r0, r1 = float(np.hypot(*(start - center))), float(np.hypot(*(end - center)))
+    if r0 == 0.0 or r1 == 0.0:
+        raise GeometryError(f"{what} start or end coincides with its center")
+    a0 = math.atan2(start[1] - center[1], start[0] - center[0])
+    a1 = math.atan2(end[1] - center[1], end[0] - center[0])
+    span = ((a0 - a1) if clockwise else (a1 - a0)) % (2.0 * math.pi)
+    if span == 0.0:
+        span = 2.0 * math.pi
+    return r0, r1, a0, (span + 2.0 * math.pi * int(turns)) * (-1.0 if clockwise else 1.0)
+
+
 class SpiralArc(ArcLengthCurve):
     """C(t) = center + r(t) (cos θ(t), sin θ(t)), t ∈ [0, 1], with θ(t) = start_angle_rad +
     sweep_rad · t and r(t) = start_radius + (end_radius − start_radius) · t.
@@ -52,16 +68,7 @@ class SpiralArc(ArcLengthCurve):
         the angle runs the short way in the arc's sense plus ``turns`` full turns; the radius
         runs linearly from |start − center| to |end − center| over the whole angle."""
         start, end, center = (as_point(p, name) for p, name in ((start, "spiral start"), (end, "spiral end"), (center, "spiral center")))
-        r0, r1 = float(np.hypot(*(start - center))), float(np.hypot(*(end - center)))
-        if r0 == 0.0 or r1 == 0.0:
-            raise GeometryError("spiral arc start or end coincides with its center")
-        a0 = math.atan2(start[1] - center[1], start[0] - center[0])
-        a1 = math.atan2(end[1] - center[1], end[0] - center[0])
-        span = ((a0 - a1) if clockwise else (a1 - a0)) % (2.0 * math.pi)
-        if span == 0.0:
-            span = 2.0 * math.pi
-        sweep = (span + 2.0 * math.pi * int(turns)) * (-1.0 if clockwise else 1.0)
-        return cls(center, r0, r1, a0, sweep)
+        return cls(center, *turning(start, end, center, clockwise, turns, "spiral arc"))
 
     def _derivatives(self, u, order: int):
         t = np.asarray(u, dtype=np.float64)

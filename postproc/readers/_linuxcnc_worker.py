@@ -282,41 +282,22 @@ def bezier_from_samples(start, samples, degree: int):
     The inner control points solve the linear least-squares problem of the Bernstein basis
     at the samples' parameters, the end points fixed: exact to rounding when the samples
     are the curve's own points (the check says whether they are)."""
+    import numpy as np  # the worker's own imports stay light for the programs without splines
+
     n = len(samples)
     if n < degree:
         return None
-    p0, end = start[:2], samples[-1][:2]
-    u = [(i + 1) / n for i in range(n)]
-    basis = [[math.comb(degree, k) * t ** k * (1.0 - t) ** (degree - k) for k in range(degree + 1)] for t in u]
-    inner = range(1, degree)
-    # normal equations of the inner points (2 or 3 unknowns per coordinate: tiny and well
-    # conditioned for these parameters), solved by Gaussian elimination
-    a = [[sum(b[j] * b[k] for b in basis) for k in inner] for j in inner]
-    control = [list(p0)]
-    rhs = [[sum(b[j] * (q[c] - b[0] * p0[c] - b[degree] * end[c]) for b, q in zip(basis, samples)) for c in (0, 1)]
-           for j in inner]
-    solved = _solve(a, rhs)
-    control += solved + [list(end)]
-    for b, q in zip(basis, samples):
-        x = sum(bk * p[0] for bk, p in zip(b, control))
-        y = sum(bk * p[1] for bk, p in zip(b, control))
-        if math.hypot(x - q[0], y - q[1]) > BEZIER_SAMPLE_TOLERANCE_MM:
-            return None
-    return control
-
-
-def _solve(a: list, rhs: list) -> list:
-    """x with a · x = rhs, a (m, m), rhs (m, 2): Gaussian elimination with partial pivoting."""
-    m = len(a)
-    a = [row[:] + rhs_row[:] for row, rhs_row in zip(a, rhs)]
-    for col in range(m):
-        pivot = max(range(col, m), key=lambda r: abs(a[r][col]))
-        a[col], a[pivot] = a[pivot], a[col]
-        for r in range(m):
-            if r != col:
-                f = a[r][col] / a[col][col]
-                a[r] = [x - f * y for x, y in zip(a[r], a[col])]
-    return [[a[r][m] / a[r][r], a[r][m + 1] / a[r][r]] for r in range(m)]
+    points = np.asarray(samples, dtype=np.float64)[:, :2]
+    p0, end = np.asarray(start[:2], dtype=np.float64), points[-1]
+    u = np.arange(1, n + 1) / n
+    k = np.arange(degree + 1)
+    basis = np.array([math.comb(degree, j) for j in k]) * u[:, None] ** k * (1.0 - u[:, None]) ** (degree - k)
+    known = basis[:, :1] * p0 + basis[:, -1:] * end
+    inner = np.linalg.lstsq(basis[:, 1:-1], points - known, rcond=None)[0]
+    control = np.vstack([p0, inner, end])
+    if not np.all(np.hypot(*(basis @ control - points).T) <= BEZIER_SAMPLE_TOLERANCE_MM):
+        return None
+    return control.tolist()
 
 
 def main(argv: list[str]) -> int:
