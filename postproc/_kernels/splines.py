@@ -181,15 +181,6 @@ _NO_HELIX = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 0.0, 1.0)
 
 
 @kernel
-def spline_parameters(spline, table, rule, tolerance, max_steps, s, out):
-    """u(s) of one B-spline ``spline`` (knots, coefs, degree) at arc lengths s (n,) into out
-    (n,): ``_parameter`` of each."""
-    work = np.empty((spline[2] + 1, 3))
-    for i in range(len(s)):
-        out[i] = _parameter(spline, _NO_HELIX, table, rule, tolerance, max_steps, s[i], work)
-
-
-@kernel
 def helix_parameters(helix, table, rule, tolerance, max_steps, s, out):
     """u(s) of one helix projection ``helix`` (``_helix_speed``'s ten numbers) at arc lengths
     s (n,) into out (n,): ``_parameter`` of each."""
@@ -201,8 +192,8 @@ def helix_parameters(helix, table, rule, tolerance, max_steps, s, out):
 @kernel
 def segment_parameters(splines, tables, rule, tolerance, max_steps, segment, s, out):
     """u(s) of B-spline segments of a contour: arc length s[i] (local to its segment) of
-    segment[i] into out[i], ``_parameter`` of each, the same numbers as
-    ``spline_parameters`` on that segment alone. ``splines``: the contour's spline table
+    segment[i] into out[i], ``_parameter`` of each (``Spline._invert`` calls it on one
+    spline alone: the same numbers). ``splines``: the contour's spline table
     (knots, coefs, knot_start, coef_start, count, degree: ``Contour.spline_table``);
     ``tables``: the segments' arc-length tables end to end (u_breaks, s_breaks, du/ds,
     start, size: ``Contour.spline_arc_tables``)."""

@@ -102,16 +102,18 @@ class Spline(ArcLengthCurve):
         return out
 
     def _invert(self, s: np.ndarray) -> np.ndarray:
-        """``ArcLengthCurve._invert``, compiled (``postproc._kernels.splines.spline_parameters``: the
-        same steps one arc length at a time, with de Boor's speed): ~5× faster, and
-        independent of how the arc lengths are batched."""
+        """``ArcLengthCurve._invert``, compiled (``postproc._kernels.splines.segment_parameters``
+        on this spline alone, the kernel a contour inverts all its splines with: the same
+        steps one arc length at a time, with de Boor's speed): ~5× faster, and independent of
+        how the arc lengths are batched."""
         from .._kernels import splines  # lazy: numba loads when a spline is first sampled
 
+        one, n = np.zeros(1, np.int64), len(self.control_points)
+        table = (self.knots, self.homogeneous, one, one, np.array([n]), np.array([self.degree]))
+        arc = (self._u_breaks, self._s_breaks, self._du_ds_breaks, one, np.array([len(self._u_breaks)]))
         out = np.empty(s.size)
-        splines.spline_parameters(
-            (self.knots, self.homogeneous, self.degree), (self._u_breaks, self._s_breaks, self._du_ds_breaks),
-            (_GL_NODES, _GL_WEIGHTS), INVERSION_TOLERANCE_MM, _MAX_INVERSION_STEPS, np.ascontiguousarray(s, dtype=np.float64), out,
-        )
+        splines.segment_parameters(table, arc, (_GL_NODES, _GL_WEIGHTS), INVERSION_TOLERANCE_MM, _MAX_INVERSION_STEPS,
+                                   np.zeros(s.size, np.int64), np.ascontiguousarray(s, dtype=np.float64), out)
         return out
 
     def _analytic_breaks(self) -> np.ndarray:

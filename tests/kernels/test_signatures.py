@@ -24,7 +24,7 @@ def _compiled_functions():
 
 def test_the_check_sees_the_kernels():
     names = {node.name for _, node in _compiled_functions()}
-    assert {"search", "errors", "couple", "spline_parameters", "_interval_error", "_polish"} <= names
+    assert {"search", "errors", "couple", "segment_parameters", "_interval_error", "_polish"} <= names
 
 
 def test_no_compiled_signature_takes_more_than_ten_arguments():
