@@ -19,6 +19,9 @@ _SPACE = re.compile(r"\s+")
 # A word: a letter and a real number as LinuxCNC writes them (1, +1., -.5, 0.25; no exponent).
 _WORD = re.compile(r"([A-Z])([+-]?(?:\d+\.?\d*|\.\d+))")
 _LETTERS_REPEATABLE = frozenset("GM")
+# A line that is only an O word, a number or a <name> (after an N word), case folded and
+# spaces dropped: no keyword, nothing to do.
+_PROGRAM_NUMBER = re.compile(r"(?:N\d+(?:\.\d*)?)?O(?:\d+|<[^<>]*>)")
 
 
 class LexError(ValueError):
@@ -68,6 +71,10 @@ def lex_line(raw: str) -> Block:
         text = text[1:]
     if "#" in text or "[" in text or "]" in text:
         raise LexError("parameters and expressions (#, [ ]) are not supported")
+    if _PROGRAM_NUMBER.fullmatch(text):
+        # an O word alone on its line (Fanuc's and Haas's program number, O0001): a label
+        # with no keyword, which LinuxCNC's interpreter passes over, as it does here
+        return Block((), (), {})
     if text.startswith("O") or (text.startswith("N") and re.match(r"N[\d.]*O", text)):
         raise LexError("O-words (subroutines, loops, conditionals) are not supported")
     g_codes: list[int] = []

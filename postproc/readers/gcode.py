@@ -4,7 +4,8 @@ Supported (LinuxCNC semantics): G0 G1 G2 G3 with X Y Z, arcs by I J (G91.1 incre
 centre, the default, or G90.1 absolute) or by signed R (negative: more than half a turn), P turns
 on arcs, modal motion on axis-only lines, G17, G20/G21 (inches become mm), G90/G91, F, S, T, N,
 ``( )`` and ``;`` comments, any case, spaces inside words, a leading ``/`` (executed, as rs274
-with block delete off), ``%`` delimiters, M2/M30 ending the program. Codes that do not change
+with block delete off), ``%`` delimiters, M2/M30 ending the program, an O word alone on its
+line (a Fanuc program number ``O0001`` or a label: passed over, as LinuxCNC does). Codes that do not change
 the XY path are accepted and ignored (G4 G40 G43 G49 G54–G59.3 G61 G61.1 G64 G80 G92.1
 G92.2 G93 G94 G95 G96 G97 G98 G99 G8, H words, M0–M9 M19 M48–M53 M60–M68 M100–M199).
 
@@ -16,7 +17,9 @@ along X or Y split where the arc turns back, each a contour of its own, one warn
 an arc that also moves Y or X, a helix, cut as its exact XY projection, a ``HelixProjection``
 contour of its own, one warning per file; a canned cycle in those planes is refused), K on G17 arcs (ignored, one warning per file), canned drilling
 cycles G73 G81–G89 in G90 (skipped, one warning per file; their holes are
-``Part.drill_points_mm``). F < 0 is refused, and so is a feed move with no
+``Part.drill_points_mm``). Fanuc's and Haas's posts: axis words right after the G80 that
+ends a cycle move in the G0 … G3 mode set before it (their cycles are a modal group of their
+own; LinuxCNC refuses such lines), and M29 (rigid tapping) is ignored, one warning each. F < 0 is refused, and so is a feed move with no
 feed rate (F0 or none yet; in G93 an F on every feed line), as LinuxCNC refuses them.
 
 Everything else stops with a ``ReaderError`` ``file:line: message`` naming the feature:
@@ -117,10 +120,13 @@ _PLANE_OFFSETS = {180: ("K", "I"), 190: ("J", "K")}
 #: (parameters 5161–5163 / 5181–5183, zero with a fresh parameter file, as rs274 runs).
 _HOME = {280: "G28", 300: "G30"}
 _HOME_STORE = {281: 280, 301: 300}
-_IGNORED_M = set(range(0, 10)) | {19, 30, 48, 49, 50, 51, 52, 53, 60, 61, 62, 63, 64, 65, 66, 67, 68} | set(range(100, 200))
+_IGNORED_M = set(range(0, 10)) | {19, 29, 30, 48, 49, 50, 51, 52, 53, 60, 61, 62, 63, 64, 65, 66, 67, 68} | set(range(100, 200))
 _UNSUPPORTED_M = {70: "M70 (save modal state)", 71: "M71 (invalidate modal state)",
                   72: "M72 (restore modal state)", 73: "M73 (save and autorestore modal state)"}
 _END_M = {2, 30}
+#: M29: Fanuc's and Haas's rigid tapping mode, which their posts write before a G84 (no
+#: motion; LinuxCNC has no M29 and refuses it): ignored, one warning per file.
+_RIGID_TAP_M = 29
 _P_USERS_M = {62, 63, 64, 65, 66, 67, 68} | set(range(100, 200))
 _UNSUPPORTED_WORDS = {
     "A": "A axis", "B": "B axis", "C": "C axis", "U": "U axis", "V": "V axis", "W": "W axis",
@@ -143,6 +149,12 @@ class _Program:
         self.absolute = True
         self.arc_centre_absolute = False
         self.motion: int | None = None
+        # the last G0 G1 G2 G3 G5 G5.1: the mode Fanuc and Haas controls move in after a G80
+        # ends a canned cycle (their cycles are a modal group of their own)
+        self.feed_motion: int | None = None
+        self.resume_motion: int | None = None  # that mode, once G80 ended a cycle
+        self.resumed_lines: list[int] = []  # axis-only lines moved in it
+        self.rigid_tap_lines: list[int] = []  # lines of M29 (Fanuc's rigid tapping mode)
         self.position = np.zeros(3)  # programmed X Y Z, mm (rs274 starts at the origin)
         self.contours: list[Contour] = []
         self.segments: list = []  # current contour
@@ -225,6 +237,8 @@ class _Program:
             if number not in _IGNORED_M:
                 raise self.error(f"unknown M code M{number}")
             ending = ending or number in _END_M
+            if number == _RIGID_TAP_M:
+                self.rigid_tap_lines.append(self.line)
         codes = set(block.g_codes)
         if "F" in words:
             if words["F"] < 0.0:
@@ -264,7 +278,13 @@ class _Program:
         moving_codes = motion_codes - {800}
         if motion_codes:
             code = next(iter(motion_codes))
+            if code != 800:
+                self.resume_motion = None
+            elif previous_motion in _CYCLES:
+                self.resume_motion = self.feed_motion
             self.motion = None if code == 800 else code
+            if code not in _CYCLES and code != 800:
+                self.feed_motion = code
         if self.motion not in _CYCLES:
             self.cycle_initial_z = None
         has_axes = any(a in words for a in "XYZ")
@@ -301,6 +321,9 @@ class _Program:
         elif has_axes:
             if 800 in codes:
                 raise self.error("axis words with G80 (motion cancelled)")
+            if self.motion is None and self.resume_motion is not None:
+                self.motion, self.resume_motion = self.resume_motion, None
+                self.resumed_lines.append(self.line)
             if self.motion is None:
                 raise self.error("axis words without a motion mode (G0 G1 G2 G3) to use them")
             if 530 in codes and self.motion not in (0, 10):
@@ -726,6 +749,15 @@ def read_gcode(path: str | os.PathLike, *, fit_tolerance_mm: float | None = None
         lines = program.dwell_s_lines
         warnings.warn(f"{text_path}: G4 S… read as a dwell in seconds on {len(lines)} line{'s' if len(lines) > 1 else ''} "
                       f"(first at line {lines[0]}; Marlin's and RepRapFirmware's form, refused by LinuxCNC)", stacklevel=2)
+    if program.resumed_lines:
+        lines = program.resumed_lines
+        warnings.warn(f"{text_path}: {len(lines)} line{'s' if len(lines) > 1 else ''} of axis words after a G80 moved in the "
+                      f"motion mode set before the canned cycle (G0 … G3), as Fanuc and Haas controls move "
+                      f"(first at line {lines[0]}; LinuxCNC refuses axis words with no motion mode)", stacklevel=2)
+    if program.rigid_tap_lines:
+        lines = program.rigid_tap_lines
+        warnings.warn(f"{text_path}: M29 (Fanuc's rigid tapping mode) ignored on {len(lines)} line{'s' if len(lines) > 1 else ''} "
+                      f"(first at line {lines[0]}; no motion, refused by LinuxCNC)", stacklevel=2)
     return _finished_part(program, text_path, program.cycle_lines, len(program.drill_points))
 
 

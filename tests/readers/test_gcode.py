@@ -209,6 +209,7 @@ def test_radius_mismatch_within_tolerance_keeps_the_chain_connected(tmp_path):
 REJECTED = [
     # (program, line, message regex)
     ("G0 X0\nO100 sub\n", 2, r"O-words .* not supported"),
+    ("G0 X0\nO100 X3\n", 2, r"O-words .* not supported"),  # rs274: "Unknown control command in o word"
     ("G0 X0\nG1 X#1 F10\n", 2, r"parameters and expressions"),
     ("#1 = 5\n", 1, r"parameters and expressions"),
     ("G1 X[1+2] F10\n", 1, r"parameters and expressions"),

@@ -146,6 +146,21 @@ M30
     "dense_facets": "G21 G0 X1 Y0\nG1 F100\n" + "\n".join(
         f"X{math.cos(a):.6f} Y{math.sin(a):.6f}" for a in np.linspace(0.0, 2 * math.pi, 121)[1:]
     ) + "\nM2\n",
+    # O words alone on their lines (a Fanuc program number, a label): LinuxCNC passes over them
+    "program_numbers": """%
+O0001
+(T1 D=1. CR=0. - ZMIN=-1. - FLAT END MILL)
+N10 G21 G90 G0 X0 Y0 Z5
+G1 Z-1 F100
+X5
+N20 O100
+o<label> (a comment)
+Y5
+O 0200
+X0
+M2
+%
+""",
 }
 
 
@@ -291,3 +306,68 @@ def test_reader_rejects_what_rs274_rejects(tmp_path):
         assert done.returncode != 0, f"rs274 accepted {name}"
         with pytest.raises(ReaderError, match=re.escape(str(path)) + r":\d+: "):
             read_gcode(path)
+
+
+#: Axis words right after a G80 that ended a canned cycle, the mode before the cycle (G0 or
+#: G1) in force (Fanuc's and Haas's group 01): the reader's program, and the same with that
+#: mode written where rs274 (which refuses axis words with no motion mode) needs it.
+AFTER_G80 = ("""G21 G90 G0 X0 Y0 Z5
+G1 Z-1 F100
+X4
+G0 Z5
+G98 G81 X10 Y0 Z-2 R1 F50
+X12
+G80
+{g0}Z8
+{g0}X20
+G1 Z-1 F100
+G81 X30 Y0 Z-2 R1
+G80
+{g1}X35 Y5
+{g1}Y10
+M2
+""")
+
+
+def test_axis_words_after_a_cycle_move_in_the_mode_before_it(tmp_path):
+    fanuc = tmp_path / "fanuc.ngc"
+    fanuc.write_text(AFTER_G80.format(g0="", g1=""))
+    written = tmp_path / "written.ngc"
+    written.write_text(AFTER_G80.format(g0="G0 ", g1="G1 "))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        part = read_gcode(fanuc)
+    assert [str(w.message).split(": ", 1)[1] for w in caught] == [
+        "2 lines of axis words after a G80 moved in the motion mode set before the canned cycle (G0 … G3), as Fanuc "
+        "and Haas controls move (first at line 8; LinuxCNC refuses axis words with no motion mode)",
+        "3 canned drilling cycles skipped (first at line 5): postproc plans contours, not holes; their 3 drill points "
+        "are listed in the report"]
+    np.testing.assert_array_equal(part.drill_points_mm, [[10, 0, -2], [12, 0, -2], [30, 0, -2]])
+    # the G1 after the second cycle's G80 cuts from the hole at its initial level (G98: Z-1,
+    # the cycle's start, below R1 → R) to (35, 5) and on to (35, 10)
+    moves, _ = run_rs274(written, tmp_path)
+    segments = [(s, c.z_mm) for c in part.contours for s in c.segments]
+    assert len(segments) == len(moves) == 3
+    for (segment, z_mm), move in zip(segments, moves):
+        np.testing.assert_allclose(segment.start, move.start, atol=PRINT_ATOL, rtol=0)
+        np.testing.assert_allclose(segment.end, move.end, atol=PRINT_ATOL, rtol=0)
+        assert abs(z_mm - move.z) <= PRINT_ATOL
+    assert [m.end.tolist() for m in moves] == [[4.0, 0.0], [35.0, 5.0], [35.0, 10.0]]
+    done = subprocess.run([RS274, "-g", str(fanuc)], cwd=tmp_path, capture_output=True, text=True, timeout=60,
+                          stdin=subprocess.DEVNULL)
+    assert done.returncode != 0 and "Cannot use axis values without a g code that uses them" in done.stdout + done.stderr
+
+
+def test_m29_rigid_tapping_ignored_with_one_warning(tmp_path):
+    path = tmp_path / "tap.ngc"
+    path.write_text("G21 G90 G0 X0 Y0 Z5\nG1 Z-1 F100\nX4\nG0 Z5\nM29 S400\nG98 G84 X10 Y0 Z-2 R1 F400\nG80\n"
+                    "M29 S400\nG84 X10 Y5 Z-2 R1 F400\nG80\nM2\n")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        part = read_gcode(path)
+    assert [str(w.message).split(": ", 1)[1] for w in caught][0] == (
+        "M29 (Fanuc's rigid tapping mode) ignored on 2 lines (first at line 5; no motion, refused by LinuxCNC)")
+    assert part.length == 4.0 and len(part.drill_points_mm) == 2
+    done = subprocess.run([RS274, "-g", str(path)], cwd=tmp_path, capture_output=True, text=True, timeout=60,
+                          stdin=subprocess.DEVNULL)
+    assert done.returncode != 0 and "Unknown m code used: M29" in done.stdout + done.stderr

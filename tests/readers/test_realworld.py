@@ -876,3 +876,87 @@ def test_fusion_mpcnc_drilling_is_nothing_to_cut(tmp_path):
         with pytest.raises(ReaderError) as error:
             _read(path, gcode_interpreter=interpreter)
         assert str(error.value) == f"{path}: no contours to cut (no feed moves in the XY plane)"
+
+
+# -- Fanuc-dialect programs in the layout of Fusion's Fanuc post (GPL-3) -------------------
+
+def _fanuc_for_linuxcnc(name: str, tmp_path: Path) -> tuple[Path, int]:
+    """The program as LinuxCNC runs it: ``G00`` written on the axis-only lines right after a
+    G80 (the Fanuc controls' group-01 mode there: each file's last motion code before its
+    cycles is G00) and M29 (Fanuc's rigid tapping mode, unknown to LinuxCNC) dropped.
+    Returns the copy and the number of lines given a G00."""
+    lines, after, given = [], False, 0
+    for line in (REALWORLD / name).read_text(encoding="ascii").splitlines(keepends=True):
+        if after and re.match(r"N\d+ [XYZ]", line):
+            line, given = re.sub(r"^(N\d+) ", r"\1 G00 ", line), given + 1
+        after = "G80" in line if line.strip() else after
+        lines.append(line.replace("M29 ", ""))
+    path = tmp_path / name
+    path.write_text("".join(lines), encoding="ascii")
+    return path, given
+
+
+def _rs274_tool_table(tmp_path: Path) -> Path:
+    table = tmp_path / "tools.tbl"
+    table.write_text("".join(f"T{t} P{t} Z0 D0\n" for t in range(1, 100)))
+    return table
+
+
+def test_fanuc_toolchange_pocket_read_with_rs274s_length(tmp_path):
+    name = "easy_gcode_plot_fanuc_toolchange.nc"
+    assert len((REALWORLD / name).read_bytes()) == 19874  # as published
+    part, messages = _read(name, gcode_interpreter="builtin")
+    assert messages == [
+        "1 line of axis words after a G80 moved in the motion mode set before the canned cycle (G0 … G3), as Fanuc "
+        "and Haas controls move (first at line 778; LinuxCNC refuses axis words with no motion mode)",
+        "M29 (Fanuc's rigid tapping mode) ignored on 1 line (first at line 774; no motion, refused by LinuxCNC)",
+        PLANE_ARCS_WARNING.format(n=6, line=23),
+        "2 canned drilling cycles skipped (first at line 775): postproc plans contours, not holes; their 2 drill "
+        "points are listed in the report",
+        "98 feed moves change Z together with XY (ramps/helices); each became a contour of its own (its XY "
+        "projection at its end Z)",
+    ]
+    # the tapping cycle's two holes (G98 G84 … Z-1. R17.), the O0001 program number passed over
+    np.testing.assert_array_equal(part.drill_points_mm, [[-75.0, 50.0, -1.0], [75.0, 50.0, -1.0]])
+    # the 2D POCKET1 operation: its helical entry (G03 with Z) then seven levels of arcs
+    pocket = (REALWORLD / name).read_text(encoding="ascii").split("(2D POCKET1)")[1].split("(BORE1)")[0]
+    assert pocket.count("G02") + pocket.count("G03") > 100
+    # rs274 on the program as LinuxCNC runs it: the XY projection of its moves, the same length
+    path, given = _fanuc_for_linuxcnc(name, tmp_path)
+    assert given == 1
+    expected, bound = _rs274_xy_projection(path, tmp_path, tool_table=_rs274_tool_table(tmp_path))
+    assert abs(part.length - expected) <= bound, (part.length, expected, bound)
+    if linuxcnc_available():  # LinuxCNC refuses the M29; without it, the same part
+        with pytest.raises(ReaderError, match=rf"{re.escape(name)}:774: LinuxCNC: Unknown m code used: M29"):
+            _read(name, gcode_interpreter="linuxcnc")
+        _assert_linuxcnc_reads_the_same(part, path)
+
+
+def test_fanuc_canned_drilling_is_nothing_to_cut_with_its_holes(tmp_path):
+    name = "easy_gcode_plot_cycles_fanuc.nc"
+    assert len((REALWORLD / name).read_bytes()) == 2990  # as published
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        with pytest.raises(ReaderError) as error:
+            read(REALWORLD / name, gcode_interpreter="builtin")
+    assert str(error.value) == f"{REALWORLD / name}: no contours to cut (only drilling cycles (6 drill points))"
+    assert [str(w.message).split(": ", 1)[1] for w in caught] == [
+        "3 lines of axis words after a G80 moved in the motion mode set before the canned cycle (G0 … G3), as Fanuc "
+        "and Haas controls move (first at line 21; LinuxCNC refuses axis words with no motion mode)",
+        "6 canned drilling cycles skipped (first at line 18): postproc plans contours, not holes; their 6 drill "
+        "points are listed in the report",
+    ]
+    # rs274 on the program as LinuxCNC runs it: at each of the two holes the three cycles
+    # (G81, G81, G83) and the chip breaking written out as G1 pecks reach the hole bottom,
+    # and nothing feeds in XY
+    path, given = _fanuc_for_linuxcnc(name, tmp_path)
+    assert given == 3
+    table = _rs274_tool_table(tmp_path)
+    canon = _sibling("test_gcode_rs274", "rs274_canon")(path, tmp_path, table)
+    bottoms = re.findall(r"STRAIGHT_FEED\((-?25\.0000), 10\.0000, -17\.2620,", canon)
+    assert sorted(bottoms) == ["-25.0000"] * 4 + ["25.0000"] * 4
+    assert _rs274_xy_projection(path, tmp_path, tool_table=table)[0] == 0.0
+    if linuxcnc_available():
+        with pytest.raises(ReaderError, match=rf"{re.escape(name)}:21: LinuxCNC: Cannot use axis values without a g "
+                                              "code that uses them"):
+            _read(name, gcode_interpreter="linuxcnc")
