@@ -194,10 +194,10 @@ def _joint_certified(row, px, py, qx, qy, bound):
     return 2.0 * reach * kink / (cos_psi * cos_psi) <= 2.0**-44 * (_norm(px, py) + _norm(qx, qy))
 
 
-#: Margin (rad) kept from the bounds of ``_corner_from_inside``: its angles are computed
+#: Margin (rad) kept from the bounds of ``_corner_pieces``: its angles are computed
 #: in floating point.
 CORNER_MARGIN = 1e-9
-#: Sub-intervals of τ on which ``_corner_from_inside`` bounds the path's heading.
+#: Sub-intervals of τ on which ``_corner_pieces`` bounds the path's heading.
 CORNER_HEADING_STEPS = 4
 
 
@@ -217,23 +217,27 @@ def _tangent_span(row, o, rx, ry):
 
 
 @bare
-def _corner_from_inside(row, px, py, qx, qy, dx, dy, a):
-    """Whether the interval's desired→actual distance is the joint's own distance from the
-    path: a LOCAL_PAIR row p → J → q whose pieces' tangents lie, in the sense s of the
-    turn, strictly before (the first) and strictly after (the second) every heading of the
-    path cut A(τ) = R(−aτ)(p + τd), all within π/2 of each other.
+def _corner_pieces(row, px, py, qx, qy, dx, dy, a):
+    """Which pieces of a LOCAL_PAIR row p → J → q have their farthest point from the path
+    cut A(τ) = R(−aτ)(p + τd) at the joint J: bit 1 the first piece, bit 2 the second; 0
+    for neither. A piece qualifies where its tangents lie strictly on one side of every
+    heading of the path (either side, each piece its own), and the two pieces' tangents
+    and the headings lie within π/2 of one another.
 
-    Take a direction μ between the first piece's tangents and the path's headings: along
-    the first piece the coordinate on μ's s-normal through p does not rise, along the
-    path it rises strictly, so for a point D of the first piece and a path point P ≠ p,
-    P lies strictly on that side of D; where P is D's nearest path point, D − P is then
-    the path's outward normal n (not −n), and φ(D) = dist(D, A) grows as D moves towards
-    J at the rate t·n = sin(h − t) > 0 (t the piece's tangent, h the path's heading at P;
-    at P = p, the rate along the piece's chord from p, positive for a minor arc; q is never
-    nearest: the path's heading there points away from D). Along the second piece, the
-    same with a direction between the headings and its tangents through q: φ falls from J.
-    The desired→actual distance is therefore φ(J), and the Hausdorff distance
-    max(φ(J), actual→desired).
+    The first piece: take a direction μ strictly between its tangents and the headings,
+    s = ±1 the sense from the tangents to μ. Along the piece the coordinate on μ's
+    s-normal through p does not rise, along the path it rises strictly, so for a point D
+    of the piece and a path point P ≠ p, P lies strictly on that side of D. Where P is D's
+    nearest path point, D − P is then the path's normal n = −sJh (h the unit heading at
+    P), and φ(D) = dist(D, A) grows as D moves towards J at the rate t·n = s·sin(h − t) > 0
+    (t the piece's tangent). At P = p the rate is the piece's chord from p along t,
+    positive for a minor arc; q is never nearest: q − D = (J − D) + (q − J) is a sum of
+    chords of the two pieces, within π/2 of the heading at q, which therefore points away
+    from D. So φ rises along the first piece to J. The second piece is the first of the
+    reversed interval (q → J → p, headings and tangents turned by π, the same relations):
+    φ falls along it from J. Where both qualify, desired→actual is φ(J) alone (e.g. a
+    corner whose turn holds every heading, the path cutting inside it); where one does,
+    only the other piece is sampled.
 
     The heading: A'(τ) = R(−aτ) v(τ), v(τ) = d − aJ(p + τd), linear in τ; on each of
     CORNER_HEADING_STEPS steps of τ its angle lies between its ends' (both within π/2 of
@@ -241,12 +245,12 @@ def _corner_from_inside(row, px, py, qx, qy, dx, dy, a):
     cx, cy = qx - px, qy - py
     c = _norm(cx, cy)
     if not c > 0.0:
-        return False
+        return 0
     rx, ry = cx / c, cy / c
     lo1, hi1 = _tangent_span(row, _P1, rx, ry)
     lo2, hi2 = _tangent_span(row, _P1 + PIECE_WIDTH, rx, ry)
     if not (math.isfinite(lo1) and math.isfinite(lo2)):
-        return False
+        return 0
     lo, hi = math.inf, -math.inf
     previous = 0.0
     for step in range(CORNER_HEADING_STEPS + 1):
@@ -255,12 +259,17 @@ def _corner_from_inside(row, px, py, qx, qy, dx, dy, a):
         hx, hy = dx + a * wy, dy - a * wx  # v(t) = d − a J w(t)
         angle = math.atan2(rx * hy - ry * hx, rx * hx + ry * hy)
         if not abs(angle) < 0.5 * math.pi:
-            return False
+            return 0
         if step > 0:
             t0 = (step - 1) / CORNER_HEADING_STEPS
             lo = min(lo, min(previous, angle) - max(a * t0, a * t))
             hi = max(hi, max(previous, angle) - min(a * t0, a * t))
         previous = angle
-    if hi2 - lo1 < 0.5 * math.pi and hi1 < lo - CORNER_MARGIN and hi < lo2 - CORNER_MARGIN:
-        return True  # turning left (s = +1)
-    return hi1 - lo2 < 0.5 * math.pi and lo1 > hi + CORNER_MARGIN and lo > hi2 + CORNER_MARGIN  # right
+    if not max(hi, max(hi1, hi2)) - min(lo, min(lo1, lo2)) < 0.5 * math.pi:
+        return 0
+    pieces = 0
+    if hi1 < lo - CORNER_MARGIN or lo1 > hi + CORNER_MARGIN:
+        pieces += 1
+    if hi2 < lo - CORNER_MARGIN or lo2 > hi + CORNER_MARGIN:
+        pieces += 2
+    return pieces

@@ -15,7 +15,7 @@ import math
 import numpy as np
 
 from ._jit import _norm, bare, kernel
-from .certificates import _corner_from_inside, _joint_point, _joint_tangent, _unique_foot
+from .certificates import _corner_pieces, _joint_point, _joint_tangent, _unique_foot
 from .closed_forms import _analytic, _closed_point, _closed_row
 from .graphs import _graph_foot, _graph_point, _graphs_deviation
 from .layout import (
@@ -211,14 +211,18 @@ def _interval_error(interval, a, pieces, graph, steps, both, work):
     cut = (path, actual, path_speed)
     on_graph = kind == LOCAL_GRAPH
     fwd = 0.0
+    at_joint = 0  # the pieces whose desired→actual distance is the joint's (bits 1, 2)
+    if not unique and not both and kind == LOCAL_PAIR:
+        at_joint = _corner_pieces(graph, px, py, qx, qy, dx, dy, a)
+        if at_joint:  # the corner's own distance from the path
+            jx, jy = _joint_point(graph)
+            fwd = _path_distance(jx, jy, actual, grid, path_speed, path, pieces)
     if unique:
         pass  # desired→actual ≤ actual→desired
-    elif not both and kind == LOCAL_PAIR and _corner_from_inside(graph, px, py, qx, qy, dx, dy, a):
-        # desired→actual is the corner's own distance from the path
-        jx, jy = _joint_point(graph)
-        fwd = _path_distance(jx, jy, actual, grid, path_speed, path, pieces)
     elif _closed_row(kind):  # the closed-form pieces' points projected on the path
         for j in range(2 if kind == LOCAL_PAIR else 1):
+            if at_joint & (1 << j):
+                continue
             o = _P1 + j * PIECE_WIDTH
             for l in range(m + 1):
                 x, y = _closed_point(graph, o, grid[l])

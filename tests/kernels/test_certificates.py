@@ -96,14 +96,28 @@ def _polygon_chain(seed):
                             lambda rng: rng.choice([-1.0, 1.0]) * 10.0 ** rng.uniform(-2.7, -0.5))
 
 
+def _to_polyline(points, polyline):
+    """Exact distances from ``points`` to the polyline through ``polyline`` (point to segment)."""
+    start, edge = polyline[:-1], np.diff(polyline, axis=0)
+    length2 = np.einsum("ij,ij->i", edge, edge)
+    out = np.empty(len(points))
+    for k, x in enumerate(points):
+        t = np.clip(np.einsum("ij,ij->i", x - start, edge) / length2, 0.0, 1.0)
+        out[k] = np.hypot(*(start + t[:, None] * edge - x).T).min()
+    return out
+
+
 @pytest.mark.parametrize("seed", [1, 2, 3])
-def test_a_corner_seen_from_inside_is_measured_at_its_vertex(seed):
-    """Across a corner whose turn holds every heading of the path (``_corner_from_inside``),
-    the desired→actual distance is the vertex's own: the error with that one projection
-    equals the one of both directions sampled on the same closed forms (and, to the 1e-8
-    of the chord errors, on the pieces), and on a dense sampling of the two pieces (an
-    independent brute force) no point is farther from the path than the vertex."""
-    from postproc._kernels.certificates import _corner_from_inside
+def test_a_corner_piece_whose_tangents_miss_the_paths_headings_is_measured_at_its_vertex(seed):
+    """Across a corner, a piece whose tangents lie on one side of every heading of the path
+    (``_corner_pieces``) has its farthest point from the path at the vertex: the error
+    with that one projection in place of the piece's samples equals the one of both
+    directions sampled on the same closed forms (and, to the 1e-8 of the chord errors, on
+    the pieces), and on a dense sampling of the piece (an independent brute force) no
+    point is farther from the path than the vertex. Both kinds occur: a corner whose two
+    pieces qualify (the path inside its turn), and one whose vertex is near an end of the
+    interval, only the short piece qualifying."""
+    from postproc._kernels.certificates import _corner_pieces
     from postproc._kernels.layout import _BX, _BY, _P1
     from postproc.kinematics import relative_path
 
@@ -115,7 +129,7 @@ def test_a_corner_seen_from_inside_is_measured_at_its_vertex(seed):
     kinds = one.graphs[:, 0]
     rng = np.random.default_rng(seed)
     tau = np.linspace(0.0, 1.0, 20001)
-    certified_total = 0
+    certified = {1: 0, 2: 0, 3: 0}
     for alpha in (-np.diff(polar_angles(one.points)), rng.uniform(-0.01, 0.01, len(one))):
         errors = one.errors(alpha)
         # to rounding: the coordinates are up to 8 mm, whose ulp is 1.8e-15 mm
@@ -125,17 +139,21 @@ def test_a_corner_seen_from_inside_is_measured_at_its_vertex(seed):
             (px, py), (qx, qy), a = one.start_points[i], one.end_points[i], alpha[i]
             c, sn = np.cos(a), np.sin(a)
             dx, dy = c * qx - sn * qy - px, sn * qx + c * qy - py
-            if not _corner_from_inside(one.graphs[i], px, py, qx, qy, dx, dy, a):
+            pieces = _corner_pieces(one.graphs[i], px, py, qx, qy, dx, dy, a)
+            if not pieces:
                 continue
-            certified_total += 1
+            certified[pieces] += 1
             path = relative_path(one.start_points[i:i + 1], one.end_points[i:i + 1], alpha[i:i + 1], tau)[0]
             vertex = one.graphs[i, [_P1 + _BX, _P1 + _BY]]
-            # the two pieces, densely: the contour between the interval's ends, table frame
-            desired = contour.point(np.linspace(s[i], s[i + 1], 4001)) - np.asarray(one.center)
-            far = np.array([np.hypot(*(path - d).T).min() for d in desired[::40]])
-            at_vertex = np.hypot(*(path - vertex).T).min()
-            assert far.max() <= at_vertex * (1 + 1e-6) + 1e-12
-    assert certified_total >= 20
+            at_vertex = _to_polyline(vertex[None], path)[0]
+            # each qualifying piece, densely: the contour from the interval's start to the
+            # vertex (the segment boundary inside the interval) or from it to the end
+            joint = contour.segment_offsets[np.searchsorted(contour.segment_offsets, s[i], side="right")]
+            for bit, (a_s, b_s) in ((1, (s[i], joint)), (2, (joint, s[i + 1]))):
+                if pieces & bit:
+                    desired = contour.point(np.linspace(a_s, b_s, 101)) - np.asarray(one.center)
+                    assert _to_polyline(desired, path).max() <= at_vertex * (1 + 1e-6) + 1e-15
+    assert certified[3] >= 20 and certified[1] + certified[2] >= 20, certified
 
 
 def test_a_point_nearest_to_the_paths_end_sample_is_projected_inside_too():
@@ -156,18 +174,9 @@ def test_a_point_nearest_to_the_paths_end_sample_is_projected_inside_too():
     path = relative_path(p[None], q[None], np.array([a]), np.linspace(0.0, 1.0, 200_001))[0]
     line = p + np.linspace(0.0, 1.0, 20_001)[:, None] * (q - p)
 
-    def to_polyline(points, polyline):
-        start, edge = polyline[:-1], np.diff(polyline, axis=0)
-        length2 = np.einsum("ij,ij->i", edge, edge)
-        out = np.empty(len(points))
-        for k, x in enumerate(points):
-            t = np.clip(np.einsum("ij,ij->i", x - start, edge) / length2, 0.0, 1.0)
-            out[k] = np.hypot(*(start + t[:, None] * edge - x).T).min()
-        return out
-
     t = np.clip((path - p) @ (q - p) / ((q - p) @ (q - p)), 0.0, 1.0)  # actual→desired: a segment
     backward = np.hypot(*(p + t[:, None] * (q - p) - path).T).max()
-    forward = to_polyline(line[::20], path).max()
+    forward = _to_polyline(line[::20], path).max()
     exact = max(backward, forward)
     assert forward < backward
     assert both == pytest.approx(exact, rel=1e-8)
