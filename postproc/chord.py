@@ -491,7 +491,32 @@ class ChordEvaluator:
         from ._kernels.series import Pieces
 
         pc = self.pieces
-        return Pieces(pc.coeffs, pc.d1, pc.d2, pc.degree, self._desired, pc.speed, self.grid)
+        return Pieces(pc.coeffs, pc.d1, pc.d2, pc.degree, self._desired, pc.speed, self.grid, self._closed_pieces)
+
+    @property
+    def _closed_pieces(self) -> np.ndarray:
+        """Per piece, its line or arc in closed form (``_fill_piece``'s columns, between the
+        piece's end points, table coordinates), (P, PIECE_WIDTH); kind 0 on a spline or
+        another curve. Made once."""
+        closed = self.__dict__.get("_closed_table")
+        if closed is None:
+            from ._kernels import layout as k
+
+            pc = self.pieces
+            closed = np.zeros((len(pc.a), k.PIECE_WIDTH))
+            # none without ``analytic``: the pieces' series alone, the reference
+            on = np.flatnonzero(self.contour.closed_form[pc.segment]) if len(pc.a) and self.analytic else np.zeros(0, np.intp)
+            if on.size:
+                segment = pc.segment[on]
+                offsets = self.contour.segment_offsets[segment]
+                lengths = np.diff(np.append(self.contour.segment_offsets, self.contour.length))[segment]
+                ends = self.contour.points_on(np.concatenate([segment, segment]), np.concatenate(
+                    [np.clip(pc.a[on] - offsets, 0.0, lengths), np.clip(pc.b[on] - offsets, 0.0, lengths)])) - self.center
+                part = np.zeros((on.size, k.PIECE_WIDTH))
+                _fill_piece(part, 0, self.contour, segment, ends[: on.size], ends[on.size :], self.center)
+                closed[on] = part
+            self.__dict__["_closed_table"] = closed
+        return closed
 
     @property
     def _desired(self) -> np.ndarray:

@@ -26,7 +26,7 @@ def _deviation(x, y, lo, hi, pieces):
     point by Newton from the nearest sample) and that piece's unit normal there (at an end
     of a piece: the signed distance and its direction, ``_beyond_end``); points
     equidistant from several pieces (a joint) take the mean deviation and normal."""
-    coeffs, d1, d2, degree, desired, piece_speed, grid = pieces
+    coeffs, d1, d2, degree, desired, piece_speed, grid, closed = pieces
     best, total, nx_sum, ny_sum, count = math.inf, 0.0, 0.0, 0.0, 0
     for j in range(lo, hi):
         t = _nearest(x, y, desired[j], grid)

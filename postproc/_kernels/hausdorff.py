@@ -16,13 +16,14 @@ import numpy as np
 
 from ._jit import _norm, bare, kernel
 from .certificates import _corner_pieces, _joint_point, _joint_tangent, _unique_foot
-from .closed_forms import _analytic, _closed_point, _closed_row
+from .closed_forms import _analytic, _closed_piece, _closed_point, _closed_row
 from .graphs import _graph_foot, _graph_point, _graphs_deviation
 from .layout import (
     _B1,
     _G_OK,
     _G_UX,
     _G_UY,
+    _K,
     _P1,
     LOCAL_ARC,
     LOCAL_GRAPH,
@@ -70,7 +71,7 @@ def _value(mode, u, j, lo, hi, cut, pieces, graph):
     (the forward projections' start and scale)."""
     path, actual, path_speed = cut
     px, py, dx, dy, alpha = path
-    coeffs, d1, d2, degree, desired, piece_speed, grid = pieces
+    coeffs, d1, d2, degree, desired, piece_speed, grid, closed = pieces
     if mode == _FORWARD or mode == _GRAPH_FORWARD or mode == _ANALYTIC_FORWARD:
         if mode == _FORWARD:
             x, y = _piece_point(coeffs, degree, j, u)
@@ -85,8 +86,11 @@ def _value(mode, u, j, lo, hi, cut, pieces, graph):
     x, y = _path_point(path, u)
     best = math.inf
     for jj in range(lo, hi):
-        t0 = _nearest(x, y, desired[jj], grid)
-        best = min(best, _distance(x, y, t0, piece_speed[jj], _PIECE, _NO_PATH, pieces, jj))
+        if closed[jj, _K] != 0.0:  # a line or an arc: its closed form
+            best = min(best, _closed_piece(closed[jj], 0, x, y)[0])
+        else:
+            t0 = _nearest(x, y, desired[jj], grid)
+            best = min(best, _distance(x, y, t0, piece_speed[jj], _PIECE, _NO_PATH, pieces, jj))
     return best
 
 

@@ -16,8 +16,9 @@ from ._jit import _norm, bare, inline
 #: coeffs (P, D + 1, 2) and their derivative series d1, d2 (P, D + 1, 2), in x = 2σ − 1;
 #: degree (P,) int64, where each series may be truncated; desired (P, m + 1, 2), the pieces'
 #: points at the sample fractions grid (m + 1,); speed (P,), |dD/dσ| at σ = ½ (the scale
-#: of the stationary-point test).
-Pieces = namedtuple("Pieces", "coeffs d1 d2 degree desired speed grid")
+#: of the stationary-point test); closed (P, PIECE_WIDTH), each piece on a line or an arc in
+#: closed form (``closed_forms._closed_piece``'s columns from 0; kind 0 on other curves).
+Pieces = namedtuple("Pieces", "coeffs d1 d2 degree desired speed grid closed")
 
 
 @inline

@@ -181,3 +181,35 @@ def test_a_point_nearest_to_the_paths_end_sample_is_projected_inside_too():
     assert forward < backward
     assert both == pytest.approx(exact, rel=1e-8)
     assert one == pytest.approx(exact, rel=1e-8)
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_an_interval_across_several_joints_measures_its_lines_and_arcs_in_closed_form(seed):
+    """An interval over three or more lines and arcs (no closed-form row: LOCAL_NONE) takes
+    the distance from a path point to each line or arc piece in closed form, not by Newton
+    on the piece's series: equal to the series reference (``analytic=False``, both
+    directions) to the 1e-8 of the chord errors, and to an exact brute force (dense path and
+    pieces, point-to-polyline distances both ways) on a few intervals."""
+    from postproc.kinematics import relative_path
+
+    contour = _polygon_chain(seed)
+    s = np.linspace(0.0, contour.length, 60)  # ~0.1 mm intervals over 0.02–0.15 mm segments
+    one = ChordEvaluator(contour, s)
+    reference = ChordEvaluator(contour, s, analytic=False, both_directions=True)
+    several = np.flatnonzero(one.graphs[:, 0] == 0.0)
+    assert several.size >= 10 and np.all(np.diff(one._first)[several] >= 3)
+    assert np.all(one._closed_pieces[:, 0] > 0.0)  # every piece a line or an arc
+    rng = np.random.default_rng(seed)
+    for alpha in (-np.diff(polar_angles(one.points)), rng.uniform(-0.02, 0.02, len(one))):
+        errors = one.errors(alpha)
+        np.testing.assert_allclose(errors[several], reference.errors(alpha)[several], rtol=1e-8, atol=1e-13)
+        tau = np.linspace(0.0, 1.0, 4001)
+        for i in several[:: max(1, several.size // 4)]:
+            path = relative_path(one.start_points[i:i + 1], one.end_points[i:i + 1], alpha[i:i + 1], tau)[0]
+            # the pieces densely, with their vertices (where the distance peaks sharply)
+            inside = contour.segment_offsets[(contour.segment_offsets > s[i]) & (contour.segment_offsets < s[i + 1])]
+            desired = contour.point(np.sort(np.concatenate([np.linspace(s[i], s[i + 1], 4001), inside])))
+            desired -= np.asarray(one.center)
+            exact = max(_to_polyline(path[::4], desired).max(), _to_polyline(desired[::4], path).max(),
+                        _to_polyline(contour.point(inside) - np.asarray(one.center), path).max())
+            assert errors[i] == pytest.approx(exact, rel=1e-5)
