@@ -217,40 +217,17 @@ def _tangent_span(row, o, rx, ry):
 
 
 @bare
-def _corner_pieces(row, px, py, qx, qy, dx, dy, a):
-    """Which pieces of a LOCAL_PAIR row p → J → q have their farthest point from the path
-    cut A(τ) = R(−aτ)(p + τd) at the joint J: bit 1 the first piece, bit 2 the second; 0
-    for neither. A piece qualifies where its tangents lie strictly on one side of every
-    heading of the path (either side, each piece its own), and the two pieces' tangents
-    and the headings lie within π/2 of one another.
-
-    The first piece: take a direction μ strictly between its tangents and the headings,
-    s = ±1 the sense from the tangents to μ. Along the piece the coordinate on μ's
-    s-normal through p does not rise, along the path it rises strictly, so for a point D
-    of the piece and a path point P ≠ p, P lies strictly on that side of D. Where P is D's
-    nearest path point, D − P is then the path's normal n = −sJh (h the unit heading at
-    P), and φ(D) = dist(D, A) grows as D moves towards J at the rate t·n = s·sin(h − t) > 0
-    (t the piece's tangent). At P = p the rate is the piece's chord from p along t,
-    positive for a minor arc; q is never nearest: q − D = (J − D) + (q − J) is a sum of
-    chords of the two pieces, within π/2 of the heading at q, which therefore points away
-    from D. So φ rises along the first piece to J. The second piece is the first of the
-    reversed interval (q → J → p, headings and tangents turned by π, the same relations):
-    φ falls along it from J. Where both qualify, desired→actual is φ(J) alone (e.g. a
-    corner whose turn holds every heading, the path cutting inside it); where one does,
-    only the other piece is sampled.
-
-    The heading: A'(τ) = R(−aτ) v(τ), v(τ) = d − aJ(p + τd), linear in τ; on each of
-    CORNER_HEADING_STEPS steps of τ its angle lies between its ends' (both within π/2 of
-    the chord: the segment between them misses the origin), and h(τ) = ∠v(τ) − aτ."""
+def _heading_range(px, py, qx, qy, dx, dy, a):
+    """Bounds (lo, hi) on the heading of the path cut A(τ) = R(−aτ)(p + τd), as angles from
+    the chord's direction (rx, ry) → (lo, hi, rx, ry); lo NaN where p = q or a heading may
+    be π/2 or more off the chord. A'(τ) = R(−aτ) v(τ), v(τ) = d − aJ(p + τd), linear in τ;
+    on each of CORNER_HEADING_STEPS steps of τ its angle lies between its ends' (both within
+    π/2 of the chord: the segment between them misses the origin), and h(τ) = ∠v(τ) − aτ."""
     cx, cy = qx - px, qy - py
     c = _norm(cx, cy)
     if not c > 0.0:
-        return 0
+        return math.nan, math.nan, 0.0, 0.0
     rx, ry = cx / c, cy / c
-    lo1, hi1 = _tangent_span(row, _P1, rx, ry)
-    lo2, hi2 = _tangent_span(row, _P1 + PIECE_WIDTH, rx, ry)
-    if not (math.isfinite(lo1) and math.isfinite(lo2)):
-        return 0
     lo, hi = math.inf, -math.inf
     previous = 0.0
     for step in range(CORNER_HEADING_STEPS + 1):
@@ -259,17 +236,76 @@ def _corner_pieces(row, px, py, qx, qy, dx, dy, a):
         hx, hy = dx + a * wy, dy - a * wx  # v(t) = d − a J w(t)
         angle = math.atan2(rx * hy - ry * hx, rx * hx + ry * hy)
         if not abs(angle) < 0.5 * math.pi:
-            return 0
+            return math.nan, math.nan, rx, ry
         if step > 0:
             t0 = (step - 1) / CORNER_HEADING_STEPS
             lo = min(lo, min(previous, angle) - max(a * t0, a * t))
             hi = max(hi, max(previous, angle) - min(a * t0, a * t))
         previous = angle
+    return lo, hi, rx, ry
+
+
+@bare
+def _clear_of(lo_t, hi_t, lo, hi):
+    """The tangents [lo_t, hi_t] lie strictly on one side of the headings [lo, hi]."""
+    return hi_t < lo - CORNER_MARGIN or lo_t > hi + CORNER_MARGIN
+
+
+@bare
+def _corner_pieces(row, px, py, qx, qy, dx, dy, a):
+    """Which pieces of a LOCAL_PAIR row p → J → q have their farthest point from the path
+    cut A(τ) = R(−aτ)(p + τd) at the joint J: bit 1 the first piece, bit 2 the second; 0
+    for neither (``_end_pieces_at_vertices`` of the two).
+    """
+    lo, hi, rx, ry = _heading_range(px, py, qx, qy, dx, dy, a)
+    if not math.isfinite(lo):
+        return 0
+    lo1, hi1 = _tangent_span(row, _P1, rx, ry)
+    lo2, hi2 = _tangent_span(row, _P1 + PIECE_WIDTH, rx, ry)
+    if not (math.isfinite(lo1) and math.isfinite(lo2)):
+        return 0
     if not max(hi, max(hi1, hi2)) - min(lo, min(lo1, lo2)) < 0.5 * math.pi:
         return 0
-    pieces = 0
-    if hi1 < lo - CORNER_MARGIN or lo1 > hi + CORNER_MARGIN:
-        pieces += 1
-    if hi2 < lo - CORNER_MARGIN or lo2 > hi + CORNER_MARGIN:
-        pieces += 2
-    return pieces
+    return (1 if _clear_of(lo1, hi1, lo, hi) else 0) + (2 if _clear_of(lo2, hi2, lo, hi) else 0)
+
+
+@bare
+def _end_pieces_at_vertices(closed, first, last, px, py, qx, qy, dx, dy, a):
+    """Of an interval over the pieces first … last − 1 (at least two, each a line or an arc,
+    ``closed`` their closed forms): bit 1 where the first piece's farthest point from the
+    path cut is its end (the first vertex), bit 2 where the last piece's is its start; 0
+    where neither is proved. A piece qualifies where its tangents lie strictly on one side
+    of every heading of the path (either side, each piece its own), and all the pieces'
+    tangents and the headings lie within π/2 of one another.
+
+    The first piece: take a direction μ strictly between its tangents and the headings,
+    s = ±1 the sense from the tangents to μ. Along the piece the coordinate on μ's
+    s-normal through p does not rise, along the path it rises strictly, so for a point D
+    of the piece and a path point P ≠ p, P lies strictly on that side of D. Where P is D's
+    nearest path point, D − P is then the path's normal n = −sJh (h the unit heading at
+    P), and φ(D) = dist(D, A) grows as D moves towards the piece's end at the rate
+    t·n = s·sin(h − t) > 0 (t the piece's tangent). At P = p the rate is the piece's chord
+    from p along t, positive for a minor arc; q is never nearest: q − D is a sum of chords
+    of the pieces, each within π/2 of the heading at q, which therefore points away from
+    D. So φ rises along the first piece to its end. The last piece is the first of the
+    reversed interval (headings and tangents turned by π, the same relations): φ falls
+    along it from its start. Where a piece qualifies, its samples are replaced by its
+    vertex's one projection.
+    """
+    lo, hi, rx, ry = _heading_range(px, py, qx, qy, dx, dy, a)
+    if not math.isfinite(lo):
+        return 0
+    span_lo, span_hi = lo, hi
+    lo_first = hi_first = lo_last = hi_last = 0.0
+    for j in range(first, last):
+        lo_j, hi_j = _tangent_span(closed[j], 0, rx, ry)
+        if not math.isfinite(lo_j):
+            return 0
+        span_lo, span_hi = min(span_lo, lo_j), max(span_hi, hi_j)
+        if j == first:
+            lo_first, hi_first = lo_j, hi_j
+        if j == last - 1:
+            lo_last, hi_last = lo_j, hi_j
+    if not span_hi - span_lo < 0.5 * math.pi:
+        return 0
+    return (1 if _clear_of(lo_first, hi_first, lo, hi) else 0) + (2 if _clear_of(lo_last, hi_last, lo, hi) else 0)

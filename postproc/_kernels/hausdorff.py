@@ -15,11 +15,15 @@ import math
 import numpy as np
 
 from ._jit import _norm, bare, kernel
-from .certificates import _corner_pieces, _joint_point, _joint_tangent, _unique_foot
+from .certificates import _corner_pieces, _end_pieces_at_vertices, _joint_point, _joint_tangent, _unique_foot
 from .closed_forms import _analytic, _closed_piece, _closed_point, _closed_row
 from .graphs import _graph_foot, _graph_point, _graphs_deviation
 from .layout import (
+    _AX,
+    _AY,
     _B1,
+    _BX,
+    _BY,
     _G_OK,
     _G_UX,
     _G_UY,
@@ -238,7 +242,21 @@ def _interval_error(interval, a, pieces, graph, steps, both, work):
             values[l] = _path_distance(x, y, actual, grid, path_speed, path, pieces)
         fwd = _refine(values, steps, _GRAPH_FORWARD, lo, lo, hi, cut, pieces, graph)
     else:
+        closed = pieces[7]
+        at_vertex = 0  # the end pieces measured at their vertex (bits 1, 2)
+        if not both and hi - lo >= 2:
+            lines_arcs = True
+            for j in range(lo, hi):
+                lines_arcs = lines_arcs and closed[j, _K] != 0.0
+            if lines_arcs:
+                at_vertex = _end_pieces_at_vertices(closed, lo, hi, px, py, qx, qy, dx, dy, a)
+        if at_vertex & 1:
+            fwd = max(fwd, _path_distance(closed[lo, _BX], closed[lo, _BY], actual, grid, path_speed, path, pieces))
+        if at_vertex & 2:
+            fwd = max(fwd, _path_distance(closed[hi - 1, _AX], closed[hi - 1, _AY], actual, grid, path_speed, path, pieces))
         for j in range(lo, hi):
+            if (j == lo and at_vertex & 1) or (j == hi - 1 and at_vertex & 2):
+                continue
             for l in range(m + 1):
                 x, y = desired[j, l, 0], desired[j, l, 1]
                 values[l] = _path_distance(x, y, actual, grid, path_speed, path, pieces)

@@ -187,9 +187,13 @@ def test_a_point_nearest_to_the_paths_end_sample_is_projected_inside_too():
 def test_an_interval_across_several_joints_measures_its_lines_and_arcs_in_closed_form(seed):
     """An interval over three or more lines and arcs (no closed-form row: LOCAL_NONE) takes
     the distance from a path point to each line or arc piece in closed form, not by Newton
-    on the piece's series: equal to the series reference (``analytic=False``, both
-    directions) to the 1e-8 of the chord errors, and to an exact brute force (dense path and
-    pieces, point-to-polyline distances both ways) on a few intervals."""
+    on the piece's series, and measures an end piece whose tangents miss every heading of
+    the path at its vertex (``_end_pieces_at_vertices``): equal to the series reference
+    (``analytic=False``, both directions) to the 1e-8 of the chord errors, no point of a
+    qualifying piece farther from the path than its vertex (exact point-to-polyline
+    distances), and the errors equal to an exact brute force (dense path and pieces, both
+    ways) on a few intervals."""
+    from postproc._kernels.certificates import _end_pieces_at_vertices
     from postproc.kinematics import relative_path
 
     contour = _polygon_chain(seed)
@@ -200,10 +204,26 @@ def test_an_interval_across_several_joints_measures_its_lines_and_arcs_in_closed
     assert several.size >= 10 and np.all(np.diff(one._first)[several] >= 3)
     assert np.all(one._closed_pieces[:, 0] > 0.0)  # every piece a line or an arc
     rng = np.random.default_rng(seed)
+    certified = {0: 0, 1: 0, 2: 0, 3: 0}
     for alpha in (-np.diff(polar_angles(one.points)), rng.uniform(-0.02, 0.02, len(one))):
         errors = one.errors(alpha)
         np.testing.assert_allclose(errors[several], reference.errors(alpha)[several], rtol=1e-8, atol=1e-13)
         tau = np.linspace(0.0, 1.0, 4001)
+        for i in several:  # the end pieces measured at their vertex: none farther from the path
+            (px, py), (qx, qy), a = one.start_points[i], one.end_points[i], alpha[i]
+            c, sn = np.cos(a), np.sin(a)
+            dx, dy = c * qx - sn * qy - px, sn * qx + c * qy - py
+            lo, hi = one._first[i], one._first[i + 1]
+            ends = _end_pieces_at_vertices(one._closed_pieces, lo, hi, px, py, qx, qy, dx, dy, a)
+            certified[ends] += 1
+            path = relative_path(one.start_points[i:i + 1], one.end_points[i:i + 1], alpha[i:i + 1],
+                                 np.linspace(0.0, 1.0, 20001))[0]
+            pc = one.pieces
+            for bit, j, vertex in ((1, lo, pc.b[lo]), (2, hi - 1, pc.a[hi - 1])):
+                if ends & bit:
+                    at_vertex = _to_polyline(contour.point(np.array([vertex])) - np.asarray(one.center), path)[0]
+                    piece = contour.point(np.linspace(pc.a[j], pc.b[j], 101)) - np.asarray(one.center)
+                    assert _to_polyline(piece, path).max() <= at_vertex * (1 + 1e-6) + 1e-15
         for i in several[:: max(1, several.size // 4)]:
             path = relative_path(one.start_points[i:i + 1], one.end_points[i:i + 1], alpha[i:i + 1], tau)[0]
             # the pieces densely, with their vertices (where the distance peaks sharply)
@@ -213,3 +233,4 @@ def test_an_interval_across_several_joints_measures_its_lines_and_arcs_in_closed
             exact = max(_to_polyline(path[::4], desired).max(), _to_polyline(desired[::4], path).max(),
                         _to_polyline(contour.point(inside) - np.asarray(one.center), path).max())
             assert errors[i] == pytest.approx(exact, rel=1e-5)
+    assert certified[1] + certified[2] + certified[3] >= 5, certified
