@@ -142,8 +142,9 @@ def _refine_at(values, times, steps, mode, j, lo, hi, cut, pieces, graph):
     if steps == 0:
         return best
     second, second_value = -1, -math.inf
-    for l in range(m + 1):
-        if abs(l - first) > 1 and values[l] > second_value:
+    for l in range(m + 1):  # the largest other sampled local maximum (a shoulder of the first is not one)
+        if (abs(l - first) > 1 and values[l] > second_value and (l == 0 or values[l] >= values[l - 1])
+                and (l == m or values[l] >= values[l + 1])):
             second, second_value = l, values[l]
     if second_value < SECOND_PEAK * best:
         second = -1
