@@ -5,7 +5,9 @@ bundled machine without feeds, then its allowable feeds are searched on the mach
 kinematics (``postproc.feedrate.feed_table``). Every ``ChordEvaluator.errors`` call of the
 search with more than ``--min-rows`` intervals is also timed once more, row kind by row kind
 (one line, one arc, one joint of two, several joints, a series graph, two graphs), in
-``postproc._kernels.hausdorff.errors``: rows, seconds and µs per row of each kind. The
+``postproc._kernels.hausdorff.errors``: rows, seconds and µs per row of each kind; and, on
+every tenth row across joints of lines and arcs, which pieces the corner certificates
+measure at a vertex alone (``_corner_pieces``, ``_end_pieces_at_vertices``). The
 search's wall time printed includes those second evaluations (and the ``take`` of each
 kind's rows); without them it is about the wall time less their seconds.
 
@@ -48,6 +50,7 @@ def main(machine_name: str, segments: int, min_rows: int) -> None:
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=HERE, capture_output=True, text=True).stdout.strip()
     machine = load_machine(str(HERE.parent / "machines" / f"{machine_name}.yaml"))
     seconds, rows = Counter(), Counter()
+    corners, chains = Counter(), Counter()  # the certificates' answers: 0 neither … 3 both pieces
     busy = [False]
     errors = chord.ChordEvaluator.errors
 
@@ -66,6 +69,7 @@ def main(machine_name: str, segments: int, min_rows: int) -> None:
                                  part.both_directions, out)
                 seconds[float(kind)] += time.perf_counter() - start
                 rows[float(kind)] += len(chosen)
+            _certificates(self, alpha_all, kinds, corners, chains)
             busy[0] = False
         return errors(self, alpha)
 
@@ -87,6 +91,31 @@ def main(machine_name: str, segments: int, min_rows: int) -> None:
     for kind in sorted(rows):
         print(f"{KIND_NAMES.get(kind, str(kind)):<26}{rows[kind]:>12}{seconds[kind]:>10.2f}{seconds[kind] / rows[kind] * 1e6:>12.2f}")
     print(f"{'all':<26}{sum(rows.values()):>12}{sum(seconds.values()):>10.2f}")
+    for name, counts in (("one joint: pieces measured at the vertex", corners),
+                         ("several joints of lines and arcs: end pieces at their vertex", chains)):
+        total_rows = sum(counts.values())
+        if total_rows:
+            shares = ", ".join(f"{label} {counts[k] / total_rows:.0%}" for k, label in
+                               ((3, "both"), (1, "the first"), (2, "the last"), (0, "neither")))
+            print(f"{name} (every tenth row, {total_rows}): {shares}")
+
+
+def _certificates(evaluator, alpha, kinds, corners, chains) -> None:
+    """Tally the corner certificates on every tenth row across one joint (LOCAL_PAIR) and
+    across several joints of lines and arcs (LOCAL_NONE, every piece closed-form)."""
+    from postproc._kernels.certificates import _corner_pieces, _end_pieces_at_vertices
+    from postproc._kernels.layout import LOCAL_NONE, LOCAL_PAIR
+
+    closed = evaluator._closed_pieces if np.any(kinds == LOCAL_NONE) else None
+    first = evaluator._first if closed is not None else None
+    for i in np.flatnonzero((kinds == LOCAL_PAIR) | (kinds == LOCAL_NONE))[::10]:
+        (px, py), (qx, qy), a = evaluator.start_points[i], evaluator.end_points[i], float(alpha[i])
+        c, s = np.cos(a), np.sin(a)
+        dx, dy = c * qx - s * qy - px, s * qx + c * qy - py
+        if kinds[i] == LOCAL_PAIR:
+            corners[_corner_pieces(evaluator.graphs[i], px, py, qx, qy, dx, dy, a)] += 1
+        elif np.all(closed[first[i]:first[i + 1], 0] != 0.0):
+            chains[_end_pieces_at_vertices(closed, first[i], first[i + 1], px, py, qx, qy, dx, dy, a)] += 1
 
 
 if __name__ == "__main__":
