@@ -255,18 +255,9 @@ def _clear_of(lo_t, hi_t, lo, hi):
 def _corner_pieces(row, px, py, qx, qy, dx, dy, a):
     """Which pieces of a LOCAL_PAIR row p → J → q have their farthest point from the path
     cut A(τ) = R(−aτ)(p + τd) at the joint J: bit 1 the first piece, bit 2 the second; 0
-    for neither (``_end_pieces_at_vertices`` of the two).
-    """
-    lo, hi, rx, ry = _heading_range(px, py, qx, qy, dx, dy, a)
-    if not math.isfinite(lo):
-        return 0
-    lo1, hi1 = _tangent_span(row, _P1, rx, ry)
-    lo2, hi2 = _tangent_span(row, _P1 + PIECE_WIDTH, rx, ry)
-    if not (math.isfinite(lo1) and math.isfinite(lo2)):
-        return 0
-    if not max(hi, max(hi1, hi2)) - min(lo, min(lo1, lo2)) < 0.5 * math.pi:
-        return 0
-    return (1 if _clear_of(lo1, hi1, lo, hi) else 0) + (2 if _clear_of(lo2, hi2, lo, hi) else 0)
+    for neither (``_end_pieces_at_vertices`` of the row's two piece blocks)."""
+    pieces = row[_P1:_P1 + 2 * PIECE_WIDTH].reshape(2, PIECE_WIDTH)
+    return _end_pieces_at_vertices(pieces, 0, 2, px, py, qx, qy, dx, dy, a)
 
 
 @bare
@@ -274,7 +265,7 @@ def _end_pieces_at_vertices(closed, first, last, px, py, qx, qy, dx, dy, a):
     """Of an interval over the pieces first … last − 1 (at least two, each a line or an arc,
     ``closed`` their closed forms): bit 1 where the first piece's farthest point from the
     path cut is its end (the first vertex), bit 2 where the last piece's is its start; 0
-    where neither is proved. A piece qualifies where its tangents lie strictly on one side
+    where neither is proved (also where a piece is neither, kind 0). A piece qualifies where its tangents lie strictly on one side
     of every heading of the path (either side, each piece its own), and all the pieces'
     tangents and the headings lie within π/2 of one another.
 
@@ -298,6 +289,8 @@ def _end_pieces_at_vertices(closed, first, last, px, py, qx, qy, dx, dy, a):
     span_lo, span_hi = lo, hi
     lo_first = hi_first = lo_last = hi_last = 0.0
     for j in range(first, last):
+        if closed[j, _K] == 0.0:  # not a line or an arc
+            return 0
         lo_j, hi_j = _tangent_span(closed[j], 0, rx, ry)
         if not math.isfinite(lo_j):
             return 0

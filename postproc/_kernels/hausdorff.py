@@ -246,11 +246,7 @@ def _interval_error(interval, a, pieces, graph, steps, both, work):
         closed = pieces[7]
         at_vertex = 0  # the end pieces measured at their vertex (bits 1, 2)
         if not both and hi - lo >= 2:
-            lines_arcs = True
-            for j in range(lo, hi):
-                lines_arcs = lines_arcs and closed[j, _K] != 0.0
-            if lines_arcs:
-                at_vertex = _end_pieces_at_vertices(closed, lo, hi, px, py, qx, qy, dx, dy, a)
+            at_vertex = _end_pieces_at_vertices(closed, lo, hi, px, py, qx, qy, dx, dy, a)
         if at_vertex & 1:
             fwd = max(fwd, _path_distance(closed[lo, _BX], closed[lo, _BY], actual, grid, path_speed, path, pieces))
         if at_vertex & 2:

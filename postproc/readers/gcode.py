@@ -120,13 +120,13 @@ _PLANE_OFFSETS = {180: ("K", "I"), 190: ("J", "K")}
 #: (parameters 5161–5163 / 5181–5183, zero with a fresh parameter file, as rs274 runs).
 _HOME = {280: "G28", 300: "G30"}
 _HOME_STORE = {281: 280, 301: 300}
-_IGNORED_M = set(range(0, 10)) | {19, 29, 30, 48, 49, 50, 51, 52, 53, 60, 61, 62, 63, 64, 65, 66, 67, 68} | set(range(100, 200))
-_UNSUPPORTED_M = {70: "M70 (save modal state)", 71: "M71 (invalidate modal state)",
-                  72: "M72 (restore modal state)", 73: "M73 (save and autorestore modal state)"}
-_END_M = {2, 30}
 #: M29: Fanuc's and Haas's rigid tapping mode, which their posts write before a G84 (no
 #: motion; LinuxCNC has no M29 and refuses it): ignored, one warning per file.
 _RIGID_TAP_M = 29
+_IGNORED_M = set(range(0, 10)) | {19, _RIGID_TAP_M, 30, 48, 49, 50, 51, 52, 53, 60, 61, 62, 63, 64, 65, 66, 67, 68} | set(range(100, 200))
+_UNSUPPORTED_M = {70: "M70 (save modal state)", 71: "M71 (invalidate modal state)",
+                  72: "M72 (restore modal state)", 73: "M73 (save and autorestore modal state)"}
+_END_M = {2, 30}
 _P_USERS_M = {62, 63, 64, 65, 66, 67, 68} | set(range(100, 200))
 _UNSUPPORTED_WORDS = {
     "A": "A axis", "B": "B axis", "C": "C axis", "U": "U axis", "V": "V axis", "W": "W axis",

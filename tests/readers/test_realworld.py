@@ -775,9 +775,7 @@ def test_linuxcnc_examples_with_xz_arcs_have_rs274s_xy_length(tmp_path, name, in
     assert PLANE_ARCS_WARNING.format(n=plane_arcs, line=line) in messages
     assert len(part.contours) == contours
     # rs274 with the front end's tool table: tools 1-999, zero offsets and diameters
-    table = tmp_path / "tools.tbl"
-    table.write_text("".join(f"T{t} P{t} Z0 D0\n" for t in range(1, 1000)))
-    expected, bound = _rs274_xy_projection(path, tmp_path, tool_table=table)
+    expected, bound = _rs274_xy_projection(path, tmp_path, tool_table=_rs274_tool_table(tmp_path))
     assert abs(part.length - expected) <= bound, (part.length, expected, bound)
     if interpreter == "builtin" and linuxcnc_available():
         _assert_linuxcnc_reads_the_same(part, path, messages)
@@ -897,8 +895,10 @@ def _fanuc_for_linuxcnc(name: str, tmp_path: Path) -> tuple[Path, int]:
 
 
 def _rs274_tool_table(tmp_path: Path) -> Path:
+    """A tool table for rs274 as the LinuxCNC front end gives its interpreter: tools 1–999,
+    zero offsets and diameters."""
     table = tmp_path / "tools.tbl"
-    table.write_text("".join(f"T{t} P{t} Z0 D0\n" for t in range(1, 100)))
+    table.write_text("".join(f"T{t} P{t} Z0 D0\n" for t in range(1, 1000)))
     return table
 
 
